@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.25)
+project(polygmap VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the perception targets are only meaningful optimised.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(POLYGMAP_BUILD_TESTS "Build unit and end-to-end tests" ON)
+option(POLYGMAP_BUILD_BENCH "Build Google Benchmark targets" ON)
+option(POLYGMAP_BUILD_SIM "Build the MuJoCo simulator (needs libmujoco-dev, EGL)" ON)
+option(POLYGMAP_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+
+add_compile_options(-Wall -Wextra)
+# GCC 12 reports a false -Wrestrict inside libstdc++'s std::string concatenation (GCC bug 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
+if(POLYGMAP_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(PolygmapDeps)
+
+# ---------------------------------------------------------------------------
+# Core library: types and every algorithmic stage. Eigen, OpenCV core/imgproc
+# and Clipper only: no MuJoCo, ROS, file system or command line in here.
+file(GLOB_RECURSE POLYGMAP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(polygmap_core ${POLYGMAP_CORE_SOURCES})
+target_include_directories(polygmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(polygmap_core PUBLIC Eigen3::Eigen polygmap::opencv_core polygmap::opencv_imgproc
+                                     PRIVATE polygmap::polyclipping)
+
+# I/O at the edge: YAML config, JSON, PNG, datasets.
+file(GLOB_RECURSE POLYGMAP_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+add_library(polygmap_io ${POLYGMAP_IO_SOURCES})
+target_include_directories(polygmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(polygmap_io PUBLIC polygmap_core polygmap::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_definitions(polygmap_io PRIVATE POLYGMAP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# Simulator at the edge: MuJoCo scenes, depth camera, robot, sensor models.
+if(POLYGMAP_BUILD_SIM)
+  file(GLOB_RECURSE POLYGMAP_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+  add_library(polygmap_sim ${POLYGMAP_SIM_SOURCES})
+  target_include_directories(polygmap_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(polygmap_sim PUBLIC polygmap_core polygmap_io mujoco::mujoco OpenGL::EGL)
+endif()
+
+# The command line.
+file(GLOB POLYGMAP_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+add_executable(polygmap ${POLYGMAP_APP_SOURCES})
+target_link_libraries(polygmap PRIVATE polygmap_core polygmap_io CLI11::CLI11)
+if(POLYGMAP_BUILD_SIM)
+  target_link_libraries(polygmap PRIVATE polygmap_sim)
+  target_compile_definitions(polygmap PRIVATE POLYGMAP_HAVE_SIM=1)
+endif()
+# Built-in scenarios and the default config are found next to the sources.
+target_compile_definitions(polygmap PRIVATE POLYGMAP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+set_target_properties(polygmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(POLYGMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(POLYGMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,33 @@
+#pragma once
+/// @file The `polygmap` command line: each job is a sub-command added by one function.
+/// A sub-command's callback throws `InputError` for bad input; main prints it as one line
+/// ("polygmap: error: ...") and exits with code 2.
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "io/config.hpp"
+
+namespace polygmap::apps {
+
+/// Exit code for bad input or configuration.
+constexpr int kExitBadInput = 2;
+
+/// `--config FILE` options shared by the commands: the default config, then each user file.
+struct ConfigOptions {
+  std::vector<std::string> files;
+  void addTo(CLI::App& cmd);
+  Config load() const;
+};
+
+void addConfigCommand(CLI::App& app);
+#ifdef POLYGMAP_HAVE_SIM
+void addSimCommands(CLI::App& app);
+#endif
+
+/// The directory that holds the built-in scenarios (scenarios/ under the source tree).
+std::string scenarioDir();
+
+}  // namespace polygmap::apps

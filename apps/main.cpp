@@ -1,0 +1,68 @@
+// polygmap: perceptive stair climbing for humanoid robots — the command line.
+#include <cstdio>
+#include <exception>
+
+#include "apps/commands.hpp"
+#include "polygmap/core/error.hpp"
+
+#ifndef POLYGMAP_SOURCE_DIR
+#define POLYGMAP_SOURCE_DIR "."
+#endif
+
+namespace polygmap::apps {
+
+void ConfigOptions::addTo(CLI::App& cmd) {
+  cmd.add_option("--config", files, "YAML file(s) overriding config/default.yaml, applied in order");
+}
+
+Config ConfigOptions::load() const {
+  std::vector<std::string> all{defaultConfigPath()};
+  all.insert(all.end(), files.begin(), files.end());
+  return loadConfig(all);
+}
+
+std::string scenarioDir() { return std::string(POLYGMAP_SOURCE_DIR) + "/scenarios"; }
+
+void addConfigCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("config", "Validate and print the configuration");
+  auto* opts = new ConfigOptions();  // lives as long as the app (the process)
+  opts->addTo(*cmd);
+  auto* defaults = new bool(false);
+  cmd->add_flag("--defaults", *defaults, "print the documented compiled-in defaults (config/default.yaml)");
+  cmd->callback([opts, defaults] {
+    if (*defaults) {
+      std::fputs(documentedConfigYaml(Config()).c_str(), stdout);
+      return;
+    }
+    std::fputs(dumpConfig(opts->load()).c_str(), stdout);
+  });
+}
+
+}  // namespace polygmap::apps
+
+int main(int argc, char** argv) {
+  using namespace polygmap;
+  CLI::App app{"polygmap: perceptive stair climbing for humanoid robots"};
+  app.require_subcommand(1);
+  apps::addConfigCommand(app);
+#ifdef POLYGMAP_HAVE_SIM
+  apps::addSimCommands(app);
+#endif
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "polygmap: error: %s\n", e.what());
+    return apps::kExitBadInput;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "polygmap: error: %s\n", e.what());
+    return apps::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "polygmap: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

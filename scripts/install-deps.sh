@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package polygmap's build, tests and simulator need.
+# Idempotent: packages already present are left as they are. Fails loudly on any error.
+set -euo pipefail
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps.sh: must run as root (apt-get)" >&2
+  exit 1
+fi
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake pkg-config git
+  # core: linear algebra, images, geometry
+  libeigen3-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libpolyclipping-dev
+  # io and command line
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # leg kinematics from URDF
+  liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev
+  # simulator: MuJoCo with headless EGL (surfaceless Mesa, no GPU needed)
+  libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps.sh: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps.sh: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q
+apt-get install -y -q --no-install-recommends "${missing[@]}"
+echo "install-deps.sh: done"

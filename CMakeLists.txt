@@ -30,13 +30,33 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PolygmapDeps)
 
 # ---------------------------------------------------------------------------
-# Core library: types and every algorithmic stage. Eigen, OpenCV core/imgproc
-# and Clipper only: no MuJoCo, ROS, file system or command line in here.
-file(GLOB_RECURSE POLYGMAP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(polygmap_core ${POLYGMAP_CORE_SOURCES})
-target_include_directories(polygmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(polygmap_core PUBLIC Eigen3::Eigen polygmap::opencv_core polygmap::opencv_imgproc
-                                     PRIVATE polygmap::polyclipping)
+# Core and stage libraries, one per src/<stage> folder: Eigen, OpenCV core/imgproc and Clipper
+# only — no MuJoCo, ROS, file system or command line. A stage links the stages it builds on, so
+# the data flow stays one-directional.
+function(polygmap_stage name)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_library(polygmap_${name} ${srcs})
+  target_include_directories(polygmap_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(polygmap_${name} PUBLIC ${ARGN})
+endfunction()
+
+polygmap_stage(core Eigen3::Eigen polygmap::opencv_core polygmap::opencv_imgproc)
+polygmap_stage(estimation polygmap_core)
+polygmap_stage(perception polygmap_core)
+polygmap_stage(mapping polygmap_core polygmap::polyclipping)
+polygmap_stage(foothold polygmap_core)
+polygmap_stage(planning polygmap_core)
+polygmap_stage(pipeline polygmap_core)
+# The stages that exist so far (later folders appear as their issues land).
+set(POLYGMAP_STAGE_LIBS)
+foreach(stage estimation perception mapping foothold planning pipeline)
+  if(TARGET polygmap_${stage})
+    list(APPEND POLYGMAP_STAGE_LIBS polygmap_${stage})
+  endif()
+endforeach()
 
 # I/O at the edge: YAML config, JSON, PNG, datasets.
 file(GLOB_RECURSE POLYGMAP_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
@@ -56,7 +76,7 @@ endif()
 # The command line.
 file(GLOB POLYGMAP_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
 add_executable(polygmap ${POLYGMAP_APP_SOURCES})
-target_link_libraries(polygmap PRIVATE polygmap_core polygmap_io CLI11::CLI11)
+target_link_libraries(polygmap PRIVATE polygmap_core ${POLYGMAP_STAGE_LIBS} polygmap_io CLI11::CLI11)
 if(POLYGMAP_BUILD_SIM)
   target_link_libraries(polygmap PRIVATE polygmap_sim)
   target_compile_definitions(polygmap PRIVATE POLYGMAP_HAVE_SIM=1)

@@ -34,8 +34,9 @@ Eigen::Vector3d so3Log(const Eigen::Matrix3d& R) {
     return 0.5 * (1.0 + theta * theta / 6.0) * vee;
   }
   if (M_PI - theta < 1e-3) {
-    // Near pi the antisymmetric part vanishes; recover the axis from R + I = 2 n n^T (+ O(pi-theta)).
-    const Eigen::Matrix3d B = 0.5 * (R + Eigen::Matrix3d::Identity());
+    // Near pi the antisymmetric part vanishes; recover the axis from the symmetric part, which
+    // is exactly (R + R^T)/2 = cos(theta) I + (1 - cos(theta)) n n^T for any angle.
+    const Eigen::Matrix3d B = (0.5 * (R + R.transpose()) - cos_theta * Eigen::Matrix3d::Identity()) / (1.0 - cos_theta);
     int k;
     B.diagonal().maxCoeff(&k);
     Eigen::Vector3d n = B.col(k) / std::sqrt(std::max(B(k, k), 1e-300));

@@ -1,0 +1,59 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "polygmap/core/pose.hpp"
+
+using namespace polygmap;
+
+TEST(So3, ExpLogRoundTripGeneric) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    Eigen::Vector3d w(u(rng), u(rng), u(rng));
+    w = w.normalized() * (3.1 * std::abs(u(rng)));
+    EXPECT_LT((so3Log(so3Exp(w)) - w).norm(), 1e-9) << w.transpose();
+  }
+}
+
+TEST(So3, NearZero) {
+  for (double a : {0.0, 1e-12, 1e-8, 1e-6, 1e-4}) {
+    const Eigen::Vector3d w = a * Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+    EXPECT_LT((so3Log(so3Exp(w)) - w).norm(), 1e-14 + 1e-9 * a);
+    // exp against Eigen's AngleAxis
+    const Eigen::Matrix3d R = a > 0 ? Eigen::AngleAxisd(a, w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    EXPECT_LT((so3Exp(w) - R).norm(), 1e-12);
+  }
+}
+
+TEST(So3, NearPi) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 2.0, -0.5).normalized();
+  for (double eps : {0.0, 1e-9, 1e-6, 1e-4, 1e-3, 2e-3}) {
+    const double angle = M_PI - eps;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    const Eigen::Vector3d w = so3Log(R);
+    EXPECT_NEAR(w.norm(), angle, 1e-6);
+    // The recovered rotation must equal R (at exactly pi, +-axis are both right).
+    EXPECT_LT((so3Exp(w) - R).norm(), 1e-6) << "eps " << eps;
+  }
+}
+
+TEST(Pose, ComposeInverse) {
+  const Pose a = Pose::fromXYZRPY(1, 2, 3, 0.1, -0.2, 0.3);
+  const Pose b = Pose::fromXYZRPY(-0.5, 0.4, 0.1, -0.3, 0.2, 1.3);
+  const Eigen::Vector3d p(0.3, -0.7, 2.0);
+  EXPECT_LT(((a * b) * p - a * (b * p)).norm(), 1e-12);
+  EXPECT_LT(((a * a.inverse()) * p - p).norm(), 1e-12);
+  EXPECT_NEAR(Pose::fromXYZYaw(0, 0, 0, 2.0).yaw(), 2.0, 1e-12);
+}
+
+TEST(Pose, InterpolateAndWrap) {
+  const Pose a = Pose::fromXYZYaw(0, 0, 0, 0.0);
+  const Pose b = Pose::fromXYZYaw(2, 0, 0, 1.0);
+  const Pose m = interpolate(a, b, 0.5);
+  EXPECT_NEAR(m.translation.x(), 1.0, 1e-12);
+  EXPECT_NEAR(m.yaw(), 0.5, 1e-12);
+  EXPECT_NEAR(std::abs(wrapAngle(3 * M_PI)), M_PI, 1e-12);
+  EXPECT_NEAR(wrapAngle(-0.5), -0.5, 1e-12);
+  EXPECT_NEAR(wrapAngle(2 * M_PI + 0.25), 0.25, 1e-12);
+}

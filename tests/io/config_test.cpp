@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "io/config.hpp"
+#include "polygmap/core/error.hpp"
+
+using namespace polygmap;
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string errorOf(const std::string& yaml) {
+  Config c;
+  try {
+    applyConfigYaml(c, YAML::Load(yaml), "user.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// config/default.yaml must hold every parameter with the compiled-in (paper's) defaults.
+TEST(Config, DefaultFileMatchesCompiledDefaults) {
+  const std::string file = slurp(defaultConfigPath());
+  ASSERT_FALSE(file.empty()) << defaultConfigPath();
+  EXPECT_EQ(file, documentedConfigYaml(Config()))
+      << "regenerate with: polygmap config --defaults > config/default.yaml";
+  // Every registered key is in the file, and loading it changes nothing.
+  Config c;
+  ParamRegistry reg;
+  registerConfig(reg, c);
+  const auto keys = flattenYamlKeys(YAML::Load(file));
+  EXPECT_EQ(keys.size(), reg.entries().size());
+  EXPECT_EQ(dumpConfig(loadConfig({defaultConfigPath()})), dumpConfig(Config()));
+}
+
+TEST(Config, UnknownKeyNamesFileAndKey) {
+  const std::string e = errorOf("robot:\n  thigh_length: 0.3\n");
+  EXPECT_NE(e.find("user.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("robot.thigh_length: unknown key"), std::string::npos) << e;
+  EXPECT_NE(errorOf("nosuchsection: {a: 1}\n").find("nosuchsection: unknown key"), std::string::npos);
+}
+
+TEST(Config, WrongTypeAndRange) {
+  EXPECT_NE(errorOf("robot: {thigh: abc}\n").find("robot.thigh: expected a number"), std::string::npos);
+  EXPECT_NE(errorOf("sim: {camera: {width: 3.5}}\n").find("sim.camera.width: expected an integer"), std::string::npos);
+  const std::string r = errorOf("robot: {thigh: 3}\n");
+  EXPECT_NE(r.find("robot.thigh: value 3 out of range [0.1, 0.8]"), std::string::npos) << r;
+  EXPECT_NE(errorOf("sim: {walk: {gait: XX}}\n").find("not one of {DS, SS}"), std::string::npos);
+  EXPECT_NE(errorOf("sim: {depth_noise: {enabled: maybe}}\n").find("expected true or false"), std::string::npos);
+  EXPECT_NE(errorOf("sim: {camera: {position_in_base: [1, 2]}}\n").find("list of 3 numbers"), std::string::npos);
+  EXPECT_NE(errorOf("robot: 3\n").find("robot: is a section"), std::string::npos);
+  EXPECT_NE(errorOf("robot: {thigh: .nan}\n").find("out of range"), std::string::npos);
+}
+
+TEST(Config, CrossRules) {
+  EXPECT_NE(errorOf("sim: {camera: {min_range: 5.0, max_range: 4.0}}\n").find("min_range must be <"),
+            std::string::npos);
+}
+
+TEST(Config, OverrideOnlyNamedKeys) {
+  Config c;
+  applyConfigYaml(c, YAML::Load("robot: {thigh: 0.3}\nsim: {imu: {rate_hz: 400}}\n"), "user.yaml");
+  EXPECT_DOUBLE_EQ(c.robot.thigh, 0.3);
+  EXPECT_DOUBLE_EQ(c.sim.imu.rate_hz, 400);
+  Config d;
+  EXPECT_DOUBLE_EQ(c.robot.shank, d.robot.shank);
+  EXPECT_DOUBLE_EQ(c.sim.camera.rate_hz, d.sim.camera.rate_hz);
+  applyConfigYaml(c, YAML::Load(""), "empty.yaml");  // an empty file overrides nothing
+  EXPECT_DOUBLE_EQ(c.robot.thigh, 0.3);
+}
+
+TEST(Config, MissingAndMalformedFiles) {
+  try {
+    loadConfig({"/nonexistent/cfg.yaml"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/cfg.yaml: cannot open"), std::string::npos);
+  }
+  const std::string path = ::testing::TempDir() + "/bad_config.yaml";
+  std::ofstream(path) << "robot: {thigh: [1, 2\n";
+  try {
+    loadConfig({path});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("invalid YAML"), std::string::npos) << e.what();
+  }
+}

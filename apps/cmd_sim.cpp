@@ -1,0 +1,266 @@
+// `polygmap sim ...`: the simulated world's commands.
+//   sim mjcf   --scenario NAME                      prints the scene's MJCF (robot included)
+//   sim record --scenario NAME --out DIR [...]      runs the scripted walk, writes a dataset
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <unistd.h>
+
+#include "apps/commands.hpp"
+#include "io/dataset.hpp"
+#include "polygmap/core/error.hpp"
+#include "sim/depth_renderer.hpp"
+#include "sim/mujoco_world.hpp"
+#include "sim/scenario.hpp"
+#include "sim/scene.hpp"
+#include "sim/scripted_walk.hpp"
+
+namespace polygmap::apps {
+namespace {
+
+// --- SIGINT / SIGTERM: stop the recording loop at the next frame --------------------------------
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void onStopSignal(int) { g_stop = 1; }
+
+/// Installs the stop handler for its lifetime, then restores the previous ones.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop = 0;
+    old_int_ = std::signal(SIGINT, onStopSignal);
+    old_term_ = std::signal(SIGTERM, onStopSignal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+  bool stopRequested() const { return g_stop != 0; }
+
+ private:
+  void (*old_int_)(int) = SIG_DFL;
+  void (*old_term_)(int) = SIG_DFL;
+};
+
+// --- the simulated robot's fixed frames --------------------------------------------------------
+
+/// ᴮT_camera_optical from the mount parameters: the optical frame (x right, y down, z forward)
+/// sits at `position_in_base`, its optical axis along base x pitched down by pitch_down_deg.
+Pose cameraInBase(const sim::DepthCameraParams& c) {
+  Eigen::Matrix3d R0;  // columns: optical x, y, z in base_link with no pitch
+  R0 << 0, 0, 1,       //
+      -1, 0, 0,        //
+      0, -1, 0;
+  const double p = c.pitch_down_deg * M_PI / 180.0;  // + about base y turns x toward -z (down)
+  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return Pose(Eigen::Matrix3d(Ry * R0), c.position_in_base);
+}
+
+/// ᴮT_lidar: the LiDAR frame (x forward, z up at zero pitch) at lidar_in_base, pitched about y.
+Pose lidarInBase(const sim::LioParams& l) {
+  return Pose(Eigen::Matrix3d(Eigen::AngleAxisd(l.lidar_pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitY())),
+              l.lidar_in_base);
+}
+
+// --- scenario + config --------------------------------------------------------------------------
+
+struct SimSetup {
+  sim::Scenario scenario;
+  Config config;
+  sim::Scene scene;
+};
+
+/// The scenario, the config (compiled defaults, then the scenario's overrides and seed, then each
+/// --config file: the command line is the most specific), and the scene.
+SimSetup loadSetup(const std::string& scenario_name, const std::vector<std::string>& config_files) {
+  SimSetup s;
+  s.scenario = sim::loadScenario(scenario_name, scenarioDir());
+  s.config = sim::scenarioConfig(s.scenario, loadConfig({defaultConfigPath()}));
+  for (const auto& f : config_files) {
+    std::ifstream in(f);
+    if (!in) throw InputError(f + ": cannot open config file");
+    YAML::Node root;
+    try {
+      root = YAML::Load(in);
+    } catch (const YAML::Exception& e) {
+      throw InputError(f + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
+    }
+    applyConfigYaml(s.config, root, f);
+  }
+  s.scene = sim::buildScene(s.scenario);
+  return s;
+}
+
+Pose startPose(const sim::Scenario& sc) { return Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw); }
+
+sim::MjcfOptions mjcfOptions(const Config& cfg) {
+  sim::MjcfOptions o;
+  o.offwidth = std::max(o.offwidth, cfg.sim.camera.intrinsics.width);
+  o.offheight = std::max(o.offheight, cfg.sim.camera.intrinsics.height);
+  return o;
+}
+
+// --- progress line ------------------------------------------------------------------------------
+
+class Progress {
+ public:
+  explicit Progress(size_t total) : total_(total), tty_(::isatty(STDERR_FILENO) != 0), start_(Clock::now()) {}
+  void update(size_t done, double sim_t, double sim_total, bool final = false) {
+    const auto now = Clock::now();
+    if (!final && now - last_ < std::chrono::milliseconds(tty_ ? 100 : 1000)) return;
+    last_ = now;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    std::fprintf(stderr, "%sframes %zu/%zu  sim time %.2f/%.2f s  %.1f fps%s", tty_ ? "\r" : "", done, total_, sim_t,
+                 sim_total, wall > 0 ? done / wall : 0.0, tty_ && !final ? "   " : "\n");
+    std::fflush(stderr);
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  size_t total_;
+  bool tty_;
+  Clock::time_point start_, last_{};
+};
+
+// --- sim record ---------------------------------------------------------------------------------
+
+struct RecordOptions {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> config_files;
+  double duration = 0.0;  ///< 0: the whole scripted walk
+  bool force = false;
+};
+
+/// Samples of a stream at `rate_hz` from t = 0, k-th at k / rate (exact, no accumulated error).
+struct Ticker {
+  double rate;
+  long next = 0;
+  Timestamp t() const { return static_cast<double>(next) / rate; }
+};
+
+/// Runs the recording; returns the process exit code (0, or 130 when interrupted).
+int record(const RecordOptions& o) {
+  const SimSetup setup = loadSetup(o.scenario, o.config_files);
+  const Config& cfg = setup.config;
+  const sim::SimParams& sp = cfg.sim;
+  const sim::ScriptedWalk walk(setup.scene.surfaces, setup.scene.route, startPose(setup.scenario), sp.walk, cfg.robot);
+  if (!(o.duration >= 0.0) || !std::isfinite(o.duration)) throw InputError("--duration: must be a finite number >= 0");
+  const double duration = o.duration > 0.0 ? o.duration : walk.duration();
+
+  sim::MujocoWorld world = sim::MujocoWorld::fromXml(sim::toMjcf(setup.scene, mjcfOptions(cfg)));
+  sim::DepthRenderer renderer;
+
+  const CameraIntrinsics& K = sp.camera.intrinsics;
+  io::DatasetCamera cam;
+  cam.intrinsics = K;
+  cam.depth_scale = 1000.0;  // millimetres, like the L515 / RealSense
+  cam.min_range = sp.camera.min_range;
+  cam.max_range = sp.camera.max_range;
+  cam.T_base_camera = cameraInBase(sp.camera);
+  cam.T_base_lidar = lidarInBase(sp.lio);
+
+  const size_t n_frames = static_cast<size_t>(std::floor(duration * sp.camera.rate_hz + 1e-9)) + 1;
+  std::fprintf(stderr, "polygmap sim record: scenario %s (%s), %.2f s of a %.2f s walk, %zu frames %dx%d at %.0f Hz -> %s\n",
+               setup.scenario.name.c_str(), setup.scenario.path.c_str(), duration, walk.duration(), n_frames, K.width,
+               K.height, sp.camera.rate_hz, o.out.c_str());
+
+  StopSignals signals;
+  std::unique_ptr<io::DatasetWriter> writer = std::make_unique<io::DatasetWriter>(o.out, cam, o.force);
+  writer->setSurfaces(setup.scene.surfaces);
+
+  Ticker imu_tick{sp.imu.rate_hz}, enc_tick{sp.encoders.rate_hz}, lio_tick{sp.lio.rate_hz};
+  Progress progress(n_frames);
+  DepthImage depth;
+  cv::Mat1i labels;
+  for (size_t k = 0; k < n_frames; ++k) {
+    if (signals.stopRequested()) break;
+    const Timestamp t_frame = static_cast<double>(k) / sp.camera.rate_hz;
+    // The high-rate streams up to this frame (each stream has its own file: order across them is free).
+    for (; imu_tick.t() <= t_frame; ++imu_tick.next) {
+      const sim::RobotState s = walk.at(imu_tick.t());
+      ImuSample m;
+      m.t = s.t;
+      // Ideal specific force and rate in the IMU (= base) frame; the sensor model adds noise.
+      m.accel = s.T_world_base.rotation.conjugate() * (s.a_world + Eigen::Vector3d(0, 0, 9.81));
+      m.gyro = s.omega_body;
+      writer->addImu(m);
+    }
+    for (; enc_tick.t() <= t_frame; ++enc_tick.next) {
+      const sim::RobotState s = walk.at(enc_tick.t());
+      writer->addBasePose({s.t, s.T_world_base});
+      writer->addJoints({s.t, s.q, s.dq});
+      writer->addContacts({s.t, s.in_contact});
+    }
+    for (; lio_tick.t() <= t_frame; ++lio_tick.next) {
+      const sim::RobotState s = walk.at(lio_tick.t());
+      writer->addLio({s.t, s.t + sp.lio.latency, s.T_world_base * *cam.T_base_lidar});
+    }
+
+    const sim::RobotState s = walk.at(t_frame);
+    world.forward();
+    const Pose T_world_cam = s.T_world_base * *cam.T_base_camera;
+    renderer.render(world, T_world_cam, K, static_cast<float>(sp.camera.min_range), static_cast<float>(sp.camera.max_range),
+                    depth, &labels);
+    depth.stamp = t_frame;
+    writer->addFrame(depth, &labels);
+    writer->addCameraPose({t_frame, T_world_cam});
+    progress.update(k + 1, t_frame, duration);
+  }
+
+  if (signals.stopRequested()) {
+    const std::string partial = writer->partialDir();
+    const size_t done = writer->frameCount();
+    writer.reset();  // closes the files, leaves <dir>.partial
+    std::fprintf(stderr, "\npolygmap sim record: interrupted after %zu frames; the unfinished data is in %s; %s was not touched\n",
+                 done, partial.c_str(), o.out.c_str());
+    return 130;
+  }
+  progress.update(n_frames, duration, duration, true);
+  writer->finish();
+  std::fprintf(stderr, "polygmap sim record: wrote %zu frames to %s in %.1f s\n", writer->frameCount(), o.out.c_str(),
+               progress.elapsed());
+  return 0;
+}
+
+}  // namespace
+
+void addSimCommands(CLI::App& app) {
+  auto* sim_cmd = app.add_subcommand("sim", "The simulated world: scenes, recordings");
+  sim_cmd->require_subcommand(1);
+
+  {
+    auto* cmd = sim_cmd->add_subcommand("mjcf", "Print a scenario's scene as MJCF (MuJoCo XML)");
+    auto* scenario = new std::string();
+    auto* opts = new ConfigOptions();
+    cmd->add_option("--scenario", *scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml")->required();
+    opts->addTo(*cmd);
+    cmd->callback([scenario, opts] {
+      const SimSetup s = loadSetup(*scenario, opts->files);
+      const std::string xml = sim::toMjcf(s.scene, mjcfOptions(s.config));
+      std::fputs(xml.c_str(), stdout);
+    });
+  }
+  {
+    auto* cmd = sim_cmd->add_subcommand("record", "Run the scripted walk and record a dataset (TUM-style folder)");
+    auto* o = new RecordOptions();
+    cmd->add_option("--scenario", o->scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml")->required();
+    cmd->add_option("--out", o->out, "dataset folder to create (written to <out>.partial, renamed when complete)")->required();
+    cmd->add_option("--config", o->config_files, "YAML file(s) overriding config/default.yaml and the scenario, in order");
+    cmd->add_option("--duration", o->duration, "seconds of simulated time to record (default: the whole walk)");
+    cmd->add_flag("--force", o->force, "replace an existing dataset folder at --out");
+    cmd->callback([o] {
+      const int rc = record(*o);
+      if (rc != 0) std::exit(rc);  // every local of record() is destroyed by now
+    });
+  }
+}
+
+}  // namespace polygmap::apps

@@ -44,10 +44,13 @@ function(polygmap_stage name)
 endfunction()
 
 polygmap_stage(core Eigen3::Eigen polygmap::opencv_core polygmap::opencv_imgproc)
-polygmap_stage(estimation polygmap_core)
+# Leg kinematics from a URDF (estimation only): urdfdom parses it, orocos-kdl solves the chains.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(POLYGMAP_URDF_KDL REQUIRED IMPORTED_TARGET urdfdom orocos-kdl)
+polygmap_stage(estimation polygmap_core PkgConfig::POLYGMAP_URDF_KDL)
 polygmap_stage(perception polygmap_core)
 polygmap_stage(mapping polygmap_core polygmap::polyclipping)
-polygmap_stage(foothold polygmap_core)
+polygmap_stage(foothold polygmap_core polygmap_mapping)
 polygmap_stage(planning polygmap_core)
 polygmap_stage(pipeline polygmap_core)
 # The stages that exist so far (later folders appear as their issues land).

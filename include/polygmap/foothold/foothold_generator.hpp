@@ -1,0 +1,132 @@
+#pragma once
+/// @file Foothold generation from the polygon map (the paper's "Optimal Foothold" section), on
+/// raster images: rasterise each polygon's convex hull at g_res, keep the cells within g_range
+/// of the base, take the highest surface per cell, drop cells above z_foot + g_z, split into
+/// height layers, erode every layer by the foot, and pick p* (nearest the base, higher than
+/// z_foot + delta_foot) and p** (the next higher one).
+///
+/// Frames: the raster is the gravity-aligned base frame "base_yaw" — origin at the base, x along
+/// the robot heading psi_base, y left, z = world z. It equals the paper's base_link when the
+/// base is level and keeps treads horizontal when the torso pitches. Heights are world z.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "polygmap/core/foot.hpp"
+#include "polygmap/core/param_registry.hpp"
+#include "polygmap/core/polygon.hpp"
+#include "polygmap/core/pose.hpp"
+
+namespace polygmap::foothold {
+
+/// Parameters of foothold generation (config section "foothold").
+///
+/// Foot-sized erosion (the default): a foot oriented along the robot heading, centred on any
+/// cell of an eroded layer, lies on cells of that layer with at least `margin_along` ahead and
+/// behind and `margin_across` on each side. The kernel holds every cell whose centre lies within
+/// the rectangle (L/2 + margin_along) x (W/2 + margin_across) (swept over +-yaw_tolerance);
+/// half-sizes ceil(a / g_res) cells. For the KUAVO foot (0.26 x 0.096 m) at 1 cm: 13 cells along
+/// — exactly the reference's 13 erosions — and 8 across (4.8 cm + 3 cm). The along margin is 0
+/// because the paper's 0.28 m tread leaves only 2 cm of play for a 0.26 m sole; the candidate
+/// is instead centred along the heading in its eroded region, which splits that play equally
+/// between toe and heel (1 cm each on a 0.28 m tread). The across margin absorbs lateral
+/// footstep error (treads are wide).
+struct FootholdParams {
+  double g_res = 0.01;        ///< grid resolution g_res, m (paper: 0.01)
+  double g_range = 0.8;       ///< range filter |x|, |y| <= g_range in the base frame, m (paper: 0.8)
+  double g_z = 0.2;           ///< cells above z_foot + g_z are removed, m (paper: 0.2)
+  double delta_foot = 0.04;   ///< Delta_foot: p* must be higher than z_foot + Delta_foot, m (paper: 0.04)
+  /// h_layer: the thickest height layer, m. 0.05 m: a tread (planar, <= 3 deg error over 0.3 m:
+  /// <= 1.6 cm of height spread) always fits in one layer, and it is half the lowest riser
+  /// (0.10 m), so in the paper's floor(z / h_layer) binning two treads never share a layer.
+  double h_layer = 0.05;
+  /// layer_gap: in "gap" layering, a height gap larger than this starts a new layer, m. Any
+  /// riser (>= 0.10 m) separates; duplicate polygons of one tread (< 1 cm apart) do not.
+  double layer_gap = 0.01;
+  /// "gap": layers are height runs cut at gaps > layer_gap (and at h_layer thickness), so one
+  /// tread is one layer whatever its height; "floor": the paper's k = floor(z_base / h_layer).
+  std::string layering = "gap";
+  /// "foot": one erosion by the foot-sized kernel (see above); "square": the reference's
+  /// n_erosion 3x3 erosions (a (2 n + 1)^2 square).
+  std::string erosion = "foot";
+  int n_erosion = 13;              ///< N_erosion for "square" erosion (paper: 13)
+  double margin_along = 0.0;       ///< footstep-error margin ahead of the toe and behind the heel, m
+  double margin_across = 0.03;     ///< footstep-error margin beside the sole, m
+  double yaw_tolerance_deg = 0.0;  ///< foot yaw error about the heading the kernel covers, deg
+  bool centre_along_heading = true;  ///< move p* / p** to the middle of their eroded run along x
+};
+
+void registerParams(const ParamRegistry::Scope& scope, FootholdParams& p);
+
+/// One foothold candidate (p* or p**).
+struct FootholdCandidate {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< sole-rectangle centre on the surface, world, m
+  Eigen::Vector2d position_base = Eigen::Vector2d::Zero();  ///< the same in base_yaw (x fwd, y left), m
+  Eigen::Vector3d nearest_cell = Eigen::Vector3d::Zero();   ///< the paper's p*: the eroded cell nearest the base, world
+  double yaw = 0.0;            ///< foot heading (world) the erosion assumed: the robot heading, rad
+  int layer = -1;              ///< index into FootholdResult::layers
+  double edge_distance = 0.0;  ///< from the candidate to the nearest edge of its layer (tread edge), m
+  double foot_margin = 0.0;    ///< from the foot rectangle to the nearest tread edge (~ +-g_res/2), m
+};
+
+/// One height layer L_k: its height range, cells and the cells left after erosion.
+struct FootholdLayer {
+  double z_min = 0.0, z_max = 0.0;  ///< world z range of its cells, m
+  int cells = 0, eroded_cells = 0;
+  cv::Mat1b mask;    ///< 255 = cell in the layer
+  cv::Mat1b eroded;  ///< 255 = a foot centred here is fully on the layer
+};
+
+/// The result of one foothold generation. Rasters: row = y, column = x of base_yaw, cell (r, c)
+/// centred at ((c - half) g_res, (r - half) g_res).
+struct FootholdResult {
+  std::optional<FootholdCandidate> primary;    ///< p* (empty: "none", see reason)
+  std::optional<FootholdCandidate> secondary;  ///< p**: the next higher candidate
+  double theta_rel = 0.0;   ///< atan2(y(p*) - y_base, x(p*) - x_base) - psi_base in [-pi, pi], rad
+  std::string reason;       ///< empty when p* exists, else why there is no safe foothold
+  double z_foot = 0.0;      ///< lowest sole corner, world z, m
+  Pose T_world_base_yaw;    ///< the raster frame
+  double g_res = 0.01;
+  int half = 0;             ///< raster is (2 half + 1) cells square
+  int polygons_used = 0, polygons_rejected = 0;
+  cv::Mat1f height;         ///< P_max_filtered: highest surface per cell, world z; NaN = none
+  std::vector<FootholdLayer> layers;
+  cv::Mat1b eroded;             ///< P_eroded: union of the eroded layers
+  cv::Mat1b sole_layer;         ///< cells with |z - z_foot| <= Delta_foot
+  cv::Mat1b sole_layer_eroded;  ///< ... eroded separately (where the stance foot can stay)
+
+  bool found() const { return primary.has_value(); }
+  Eigen::Vector2d cellCentre(int row, int col) const { return {(col - half) * g_res, (row - half) * g_res}; }
+};
+
+/// Generates footholds from map polygons (world frame) for a robot at T_world_base whose lowest
+/// sole corner is at z_foot (world z).
+class FootholdGenerator {
+ public:
+  FootholdGenerator(const FootholdParams& params, const FootGeometry& foot);
+
+  /// z_foot given directly (the minimum of the toe and heel heights, world z).
+  FootholdResult generate(const std::vector<Polygon3>& polygons, const Pose& T_world_base, double z_foot) const;
+  /// z_foot = min over the 8 sole corners of both soles (poses of the sole frames in the world).
+  FootholdResult generate(const std::vector<Polygon3>& polygons, const Pose& T_world_base, const Pose& T_world_left_sole,
+                          const Pose& T_world_right_sole) const;
+
+  /// The foot-sized (or square) erosion kernel: 255 where a cell must be in the layer; centre =
+  /// the foot centre; columns along the heading.
+  const cv::Mat1b& kernel() const { return kernel_; }
+
+ private:
+  struct Rect { int dr0, dr1, dc0, dc1; };
+  cv::Mat1b erode(const cv::Mat1b& mask) const;
+
+  FootholdParams params_;
+  FootGeometry foot_;
+  cv::Mat1b kernel_;
+  std::vector<Rect> rects_;  // the kernel as a union of axis-aligned rectangles
+};
+
+}  // namespace polygmap::foothold

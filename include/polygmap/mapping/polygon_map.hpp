@@ -1,0 +1,158 @@
+#pragma once
+/// @file The polygon map: world-frame walkable polygons fused across depth frames (the paper's
+/// "Polygon Map"), with the reference implementation's weaknesses fixed: true-union merging,
+/// height-drift correction, pruning of spurious polygons and a spatial index.
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "polygmap/core/camera.hpp"
+#include "polygmap/core/depth_image.hpp"
+#include "polygmap/core/param_registry.hpp"
+#include "polygmap/core/polygon.hpp"
+#include "polygmap/core/pose.hpp"
+#include "polygmap/mapping/polygon_ops.hpp"
+
+namespace polygmap::mapping {
+
+/// Parameters of the polygon map (config section "mapping").
+struct MapParams {
+  // --- association and merging
+  /// merge_dis_thresh: largest mean height difference over the XY overlap for a frame polygon to
+  /// be the same surface as a map polygon, m. Must exceed the expected height drift per frame
+  /// (3 cm) plus noise and stay below half the lowest riser (0.10 m) so two treads never merge.
+  double merge_dis_thresh = 0.05;
+  double min_overlap_area = 0.002;   ///< smallest XY overlap that associates, m^2
+  double min_overlap_ratio = 0.05;   ///< ... and at least this fraction of the smaller polygon
+  double max_normal_angle_deg = 10;  ///< largest angle between the two planes' normals, deg
+  std::string merge_shape = "union"; ///< "union" (true polygon union) or "convex_hull" (reference)
+  double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
+  int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
+  // --- input rejection
+  double min_area = 0.002;           ///< frame polygons smaller than this are ignored, m^2
+  double max_tilt_deg = 20;          ///< frame polygons steeper than this are not walkable, deg
+  // --- height drift
+  bool correct_drift = true;         ///< estimate and remove each frame's height drift
+  double max_drift = 0.08;           ///< larger drift estimates are clamped to this, m
+  double drift_min_overlap = 0.01;   ///< total associated overlap needed to estimate drift, m^2
+  // --- pruning
+  int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
+  double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
+  double see_through_margin = 0.05;  ///< depth beyond the polygon by more than this = seen through, m
+  double see_through_fraction = 0.6; ///< fraction of the polygon's samples seen through to contradict it
+  int see_through_frames = 3;        ///< consecutive contradicting frames that remove a polygon
+  double drop_radius = 4.0;          ///< polygons farther than this behind the robot are dropped, m
+  int sweep_per_frame = 32;          ///< polygons checked for dropping per frame (amortised)
+  // --- spatial index
+  double index_cell = 0.5;           ///< cell size of the uniform XY grid hash, m
+};
+
+void registerParams(const ParamRegistry::Scope& scope, MapParams& p);
+
+/// One fused surface of the map, in the world frame.
+struct MapPolygon {
+  int id = -1;
+  /// Outline with vertex z on the fused plane; `stamp` = last seen, `id` = the map id, `area` =
+  /// XY area of the outline, `inlier_ratio`/`rms_residual` of the latest observation.
+  Polygon3 polygon;
+  Ring2 outline;              ///< XY outline, CCW
+  int observations = 0;       ///< frames it was seen in
+  Timestamp first_seen = 0.0;
+  Timestamp last_seen = 0.0;
+  double weight = 0.0;        ///< accumulated observed area (plane-averaging weight), m^2
+  int contradictions = 0;     ///< consecutive frames that saw through it
+  bool confirmed = false;     ///< seen in >= confirm_observations frames
+
+  // Book-keeping (spatial index cells, frame it was last touched in, query mark).
+  Eigen::Vector2d bb_min = Eigen::Vector2d::Zero(), bb_max = Eigen::Vector2d::Zero();
+  std::array<int, 4> cells{0, 0, -1, -1};
+  uint64_t last_frame = 0;
+  mutable uint64_t mark = 0;
+};
+
+/// What the camera saw in a frame, for the see-through test: a map polygon whose interior is seen
+/// *beyond* its plane (the measured depth is farther than the polygon) was not really there.
+struct DepthView {
+  Pose T_world_cam;              ///< camera optical frame in the world
+  CameraIntrinsics intrinsics;
+  const DepthImage* depth = nullptr;  ///< must outlive the addFrame call
+  float min_range = 0.25f, max_range = 4.0f;
+};
+
+/// One frame's input: the world polygons perception produced, plus optional context.
+struct MapFrame {
+  Timestamp stamp = 0.0;
+  std::vector<Polygon3> polygons;     ///< world frame, as perception outputs them
+  std::optional<Pose> T_world_base;   ///< robot base pose: enables dropping polygons far behind
+  std::optional<DepthView> view;      ///< enables the see-through contradiction test
+};
+
+/// What one addFrame did.
+struct MapUpdateStats {
+  int input = 0, accepted = 0, rejected = 0;
+  std::array<int, 7> rejected_by{};  ///< indexed by PolygonDefect (None slot = too small)
+  int merged = 0, created = 0;
+  int drift_pairs = 0;
+  double drift = 0.0;                ///< height drift removed from the frame, m (frame z - map z)
+  int removed_unconfirmed = 0, removed_seen_through = 0, removed_far = 0;
+  int candidates_examined = 0;       ///< map polygons looked at (O(nearby) witness)
+};
+
+/// The polygon map (world frame). Each frame: validate, associate by XY overlap and mean height
+/// difference, estimate and remove the frame's height drift (area-weighted least squares, closed
+/// form: delta = sum(A_k d_k) / sum(A_k)), merge (union or convex hull; area-weighted plane),
+/// create new polygons, then prune (unconfirmed timeout, see-through, far behind).
+class PolygonMap {
+ public:
+  explicit PolygonMap(const MapParams& params = {});
+
+  /// Adds one frame. Throws InputError for a non-finite or backwards stamp.
+  MapUpdateStats addFrame(const MapFrame& frame);
+
+  /// The map's polygons (world frame) sorted by id; confirmed ones only unless `all`.
+  std::vector<Polygon3> polygons(bool all = false) const;
+  const std::map<int, MapPolygon>& entries() const { return polys_; }
+  size_t size() const { return polys_.size(); }
+  /// Map polygons whose bounding box meets the XY box (via the spatial index).
+  std::vector<const MapPolygon*> query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
+
+  /// Totals since construction.
+  const MapUpdateStats& totals() const { return totals_; }
+  const MapParams& params() const { return params_; }
+  void clear();
+
+ private:
+  struct Obs;
+  struct Pair;
+  static int64_t cellKey(int ix, int iy) { return (static_cast<int64_t>(ix) << 32) ^ static_cast<uint32_t>(iy); }
+  void indexInsert(MapPolygon& m);
+  void indexErase(const MapPolygon& m);
+  template <class F> void forEachNear(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, F&& f) const;
+  bool associate(const Obs& o, const MapPolygon& m, double max_dz, Pair& out) const;
+  void mergeInto(const Obs& o, std::vector<int> targets, Timestamp stamp);
+  int create(const Obs& o, Timestamp stamp);
+  void setOutline(MapPolygon& m, Ring2 outline);
+  void erase(int id);
+  void seeThrough(const DepthView& v, MapUpdateStats& s);
+  void sweepFar(const Pose& T_world_base, MapUpdateStats& s);
+
+  MapParams params_;
+  std::map<int, MapPolygon> polys_;
+  std::unordered_map<int64_t, std::vector<int>> grid_;
+  std::deque<std::pair<int, Timestamp>> tentative_;  // (id, first seen) in creation order
+  std::unordered_map<int, int> redirect_;            // merged-away id -> surviving id (this frame)
+  MapUpdateStats totals_;
+  int next_id_ = 1;
+  uint64_t frame_ = 0;
+  mutable uint64_t query_mark_ = 0;
+  int sweep_cursor_ = 0;
+  Timestamp last_stamp_ = -1.0;
+};
+
+}  // namespace polygmap::mapping

@@ -1,0 +1,415 @@
+#include "polygmap/foothold/foothold_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include <opencv2/imgproc.hpp>
+
+#include "polygmap/core/error.hpp"
+#include "polygmap/mapping/polygon_ops.hpp"
+
+namespace polygmap::foothold {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+constexpr float kNoData = std::numeric_limits<float>::quiet_NaN();
+}  // namespace
+
+void registerParams(const ParamRegistry::Scope& s, FootholdParams& p) {
+  s.add("g_res", &p.g_res, 0.002, 0.1, "grid resolution g_res, m (paper: 0.01)");
+  s.add("g_range", &p.g_range, 0.1, 5.0, "range filter |x|, |y| <= g_range in the base frame, m (paper: 0.8)");
+  s.add("g_z", &p.g_z, 0.01, 2.0, "cells higher than z_foot + g_z are removed, m (paper: 0.2)");
+  s.add("delta_foot", &p.delta_foot, 0.0, 0.5, "Delta_foot: p* must be higher than z_foot + Delta_foot, m (paper: 0.04)");
+  s.add("h_layer", &p.h_layer, 0.005, 1.0,
+        "h_layer: thickest height layer, m (one tread fits one layer; half the lowest 0.10 m riser)");
+  s.add("layer_gap", &p.layer_gap, 0.001, 0.5, "gap layering: a height gap above this starts a new layer, m");
+  s.add("layering", &p.layering, {"gap", "floor"},
+        "gap: layers cut at height gaps (one tread = one layer); floor: the paper's floor(z_base / h_layer)");
+  s.add("erosion", &p.erosion, {"foot", "square"},
+        "foot: one erosion by the foot rectangle + margins; square: the paper's n_erosion 3x3 erosions");
+  s.add("n_erosion", &p.n_erosion, 0, 200, "N_erosion: 3x3 erosions per layer for square erosion (paper: 13)");
+  s.add("margin_along", &p.margin_along, 0.0, 0.2, "footstep-error margin ahead of the toe and behind the heel, m");
+  s.add("margin_across", &p.margin_across, 0.0, 0.2, "footstep-error margin beside the sole, m");
+  s.add("yaw_tolerance_deg", &p.yaw_tolerance_deg, 0.0, 90.0, "foot yaw error about the robot heading covered by the kernel, deg");
+  s.add("centre_along_heading", &p.centre_along_heading, "move p* / p** to the middle of their eroded run along the heading");
+  s.check([&p] {
+    return p.g_range / p.g_res <= 2000.0 ? std::string() : std::string("foothold.g_range / foothold.g_res must be <= 2000");
+  });
+}
+
+FootholdGenerator::FootholdGenerator(const FootholdParams& params, const FootGeometry& foot) : params_(params), foot_(foot) {
+  if (!(params_.g_res > 0.0) || !(params_.g_range >= params_.g_res)) {
+    throw InputError("FootholdGenerator: needs g_res > 0 and g_range >= g_res");
+  }
+  const double g = params_.g_res;
+  if (params_.erosion == "square") {
+    const int n = std::max(0, params_.n_erosion);
+    kernel_ = cv::Mat1b(2 * n + 1, 2 * n + 1, uchar(255));
+  } else {
+    const double ax = 0.5 * foot_.length + params_.margin_along;
+    const double ay = 0.5 * foot_.width + params_.margin_across;
+    const double tol = params_.yaw_tolerance_deg * kDeg;
+    if (tol <= 0.0) {
+      // Cells whose centres lie in [-ax, ax] x [-ay, ay] plus the first beyond a fractional edge:
+      // the foot then lies inside the hull of cell centres that are all on the layer.
+      const int kx = static_cast<int>(std::ceil(ax / g - 1e-9)), ky = static_cast<int>(std::ceil(ay / g - 1e-9));
+      kernel_ = cv::Mat1b(2 * ky + 1, 2 * kx + 1, uchar(255));
+    } else {
+      // Swept over +-tol in <= 0.5 deg steps; a cell is in when its centre is within one cell
+      // (times sqrt 2, any orientation) of one of the rotated rectangles, plus the chord error
+      // between yaw samples: the foot then lies inside the hull of the kernel's cell centres.
+      const int steps = std::max(1, static_cast<int>(std::ceil(2.0 * tol / (0.5 * kDeg))));
+      const double dth = 2.0 * tol / steps;
+      const double infl = g * std::sqrt(2.0) + std::hypot(ax, ay) * dth * 0.5;
+      const int k = static_cast<int>(std::ceil((std::hypot(ax, ay) + infl) / g));
+      kernel_ = cv::Mat1b(2 * k + 1, 2 * k + 1, uchar(0));
+      for (int dr = -k; dr <= k; ++dr) {
+        for (int dc = -k; dc <= k; ++dc) {
+          const double x = dc * g, y = dr * g;
+          for (int s = 0; s <= steps; ++s) {
+            const double th = -tol + s * dth;
+            const double qx = std::cos(th) * x + std::sin(th) * y, qy = -std::sin(th) * x + std::cos(th) * y;
+            if (std::abs(qx) <= ax + infl && std::abs(qy) <= ay + infl) {
+              kernel_(dr + k, dc + k) = 255;
+              break;
+            }
+          }
+        }
+      }
+    }
+  }
+  // Decompose the kernel into axis-aligned rectangles (runs of rows with the same column span):
+  // erosion by a union of kernels is the intersection of the erosions, and OpenCV erodes by a
+  // rectangle separably, in O(1) per pixel.
+  const int kr = kernel_.rows / 2, kc = kernel_.cols / 2;
+  for (int r = 0; r < kernel_.rows; ++r) {
+    int c0 = -1, c1 = -1;
+    for (int c = 0; c < kernel_.cols; ++c) {
+      if (kernel_(r, c)) {
+        if (c0 < 0) c0 = c;
+        c1 = c;
+      }
+    }
+    if (c0 < 0) continue;
+    for (int c = c0; c <= c1; ++c) kernel_(r, c) = 255;  // rows made convex (conservative)
+    if (!rects_.empty() && rects_.back().dc0 == c0 - kc && rects_.back().dc1 == c1 - kc && rects_.back().dr1 == r - kr - 1) {
+      rects_.back().dr1 = r - kr;
+    } else {
+      rects_.push_back({r - kr, r - kr, c0 - kc, c1 - kc});
+    }
+  }
+}
+
+cv::Mat1b FootholdGenerator::erode(const cv::Mat1b& mask) const {
+  cv::Mat1b out;
+  cv::Mat1b tmp;
+  for (const Rect& r : rects_) {
+    const cv::Mat k = cv::Mat::ones(r.dr1 - r.dr0 + 1, r.dc1 - r.dc0 + 1, CV_8U);
+    // Outside the raster counts as unsupported (nothing is known beyond g_range).
+    cv::erode(mask, out.empty() ? out : tmp, k, cv::Point(-r.dc0, -r.dr0), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    if (!tmp.empty()) cv::bitwise_and(out, tmp, out);
+  }
+  if (out.empty()) out = mask.clone();
+  return out;
+}
+
+FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons, const Pose& T_world_base,
+                                           const Pose& left, const Pose& right) const {
+  double z = std::numeric_limits<double>::infinity();
+  for (const Pose* sole : {&left, &right}) {
+    for (const auto& c : foot_.corners()) z = std::min(z, ((*sole) * c).z());
+  }
+  if (!left.isFinite() || !right.isFinite()) z = std::numeric_limits<double>::quiet_NaN();
+  return generate(polygons, T_world_base, z);
+}
+
+FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons, const Pose& T_world_base,
+                                           double z_foot) const {
+  FootholdResult res;
+  const double g = params_.g_res;
+  res.g_res = g;
+  res.half = static_cast<int>(std::floor(params_.g_range / g + 1e-9));
+  res.z_foot = z_foot;
+  const int n = 2 * res.half + 1;
+  if (!T_world_base.isFinite() || !std::isfinite(z_foot)) {
+    res.reason = "invalid input: non-finite base pose or sole height";
+    return res;
+  }
+  const Eigen::Vector3d b = T_world_base.translation;
+  const double psi = T_world_base.yaw();
+  res.T_world_base_yaw = Pose::fromXYZYaw(b.x(), b.y(), b.z(), psi);
+  const double cs = std::cos(psi), sn = std::sin(psi);
+  const double half = res.half;
+
+  // Steps 1-6: per polygon the XY convex hull H_i (vertex z dropped), the cells of base_yaw
+  // whose centres lie inside it (the paper's grid in the bounding box, kept inside H_i, then
+  // moved to the base frame and range-filtered |x|, |y| <= g_range: sampling straight in base
+  // cells does all three at once), height from the polygon's plane, and the per-cell maximum.
+  res.height = cv::Mat1f(n, n, kNoData);
+  std::vector<Eigen::Vector2d> hull_b;
+  for (const Polygon3& p : polygons) {
+    if (!p.validate().empty() || !(p.normal.z() > 0.1)) {
+      ++res.polygons_rejected;
+      continue;
+    }
+    std::vector<Eigen::Vector2d> pts;
+    pts.reserve(p.vertices.size());
+    for (const auto& v : p.vertices) {
+      const double dx = v.x() - b.x(), dy = v.y() - b.y();
+      pts.emplace_back(cs * dx + sn * dy, -sn * dx + cs * dy);
+    }
+    hull_b = mapping::convexHull(std::move(pts));
+    if (hull_b.size() < 3) {
+      ++res.polygons_rejected;
+      continue;
+    }
+    double ymin = 1e300, ymax = -1e300;
+    for (const auto& q : hull_b) {
+      ymin = std::min(ymin, q.y());
+      ymax = std::max(ymax, q.y());
+    }
+    const int r0 = std::max(0, static_cast<int>(std::ceil(ymin / g + half - 1e-9)));
+    const int r1 = std::min(n - 1, static_cast<int>(std::floor(ymax / g + half + 1e-9)));
+    bool used = false;
+    for (int r = r0; r <= r1; ++r) {
+      const double y = (r - half) * g;
+      double xl = 1e300, xr = -1e300;
+      for (size_t k = 0; k < hull_b.size(); ++k) {
+        const auto& a = hull_b[k];
+        const auto& c = hull_b[(k + 1) % hull_b.size()];
+        if ((a.y() - y) * (c.y() - y) > 0.0) continue;
+        if (a.y() == c.y()) {
+          xl = std::min({xl, a.x(), c.x()});
+          xr = std::max({xr, a.x(), c.x()});
+        } else {
+          const double x = a.x() + (y - a.y()) * (c.x() - a.x()) / (c.y() - a.y());
+          xl = std::min(xl, x);
+          xr = std::max(xr, x);
+        }
+      }
+      if (xl > xr) continue;
+      const int c0 = std::max(0, static_cast<int>(std::ceil(xl / g + half - 1e-9)));
+      const int c1 = std::min(n - 1, static_cast<int>(std::floor(xr / g + half + 1e-9)));
+      float* row = res.height[r];
+      for (int c = c0; c <= c1; ++c) {
+        const double x = (c - half) * g;
+        const float zc = static_cast<float>(p.heightAt(b.x() + cs * x - sn * y, b.y() + sn * x + cs * y));
+        if (!(row[c] >= zc)) row[c] = zc;  // NaN-aware max
+        used = true;
+      }
+    }
+    if (used) ++res.polygons_used;
+  }
+
+  // Step 7-8: z_foot given; remove cells above z_foot + g_z.
+  const float z_cut = static_cast<float>(z_foot + params_.g_z);
+  float zlo = std::numeric_limits<float>::infinity(), zhi = -zlo;
+  int valid = 0;
+  for (int r = 0; r < n; ++r) {
+    float* row = res.height[r];
+    for (int c = 0; c < n; ++c) {
+      if (row[c] > z_cut) row[c] = kNoData;
+      if (std::isnan(row[c])) continue;
+      zlo = std::min(zlo, row[c]);
+      zhi = std::max(zhi, row[c]);
+      ++valid;
+    }
+  }
+  res.eroded = cv::Mat1b(n, n, uchar(0));
+  res.sole_layer = cv::Mat1b(n, n, uchar(0));
+  if (res.polygons_used == 0) {
+    res.reason = "no map polygon within g_range of the base";
+    res.sole_layer_eroded = res.sole_layer.clone();
+    return res;
+  }
+
+  // Step 9: height layers. Either cut at gaps (a histogram of heights at <= 1 mm), or the paper's
+  // k = floor(z_base / h_layer).
+  cv::Mat1i layer_of(n, n, -1);
+  if (valid > 0) {
+    if (params_.layering == "floor") {
+      cv::Mat1i k_of(n, n, 0);
+      std::map<int, int> index;  // floor(z_base / h_layer) -> layer
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < n; ++c) {
+          const float zc = res.height(r, c);
+          if (std::isnan(zc)) continue;
+          k_of(r, c) = static_cast<int>(std::floor((zc - b.z()) / params_.h_layer));
+          index.emplace(k_of(r, c), 0);
+        }
+      }
+      int i = 0;
+      for (auto& kv : index) kv.second = i++;
+      res.layers.resize(index.size());
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < n; ++c) {
+          if (!std::isnan(res.height(r, c))) layer_of(r, c) = index.at(k_of(r, c));
+        }
+      }
+    } else {
+      const double bin = std::max(1e-3, (zhi - zlo) / 200000.0);
+      const int bins = static_cast<int>(std::floor((zhi - zlo) / bin)) + 1;
+      std::vector<int> hist(bins, 0);
+      auto binOf = [&](float zc) { return std::min(bins - 1, static_cast<int>(std::floor((zc - zlo) / bin))); };
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < n; ++c) {
+          if (!std::isnan(res.height(r, c))) ++hist[binOf(res.height(r, c))];
+        }
+      }
+      std::vector<int> layer_of_bin(bins, -1);
+      int start = -1, last = -1;
+      auto close = [&]() {
+        // One run of occupied bins [start, last]; thicker than h_layer -> equal slices.
+        const double thick = (last - start + 1) * bin;
+        const int slices = std::max(1, static_cast<int>(std::ceil(thick / params_.h_layer - 1e-9)));
+        const int first = static_cast<int>(res.layers.size());
+        for (int s = 0; s < slices; ++s) res.layers.push_back({});
+        for (int k = start; k <= last; ++k) {
+          const int s = std::min(slices - 1, static_cast<int>((k - start) * bin / (thick / slices)));
+          layer_of_bin[k] = first + s;
+        }
+      };
+      for (int k = 0; k < bins; ++k) {
+        if (!hist[k]) continue;
+        if (start >= 0 && (k - last - 1) * bin > params_.layer_gap) {
+          close();
+          start = -1;
+        }
+        if (start < 0) start = k;
+        last = k;
+      }
+      if (start >= 0) close();
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < n; ++c) {
+          if (!std::isnan(res.height(r, c))) layer_of(r, c) = layer_of_bin[binOf(res.height(r, c))];
+        }
+      }
+    }
+  }
+  for (auto& L : res.layers) {
+    L.mask = cv::Mat1b(n, n, uchar(0));
+    L.z_min = std::numeric_limits<double>::infinity();
+    L.z_max = -L.z_min;
+  }
+  const float dlo = static_cast<float>(z_foot - params_.delta_foot), dhi = static_cast<float>(z_foot + params_.delta_foot);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const int k = layer_of(r, c);
+      if (k < 0) continue;
+      const float zc = res.height(r, c);
+      FootholdLayer& L = res.layers[k];
+      L.mask(r, c) = 255;
+      ++L.cells;
+      L.z_min = std::min(L.z_min, static_cast<double>(zc));
+      L.z_max = std::max(L.z_max, static_cast<double>(zc));
+      if (zc >= dlo && zc <= dhi) res.sole_layer(r, c) = 255;
+    }
+  }
+  res.layers.erase(std::remove_if(res.layers.begin(), res.layers.end(), [](const FootholdLayer& L) { return L.cells == 0; }),
+                   res.layers.end());
+  // Re-index after dropping empty slices.
+  layer_of.setTo(-1);
+  for (size_t k = 0; k < res.layers.size(); ++k) layer_of.setTo(static_cast<int>(k), res.layers[k].mask);
+
+  // Step 10: erode each layer by the foot (or N_erosion 3x3), P_eroded = union; the sole-height
+  // layer eroded on its own.
+  for (auto& L : res.layers) {
+    L.eroded = erode(L.mask);
+    L.eroded_cells = cv::countNonZero(L.eroded);
+    cv::bitwise_or(res.eroded, L.eroded, res.eroded);
+  }
+  res.sole_layer_eroded = erode(res.sole_layer);
+
+  // Step 11: p* = the eroded cell nearest the base with z > z_foot + Delta_foot; p** = the nearest
+  // one in a higher layer with z > z(p*) + Delta_foot.
+  const int ctr = res.half;
+  auto nearest = [&](float z_min, int min_layer, int& br, int& bc) {
+    long best = std::numeric_limits<long>::max();
+    br = bc = -1;
+    for (int r = 0; r < n; ++r) {
+      const uchar* e = res.eroded[r];
+      for (int c = 0; c < n; ++c) {
+        if (!e[c] || !(res.height(r, c) > z_min) || layer_of(r, c) < min_layer) continue;
+        const long d = static_cast<long>(r - ctr) * (r - ctr) + static_cast<long>(c - ctr) * (c - ctr);
+        if (d < best || (d == best && std::abs(r - ctr) < std::abs(br - ctr))) {
+          best = d;
+          br = r;
+          bc = c;
+        }
+      }
+    }
+    return br >= 0;
+  };
+  auto makeCandidate = [&](int r, int c) {
+    FootholdCandidate cand;
+    const int k = layer_of(r, c);
+    cand.layer = k;
+    const FootholdLayer& L = res.layers[k];
+    auto toWorld = [&](double x, double y, double zc) {
+      return Eigen::Vector3d(b.x() + cs * x - sn * y, b.y() + sn * x + cs * y, zc);
+    };
+    const Eigen::Vector2d cell = res.cellCentre(r, c);
+    cand.nearest_cell = toWorld(cell.x(), cell.y(), res.height(r, c));
+    double x = cell.x();
+    int cc = c;
+    if (params_.centre_along_heading) {
+      int c0 = c, c1 = c;
+      while (c0 > 0 && L.eroded(r, c0 - 1)) --c0;
+      while (c1 < n - 1 && L.eroded(r, c1 + 1)) ++c1;
+      x = (0.5 * (c0 + c1) - half) * g;
+      cc = (c0 + c1) / 2;
+    }
+    cand.position_base = Eigen::Vector2d(x, cell.y());
+    cand.position = toWorld(x, cell.y(), res.height(r, cc));
+    cand.yaw = psi;
+    // Clearance from the distance transform of the layer (raster limits are not tread edges):
+    // distance to the nearest cell centre outside the layer, minus half a cell.
+    cv::Mat1b padded;
+    cv::copyMakeBorder(L.mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+    cv::Mat1f dt;
+    cv::distanceTransform(padded, dt, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    auto dtAt = [&](double xb, double yb) {
+      const double fc = xb / g + half + 1.0, fr = yb / g + half + 1.0;  // +1: padding
+      const int c0 = static_cast<int>(std::floor(fc)), r0 = static_cast<int>(std::floor(fr));
+      if (c0 < 0 || r0 < 0 || c0 + 1 >= dt.cols || r0 + 1 >= dt.rows) return 0.0;
+      const double tx = fc - c0, ty = fr - r0;
+      return (1 - ty) * ((1 - tx) * dt(r0, c0) + tx * dt(r0, c0 + 1)) + ty * ((1 - tx) * dt(r0 + 1, c0) + tx * dt(r0 + 1, c0 + 1));
+    };
+    cand.edge_distance = dtAt(x, cell.y()) * g - 0.5 * g;
+    const double ax = 0.5 * foot_.length, ay = 0.5 * foot_.width;
+    double m = std::numeric_limits<double>::infinity();
+    const int sx = std::max(2, static_cast<int>(std::ceil(2 * ax / (0.5 * g)))), sy = std::max(2, static_cast<int>(std::ceil(2 * ay / (0.5 * g))));
+    for (int i = 0; i <= sx; ++i) {
+      const double px = x - ax + 2 * ax * i / sx;
+      m = std::min({m, dtAt(px, cell.y() - ay), dtAt(px, cell.y() + ay)});
+    }
+    for (int i = 0; i <= sy; ++i) {
+      const double py = cell.y() - ay + 2 * ay * i / sy;
+      m = std::min({m, dtAt(x - ax, py), dtAt(x + ax, py)});
+    }
+    cand.foot_margin = m * g - 0.5 * g;
+    return cand;
+  };
+
+  int r1 = -1, c1 = -1;
+  if (!nearest(static_cast<float>(z_foot + params_.delta_foot), 0, r1, c1)) {
+    bool higher = false;
+    for (const auto& L : res.layers) higher = higher || L.z_max > z_foot + params_.delta_foot;
+    if (valid == 0) res.reason = "every surface within g_range is higher than z_foot + g_z";
+    else if (!higher) res.reason = "no surface higher than z_foot + delta_foot (and at most z_foot + g_z) within g_range";
+    else res.reason = "higher surfaces exist, but none fits the foot with its margins after erosion";
+    return res;
+  }
+  res.primary = makeCandidate(r1, c1);
+  const Eigen::Vector3d d = res.primary->position - b;
+  res.theta_rel = wrapAngle(std::atan2(d.y(), d.x()) - psi);
+  int r2 = -1, c2 = -1;
+  if (nearest(static_cast<float>(res.height(r1, c1) + params_.delta_foot), layer_of(r1, c1) + 1, r2, c2)) {
+    res.secondary = makeCandidate(r2, c2);
+  }
+  return res;
+}
+
+}  // namespace polygmap::foothold

@@ -1,0 +1,475 @@
+#include "polygmap/mapping/polygon_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "polygmap/core/error.hpp"
+
+namespace polygmap::mapping {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+double planeHeight(const Eigen::Vector3d& n, double d, const Eigen::Vector2d& xy) {
+  return (d - n.x() * xy.x() - n.y() * xy.y()) / n.z();
+}
+
+// Gradient of the plane height z(x, y).
+Eigen::Vector2d planeSlope(const Eigen::Vector3d& n) { return Eigen::Vector2d(-n.x() / n.z(), -n.y() / n.z()); }
+
+bool boxesMeet(const Eigen::Vector2d& alo, const Eigen::Vector2d& ahi, const Eigen::Vector2d& blo, const Eigen::Vector2d& bhi) {
+  return alo.x() <= bhi.x() && blo.x() <= ahi.x() && alo.y() <= bhi.y() && blo.y() <= ahi.y();
+}
+}  // namespace
+
+void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
+  s.add("merge_dis_thresh", &p.merge_dis_thresh, 0.001, 0.5,
+        "largest mean height difference over the XY overlap to associate, m (> drift + noise, < half the lowest riser)");
+  s.add("min_overlap_area", &p.min_overlap_area, 0.0, 1.0, "smallest XY overlap that associates, m^2");
+  s.add("min_overlap_ratio", &p.min_overlap_ratio, 0.0, 1.0, "smallest XY overlap as a fraction of the smaller polygon");
+  s.add("max_normal_angle_deg", &p.max_normal_angle_deg, 0.0, 90.0, "largest angle between associated planes' normals, deg");
+  s.add("merge_shape", &p.merge_shape, {"union", "convex_hull"},
+        "merged outline: true polygon union, or the reference's convex hull");
+  s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
+  s.add("max_weight_frames", &p.max_weight_frames, 1, 100000, "a map plane weighs at most this many frames of its area");
+  s.add("min_area", &p.min_area, 0.0, 10.0, "frame polygons smaller than this are ignored, m^2");
+  s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 89.0, "frame polygons steeper than this are not walkable, deg");
+  s.add("correct_drift", &p.correct_drift, "estimate and remove each frame's height drift (area-weighted least squares)");
+  s.add("max_drift", &p.max_drift, 0.0, 1.0, "drift estimates are clamped to +-this, m");
+  s.add("drift_min_overlap", &p.drift_min_overlap, 0.0, 10.0, "total associated overlap needed to estimate drift, m^2");
+  const auto pr = s.scope("prune");
+  pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
+  pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");
+  pr.add("see_through_margin", &p.see_through_margin, 0.001, 1.0, "measured depth beyond a polygon by more than this sees through it, m");
+  pr.add("see_through_fraction", &p.see_through_fraction, 0.0, 1.0, "fraction of a polygon's samples seen through that contradicts it");
+  pr.add("see_through_frames", &p.see_through_frames, 1, 1000, "consecutive contradicting frames that remove a polygon");
+  pr.add("drop_radius", &p.drop_radius, 0.1, 1000.0, "polygons farther than this behind the robot are dropped, m");
+  pr.add("sweep_per_frame", &p.sweep_per_frame, 1, 100000, "polygons checked for dropping per frame (amortised sweep)");
+  s.add("index_cell", &p.index_cell, 0.05, 10.0, "cell size of the uniform XY grid hash (spatial index), m");
+}
+
+// A validated frame polygon (plane normalised, outline CCW).
+struct PolygonMap::Obs {
+  Ring2 ring;
+  Eigen::Vector3d n;
+  double d = 0.0;
+  double area = 0.0;
+  Eigen::Vector2d lo, hi;
+  const Polygon3* src = nullptr;
+};
+
+struct PolygonMap::Pair {
+  int map_id = -1;
+  double area = 0.0;   // XY overlap area
+  double dz = 0.0;     // mean height difference over the overlap, frame - map
+};
+
+PolygonMap::PolygonMap(const MapParams& params) : params_(params) {
+  if (!(params_.index_cell > 0.0)) throw InputError("PolygonMap: mapping.index_cell must be > 0");
+}
+
+void PolygonMap::clear() {
+  polys_.clear();
+  grid_.clear();
+  tentative_.clear();
+  redirect_.clear();
+  totals_ = {};
+  next_id_ = 1;
+  last_stamp_ = -1.0;
+}
+
+void PolygonMap::indexInsert(MapPolygon& m) {
+  const double c = params_.index_cell;
+  m.cells = {static_cast<int>(std::floor(m.bb_min.x() / c)), static_cast<int>(std::floor(m.bb_min.y() / c)),
+             static_cast<int>(std::floor(m.bb_max.x() / c)), static_cast<int>(std::floor(m.bb_max.y() / c))};
+  for (int ix = m.cells[0]; ix <= m.cells[2]; ++ix) {
+    for (int iy = m.cells[1]; iy <= m.cells[3]; ++iy) grid_[cellKey(ix, iy)].push_back(m.id);
+  }
+}
+
+void PolygonMap::indexErase(const MapPolygon& m) {
+  for (int ix = m.cells[0]; ix <= m.cells[2]; ++ix) {
+    for (int iy = m.cells[1]; iy <= m.cells[3]; ++iy) {
+      auto it = grid_.find(cellKey(ix, iy));
+      if (it == grid_.end()) continue;
+      auto& v = it->second;
+      v.erase(std::remove(v.begin(), v.end(), m.id), v.end());
+      if (v.empty()) grid_.erase(it);
+    }
+  }
+}
+
+template <class F>
+void PolygonMap::forEachNear(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, F&& f) const {
+  const double c = params_.index_cell;
+  const int x0 = static_cast<int>(std::floor(lo.x() / c)), y0 = static_cast<int>(std::floor(lo.y() / c));
+  const int x1 = static_cast<int>(std::floor(hi.x() / c)), y1 = static_cast<int>(std::floor(hi.y() / c));
+  const uint64_t mark = ++query_mark_;
+  for (int ix = x0; ix <= x1; ++ix) {
+    for (int iy = y0; iy <= y1; ++iy) {
+      auto it = grid_.find(cellKey(ix, iy));
+      if (it == grid_.end()) continue;
+      for (int id : it->second) {
+        const MapPolygon& m = polys_.at(id);
+        if (m.mark == mark) continue;
+        m.mark = mark;
+        if (boxesMeet(lo, hi, m.bb_min, m.bb_max)) f(m);
+      }
+    }
+  }
+}
+
+std::vector<const MapPolygon*> PolygonMap::query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const {
+  std::vector<const MapPolygon*> out;
+  forEachNear(lo, hi, [&](const MapPolygon& m) { out.push_back(&m); });
+  return out;
+}
+
+bool PolygonMap::associate(const Obs& o, const MapPolygon& m, double max_dz, Pair& out) const {
+  if (!boxesMeet(o.lo, o.hi, m.bb_min, m.bb_max)) return false;
+  const Eigen::Vector3d& mn = m.polygon.normal;
+  if (o.n.dot(mn) < std::cos(params_.max_normal_angle_deg * kDeg)) return false;
+  // Cheap reject before Clipper: the height difference is linear in (x, y); bound it over the
+  // intersection of the bounding boxes.
+  const Eigen::Vector2d lo = o.lo.cwiseMax(m.bb_min), hi = o.hi.cwiseMin(m.bb_max);
+  const Eigen::Vector2d mid = 0.5 * (lo + hi);
+  const double dz_mid = planeHeight(o.n, o.d, mid) - planeHeight(mn, m.polygon.offset, mid);
+  const Eigen::Vector2d g = planeSlope(o.n) - planeSlope(mn);
+  const double spread = 0.5 * (std::abs(g.x()) * (hi.x() - lo.x()) + std::abs(g.y()) * (hi.y() - lo.y()));
+  if (std::abs(dz_mid) - spread > max_dz) return false;
+  const Overlap ov = intersectXY(o.ring, m.outline);
+  const double need = std::max(params_.min_overlap_area, params_.min_overlap_ratio * std::min(o.area, m.polygon.area));
+  if (ov.area <= 0.0 || ov.area < need) return false;
+  // Mean of a linear function over a region = its value at the region's centroid (exact).
+  const double dz = planeHeight(o.n, o.d, ov.centroid) - planeHeight(mn, m.polygon.offset, ov.centroid);
+  if (std::abs(dz) > max_dz) return false;
+  out.map_id = m.id;
+  out.area = ov.area;
+  out.dz = dz;
+  return true;
+}
+
+void PolygonMap::setOutline(MapPolygon& m, Ring2 outline) {
+  m.outline = std::move(outline);
+  m.bb_min = Eigen::Vector2d::Constant(1e300);
+  m.bb_max = Eigen::Vector2d::Constant(-1e300);
+  m.polygon.vertices.clear();
+  for (const auto& v : m.outline) {
+    m.bb_min = m.bb_min.cwiseMin(v);
+    m.bb_max = m.bb_max.cwiseMax(v);
+    m.polygon.vertices.emplace_back(v.x(), v.y(), planeHeight(m.polygon.normal, m.polygon.offset, v));
+  }
+  m.polygon.area = std::abs(signedArea(m.outline));
+}
+
+int PolygonMap::create(const Obs& o, Timestamp stamp) {
+  MapPolygon m;
+  m.id = next_id_++;
+  m.polygon = *o.src;
+  m.polygon.normal = o.n;
+  m.polygon.offset = o.d;
+  m.polygon.id = m.id;
+  m.polygon.stamp = stamp;
+  m.observations = 1;
+  m.first_seen = m.last_seen = stamp;
+  m.weight = o.area;
+  m.last_frame = frame_;
+  m.confirmed = params_.confirm_observations <= 1;
+  setOutline(m, params_.merge_shape == "convex_hull" ? convexHull(o.ring) : o.ring);
+  auto& ref = polys_.emplace(m.id, std::move(m)).first->second;
+  indexInsert(ref);
+  if (!ref.confirmed) tentative_.emplace_back(ref.id, stamp);
+  return ref.id;
+}
+
+void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp stamp) {
+  std::sort(targets.begin(), targets.end());
+  targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+  MapPolygon& t = polys_.at(targets.front());
+  // Outline: union (or hull) of the frame polygon and every associated map polygon.
+  std::vector<const Ring2*> rings{&o.ring};
+  for (int id : targets) rings.push_back(&polys_.at(id).outline);
+  Ring2 outline;
+  if (params_.merge_shape == "convex_hull") {
+    std::vector<Eigen::Vector2d> pts;
+    for (const Ring2* r : rings) pts.insert(pts.end(), r->begin(), r->end());
+    outline = convexHull(std::move(pts));
+  } else {
+    outline = unionXY(rings, params_.simplify_distance);
+  }
+  if (outline.size() < 3) return;  // numerically empty union: keep the map as it is
+  // Plane: area-weighted mean of normals, and of heights at the merged centroid. A map plane's
+  // weight is its accumulated observed area, capped so the map keeps adapting.
+  const Eigen::Vector2d c = ringCentroid(outline);
+  Eigen::Vector3d n_sum = o.area * o.n;
+  double w_sum = o.area, h_sum = o.area * planeHeight(o.n, o.d, c);
+  int observations = 0;
+  Timestamp first = stamp;
+  double weight = o.area;
+  bool seen_this_frame = false;
+  for (int id : targets) {
+    const MapPolygon& m = polys_.at(id);
+    const double w = std::min(m.weight, params_.max_weight_frames * m.polygon.area);
+    n_sum += w * m.polygon.normal;
+    h_sum += w * planeHeight(m.polygon.normal, m.polygon.offset, c);
+    w_sum += w;
+    observations = std::max(observations, m.observations);
+    seen_this_frame = seen_this_frame || m.last_frame == frame_;
+    first = std::min(first, m.first_seen);
+    weight += m.weight;
+  }
+  const Eigen::Vector3d n = n_sum.normalized();
+  const double h = h_sum / w_sum;
+  for (size_t k = 1; k < targets.size(); ++k) {
+    redirect_[targets[k]] = t.id;
+    erase(targets[k]);
+  }
+  indexErase(t);
+  t.polygon.normal = n;
+  t.polygon.offset = n.dot(Eigen::Vector3d(c.x(), c.y(), h));
+  t.polygon.stamp = stamp;
+  t.polygon.inlier_ratio = o.src->inlier_ratio;
+  t.polygon.rms_residual = o.src->rms_residual;
+  t.observations = observations + (seen_this_frame ? 0 : 1);  // one observation per frame
+  t.first_seen = first;
+  t.last_seen = stamp;
+  t.weight = weight;
+  t.contradictions = 0;
+  t.last_frame = frame_;
+  t.confirmed = t.confirmed || t.observations >= params_.confirm_observations;
+  setOutline(t, std::move(outline));
+  indexInsert(t);
+}
+
+void PolygonMap::erase(int id) {
+  auto it = polys_.find(id);
+  if (it == polys_.end()) return;
+  indexErase(it->second);
+  polys_.erase(it);
+}
+
+MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
+  if (!std::isfinite(frame.stamp)) throw InputError("PolygonMap::addFrame: non-finite frame stamp");
+  if (frame.stamp + 1e-9 < last_stamp_) {
+    throw InputError("PolygonMap::addFrame: stamp " + std::to_string(frame.stamp) + " is before the previous frame's " +
+                     std::to_string(last_stamp_));
+  }
+  last_stamp_ = frame.stamp;
+  ++frame_;
+  redirect_.clear();
+  MapUpdateStats s;
+  s.input = static_cast<int>(frame.polygons.size());
+
+  // 1. Validate and normalise (unit normal pointing up, CCW outline).
+  std::vector<Obs> obs;
+  obs.reserve(frame.polygons.size());
+  for (const Polygon3& p : frame.polygons) {
+    const PolygonDefect defect = checkPolygon(p, params_.max_tilt_deg * kDeg);
+    if (defect != PolygonDefect::None) {
+      ++s.rejected;
+      ++s.rejected_by[static_cast<int>(defect)];
+      continue;
+    }
+    Obs o;
+    o.ring = projectXY(p);
+    if (signedArea(o.ring) < 0.0) std::reverse(o.ring.begin(), o.ring.end());
+    o.area = signedArea(o.ring);
+    if (o.area < params_.min_area) {
+      ++s.rejected;
+      ++s.rejected_by[static_cast<int>(PolygonDefect::None)];
+      continue;
+    }
+    const double nn = p.normal.norm();
+    o.n = p.normal / nn;
+    o.d = p.offset / nn;
+    if (o.n.z() < 0.0) {
+      o.n = -o.n;
+      o.d = -o.d;
+    }
+    o.lo = o.hi = o.ring.front();
+    for (const auto& v : o.ring) {
+      o.lo = o.lo.cwiseMin(v);
+      o.hi = o.hi.cwiseMax(v);
+    }
+    o.src = &p;
+    obs.push_back(std::move(o));
+  }
+  s.accepted = static_cast<int>(obs.size());
+
+  // 2. Associate with the map as it was before this frame.
+  std::vector<std::vector<Pair>> pairs(obs.size());
+  for (size_t i = 0; i < obs.size(); ++i) {
+    forEachNear(obs[i].lo, obs[i].hi, [&](const MapPolygon& m) {
+      ++s.candidates_examined;
+      Pair pr;
+      if (associate(obs[i], m, params_.merge_dis_thresh, pr)) pairs[i].push_back(pr);
+    });
+  }
+
+  // 3. Height drift: minimise sum_k A_k (d_k - delta)^2 over all associated pairs, so
+  //    delta = sum A_k d_k / sum A_k; one re-estimate without pairs farther than half the
+  //    threshold from the first estimate (a neighbour tread at the edge of the gate).
+  if (params_.correct_drift) {
+    auto estimate = [&](double centre, double gate, int& count) {
+      double wa = 0.0, wd = 0.0;
+      count = 0;
+      for (const auto& v : pairs) {
+        for (const auto& pr : v) {
+          if (std::abs(pr.dz - centre) > gate) continue;
+          wa += pr.area;
+          wd += pr.area * pr.dz;
+          ++count;
+        }
+      }
+      return wa >= std::max(params_.drift_min_overlap, 1e-12) ? std::optional<double>(wd / wa) : std::nullopt;
+    };
+    int count = 0;
+    if (auto d0 = estimate(0.0, params_.merge_dis_thresh, count)) {
+      auto d1 = estimate(*d0, 0.5 * params_.merge_dis_thresh, count);
+      const double delta = std::clamp(d1 ? *d1 : *d0, -params_.max_drift, params_.max_drift);
+      s.drift = delta;
+      s.drift_pairs = count;
+      // Shift the frame by -delta in z: n . (p + delta e_z) = d  =>  d' = d - delta n_z.
+      for (auto& o : obs) o.d -= delta * o.n.z();
+      for (auto& v : pairs) {
+        for (auto& pr : v) pr.dz -= delta;
+      }
+    }
+  }
+
+  // 4. Merge or create, one frame polygon at a time (a polygon can join several map polygons,
+  //    which are then fused; polygons created earlier in this frame are candidates too).
+  const int first_new_id = next_id_;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    std::vector<int> targets;
+    for (const auto& pr : pairs[i]) {
+      if (std::abs(pr.dz) > params_.merge_dis_thresh) continue;
+      int id = pr.map_id;
+      while (redirect_.count(id)) id = redirect_.at(id);
+      if (polys_.count(id)) targets.push_back(id);
+    }
+    forEachNear(obs[i].lo, obs[i].hi, [&](const MapPolygon& m) {
+      if (m.id < first_new_id) return;
+      Pair pr;
+      if (associate(obs[i], m, params_.merge_dis_thresh, pr)) targets.push_back(m.id);
+    });
+    if (targets.empty()) {
+      create(obs[i], frame.stamp);
+      ++s.created;
+    } else {
+      mergeInto(obs[i], targets, frame.stamp);
+      ++s.merged;
+    }
+  }
+
+  // 5. Pruning: see-through contradictions, unconfirmed timeout, far behind the robot.
+  if (frame.view && frame.view->depth && !frame.view->depth->empty()) seeThrough(*frame.view, s);
+  while (!tentative_.empty() && tentative_.front().second + params_.confirm_timeout < frame.stamp) {
+    auto it = polys_.find(tentative_.front().first);
+    if (it != polys_.end() && !it->second.confirmed) {
+      erase(it->first);
+      ++s.removed_unconfirmed;
+    }
+    tentative_.pop_front();
+  }
+  if (frame.T_world_base) sweepFar(*frame.T_world_base, s);
+
+  // Totals.
+  totals_.input += s.input;
+  totals_.accepted += s.accepted;
+  totals_.rejected += s.rejected;
+  for (size_t k = 0; k < s.rejected_by.size(); ++k) totals_.rejected_by[k] += s.rejected_by[k];
+  totals_.merged += s.merged;
+  totals_.created += s.created;
+  totals_.drift_pairs += s.drift_pairs;
+  totals_.drift = s.drift;  // the latest frame's
+  totals_.removed_unconfirmed += s.removed_unconfirmed;
+  totals_.removed_seen_through += s.removed_seen_through;
+  totals_.removed_far += s.removed_far;
+  totals_.candidates_examined += s.candidates_examined;
+  return s;
+}
+
+void PolygonMap::seeThrough(const DepthView& v, MapUpdateStats& s) {
+  const DepthImage& img = *v.depth;
+  if (img.width() != v.intrinsics.width || img.height() != v.intrinsics.height) {
+    throw InputError("PolygonMap::addFrame: depth view is " + std::to_string(img.width()) + "x" +
+                     std::to_string(img.height()) + " but the intrinsics say " + std::to_string(v.intrinsics.width) +
+                     "x" + std::to_string(v.intrinsics.height));
+  }
+  const Pose T_cam_world = v.T_world_cam.inverse();
+  const Eigen::Vector2d cam(v.T_world_cam.translation.x(), v.T_world_cam.translation.y());
+  const Eigen::Vector2d r = Eigen::Vector2d::Constant(v.max_range);
+  std::vector<int> remove;
+  forEachNear(cam - r, cam + r, [&](const MapPolygon& cm) {
+    if (cm.last_frame == frame_) return;  // observed in this frame
+    MapPolygon& m = const_cast<MapPolygon&>(cm);
+    // Samples: the centroid and points 60% of the way to the vertices (clear of the edges,
+    // where a ray grazing the tread's nose legitimately sees the floor beyond).
+    const Eigen::Vector2d c = ringCentroid(m.outline);
+    int through = 0, support = 0;
+    const size_t n = m.outline.size();
+    const size_t stride = std::max<size_t>(1, n / 12);
+    auto test = [&](const Eigen::Vector2d& xy) {
+      const Eigen::Vector3d pw(xy.x(), xy.y(), planeHeight(m.polygon.normal, m.polygon.offset, xy));
+      const Eigen::Vector3d pc = T_cam_world * pw;
+      if (pc.z() < v.min_range || pc.z() > v.max_range) return;
+      const Eigen::Vector2d px = v.intrinsics.project(pc);
+      const int u = static_cast<int>(std::lround(px.x())), w = static_cast<int>(std::lround(px.y()));
+      if (u < 0 || w < 0 || u >= img.width() || w >= img.height()) return;
+      const float z = img.depth(w, u);
+      if (!DepthImage::isValid(z, v.min_range, v.max_range)) return;
+      if (z > pc.z() + params_.see_through_margin) ++through;
+      else if (z >= pc.z() - params_.see_through_margin) ++support;
+      // else: something nearer occludes the polygon, no evidence either way
+    };
+    test(c);
+    for (size_t k = 0; k < n; k += stride) test(c + 0.6 * (m.outline[k] - c));
+    if (through + support < 3) return;
+    if (through >= params_.see_through_fraction * (through + support)) {
+      if (++m.contradictions >= params_.see_through_frames) remove.push_back(m.id);
+    } else {
+      m.contradictions = 0;
+    }
+  });
+  for (int id : remove) {
+    erase(id);
+    ++s.removed_seen_through;
+  }
+}
+
+void PolygonMap::sweepFar(const Pose& T_world_base, MapUpdateStats& s) {
+  if (polys_.empty()) return;
+  const Eigen::Vector2d b(T_world_base.translation.x(), T_world_base.translation.y());
+  const double yaw = T_world_base.yaw();
+  const Eigen::Vector2d heading(std::cos(yaw), std::sin(yaw));
+  auto it = polys_.lower_bound(sweep_cursor_);
+  for (int k = 0; k < params_.sweep_per_frame && !polys_.empty(); ++k) {
+    if (it == polys_.end()) it = polys_.begin();
+    const MapPolygon& m = it->second;
+    // Distance from the base to the polygon's bounding box, and whether it lies behind.
+    const Eigen::Vector2d nearest = b.cwiseMax(m.bb_min).cwiseMin(m.bb_max);
+    const bool behind = (0.5 * (m.bb_min + m.bb_max) - b).dot(heading) < 0.0;
+    if (behind && (nearest - b).norm() > params_.drop_radius) {
+      const int id = it->first;
+      ++it;
+      erase(id);
+      ++s.removed_far;
+    } else {
+      ++it;
+    }
+    if (static_cast<size_t>(k + 1) >= polys_.size() + s.removed_far) break;
+  }
+  sweep_cursor_ = it == polys_.end() ? 0 : it->first;
+}
+
+std::vector<Polygon3> PolygonMap::polygons(bool all) const {
+  std::vector<Polygon3> out;
+  out.reserve(polys_.size());
+  for (const auto& [id, m] : polys_) {
+    if (all || m.confirmed) out.push_back(m.polygon);
+  }
+  return out;
+}
+
+}  // namespace polygmap::mapping

@@ -1,0 +1,215 @@
+#include "polygmap/mapping/polygon_ops.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <polyclipping/clipper.hpp>
+
+namespace polygmap::mapping {
+
+namespace {
+
+ClipperLib::Path toPath(const Ring2& r) {
+  ClipperLib::Path p;
+  p.reserve(r.size());
+  for (const auto& v : r) {
+    p.emplace_back(static_cast<ClipperLib::cInt>(std::llround(v.x() * kClipperScale)),
+                   static_cast<ClipperLib::cInt>(std::llround(v.y() * kClipperScale)));
+  }
+  if (!ClipperLib::Orientation(p)) ClipperLib::ReversePath(p);  // union/intersection need CCW
+  return p;
+}
+
+Ring2 fromPath(const ClipperLib::Path& p) {
+  Ring2 r;
+  r.reserve(p.size());
+  for (const auto& q : p) r.emplace_back(static_cast<double>(q.X) / kClipperScale, static_cast<double>(q.Y) / kClipperScale);
+  return r;
+}
+
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+int sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+bool onSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) && std::min(a.y(), b.y()) <= p.y() &&
+         p.y() <= std::max(a.y(), b.y());
+}
+
+// Closed segments [a,b] and [c,d] share a point.
+bool segmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+  const int d1 = sign(cross(c, d, a)), d2 = sign(cross(c, d, b));
+  const int d3 = sign(cross(a, b, c)), d4 = sign(cross(a, b, d));
+  if (d1 * d2 < 0 && d3 * d4 < 0) return true;
+  if (d1 == 0 && onSegment(c, d, a)) return true;
+  if (d2 == 0 && onSegment(c, d, b)) return true;
+  if (d3 == 0 && onSegment(a, b, c)) return true;
+  if (d4 == 0 && onSegment(a, b, d)) return true;
+  return false;
+}
+
+double ringArea(const Ring2& r) { return signedArea(r); }
+
+}  // namespace
+
+Ring2 projectXY(const Polygon3& p) {
+  Ring2 r;
+  r.reserve(p.vertices.size());
+  for (const auto& v : p.vertices) r.emplace_back(v.x(), v.y());
+  return r;
+}
+
+const char* toString(PolygonDefect d) {
+  switch (d) {
+    case PolygonDefect::None: return "ok";
+    case PolygonDefect::TooFewVertices: return "fewer than 3 vertices";
+    case PolygonDefect::NonFinite: return "non-finite vertex or plane";
+    case PolygonDefect::Collinear: return "zero area (collinear vertices)";
+    case PolygonDefect::SelfIntersecting: return "self-intersecting outline";
+    case PolygonDefect::TooSteep: return "plane too steep to walk on";
+  }
+  return "unknown";
+}
+
+PolygonDefect checkPolygon(const Polygon3& p, double max_tilt_rad) {
+  if (p.vertices.size() < 3) return PolygonDefect::TooFewVertices;
+  for (const auto& v : p.vertices) {
+    if (!v.allFinite()) return PolygonDefect::NonFinite;
+  }
+  if (!p.normal.allFinite() || !std::isfinite(p.offset)) return PolygonDefect::NonFinite;
+  const double nn = p.normal.norm();
+  if (nn < 1e-9) return PolygonDefect::NonFinite;
+  const Ring2 r = projectXY(p);
+  double extent = 0.0;
+  for (const auto& v : r) extent = std::max(extent, (v - r.front()).norm());
+  // Zero area relative to the polygon's size: |area| below (1e-6 * extent)^2-ish slivers.
+  if (std::abs(ringArea(r)) <= std::max(1e-10, 1e-6 * extent * extent)) return PolygonDefect::Collinear;
+  if (!isSimpleRing(r)) return PolygonDefect::SelfIntersecting;
+  if (p.normal.z() / nn < std::cos(max_tilt_rad)) return PolygonDefect::TooSteep;
+  return PolygonDefect::None;
+}
+
+bool isSimpleRing(const Ring2& in) {
+  // Drop consecutive duplicates (a zero-length edge is harmless), then test every edge pair.
+  Ring2 r;
+  r.reserve(in.size());
+  for (const auto& v : in) {
+    if (r.empty() || (v - r.back()).squaredNorm() > 0.0) r.push_back(v);
+  }
+  while (r.size() > 1 && (r.front() - r.back()).squaredNorm() == 0.0) r.pop_back();
+  const size_t n = r.size();
+  if (n < 3) return false;
+  for (size_t i = 0; i < n; ++i) {
+    const auto& a = r[i];
+    const auto& b = r[(i + 1) % n];
+    // Adjacent edge folding back on itself (a spike of zero width).
+    const auto& c = r[(i + 2) % n];
+    if (std::abs(cross(a, b, c)) == 0.0 && (b - a).dot(c - b) < 0.0) return false;
+    for (size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // adjacent through the closing vertex
+      if (segmentsIntersect(a, b, r[j], r[(j + 1) % n])) return false;
+    }
+  }
+  return true;
+}
+
+Overlap intersectXY(const Ring2& a, const Ring2& b) {
+  Overlap o;
+  if (a.size() < 3 || b.size() < 3) return o;
+  ClipperLib::Clipper c;
+  c.AddPath(toPath(a), ClipperLib::ptSubject, true);
+  c.AddPath(toPath(b), ClipperLib::ptClip, true);
+  ClipperLib::Paths sol;
+  c.Execute(ClipperLib::ctIntersection, sol, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  Eigen::Vector2d moment = Eigen::Vector2d::Zero();
+  for (const auto& p : sol) {
+    const Ring2 r = fromPath(p);
+    const double ar = ringArea(r);  // holes come out negative and subtract
+    o.area += ar;
+    moment += ar * ringCentroid(r);
+  }
+  if (o.area > 0.0) o.centroid = moment / o.area;
+  else o.area = 0.0;
+  return o;
+}
+
+Ring2 unionXY(const std::vector<const Ring2*>& rings, double clean_distance) {
+  ClipperLib::Clipper c;
+  size_t added = 0;
+  for (const Ring2* r : rings) {
+    if (r && r->size() >= 3) {
+      c.AddPath(toPath(*r), ClipperLib::ptSubject, true);
+      ++added;
+    }
+  }
+  if (added == 0) return {};
+  ClipperLib::Paths sol;
+  c.Execute(ClipperLib::ctUnion, sol, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  const ClipperLib::Path* best = nullptr;
+  double best_area = 0.0;
+  for (const auto& p : sol) {
+    const double ar = ClipperLib::Area(p);
+    if (ar > best_area) {
+      best_area = ar;
+      best = &p;
+    }
+  }
+  if (!best) return {};
+  ClipperLib::Path out = *best;
+  if (clean_distance > 0.0) {
+    ClipperLib::Path cleaned;
+    ClipperLib::CleanPolygon(out, cleaned, clean_distance * kClipperScale);
+    if (cleaned.size() >= 3) out.swap(cleaned);
+  }
+  return fromPath(out);
+}
+
+Ring2 convexHull(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return pts;
+  Ring2 h(2 * pts.size());
+  size_t k = 0;
+  for (const auto& p : pts) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0.0) --k;
+    h[k++] = p;
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0.0) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+Eigen::Vector2d ringCentroid(const Ring2& r) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  if (r.empty()) return mean;
+  for (const auto& v : r) mean += v;
+  mean /= static_cast<double>(r.size());
+  // Shoelace centroid about the vertex mean (better conditioned far from the origin).
+  double a = 0.0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < r.size(); ++i) {
+    const Eigen::Vector2d p = r[i] - mean;
+    const Eigen::Vector2d q = r[(i + 1) % r.size()] - mean;
+    const double w = p.x() * q.y() - q.x() * p.y();
+    a += w;
+    c += w * (p + q);
+  }
+  if (std::abs(a) < 1e-15) return mean;
+  return mean + c / (3.0 * a);
+}
+
+double iouXY(const Ring2& a, const Ring2& b) {
+  const double aa = std::abs(ringArea(a)), ab = std::abs(ringArea(b));
+  const double inter = intersectXY(a, b).area;
+  const double uni = aa + ab - inter;
+  return uni > 0.0 ? inter / uni : 0.0;
+}
+
+}  // namespace polygmap::mapping

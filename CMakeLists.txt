@@ -73,7 +73,7 @@ if(POLYGMAP_BUILD_SIM)
   file(GLOB_RECURSE POLYGMAP_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
   add_library(polygmap_sim ${POLYGMAP_SIM_SOURCES})
   target_include_directories(polygmap_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(polygmap_sim PUBLIC polygmap_core polygmap_io mujoco::mujoco OpenGL::EGL)
+  target_link_libraries(polygmap_sim PUBLIC polygmap_core polygmap_io mujoco::mujoco OpenGL::EGL polygmap::polyclipping)
 endif()
 
 # The command line.

@@ -145,6 +145,32 @@ Agreement compare(const DepthImage& depth, const cv::Mat1i& labels, const Camera
   return a;
 }
 
+/// A convex solid as half-spaces n.x <= d (world); `top` = index of the walkable face or -1.
+struct RefSolid {
+  std::vector<Eigen::Vector3d> n;
+  std::vector<double> d;
+  int top = -1;
+  int surface = 0;
+};
+
+std::optional<RefHit> raySolid(const RefSolid& s, const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
+  double t0 = 0.0, t1 = 1e300;
+  int enter = -1;
+  for (size_t i = 0; i < s.n.size(); ++i) {
+    const double nd = s.n[i].dot(dir), dist = s.d[i] - s.n[i].dot(o);
+    if (std::abs(nd) < 1e-15) {
+      if (dist < 0) return std::nullopt;
+    } else if (nd < 0) {
+      const double t = dist / nd;
+      if (t > t0) t0 = t, enter = static_cast<int>(i);
+    } else {
+      t1 = std::min(t1, dist / nd);
+    }
+  }
+  if (enter < 0 || t0 > t1) return std::nullopt;
+  return RefHit{t0, enter == s.top ? s.surface : 0};
+}
+
 class DepthRendererTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { renderer_ = new DepthRenderer(); }
@@ -259,6 +285,69 @@ TEST_F(DepthRendererTest, WithoutLabelsGivesSameDepth) {
   renderer_->render(world, T, K, 0.25f, 4.0f, a, &labels);
   renderer_->render(world, T, K, 0.25f, 4.0f, b, nullptr);
   EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
+}
+
+}  // namespace
+}  // namespace polygmap::sim
+
+namespace polygmap::sim {
+namespace {
+
+/// A finite plane floor and a triangular-prism mesh (a spiral-stair wedge): planes are labelled
+/// by their normal, meshes by the height of their top.
+TEST_F(DepthRendererTest, PlaneFloorAndMeshWedge) {
+  const char* xml = R"(<mujoco><statistic extent="1" center="0 0 0"/>
+    <visual><global offwidth="160" offheight="120"/></visual>
+    <asset><mesh name="wedge" vertex="0.3 -0.4 0  1.1 -0.1 0  0.3 0.5 0  0.3 -0.4 0.2  1.1 -0.1 0.2  0.3 0.5 0.2"/></asset>
+    <worldbody>
+      <geom name="surface_1_floor" type="plane" size="2 2 0.1"/>
+      <geom name="surface_7_wedge" type="mesh" mesh="wedge"/>
+    </worldbody></mujoco>)";
+  MujocoWorld world = MujocoWorld::fromXml(xml);
+  std::vector<RefSolid> solids(2);
+  // Floor: z <= 0, |x|, |y| <= 2 (seen from above only, so thickness does not matter).
+  solids[0].n = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+  solids[0].d = {0, 1, 2, 2, 2, 2};
+  solids[0].top = 0;
+  solids[0].surface = 1;
+  // Wedge: footprint triangle a, b, c (CCW), z in [0, 0.2].
+  const Eigen::Vector2d a(0.3, -0.4), b(1.1, -0.1), c(0.3, 0.5);
+  RefSolid& w = solids[1];
+  w.n = {{0, 0, 1}, {0, 0, -1}};
+  w.d = {0.2, 0.0};
+  for (auto [p, q] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+    const Eigen::Vector3d nn = Eigen::Vector3d(q.y() - p.y(), p.x() - q.x(), 0).normalized();  // outward for CCW
+    w.n.push_back(nn);
+    w.d.push_back(nn.x() * p.x() + nn.y() * p.y());
+  }
+  w.top = 0;
+  w.surface = 7;
+
+  const CameraIntrinsics K = smallCamera();
+  const Pose T = lookAt({-0.3, -0.5, 0.9}, {0.6, 0.0, 0.0});
+  DepthImage depth;
+  cv::Mat1i labels;
+  renderer_->render(world, T, K, 0.25f, 4.0f, depth, &labels);
+  int valid = 0, within = 0, label_ok = 0;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Eigen::Vector3d d = T.R() * K.ray(u, v);
+      std::optional<RefHit> best;
+      for (const auto& sd : solids) {
+        auto h = raySolid(sd, T.translation, d);
+        if (h && (!best || h->t < best->t)) best = h;
+      }
+      const bool ref_valid = best && best->t >= 0.25 && best->t <= 4.0;
+      if (labels(v, u) == (ref_valid ? best->surface : 0)) ++label_ok;
+      const float z = depth.depth(v, u);
+      if (!ref_valid && z == 0.0f) continue;
+      ++valid;
+      if (ref_valid && std::abs(z - best->t) <= 0.002) ++within;
+    }
+  EXPECT_GE(within, 0.99 * valid) << within << " of " << valid;
+  EXPECT_GE(label_ok, 0.99 * K.width * K.height) << label_ok;
+  EXPECT_GT(cv::countNonZero(labels == 7), 300);
+  EXPECT_GT(cv::countNonZero(labels == 1), 3000);
 }
 
 }  // namespace

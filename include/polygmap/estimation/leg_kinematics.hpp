@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "polygmap/core/foot.hpp"
+#include "polygmap/core/humanoid_kinematics.hpp"
 #include "polygmap/core/sensor_data.hpp"
 
 namespace polygmap::estimation {
@@ -33,6 +34,20 @@ class LegKinematics {
   virtual void contacts(const LegJointVector& q, const LegJointVector& dq, ContactKinematics& out) const = 0;
   /// A short name for logs ("analytic", "urdf").
   virtual std::string name() const = 0;
+};
+
+/// `LegKinematics` of the project's humanoid through the core's analytic chain
+/// (`HumanoidKinematics`: positions from the closed-form FK, velocities from its contact
+/// Jacobians). Corners are `FootGeometry::corners()` of the dimensions' foot.
+class AnalyticLegKinematics final : public LegKinematics {
+ public:
+  explicit AnalyticLegKinematics(const HumanoidDimensions& dims = HumanoidDimensions()) : fk_(dims) {}
+  void contacts(const LegJointVector& q, const LegJointVector& dq, ContactKinematics& out) const override;
+  std::string name() const override { return "analytic"; }
+  const HumanoidKinematics& chain() const { return fk_; }
+
+ private:
+  HumanoidKinematics fk_;
 };
 
 /// Splits "a,b, c" into {"a", "b", "c"} (spaces trimmed, empty items dropped).

@@ -84,9 +84,19 @@ PolygonDefect checkPolygon(const Polygon3& p, double max_tilt_rad) {
   const Ring2 r = projectXY(p);
   double extent = 0.0;
   for (const auto& v : r) extent = std::max(extent, (v - r.front()).norm());
-  // Zero area relative to the polygon's size: |area| below (1e-6 * extent)^2-ish slivers.
-  if (std::abs(ringArea(r)) <= std::max(1e-10, 1e-6 * extent * extent)) return PolygonDefect::Collinear;
+  // All vertices on one line (distance to the line through the vertex farthest from the first).
+  size_t far = 0;
+  for (size_t i = 1; i < r.size(); ++i) {
+    if ((r[i] - r[0]).norm() > (r[far] - r[0]).norm()) far = i;
+  }
+  double off_line = 0.0;
+  if (far > 0) {
+    for (const auto& v : r) off_line = std::max(off_line, std::abs(cross(r[0], r[far], v)) / (r[far] - r[0]).norm());
+  }
+  if (off_line <= 1e-9 * std::max(1.0, extent)) return PolygonDefect::Collinear;
   if (!isSimpleRing(r)) return PolygonDefect::SelfIntersecting;
+  // A simple outline of (numerically) zero area: a sliver.
+  if (std::abs(ringArea(r)) <= std::max(1e-12, 1e-9 * extent * extent)) return PolygonDefect::Collinear;
   if (p.normal.z() / nn < std::cos(max_tilt_rad)) return PolygonDefect::TooSteep;
   return PolygonDefect::None;
 }

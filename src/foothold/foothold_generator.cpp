@@ -179,12 +179,16 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
       for (size_t k = 0; k < hull_b.size(); ++k) {
         const auto& a = hull_b[k];
         const auto& c = hull_b[(k + 1) % hull_b.size()];
-        if ((a.y() - y) * (c.y() - y) > 0.0) continue;
-        if (a.y() == c.y()) {
+        // Edges within 1e-9 m of the row count (a cell centre on the hull's edge is inside,
+        // whatever the rounding of the world-to-base rotation).
+        constexpr double eps = 1e-9;
+        if (y < std::min(a.y(), c.y()) - eps || y > std::max(a.y(), c.y()) + eps) continue;
+        if (std::abs(a.y() - c.y()) < 1e-12) {
           xl = std::min({xl, a.x(), c.x()});
           xr = std::max({xr, a.x(), c.x()});
         } else {
-          const double x = a.x() + (y - a.y()) * (c.x() - a.x()) / (c.y() - a.y());
+          const double t = std::clamp((y - a.y()) / (c.y() - a.y()), 0.0, 1.0);
+          const double x = a.x() + t * (c.x() - a.x());
           xl = std::min(xl, x);
           xr = std::max(xr, x);
         }

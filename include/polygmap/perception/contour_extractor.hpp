@@ -1,0 +1,68 @@
+#pragma once
+/// @file Edges and closed regions of the normal image (paper, "Polygon Map": Sobel/Canny edges
+/// of the normal map, contours, polygons).
+
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include "polygmap/perception/perception_params.hpp"
+
+namespace polygmap::perception {
+
+/// A closed region of the image bounded by edges: a candidate planar surface, in the pixel
+/// coordinates of the image it was found in (the processing scale).
+struct ImageRegion {
+  std::vector<cv::Point> contour;  ///< the region's boundary (an inner contour of the edge image)
+  std::vector<cv::Point> polygon;  ///< approxPolyDP of the contour, epsilon = approx_epsilon * perimeter
+  /// The polygon's vertices refined to sub-pixel corners: each vertex is the intersection of
+  /// the lines fitted to the contour runs of its two edges (Douglas-Peucker keeps contour points,
+  /// which cut rounded corners by up to epsilon); equals `polygon` when refinement is off.
+  std::vector<cv::Point2f> refined;
+  double area_px = 0.0;            ///< contour area, px^2 of the processing image
+};
+
+/// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined).
+void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
+                   std::vector<cv::Point2f>& refined);
+
+/// Normal image (8-bit, 3 channels) -> optional sharpening -> Canny (thresh1, thresh2) ->
+/// morphological closing -> frame border -> contours with hierarchy -> inner contours (holes of
+/// the edge image: regions enclosed by edges) with area >= min_area -> approxPolyDP.
+///
+/// Invalid normals: pixels without a normal are filled, for edge detection only, with the mean
+/// colour of the valid normals in their 5x5 window (isolated dropouts then do not break a
+/// surface into speckle); pixels with no valid normal in that window are marked as edges, so
+/// large holes bound regions. A frame of `border` px is drawn on the edge image so a region
+/// touching the image border is still closed (the reference's add_border_conditionally).
+/// Kernel sizes and areas given at 640x480 are scaled to the processing image's resolution.
+/// Regions come sorted by decreasing contour area; a region can enclose others (its contour is
+/// its outer boundary), so painting them in this order labels each pixel with its innermost one.
+class ContourExtractor {
+ public:
+  explicit ContourExtractor(const ContourParams& params);
+
+  /// Regions of `colour` (CV_8UC3, see NormalMap::toColour) with `normal_valid` (0/255).
+  /// `regions` is cleared and refilled (its capacity reused).
+  void extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid, std::vector<ImageRegion>& regions);
+
+  /// The closed edge image of the last call (255 = edge or border), processing resolution.
+  const cv::Mat1b& edges() const { return closed_; }
+  /// The closing kernel size and minimum area used for an image of this size.
+  int closingKernelFor(cv::Size size) const;
+  double minAreaFor(cv::Size size) const;
+
+ private:
+  ContourParams params_;
+  cv::Mat3b filled_, sharpened_;
+  cv::Mat3f colour_sum_;
+  cv::Mat1f valid_f_, valid_sum_;
+  cv::Mat1b edges_, closed_;
+  cv::Mat kernel_;
+  int kernel_size_ = -1;
+  std::vector<std::vector<cv::Point>> contours_;
+  std::vector<cv::Vec4i> hierarchy_;
+};
+
+}  // namespace polygmap::perception

@@ -1,0 +1,64 @@
+#pragma once
+/// @file Depth pre-processing: the validity mask and Perona-Malik anisotropic diffusion
+/// (paper, "Polygon Map": I^{t+1} = I^t + lambda sum_{i in N(x,y)} c_i grad I_i).
+
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "polygmap/perception/perception_params.hpp"
+
+namespace polygmap::perception {
+
+/// The validity mask of a depth image (camera optical frame, metres): 255 where the depth is
+/// finite and in [min_range, max_range], 0 elsewhere (0, NaN, inf, out of range). Returns the
+/// number of valid pixels. `mask` is (re)allocated only when its size changes.
+int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat1b& mask);
+
+/// Block-mean downsampling by an integer `factor` for the processing scale. A block is valid when
+/// at least half of its pixels are; its depth is the mean of the valid pixels within `max_spread`
+/// (m) of the block's nearest valid pixel, so a block straddling a depth jump takes the near
+/// surface instead of a mixed ("flying") depth. Output pixel (u', v') is centred on input pixel
+/// (factor u' + (factor-1)/2, factor v' + (factor-1)/2). Invalid output pixels hold 0.
+void downsampleDepth(const cv::Mat1f& depth, const cv::Mat1b& valid, int factor, float max_spread, cv::Mat1f& out,
+                     cv::Mat1b& out_valid);
+
+/// Perona-Malik anisotropic diffusion of a depth image in metres, in the paper's explicit form
+/// over the 4 neighbours: I <- I + lambda (c_N dN + c_S dS + c_E dE + c_W dW), dX = I(X) - I,
+/// c = exp(-(d/kappa)^2) or 1/(1+(d/kappa)^2). All four differences are taken from the same
+/// iterate (Jacobi update), the image border has zero flux (as the reference implementation).
+///
+/// Invalid pixels (mask 0) are neither updated nor used: every difference across an edge touching
+/// an invalid pixel is dropped, so holes never smear into valid depth. Because c_N of a pixel
+/// equals c_S of its upper neighbour (c depends on d^2), the update is computed as one flux per
+/// image edge, f = c(d) d, added to one side and subtracted from the other: the same numbers
+/// with half the conductance evaluations. Loops are float and branch-free so the compiler
+/// vectorises them; on x86-64 (GCC) the kernel is built for the baseline, x86-64-v3
+/// (AVX2+FMA) and x86-64-v4 (AVX-512), chosen at run time by the CPU.
+class AnisotropicDiffusion {
+ public:
+  /// Throws InputError when gamma (lambda) is outside (0, 0.25] (> 0.25 is unstable), kappa is
+  /// not positive, or the conductance is unknown.
+  explicit AnisotropicDiffusion(const DiffusionParams& params);
+
+  /// Runs `num_iter` iterations in place on `depth` (metres). Pixels with `valid` == 0 are set
+  /// to 0 and never change. Sizes must match (else InputError).
+  void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter);
+
+  const DiffusionParams& params() const { return params_; }
+
+ private:
+  DiffusionParams params_;
+  bool exp_conductance_ = true;
+  cv::Mat1f mask_;              // 1 valid, 0 invalid, as float for branch-free masking
+  std::vector<float> flux_e_;   // horizontal fluxes of the current row, W + 1
+  std::vector<float> flux_s_;   // vertical fluxes below the current row, W
+  std::vector<float> flux_n_;   // vertical fluxes above the current row, W
+};
+
+/// exp(-t) for t >= 0 in float, branch-free and vectorisable (range reduction to 2^n 2^f,
+/// |f| <= 1/2, degree-6 polynomial): relative error below 1e-6 against std::exp; 2^-125 for
+/// t > 86.6 (where std::exp gives ~1e-38 or less). Exposed for the equivalence test.
+float fastExpNeg(float t);
+
+}  // namespace polygmap::perception

@@ -1,0 +1,138 @@
+#pragma once
+/// @file Parameters of the perception stage (config section "perception"): depth frame ->
+/// world-frame stair polygons, the paper's section "Polygon Map". Header-only plain structs so the
+/// config loader can include them without linking the stage.
+///
+/// Units. The reference implementation runs its anisotropic diffusion on the RealSense L515's raw
+/// uint16 depth, whose unit is 0.25 mm (it converts with z = 0.00025 * raw). Its conduction
+/// coefficient kappa = 134 is therefore 134 * 0.25 mm = 33.5 mm of depth difference between
+/// neighbouring pixels. Perona-Malik depends on the gradient only through grad / kappa, so
+/// diffusing depth in metres with kappa * kappa_unit (m) computes exactly the same filter; we keep
+/// the reference number (134) and its unit (`kappa_unit` = 0.00025 m) explicit in the config.
+
+#include <cmath>
+#include <string>
+
+#include "polygmap/core/param_registry.hpp"
+
+namespace polygmap::perception {
+
+/// Which depth values count as measurements (the validity mask).
+struct ValidityParams {
+  double min_range = 0.25;  ///< nearest valid depth, m (L515: 0.25)
+  double max_range = 4.0;   ///< farthest valid depth, m
+};
+
+/// Perona-Malik anisotropic diffusion, I <- I + lambda sum_i c_i grad I_i over the 4 neighbours.
+struct DiffusionParams {
+  int num_iter = 60;                ///< iterations t (reference: 60), counted at full resolution
+  double kappa = 134.0;             ///< conduction coefficient kappa, in units of `kappa_unit`
+  double kappa_unit = 0.00025;      ///< metres per kappa unit (L515 raw depth unit, 0.25 mm)
+  double gamma = 0.2;               ///< integration step lambda (stable for <= 0.25)
+  std::string conductance = "exp";  ///< exp: c = exp(-(g/kappa)^2); rational: c = 1/(1+(g/kappa)^2)
+
+  /// kappa in metres of depth difference.
+  double kappaMetres() const { return kappa * kappa_unit; }
+};
+
+/// Normal image -> edges -> closed regions -> polygons.
+struct ContourParams {
+  bool sharpen = false;            ///< sharpen the normal image (3x3 Laplacian kernel) before Canny
+  int thresh1 = 50;                ///< Canny hysteresis low threshold (thresh1)
+  int thresh2 = 100;               ///< Canny hysteresis high threshold (thresh2)
+  int closing_kernel = 13;         ///< morphological closing kernel size, px at 640x480
+  double min_area = 5000.0;        ///< smallest kept region, px at 640x480 (scaled with resolution)
+  double approx_epsilon = 0.02;    ///< approxPolyDP epsilon as a fraction of the contour perimeter
+  bool refine_corners = true;      ///< move each polygon vertex to the intersection of its edges' fitted lines
+  int border = 1;                  ///< width of the frame drawn on the edge image so border regions close, px
+  /// A region whose own pixels (edges and enclosed regions removed) cover less than this
+  /// fraction of its contour's area encloses other surfaces and is not output.
+  double min_region_fill = 0.8;
+};
+
+/// RANSAC plane fit per polygon, then least-squares refit on the inliers.
+struct RansacParams {
+  int max_trials = 20;              ///< RANSAC hypotheses (max_trials)
+  double residual_threshold = 0.01; ///< inlier distance to the plane, m (residual_threshold)
+  double max_outlier_ratio = 0.05;  ///< reject the polygon when more of its pixels are outliers
+  int point_stride = 2;             ///< use every k-th pixel in u and v inside the polygon
+  int max_hypothesis_points = 1024; ///< hypotheses are scored on at most this many of the points
+  int min_points = 50;              ///< fewer valid pixels inside the polygon: no fit
+  int seed = 7;                     ///< random seed (the fit is deterministic per frame)
+};
+
+/// The whole perception stage.
+struct PerceptionParams {
+  ValidityParams validity;
+  DiffusionParams diffusion;
+  ContourParams contours;
+  RansacParams ransac;
+  double max_tilt_deg = 25.0;  ///< keep polygons whose normal is within this angle of world up, deg
+  /// Filter, normals and contours run at this fraction of the input resolution (1 = full). The
+  /// diffusion's iterations are scaled by scale^2 (same diffusion time in input pixels), kernel
+  /// sizes and areas by scale and scale^2; RANSAC always uses the full-resolution depth.
+  double processing_scale = 0.5;
+};
+
+/// Binds the perception parameters to keys under `s` ("perception").
+inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
+  {
+    const auto v = s.scope("validity");
+    v.add("min_range", &p.validity.min_range, 0.0, 20.0, "nearest valid depth, m (L515: 0.25)");
+    v.add("max_range", &p.validity.max_range, 0.01, 100.0, "farthest valid depth, m");
+    v.check([&p] {
+      return p.validity.min_range < p.validity.max_range ? std::string()
+                                                         : std::string("perception.validity.min_range must be < max_range");
+    });
+  }
+  {
+    const auto d = s.scope("diffusion");
+    d.add("num_iter", &p.diffusion.num_iter, 0, 1000, "anisotropic diffusion iterations at full resolution (reference: 60)");
+    d.add("kappa", &p.diffusion.kappa, 1e-6, 1e9, "conduction coefficient kappa, in kappa_unit (reference: 134)");
+    d.add("kappa_unit", &p.diffusion.kappa_unit, 1e-9, 1.0,
+          "metres per kappa unit (0.00025: the L515 raw depth unit the reference's kappa is in)");
+    // The registry accepts up to 1 so that the stability rule below gives the explanation.
+    d.add("gamma", &p.diffusion.gamma, 0.0, 1.0, "integration step lambda; > 0.25 is unstable and refused");
+    d.add("conductance", &p.diffusion.conductance, {"exp", "rational"},
+          "conductance c(g): exp = exp(-(g/kappa)^2), rational = 1/(1+(g/kappa)^2)");
+    d.check([&p] {
+      return p.diffusion.gamma <= 0.25
+                 ? std::string()
+                 : "perception.diffusion.gamma: " + std::to_string(p.diffusion.gamma) +
+                       " > 0.25 makes the 4-neighbour explicit scheme unstable (allowed (0, 0.25])";
+    });
+  }
+  {
+    const auto c = s.scope("contours");
+    c.add("sharpen", &p.contours.sharpen, "sharpen the normal image before Canny");
+    c.add("thresh1", &p.contours.thresh1, 0, 2000, "Canny low threshold thresh1");
+    c.add("thresh2", &p.contours.thresh2, 0, 2000, "Canny high threshold thresh2");
+    c.add("closing_kernel", &p.contours.closing_kernel, 1, 101, "morphological closing kernel size, px at 640x480");
+    c.add("min_area", &p.contours.min_area, 0.0, 1e7, "smallest kept region, px at 640x480 (scaled with resolution)");
+    c.add("approx_epsilon", &p.contours.approx_epsilon, 0.0, 0.5, "approxPolyDP epsilon / contour perimeter");
+    c.add("refine_corners", &p.contours.refine_corners,
+          "move each approxPolyDP vertex to the intersection of lines fitted to its two contour runs");
+    c.add("min_region_fill", &p.contours.min_region_fill, 0.0, 1.0,
+          "drop a region whose own pixels cover less than this fraction of its contour area (it encloses others)");
+    c.add("border", &p.contours.border, 0, 16, "frame drawn on the edge image so regions at the image border close, px");
+    c.check([&p] {
+      return p.contours.thresh1 <= p.contours.thresh2 ? std::string()
+                                                      : std::string("perception.contours.thresh1 must be <= thresh2");
+    });
+  }
+  {
+    const auto r = s.scope("ransac");
+    r.add("max_trials", &p.ransac.max_trials, 1, 100000, "RANSAC hypotheses per polygon");
+    r.add("residual_threshold", &p.ransac.residual_threshold, 1e-6, 1.0, "inlier distance to the plane, m");
+    r.add("max_outlier_ratio", &p.ransac.max_outlier_ratio, 0.0, 1.0, "polygons with a larger outlier fraction are dropped");
+    r.add("point_stride", &p.ransac.point_stride, 1, 16, "use every k-th pixel (u and v) inside the polygon");
+    r.add("max_hypothesis_points", &p.ransac.max_hypothesis_points, 16, 10000000, "points used to score each hypothesis");
+    r.add("min_points", &p.ransac.min_points, 3, 10000000, "fewest valid pixels for a fit");
+    r.add("seed", &p.ransac.seed, 0, 2147483647, "random seed of the hypotheses");
+  }
+  s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 90.0, "largest angle between a kept polygon's normal and world up, deg");
+  s.add("processing_scale", &p.processing_scale, 0.1, 1.0,
+        "filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth)");
+}
+
+}  // namespace polygmap::perception

@@ -1,0 +1,107 @@
+#pragma once
+/// @file The whole perception stage for one depth frame: validity mask -> anisotropic diffusion
+/// -> normal map -> edges and contours -> RANSAC plane per polygon -> world-frame polygons
+/// (paper, "Polygon Map").
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "polygmap/core/camera.hpp"
+#include "polygmap/core/depth_image.hpp"
+#include "polygmap/core/polygon.hpp"
+#include "polygmap/core/pose.hpp"
+#include "polygmap/perception/contour_extractor.hpp"
+#include "polygmap/perception/depth_filter.hpp"
+#include "polygmap/perception/normal_map.hpp"
+#include "polygmap/perception/perception_params.hpp"
+#include "polygmap/perception/plane_fitter.hpp"
+
+namespace polygmap::perception {
+
+/// Wall time of each stage of one frame, ms.
+struct StageTimings {
+  double validity = 0.0;   ///< validity mask (+ downsampling to the processing scale)
+  double diffusion = 0.0;  ///< anisotropic diffusion
+  double normals = 0.0;    ///< normal map and its 8-bit image
+  double contours = 0.0;   ///< Canny, closing, contours, approxPolyDP
+  double planes = 0.0;     ///< region masks, point gathering, RANSAC + refit, vertex projection
+  double world = 0.0;      ///< transform to the world frame, tilt filter
+  double total = 0.0;
+};
+
+/// What happened to one image region.
+struct RegionReport {
+  std::vector<cv::Point2f> polygon_px;  ///< approxPolyDP polygon, input-resolution pixels
+  double area_px = 0.0;                 ///< region area, input-resolution px^2
+  bool kept = false;                    ///< became an output polygon
+  const char* status = "";              ///< why it was dropped (static text), "kept" otherwise
+  int polygon_index = -1;               ///< index into PerceptionResult::polygons when kept
+};
+
+/// The output of one frame.
+struct PerceptionResult {
+  std::vector<Polygon3> polygons;  ///< world frame, walkable (within max_tilt of up)
+  std::string reason;              ///< non-empty when the frame was not processed (bad input)
+  StageTimings timings;
+  int valid_pixels = 0;
+  std::vector<RegionReport> regions;
+};
+
+/// Runs the whole stage on frames of one camera. All buffers live in the extractor and are
+/// reused frame to frame (OpenCV's Canny, morphology and findContours still allocate their own
+/// scratch internally). Not thread-safe: one extractor per thread.
+class PlaneExtractor {
+ public:
+  /// Throws InputError for invalid parameters or intrinsics.
+  PlaneExtractor(const PerceptionParams& params, const CameraIntrinsics& intrinsics);
+
+  /// Extracts world-frame polygons from `frame` (metres) seen from `T_world_cam` (pose of the
+  /// camera optical frame in the world, at the frame's stamp). Never throws for bad frames: the
+  /// result is empty with `reason` set (size mismatch, no valid depth, non-finite pose...).
+  PerceptionResult extract(const DepthImage& frame, const Pose& T_world_cam);
+  /// Same, reusing `out`'s storage.
+  void extract(const DepthImage& frame, const Pose& T_world_cam, PerceptionResult& out);
+
+  /// Stage timings measure wall time (default) or, when on, the calling thread's CPU time
+  /// (robust on a loaded machine; used by the benchmark). Process-wide setting.
+  static void useThreadCpuClock(bool on);
+
+  const PerceptionParams& params() const { return params_; }
+  const CameraIntrinsics& intrinsics() const { return K_; }
+  /// Processing-scale intrinsics and integer downsampling factor (1 = full resolution).
+  const CameraIntrinsics& processingIntrinsics() const { return Kp_; }
+  int factor() const { return factor_; }
+  /// Intermediate images of the last frame (processing resolution), for overlays and tests.
+  const cv::Mat1f& filteredDepth() const { return filtered_; }
+  const cv::Mat1b& processingValid() const { return pvalid_; }
+  const cv::Mat3f& normals() const { return normals_; }
+  const cv::Mat3b& normalColour() const { return colour_; }
+  const cv::Mat1b& edges() const { return contours_.edges(); }
+  /// Diffusion iterations actually run at the processing scale (num_iter * scale^2, rounded).
+  int diffusionIterations() const { return iterations_; }
+
+ private:
+  PerceptionParams params_;
+  CameraIntrinsics K_, Kp_;
+  int factor_ = 1;
+  int iterations_ = 0;
+  AnisotropicDiffusion diffusion_;
+  ContourExtractor contours_;
+  RansacPlaneFitter fitter_;
+  cv::Mat1f depth_;     // input copy (full resolution, invalid = 0)
+  cv::Mat1b valid_;     // full-resolution validity
+  cv::Mat1f filtered_;  // processing resolution
+  cv::Mat1b pvalid_;
+  cv::Mat3f normals_;
+  cv::Mat1b nvalid_;
+  cv::Mat3b colour_;
+  cv::Mat1b labels_;
+  std::vector<ImageRegion> regions_;
+  std::vector<std::vector<Eigen::Vector3f>> points_;
+  std::vector<int> region_px_;
+};
+
+}  // namespace polygmap::perception

@@ -1,0 +1,214 @@
+#include "polygmap/perception/contour_extractor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include <opencv2/imgproc.hpp>
+
+namespace polygmap::perception {
+
+ContourExtractor::ContourExtractor(const ContourParams& p) : params_(p) {}
+
+namespace {
+struct Line2 {
+  cv::Point2d c, dir;  // point and unit direction
+  bool ok = false;
+};
+
+// Total least squares line through contour[i0 .. i1) (cyclic), trimmed by 15% at both ends so
+// the rounded corners do not bend it.
+Line2 fitRun(const std::vector<cv::Point>& contour, size_t i0, size_t i1) {
+  const size_t n = contour.size();
+  const size_t len = (i1 + n - i0) % n;
+  Line2 L;
+  const size_t trim = len * 15 / 100;
+  if (len < 2 * trim + 3) {  // too short to fit: the chord
+    const cv::Point2d a = contour[i0 % n], b = contour[i1 % n];
+    const cv::Point2d d = b - a;
+    const double l = std::hypot(d.x, d.y);
+    if (l < 1e-9) return L;
+    L.c = a;
+    L.dir = d / l;
+    L.ok = true;
+    return L;
+  }
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  int m = 0;
+  for (size_t k = trim; k + trim < len; ++k) {
+    const cv::Point& p = contour[(i0 + k) % n];
+    sx += p.x, sy += p.y, sxx += double(p.x) * p.x, sxy += double(p.x) * p.y, syy += double(p.y) * p.y;
+    ++m;
+  }
+  const double mx = sx / m, my = sy / m;
+  const double cxx = sxx / m - mx * mx, cxy = sxy / m - mx * my, cyy = syy / m - my * my;
+  const double theta = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);  // principal direction
+  L.c = {mx, my};
+  L.dir = {std::cos(theta), std::sin(theta)};
+  L.ok = true;
+  return L;
+}
+}  // namespace
+
+void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
+                   std::vector<cv::Point2f>& out) {
+  out.assign(poly.begin(), poly.end());
+  const size_t n = contour.size(), k = poly.size();
+  if (k < 3 || n < 3 * k) return;
+  // Contour index of every vertex (approxPolyDP keeps contour points, in contour order).
+  std::vector<size_t> idx(k);
+  size_t j = 0;
+  while (j < n && contour[j] != poly[0]) ++j;
+  if (j == n) return;
+  idx[0] = j;
+  for (size_t v = 1; v < k; ++v) {
+    size_t steps = 0;
+    while (steps < n && contour[j] != poly[v]) j = (j + 1) % n, ++steps;
+    if (steps == n) return;  // not found: keep the DP polygon
+    idx[v] = j;
+  }
+  std::vector<Line2> lines(k);
+  for (size_t v = 0; v < k; ++v) lines[v] = fitRun(contour, idx[v], idx[(v + 1) % k]);
+  for (size_t v = 0; v < k; ++v) {
+    const Line2& a = lines[(v + k - 1) % k];  // edge ending at vertex v
+    const Line2& b = lines[v];                // edge starting at vertex v
+    if (!a.ok || !b.ok) continue;
+    const double cross = a.dir.x * b.dir.y - a.dir.y * b.dir.x;
+    if (std::abs(cross) < 0.25) continue;  // nearly collinear edges: the intersection is ill-posed
+    const cv::Point2d w = b.c - a.c;
+    const double t = (w.x * b.dir.y - w.y * b.dir.x) / cross;
+    const cv::Point2d p = a.c + t * a.dir;
+    const cv::Point2d dv = p - cv::Point2d(poly[v]);
+    if (std::hypot(dv.x, dv.y) <= max_shift) out[v] = cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
+  }
+}
+
+namespace {
+// Resolution relative to the 640x480 the parameters are given at.
+double resolutionScale(cv::Size s) { return std::sqrt(static_cast<double>(s.width) * s.height / (640.0 * 480.0)); }
+}  // namespace
+
+int ContourExtractor::closingKernelFor(cv::Size size) const {
+  int k = static_cast<int>(std::lround(params_.closing_kernel * resolutionScale(size)));
+  if (k < 1) k = 1;
+  if (k % 2 == 0) ++k;  // odd, so the closing is centred
+  return k;
+}
+
+double ContourExtractor::minAreaFor(cv::Size size) const {
+  const double r = resolutionScale(size);
+  return params_.min_area * r * r;
+}
+
+void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid,
+                               std::vector<ImageRegion>& regions) {
+  regions.clear();
+  const int W = colour.cols;
+  const int H = colour.rows;
+  if (W < 3 || H < 3) return;
+
+  // 1. Fill dropouts for edge detection; mark large holes as edges.
+  const int box = 5;
+  normal_valid.convertTo(valid_f_, CV_32F, 1.0 / 255.0);
+  cv::boxFilter(valid_f_, valid_sum_, CV_32F, cv::Size(box, box), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  colour.copyTo(filled_);
+  edges_.create(H, W);
+  bool any_invalid = false;
+  for (int v = 0; v < H && !any_invalid; ++v) {
+    const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+    for (int u = 0; u < W; ++u) any_invalid |= m[u] == 0;
+  }
+  if (any_invalid) {
+    colour.convertTo(colour_sum_, CV_32F);
+    for (int v = 0; v < H; ++v) {  // zero the invalid pixels' colour before summing
+      cv::Vec3f* c = colour_sum_.ptr<cv::Vec3f>(v);
+      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+      for (int u = 0; u < W; ++u) {
+        if (!m[u]) c[u] = cv::Vec3f(0, 0, 0);
+      }
+    }
+    cv::boxFilter(colour_sum_, colour_sum_, CV_32F, cv::Size(box, box), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  }
+
+  // 2. Optional sharpening, 3. Canny on the 3-channel image (OpenCV takes the strongest channel).
+  const cv::Mat3b* src = &colour;
+  if (any_invalid) {
+    for (int v = 0; v < H; ++v) {
+      cv::Vec3b* f = filled_.ptr<cv::Vec3b>(v);
+      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+      const cv::Vec3f* cs = colour_sum_.ptr<cv::Vec3f>(v);
+      const float* vs = valid_sum_.ptr<float>(v);
+      for (int u = 0; u < W; ++u) {
+        if (m[u] || vs[u] < 0.5f) continue;
+        const float inv = 1.0f / vs[u];
+        f[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(cs[u][0] * inv), cv::saturate_cast<uint8_t>(cs[u][1] * inv),
+                         cv::saturate_cast<uint8_t>(cs[u][2] * inv));
+      }
+    }
+    src = &filled_;
+  }
+  if (params_.sharpen) {
+    const cv::Matx33f k(0, -1, 0, -1, 5, -1, 0, -1, 0);
+    cv::filter2D(*src, sharpened_, -1, k, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    src = &sharpened_;
+  }
+  cv::Canny(*src, edges_, params_.thresh1, params_.thresh2);
+  if (any_invalid) {
+    for (int v = 0; v < H; ++v) {
+      uint8_t* e = edges_.ptr<uint8_t>(v);
+      const float* vs = valid_sum_.ptr<float>(v);
+      for (int u = 0; u < W; ++u) {
+        if (vs[u] < 0.5f) e[u] = 255;
+      }
+    }
+  }
+
+  // 4. Closing joins broken edges; 5. the frame closes regions at the image border.
+  const int k = closingKernelFor(colour.size());
+  if (k != kernel_size_) {
+    kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+    kernel_size_ = k;
+  }
+  if (k > 1) {
+    cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  } else {
+    edges_.copyTo(closed_);
+  }
+  if (params_.border > 0) {
+    const int b = std::min({params_.border, W / 2, H / 2});
+    closed_.rowRange(0, b).setTo(255);
+    closed_.rowRange(H - b, H).setTo(255);
+    closed_.colRange(0, b).setTo(255);
+    closed_.colRange(W - b, W).setTo(255);
+  }
+
+  // 6. Contours with their full hierarchy: outer boundaries of edge blobs (even depth) and their
+  // holes (odd depth) — the regions enclosed by edges; a region may contain edge blobs which
+  // contain smaller regions. 7. Keep the large holes, simplify them; sorted by decreasing area
+  // so that painting them in order leaves every pixel to the innermost region containing it.
+  cv::findContours(closed_, contours_, hierarchy_, cv::RETR_TREE, cv::CHAIN_APPROX_NONE);
+  const double min_area = minAreaFor(colour.size());
+  for (size_t i = 0; i < contours_.size(); ++i) {
+    int depth = 0;
+    for (int p = hierarchy_[i][3]; p >= 0; p = hierarchy_[p][3]) ++depth;
+    if (depth % 2 == 0) continue;  // an outer contour (edge blob), not a region
+    const double area = cv::contourArea(contours_[i]);
+    if (area < min_area || area <= 0.0) continue;
+    ImageRegion r;
+    r.area_px = area;
+    r.contour = contours_[i];
+    const double eps = params_.approx_epsilon * cv::arcLength(contours_[i], true);
+    cv::approxPolyDP(contours_[i], r.polygon, eps, true);
+    if (r.polygon.size() < 3) continue;
+    if (params_.refine_corners) {
+      refinePolygon(r.contour, r.polygon, std::max(2.0, 2.0 * eps), r.refined);
+    } else {
+      r.refined.assign(r.polygon.begin(), r.polygon.end());
+    }
+    regions.push_back(std::move(r));
+  }
+  std::sort(regions.begin(), regions.end(),
+            [](const ImageRegion& a, const ImageRegion& b) { return a.area_px > b.area_px; });
+}
+
+}  // namespace polygmap::perception

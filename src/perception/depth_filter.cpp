@@ -1,0 +1,212 @@
+#include "polygmap/perception/depth_filter.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "polygmap/core/error.hpp"
+
+// Function multi-versioning: the diffusion kernel is compiled for the x86-64 baseline and for
+// x86-64-v3 (AVX2 + FMA); the loader picks the best the CPU has. Other compilers/arches: baseline.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(POLYGMAP_NO_CLONES)
+#define POLYGMAP_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define POLYGMAP_KERNEL_CLONES
+#endif
+#if defined(__GNUC__)
+#define POLYGMAP_INLINE inline __attribute__((always_inline))
+#else
+#define POLYGMAP_INLINE inline
+#endif
+
+namespace polygmap::perception {
+
+int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat1b& mask) {
+  mask.create(depth.rows, depth.cols);
+  const float lo = static_cast<float>(p.min_range);
+  const float hi = static_cast<float>(p.max_range);
+  int n = 0;
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* d = depth.ptr<float>(v);
+    uint8_t* m = mask.ptr<uint8_t>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      const bool ok = d[u] >= lo && d[u] <= hi;  // false for NaN
+      m[u] = ok ? 255 : 0;
+      n += ok;
+    }
+  }
+  return n;
+}
+
+void downsampleDepth(const cv::Mat1f& depth, const cv::Mat1b& valid, int f, float max_spread, cv::Mat1f& out,
+                     cv::Mat1b& out_valid) {
+  const int W = depth.cols / f;
+  const int H = depth.rows / f;
+  out.create(H, W);
+  out_valid.create(H, W);
+  const int need = (f * f + 1) / 2;
+  for (int v = 0; v < H; ++v) {
+    float* o = out.ptr<float>(v);
+    uint8_t* ov = out_valid.ptr<uint8_t>(v);
+    for (int u = 0; u < W; ++u) {
+      float zmin = INFINITY;
+      int count = 0;
+      for (int j = 0; j < f; ++j) {
+        const float* d = depth.ptr<float>(v * f + j) + u * f;
+        const uint8_t* m = valid.ptr<uint8_t>(v * f + j) + u * f;
+        for (int i = 0; i < f; ++i) {
+          if (m[i]) {
+            zmin = std::min(zmin, d[i]);
+            ++count;
+          }
+        }
+      }
+      if (count < need) {
+        o[u] = 0.0f;
+        ov[u] = 0;
+        continue;
+      }
+      float sum = 0.0f;
+      int n = 0;
+      for (int j = 0; j < f; ++j) {
+        const float* d = depth.ptr<float>(v * f + j) + u * f;
+        const uint8_t* m = valid.ptr<uint8_t>(v * f + j) + u * f;
+        for (int i = 0; i < f; ++i) {
+          if (m[i] && d[i] - zmin <= max_spread) {
+            sum += d[i];
+            ++n;
+          }
+        }
+      }
+      o[u] = sum / static_cast<float>(n);
+      ov[u] = 255;
+    }
+  }
+}
+
+namespace {
+
+// exp(-t), t >= 0: z = -t log2(e) = n + f with n = round(z), |f| <= 1/2; 2^f = exp(f ln 2) by a
+// degree-6 Taylor polynomial (truncation error < 1.3e-7 relative), 2^n put in the exponent bits.
+POLYGMAP_INLINE float expNeg(float t) {
+  float z = -t * 1.44269504088896341f;
+  // Clamp z >= -125 (t >= 86.6: result 2^-125) as arithmetic, not a select: GCC's vectoriser
+  // refuses the float select without -ffinite-math-only.
+  const float big = z < -125.0f ? 1.0f : 0.0f;
+  z = z + big * (-125.0f - z);
+  const int n = static_cast<int>(z - 0.5f);  // truncation toward 0 of a negative value: round(z)
+  const float y = (z - static_cast<float>(n)) * 0.693147180559945309f;
+  float p = 1.0f / 720.0f;
+  p = p * y + 1.0f / 120.0f;
+  p = p * y + 1.0f / 24.0f;
+  p = p * y + 1.0f / 6.0f;
+  p = p * y + 0.5f;
+  p = p * y + 1.0f;
+  p = p * y + 1.0f;
+  const float scale = std::bit_cast<float>(static_cast<int32_t>((n + 127) << 23));
+  return p * scale;
+}
+
+// Flux across one image edge: c(d) d m, with m = 1 when both pixels are valid, else 0.
+template <bool Exp>
+POLYGMAP_INLINE float flux(float d, float inv_k2, float m) {
+  const float s = d * d * inv_k2;
+  const float c = Exp ? expNeg(s) : 1.0f / (1.0f + s);
+  return c * d * m;
+}
+
+// One Jacobi iteration over the whole image, row by row, in place: the vertical fluxes above the
+// current row were computed from the old values before that row above was updated.
+template <bool Exp>
+POLYGMAP_INLINE void iterateBody(float* __restrict img, size_t istride, const float* __restrict msk, size_t mstride,
+                                 int W, int H, float inv_k2, float lambda, float* __restrict fe,
+                                 float* __restrict fs, float* __restrict fn) {
+  std::fill(fn, fn + W, 0.0f);
+  fe[0] = 0.0f;
+  fe[W] = 0.0f;
+  for (int y = 0; y < H; ++y) {
+    float* __restrict row = img + y * istride;
+    const float* __restrict m = msk + y * mstride;
+    if (y + 1 < H) {
+      const float* __restrict below = img + (y + 1) * istride;
+      const float* __restrict mb = msk + (y + 1) * mstride;
+      for (int x = 0; x < W; ++x) fs[x] = flux<Exp>(below[x] - row[x], inv_k2, m[x] * mb[x]);
+    } else {
+      std::fill(fs, fs + W, 0.0f);
+    }
+    for (int x = 0; x + 1 < W; ++x) fe[x + 1] = flux<Exp>(row[x + 1] - row[x], inv_k2, m[x] * m[x + 1]);
+    for (int x = 0; x < W; ++x) row[x] += lambda * ((fe[x + 1] - fe[x]) + (fs[x] - fn[x]));
+    std::swap(fs, fn);
+  }
+}
+
+POLYGMAP_KERNEL_CLONES void iterateExp(float* img, size_t istride, const float* msk, size_t mstride, int W, int H,
+                                       float inv_k2, float lambda, float* fe, float* fs, float* fn) {
+  iterateBody<true>(img, istride, msk, mstride, W, H, inv_k2, lambda, fe, fs, fn);
+}
+
+POLYGMAP_KERNEL_CLONES void iterateRational(float* img, size_t istride, const float* msk, size_t mstride, int W,
+                                            int H, float inv_k2, float lambda, float* fe, float* fs, float* fn) {
+  iterateBody<false>(img, istride, msk, mstride, W, H, inv_k2, lambda, fe, fs, fn);
+}
+
+}  // namespace
+
+float fastExpNeg(float t) { return expNeg(t); }
+
+AnisotropicDiffusion::AnisotropicDiffusion(const DiffusionParams& p) : params_(p) {
+  if (!(p.gamma > 0.0 && p.gamma <= 0.25)) {
+    throw InputError("perception.diffusion.gamma: " + std::to_string(p.gamma) +
+                     " outside (0, 0.25]: the explicit 4-neighbour scheme is unstable above 0.25");
+  }
+  if (!(p.kappa > 0.0 && p.kappa_unit > 0.0 && std::isfinite(p.kappaMetres()))) {
+    throw InputError("perception.diffusion.kappa: must be positive (got " + std::to_string(p.kappa) + " x " +
+                     std::to_string(p.kappa_unit) + " m)");
+  }
+  if (p.num_iter < 0) throw InputError("perception.diffusion.num_iter: must be >= 0");
+  if (p.conductance == "exp") {
+    exp_conductance_ = true;
+  } else if (p.conductance == "rational") {
+    exp_conductance_ = false;
+  } else {
+    throw InputError("perception.diffusion.conductance: '" + p.conductance + "' is not one of {exp, rational}");
+  }
+}
+
+void AnisotropicDiffusion::apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter) {
+  if (depth.size() != valid.size()) throw InputError("AnisotropicDiffusion: depth and mask sizes differ");
+  const int W = depth.cols;
+  const int H = depth.rows;
+  mask_.create(H, W);
+  for (int y = 0; y < H; ++y) {
+    float* d = depth.ptr<float>(y);
+    float* m = mask_.ptr<float>(y);
+    const uint8_t* v = valid.ptr<uint8_t>(y);
+    for (int x = 0; x < W; ++x) {
+      m[x] = v[x] ? 1.0f : 0.0f;
+      d[x] = v[x] ? d[x] : 0.0f;  // NaN would poison the masked products (NaN * 0 = NaN)
+    }
+  }
+  if (num_iter <= 0 || W == 0 || H == 0) return;
+  flux_e_.resize(W + 1);
+  flux_s_.resize(W);
+  flux_n_.resize(W);
+  const double k = params_.kappaMetres();
+  const float inv_k2 = static_cast<float>(1.0 / (k * k));
+  const float lambda = static_cast<float>(params_.gamma);
+  const size_t istride = depth.step1();
+  const size_t mstride = mask_.step1();
+  for (int it = 0; it < num_iter; ++it) {
+    if (exp_conductance_) {
+      iterateExp(depth.ptr<float>(), istride, mask_.ptr<float>(), mstride, W, H, inv_k2, lambda, flux_e_.data(),
+                 flux_s_.data(), flux_n_.data());
+    } else {
+      iterateRational(depth.ptr<float>(), istride, mask_.ptr<float>(), mstride, W, H, inv_k2, lambda, flux_e_.data(),
+                      flux_s_.data(), flux_n_.data());
+    }
+  }
+}
+
+}  // namespace polygmap::perception

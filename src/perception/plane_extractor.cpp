@@ -1,0 +1,259 @@
+#include "polygmap/perception/plane_extractor.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "polygmap/core/error.hpp"
+
+namespace polygmap::perception {
+
+namespace {
+// Stage timer: wall time (steady clock), or this thread's CPU time, which a loaded machine does
+// not inflate (what the benchmark reports).
+bool g_thread_cpu_clock = false;
+struct Clock {
+  using time_point = double;  // ms
+  static double now() {
+    if (g_thread_cpu_clock) {
+      timespec ts;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+      return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+    }
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+};
+double msSince(double t0) { return Clock::now() - t0; }
+
+int factorFor(double scale) { return std::max(1, static_cast<int>(std::lround(1.0 / scale))); }
+
+// Intrinsics of the block-mean image: pixel u' is centred on input pixel f u' + (f - 1) / 2.
+CameraIntrinsics blockIntrinsics(const CameraIntrinsics& K, int f) {
+  CameraIntrinsics k = K;
+  k.width = K.width / f;
+  k.height = K.height / f;
+  k.fx = K.fx / f;
+  k.fy = K.fy / f;
+  k.cx = (K.cx + 0.5) / f - 0.5;
+  k.cy = (K.cy + 0.5) / f - 0.5;
+  return k;
+}
+
+PerceptionParams checked(const PerceptionParams& p, const CameraIntrinsics& K) {
+  const std::string why = K.validate();
+  if (!why.empty()) throw InputError("perception: camera intrinsics: " + why);
+  if (!(p.processing_scale > 0.0 && p.processing_scale <= 1.0)) {
+    throw InputError("perception.processing_scale: must be in (0, 1]");
+  }
+  if (p.validity.min_range >= p.validity.max_range) throw InputError("perception.validity.min_range must be < max_range");
+  if (p.contours.thresh1 > p.contours.thresh2) throw InputError("perception.contours.thresh1 must be <= thresh2");
+  return p;
+}
+}  // namespace
+
+PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntrinsics& K)
+    : params_(checked(params, K)),
+      K_(K),
+      factor_(factorFor(params.processing_scale)),
+      diffusion_(params.diffusion),
+      contours_(params.contours),
+      fitter_(params.ransac) {
+  Kp_ = blockIntrinsics(K_, factor_);
+  if (Kp_.width < 8 || Kp_.height < 8) throw InputError("perception.processing_scale: processing image below 8x8 px");
+  // Same diffusion time in input pixels: the heat equation's spread sqrt(2 lambda t) is in
+  // pixels, so t scales with the pixel area.
+  const double s = 1.0 / factor_;
+  iterations_ = static_cast<int>(std::lround(params_.diffusion.num_iter * s * s));
+  if (params_.diffusion.num_iter > 0) iterations_ = std::max(iterations_, 1);
+}
+
+void PlaneExtractor::useThreadCpuClock(bool on) { g_thread_cpu_clock = on; }
+
+PerceptionResult PlaneExtractor::extract(const DepthImage& frame, const Pose& T_world_cam) {
+  PerceptionResult out;
+  extract(frame, T_world_cam, out);
+  return out;
+}
+
+void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionResult& out) {
+  const auto t_start = Clock::now();
+  out.reason.clear();
+  out.timings = StageTimings{};
+  out.valid_pixels = 0;
+  size_t n_poly = 0;
+  size_t n_reg = 0;
+  auto finish = [&] {
+    out.polygons.resize(n_poly);
+    out.regions.resize(n_reg);
+    out.timings.total = msSince(t_start);
+  };
+  if (frame.empty()) {
+    out.reason = "empty depth image";
+    return finish();
+  }
+  if (frame.width() != K_.width || frame.height() != K_.height) {
+    out.reason = "depth image is " + std::to_string(frame.width()) + "x" + std::to_string(frame.height()) +
+                 " but the intrinsics are " + std::to_string(K_.width) + "x" + std::to_string(K_.height);
+    return finish();
+  }
+  if (!T.isFinite()) {
+    out.reason = "camera pose is not finite";
+    return finish();
+  }
+
+  // 1. Validity (+ block mean to the processing scale).
+  auto t0 = Clock::now();
+  out.valid_pixels = computeValidityMask(frame.depth, params_.validity, valid_);
+  if (out.valid_pixels == 0) {
+    out.reason = "no valid depth (all pixels 0, NaN or outside [" + std::to_string(params_.validity.min_range) + ", " +
+                 std::to_string(params_.validity.max_range) + "] m)";
+    out.timings.validity = msSince(t0);
+    return finish();
+  }
+  frame.depth.copyTo(depth_);
+  const float kappa_m = static_cast<float>(params_.diffusion.kappaMetres());
+  if (factor_ == 1) {
+    depth_.copyTo(filtered_);
+    valid_.copyTo(pvalid_);
+  } else {
+    downsampleDepth(depth_, valid_, factor_, kappa_m, filtered_, pvalid_);
+  }
+  out.timings.validity = msSince(t0);
+
+  // 2. Anisotropic diffusion (invalid pixels untouched and unused).
+  t0 = Clock::now();
+  diffusion_.apply(filtered_, pvalid_, iterations_);
+  out.timings.diffusion = msSince(t0);
+
+  // 3. Normal map and its 8-bit image.
+  t0 = Clock::now();
+  NormalMap::compute(filtered_, pvalid_, Kp_, normals_, nvalid_);
+  NormalMap::toColour(normals_, colour_);
+  out.timings.normals = msSince(t0);
+
+  // 4. Edges, closing, contours, polygons.
+  t0 = Clock::now();
+  contours_.extract(colour_, nvalid_, regions_);
+  if (regions_.size() > 255) regions_.resize(255);  // 8-bit labels; min_area makes this unreachable at defaults
+  out.timings.contours = msSince(t0);
+
+  // 5. A plane per region: label image (edges removed), full-resolution valid depth inside,
+  // RANSAC + refit, vertices by ray-plane intersection.
+  t0 = Clock::now();
+  labels_.create(Kp_.height, Kp_.width);
+  labels_.setTo(0);
+  for (size_t i = 0; i < regions_.size(); ++i) {
+    const cv::Point* pts = regions_[i].contour.data();
+    const int n = static_cast<int>(regions_[i].contour.size());
+    cv::fillPoly(labels_, &pts, &n, 1, cv::Scalar(static_cast<double>(i + 1)), cv::LINE_8);
+  }
+  labels_.setTo(0, contours_.edges());
+  // Pixels left to each region once the regions inside it are painted over.
+  region_px_.assign(regions_.size(), 0);
+  for (int v = 0; v < labels_.rows; ++v) {
+    const uint8_t* lab = labels_.ptr<uint8_t>(v);
+    for (int u = 0; u < labels_.cols; ++u) {
+      if (lab[u]) ++region_px_[lab[u] - 1];
+    }
+  }
+  if (points_.size() < regions_.size()) points_.resize(regions_.size());
+  for (size_t i = 0; i < regions_.size(); ++i) points_[i].clear();
+  const int stride = std::max(1, params_.ransac.point_stride);
+  const float ifx = static_cast<float>(1.0 / K_.fx), ify = static_cast<float>(1.0 / K_.fy);
+  const float cx = static_cast<float>(K_.cx), cy = static_cast<float>(K_.cy);
+  const int off = stride / 2;  // sample the middle of each stride cell
+  for (int v = off; v < K_.height; v += stride) {
+    const int vp = v / factor_;
+    if (vp >= Kp_.height) break;
+    const uint8_t* lab = labels_.ptr<uint8_t>(vp);
+    const float* z = depth_.ptr<float>(v);
+    const uint8_t* m = valid_.ptr<uint8_t>(v);
+    const float ry = (static_cast<float>(v) - cy) * ify;
+    for (int u = off; u < K_.width; u += stride) {
+      const int up = u / factor_;
+      if (up >= Kp_.width) break;
+      const int L = lab[up];
+      if (L == 0 || !m[u]) continue;
+      points_[L - 1].emplace_back((static_cast<float>(u) - cx) * ifx * z[u], ry * z[u], z[u]);
+    }
+  }
+
+  const Eigen::Matrix3d R = T.R();
+  const Eigen::Vector3d cam = T.translation;
+  const double cos_tilt = std::cos(params_.max_tilt_deg * M_PI / 180.0);
+  const double half = 0.5 * (factor_ - 1);
+  double world_ms = 0.0;
+  for (size_t i = 0; i < regions_.size(); ++i) {
+    const ImageRegion& reg = regions_[i];
+    if (n_reg == out.regions.size()) out.regions.emplace_back();
+    RegionReport& rep = out.regions[n_reg++];
+    rep.polygon_px.clear();
+    for (const auto& p : reg.refined) {
+      rep.polygon_px.emplace_back(static_cast<float>(factor_ * p.x + half), static_cast<float>(factor_ * p.y + half));
+    }
+    rep.area_px = reg.area_px * factor_ * factor_;
+    rep.kept = false;
+    rep.polygon_index = -1;
+    // A region enclosing other surfaces: its outer contour would claim their area too (a
+    // Polygon3 has no holes), so it is not output.
+    if (region_px_[i] < params_.contours.min_region_fill * reg.area_px) {
+      rep.status = "encloses other regions (its polygon would cover them; no holes in Polygon3)";
+      continue;
+    }
+    const PlaneFit fit = fitter_.fit(points_[i], static_cast<uint32_t>(params_.ransac.seed + 7919 * i));
+    if (!fit.ok) {
+      rep.status = fit.reason;
+      continue;
+    }
+    // 6. World frame and the walkability (tilt) test.
+    const auto tw = Clock::now();
+    const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera
+    if (nw.z() < cos_tilt) {
+      rep.status = nw.z() > 0.0 ? "tilted beyond perception.max_tilt_deg" : "faces down (seen from below)";
+      world_ms += msSince(tw);
+      continue;
+    }
+    if (n_poly == out.polygons.size()) out.polygons.emplace_back();
+    Polygon3& P = out.polygons[n_poly];
+    P.vertices.clear();
+    bool ok = true;
+    for (const auto& px : rep.polygon_px) {
+      const Eigen::Vector3d ray = K_.ray(px.x, px.y);
+      const double nr = fit.normal.dot(ray);
+      const double t = std::abs(nr) > 1e-9 ? fit.d / nr : -1.0;
+      if (!(t > 0.0) || !std::isfinite(t)) {
+        ok = false;
+        break;
+      }
+      P.vertices.push_back(R * (t * ray) + cam);
+    }
+    if (!ok || P.vertices.size() < 3) {
+      rep.status = "a vertex ray misses the plane (plane seen edge-on)";
+      world_ms += msSince(tw);
+      continue;
+    }
+    if (signedAreaXY(P.vertices) < 0.0) std::reverse(P.vertices.begin(), P.vertices.end());
+    Eigen::Vector3d newell = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < P.vertices.size(); ++k) newell += P.vertices[k].cross(P.vertices[(k + 1) % P.vertices.size()]);
+    P.normal = nw.normalized();
+    P.offset = P.normal.dot(P.vertices[0]);
+    P.area = 0.5 * std::abs(newell.dot(P.normal));
+    P.inlier_ratio = fit.inlier_ratio;
+    P.rms_residual = fit.rms;
+    P.stamp = frame.stamp;
+    P.id = -1;
+    rep.kept = true;
+    rep.status = "kept";
+    rep.polygon_index = static_cast<int>(n_poly);
+    ++n_poly;
+    world_ms += msSince(tw);
+  }
+  out.timings.world = world_ms;
+  out.timings.planes = msSince(t0) - world_ms;
+  finish();
+}
+
+}  // namespace polygmap::perception

@@ -1,0 +1,155 @@
+// Accuracy of the whole perception stage on analytic (ray-cast) staircase frames with sensor
+// noise: recall, precision, tread height and normal error, boundary Hausdorff distance.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "polygmap/perception/plane_extractor.hpp"
+#include "synthetic_stairs.hpp"
+
+namespace polygmap::perception {
+namespace {
+
+using testing::BoxStairs;
+
+double segDist(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+double distToBoundary(const Eigen::Vector2d& p, const std::vector<Eigen::Vector3d>& poly) {
+  double best = 1e9;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    best = std::min(best, segDist(p, poly[i].head<2>(), poly[(i + 1) % poly.size()].head<2>()));
+  }
+  return best;
+}
+
+struct FrameScore {
+  int expected = 0, detected = 0, false_positives = 0;
+  double max_height_err = 0, max_normal_err_deg = 0, max_hausdorff = 0;
+  std::vector<double> height_errs;
+};
+
+// Scores one frame against the analytic scene. Surfaces: 0 floor, 1..steps treads.
+FrameScore score(const BoxStairs& s, const CameraIntrinsics& K, const Pose& T, const PerceptionResult& r,
+                 bool verbose) {
+  FrameScore f;
+  const double grid = 0.005;
+  const int nsurf = s.steps + 1;
+  std::vector<int> matched(nsurf, -1);
+  std::vector<double> matched_area(nsurf, 0.0);
+  for (size_t i = 0; i < r.polygons.size(); ++i) {
+    const Polygon3& P = r.polygons[i];
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& v : P.vertices) c += v;
+    c /= static_cast<double>(P.vertices.size());
+    int best = -1;
+    double best_err = 1e9;
+    for (int k = 0; k < nsurf; ++k) {
+      const double err = std::abs(P.heightAt(c.x(), c.y()) - s.height(k));
+      if (err < best_err) best_err = err, best = k;
+    }
+    const double nerr = std::acos(std::clamp(P.normal.z(), -1.0, 1.0)) * 180.0 / M_PI;
+    if (verbose) {
+      std::printf("  polygon %zu: %zu vertices, h=%.4f (surface %d, err %.1f mm), normal err %.2f deg, area %.3f m2, inl %.3f rms %.1f mm\n",
+                  i, P.vertices.size(), P.heightAt(c.x(), c.y()), best, best_err * 1e3, nerr, P.area,
+                  P.inlier_ratio, P.rms_residual * 1e3);
+    }
+    if (verbose) {
+      for (const auto& v : P.vertices) std::printf("     (%.3f, %.3f, %.3f)\n", v.x(), v.y(), v.z());
+    }
+    if (best_err > 0.005 || best < 0) {
+      ++f.false_positives;
+      continue;
+    }
+    f.height_errs.push_back(best_err);
+    f.max_height_err = std::max(f.max_height_err, best_err);
+    f.max_normal_err_deg = std::max(f.max_normal_err_deg, nerr);
+    if (P.area > matched_area[best]) matched_area[best] = P.area, matched[best] = static_cast<int>(i);
+  }
+  for (int k = 1; k < nsurf; ++k) {  // treads (the floor is scored for precision only)
+    int total = 0;
+    const auto vis = testing::visibleSurfacePoints(s, k, K, T, grid, total);
+    const double frac = total ? static_cast<double>(vis.size()) / total : 0.0;
+    if (frac < 0.3) continue;
+    ++f.expected;
+    if (matched[k] < 0) {
+      if (verbose) std::printf("  tread %d (visible %.0f%%) NOT detected\n", k, 100 * frac);
+      continue;
+    }
+    ++f.detected;
+    const Polygon3& P = r.polygons[matched[k]];
+    // Hausdorff (xy) between the polygon boundary and the visible tread region's boundary.
+    std::vector<Eigen::Vector2d> vis2;
+    for (const auto& p : vis) vis2.push_back(p.head<2>());
+    double h1 = 0.0;  // polygon boundary -> visible region
+    for (size_t e = 0; e < P.vertices.size(); ++e) {
+      const Eigen::Vector2d a = P.vertices[e].head<2>(), b = P.vertices[(e + 1) % P.vertices.size()].head<2>();
+      const int n = std::max(1, static_cast<int>((b - a).norm() / grid));
+      for (int j = 0; j <= n; ++j) {
+        const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(j) / n);
+        double d = 1e9;
+        for (const auto& p : vis2) d = std::min(d, (p - q).squaredNorm());
+        h1 = std::max(h1, std::sqrt(d) - 0.5 * std::sqrt(2.0) * grid);
+      }
+    }
+    // Visible region boundary (grid points with a missing 4-neighbour) -> polygon boundary.
+    double h2 = 0.0;
+    auto has = [&](const Eigen::Vector2d& q) {
+      for (const auto& p : vis2)
+        if ((p - q).squaredNorm() < 0.25 * grid * grid) return true;
+      return false;
+    };
+    for (const auto& p : vis2) {
+      const bool edge = !has(p + Eigen::Vector2d(grid, 0)) || !has(p - Eigen::Vector2d(grid, 0)) ||
+                        !has(p + Eigen::Vector2d(0, grid)) || !has(p - Eigen::Vector2d(0, grid));
+      if (edge) h2 = std::max(h2, distToBoundary(p, P.vertices) - 0.5 * grid);
+    }
+    const double h = std::max(h1, h2);
+    f.max_hausdorff = std::max(f.max_hausdorff, h);
+    if (verbose) std::printf("  tread %d (visible %.0f%%): polygon %d, Hausdorff %.1f mm (poly->gt %.1f, gt->poly %.1f)\n", k,
+                             100 * frac, matched[k], h * 1e3, h1 * 1e3, h2 * 1e3);
+  }
+  return f;
+}
+
+PerceptionParams paramsAt(double scale) {
+  PerceptionParams p;
+  p.processing_scale = scale;
+  return p;
+}
+
+void runScene(const BoxStairs& s, const Pose& T, double scale, unsigned seed, const testing::NoiseModel& noise) {
+  const CameraIntrinsics K;  // 640x480, fx = fy = 460 (the simulated L515)
+  const DepthImage frame = testing::renderStairs(s, K, T, noise, seed);
+  PlaneExtractor ex(paramsAt(scale), K);
+  const PerceptionResult r = ex.extract(frame, T);
+  ASSERT_TRUE(r.reason.empty()) << r.reason;
+  std::printf("scale %.2f: %zu polygons, %zu regions, %.2f ms\n", scale, r.polygons.size(), r.regions.size(),
+              r.timings.total);
+  for (const auto& reg : r.regions) std::printf("  region area %.0f px: %s\n", reg.area_px, reg.status);
+  const FrameScore f = score(s, K, T, r, true);
+  EXPECT_GE(f.expected, 2);
+  EXPECT_GE(f.detected, static_cast<int>(std::ceil(0.95 * f.expected))) << "recall";
+  EXPECT_EQ(f.false_positives, 0) << "precision";
+  EXPECT_LE(f.max_height_err, 0.005);
+  if (!f.height_errs.empty()) {
+    std::vector<double> h = f.height_errs;
+    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+    EXPECT_LE(h[h.size() / 2], 0.002) << "median height error";
+  }
+  EXPECT_LE(f.max_normal_err_deg, 2.0);
+  EXPECT_LE(f.max_hausdorff, 0.02);
+}
+
+TEST(StairsAccuracy, FourStepsAheadHalfScale) {
+  runScene(BoxStairs{}, testing::lookingDown({0.0, 0.0, 1.2}, 50.0), 0.5, 1, testing::NoiseModel{});
+}
+
+TEST(StairsAccuracy, FourStepsAheadFullScale) {
+  runScene(BoxStairs{}, testing::lookingDown({0.0, 0.0, 1.2}, 50.0), 1.0, 1, testing::NoiseModel{});
+}
+
+}  // namespace
+}  // namespace polygmap::perception

@@ -107,7 +107,7 @@ sim:
     # swing apex above the higher sole, m [0.01, 0.3]
     swing_clearance: 0.06
     # base height above the stance soles, m [0.4, 1]
-    base_height: 0.78
+    base_height: 0.64
     # longest step on flat ground, m [0.05, 0.6]
     max_flat_step: 0.3
     # foot kept this far from the tread's front edge, m [0, 0.1]

@@ -68,7 +68,7 @@ struct WalkParams {
   double step_duration = 0.8;      ///< single-support (swing) time per step, s
   double double_support = 0.4;     ///< double-support time between steps, s
   double swing_clearance = 0.06;   ///< swing foot apex above the higher of start and end, m
-  double base_height = 0.78;       ///< base height above the stance soles, m
+  double base_height = 0.64;       ///< base height above the stance soles, m (legs reach <= 0.77 standing straight; ~0.68 max on 0.13 m stairs)
   double max_flat_step = 0.30;     ///< longest step on flat ground, m
   double tread_margin = 0.03;      ///< foot kept this far behind the next riser on a tread, m
   std::string gait = "DS";         ///< DS: both feet on each tread; SS: one foot per tread

@@ -114,3 +114,71 @@ sim:
     tread_margin: 0.03
     # DS: both feet on each tread; SS: one foot per tread {DS, SS}
     gait: DS
+
+estimation:
+  # IMU steps longer than this are integrated as this long, s [0.0001, 1]
+  max_imu_gap: 0.05
+  kf:
+    # base position process noise, m/sqrt(s) [0, 1]
+    base_position_noise: 0.01
+    # base velocity process noise, m/s/sqrt(s) [1e-06, 10]
+    base_velocity_noise: 0.1
+    # stance contact position process noise (slip), m/sqrt(s) [1e-06, 1]
+    contact_noise: 0.005
+    # contact position measurement noise, m [1e-06, 1]
+    contact_position_noise: 0.003
+    # contact velocity measurement noise, m/s [1e-06, 10]
+    contact_velocity_noise: 0.05
+    # contact height measurement noise, m [1e-06, 1]
+    contact_height_noise: 0.005
+    # variance multiplier for swing contacts [1, 100000000]
+    swing_inflation: 10000
+    # initial position sigma, m [1e-06, 10]
+    initial_position_sigma: 0.01
+    # initial velocity sigma, m/s [1e-06, 10]
+    initial_velocity_sigma: 0.1
+  orientation:
+    # use the IMU's orientation output when present true|false
+    use_imu_orientation: true
+    # accelerometer tilt correction gain, 1/s [0, 100]
+    tilt_gain: 0.3
+    # gyro bias integral gain, 1/s^2 [0, 10]
+    bias_gain: 0.01
+    # skip tilt correction when | |f| - g | exceeds this, m/s^2 [0, 20]
+    accel_gate: 1.5
+    # gravity magnitude, m/s^2 [9, 10.5]
+    gravity: 9.81
+  fusion:
+    # fuse LIO (false: odom_fused = odom_base) true|false
+    enabled: true
+    # complementary time constant tau (alpha = tau / (tau + dt)), s [0.001, 100]
+    tau: 0.5
+    # dt in alpha clamped to this after LIO silence, s [0.001, 10]
+    max_dt: 0.1
+    # LIO innovation above this is gated out, m [0.001, 100]
+    gate_position: 0.15
+    # LIO attitude innovation gate, deg [0.01, 180]
+    gate_rotation_deg: 10
+    # a gated jump persisting this long is followed rate-limited, s [0, 100]
+    gate_hold: 2
+    # largest position correction per LIO sample, m [1e-05, 1]
+    max_step: 0.003
+    # largest attitude correction per LIO sample, deg [0.0001, 10]
+    max_step_rotation_deg: 0.2
+    # filter states buffered for late LIO samples, s [0.05, 10]
+    history: 1
+    # LiDAR origin in base_link [x, y, z], m [-2, 2]
+    lidar_in_base: [0.05, 0, 0.55]
+    # LiDAR mount [roll, pitch, yaw] in base_link, deg [-180, 180]
+    lidar_rpy_deg: [0, 0, 0]
+  kinematics:
+    # analytic: the project's humanoid; urdf: a URDF via KDL {analytic, urdf}
+    source: analytic
+    # URDF file (relative to the source tree unless absolute) any string
+    urdf: urdf/humanoid.urdf
+    # URDF link of the base (IMU) frame any string
+    base_frame: base_link
+    # 8 URDF contact links, comma separated: left toe-l, toe-r, heel-l, heel-r, then right any string
+    contact_frames: l_toe_left,l_toe_right,l_heel_left,l_heel_right,r_toe_left,r_toe_right,r_heel_left,r_heel_right
+    # 12 URDF joint names in kLegJointNames order, comma separated any string
+    joint_names: l_hip_yaw,l_hip_roll,l_hip_pitch,l_knee,l_ankle_pitch,l_ankle_roll,r_hip_yaw,r_hip_roll,r_hip_pitch,r_knee,r_ankle_pitch,r_ankle_roll

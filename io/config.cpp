@@ -15,6 +15,10 @@ void registerConfig(ParamRegistry& reg, Config& cfg) {
   const auto root = reg.root();
   registerParams(root.scope("robot"), cfg.robot);
   sim::registerParams(root.scope("sim"), cfg.sim);
+  perception::registerParams(root.scope("perception"), cfg.perception);
+  estimation::registerParams(root.scope("estimation"), cfg.estimation);
+  mapping::registerParams(root.scope("mapping"), cfg.mapping);
+  foothold::registerParams(root.scope("foothold"), cfg.foothold);
 }
 
 namespace {

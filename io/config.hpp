@@ -13,6 +13,10 @@
 
 #include "polygmap/core/humanoid.hpp"
 #include "polygmap/core/param_registry.hpp"
+#include "polygmap/perception/perception_params.hpp"
+#include "polygmap/foothold/foothold_params.hpp"
+#include "polygmap/mapping/map_params.hpp"
+#include "polygmap/estimation/estimation_params.hpp"
 #include "sim/sim_params.hpp"
 
 namespace polygmap {
@@ -21,6 +25,11 @@ namespace polygmap {
 struct Config {
   HumanoidDimensions robot;  ///< "robot": the humanoid's dimensions
   sim::SimParams sim;        ///< "sim": the simulated world's sensors and scripted walk
+  perception::PerceptionParams perception;  ///< "perception": depth frame -> world stair polygons
+  estimation::EstimationParams estimation;  ///< "estimation": leg Kalman filter, orientation, LIO fusion
+
+  mapping::MapParams mapping;           ///< "mapping": the polygon map across frames
+  foothold::FootholdParams foothold;    ///< "foothold": foothold generation from the map
 
   Config() = default;
   Config(const Config&) = default;

@@ -51,7 +51,7 @@ polygmap_stage(estimation polygmap_core PkgConfig::POLYGMAP_URDF_KDL)
 polygmap_stage(perception polygmap_core)
 polygmap_stage(mapping polygmap_core polygmap::polyclipping)
 polygmap_stage(foothold polygmap_core polygmap_mapping)
-polygmap_stage(planning polygmap_core)
+polygmap_stage(planning polygmap_core polygmap_foothold)
 polygmap_stage(pipeline polygmap_core)
 # The stages that exist so far (later folders appear as their issues land).
 set(POLYGMAP_STAGE_LIBS)

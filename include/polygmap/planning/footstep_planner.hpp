@@ -1,0 +1,148 @@
+#pragma once
+/// @file The footstep planner (the paper's "Footstep Planning"): from the torso pose
+/// [x, y, z, phi] and a torso path to footsteps {(p_i^f, p_i^t, t_i)} with swing trajectories,
+/// on the polygon map (world frame), in the DS (double step) or SS (single step) gait.
+///
+/// What it does, per footstep:
+///  1. Stations along the torso path: the path's centre line is cut into runs of the map surface
+///     under it. A tread (a run shorter than foot + nominal step) gets one station; a walkway
+///     (floor, landing) gets an entry station (heel `approach_margin` past its edge), stations at
+///     most `step_length` apart and a stop station (toe `approach_margin` before its far edge).
+///     DS puts both feet on every station (lead then trail, a stable stance after the pair); SS
+///     puts one foot per station, alternating, and squares the feet at the end.
+///  2. The swing leg: the paper's rule (swingLeg) picks the DS lead leg and the first SS leg.
+///  3. Foot placement: p_f = p_t + R_z(phi_t) b_f at the station's torso pose (the paper's
+///     equation), then moved along the heading to centre the sole in the tread's safe region
+///     (the run of the tread along both sole edges), or, on a tread shorter than the sole, with
+///     the heel overhanging the lower edge (ascending, <= max_heel_overhang) or the toe
+///     overhanging the tread's front edge (descending, <= max_toe_overhang). With a foothold
+///     result, the treads of p* and p** take the candidates' positions and the feet their
+///     heading + theta_rel. Height: the map polygon's plane at the foot.
+///  4. Foot overlap (the paper's rotating rectangles): when the swing foot's rectangle at
+///     touchdown meets the stance foot's, the torso path is adjusted by shifting that station's
+///     torso point sideways, away from the stance foot, in 1 cm steps up to max_overlap_shift.
+///  5. Reach: step height (up <= max_step_up, down <= max_step_down), length and width relative
+///     to the stance foot, and hip-to-ankle distance <= thigh + shank - reach_margin for both legs.
+///  6. Swing: the lowest profile clearing every stair edge (SwingClearanceSolver); descending
+///     steps land slower (t_land * descend_land_factor).
+///  7. Timing: durations are whole multiples of dt, so every event is at some t_i = i dt.
+/// Any failure gives an explicit "no plan: <reason>" (Plan::ok false) and no steps past it.
+///
+/// Torso pose of a step (p_i^t): after the step's weight transfer, xy at the middle of the feet,
+/// yaw the mean of the feet's yaws, z = the lower sole + torso_height. Along the trajectory the
+/// torso moves linearly between consecutive step poses over swing + transfer.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "polygmap/core/foot.hpp"
+#include "polygmap/core/humanoid.hpp"
+#include "polygmap/core/param_registry.hpp"
+#include "polygmap/core/polygon.hpp"
+#include "polygmap/planning/swing.hpp"
+#include "polygmap/planning/swing_clearance.hpp"
+
+namespace polygmap::foothold {
+struct FootholdResult;
+}
+
+namespace polygmap::planning {
+
+/// Parameters of the footstep planner (config section "planning").
+struct PlanningParams {
+  std::string gait = "DS";        ///< "DS" (double step: both feet per tread) or "SS" (single step)
+  double y_b = 0.10;              ///< lateral foot offset y_b in b_f = [0, +-y_b, -z_t], m
+  double torso_height = 0.72;     ///< z_t: torso (base) height above the lower sole, m
+  double dt = 0.01;               ///< discretisation Delta t (t_i = i Delta t), s
+  double t_lift = 0.3;            ///< t_lift: lift-off phase of the swing, s
+  double t_land = 0.3;            ///< t_land: landing phase of the swing, s
+  double t_transfer = 0.2;        ///< double-support weight transfer after every step, s
+  double t_stance = 0.4;          ///< DS: stable stance once both feet are on a tread, s
+  double descend_land_factor = 1.5;  ///< descending steps: t_land multiplied by this
+  double step_length = 0.25;      ///< largest spacing of walkway stations, m
+  double max_step_length = 0.45;  ///< landing foot ahead of the stance foot, at most, m
+  double min_step_width = 0.12;   ///< lateral distance between the feet, at least, m
+  double max_step_width = 0.40;   ///< ... and at most, m
+  double max_step_up = 0.20;      ///< highest step up, m
+  double max_step_down = 0.20;    ///< deepest step down, m
+  double tread_margin = 0.01;     ///< a sole that fits keeps at least this to the tread edges, m
+  double approach_margin = 0.02;  ///< walkways: toe to the far edge / heel to the near edge, m
+  double max_heel_overhang = 0.03;  ///< ascending a short tread: heel beyond its near edge, m
+  double max_toe_overhang = 0.05;   ///< descending a short tread: toe beyond its front edge, m
+  double level_tolerance = 0.02;  ///< height differences below this are level, m
+  double max_overlap_shift = 0.08;  ///< largest sideways torso-path adjustment for overlap, m
+  double reach_margin = 0.01;     ///< hip-to-ankle distance at most thigh + shank - this, m
+  double path_length = 6.0;       ///< default torso path: straight ahead this far, m
+  int max_steps = 40;             ///< footsteps planned at most
+  double swing_clearance = 0.03;  ///< c: swept foot box to every stair edge, m
+  double box_height = 0.04;       ///< foot box height above the sole (toe cap, heel counter), m
+  double min_lift = 0.02;         ///< swing apex at least this above the higher end, m
+  double max_lift = 0.30;         ///< ... at most this (else no plan), m
+};
+
+void registerParams(const ParamRegistry::Scope& scope, PlanningParams& p);
+
+/// One planned footstep with its swing.
+struct PlannedStep {
+  int index = 0;
+  Footstep footstep;              ///< side, sole origin (world), yaw, lift-off / touchdown times, tread id
+  TorsoPose torso;                ///< p_i^t after the step's weight transfer
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< swing start (sole origin, world)
+  double yaw_start = 0.0;
+  SwingRequest request;
+  SwingSolution swing;            ///< profile, lift delay, clearance achieved
+  double t_transfer = 0.0;        ///< double support after touchdown (incl. DS stance), s
+  double step_length = 0.0, step_width = 0.0, step_height = 0.0;  ///< vs the stance foot, m
+  double toe_overhang = 0.0, heel_overhang = 0.0;  ///< beyond the tread edges, m (0: on the tread)
+  double lateral_shift = 0.0;     ///< torso-path adjustment for foot overlap, m
+  double max_speed_bound = 0.0;   ///< bound on the swing sole speed, m/s
+  bool descending = false;
+};
+
+/// One sample of the whole-plan trajectory at t_i = i dt.
+struct TrajectorySample {
+  double t = 0.0;
+  Eigen::Vector3d left = Eigen::Vector3d::Zero(), right = Eigen::Vector3d::Zero();  ///< sole origins, world
+  double left_yaw = 0.0, right_yaw = 0.0;
+  TorsoPose torso;
+  int phase = 2;  ///< KUAVO footIndex: 0 = left swings, 1 = right swings, 2 = double support
+};
+
+/// The plan: footsteps, sampled trajectory, or the reason there is none.
+struct Plan {
+  bool ok = false;
+  std::string reason;             ///< when !ok: why (message() adds "no plan: ")
+  std::string gait;
+  TorsoPose start_torso;
+  Eigen::Vector3d start_left = Eigen::Vector3d::Zero(), start_right = Eigen::Vector3d::Zero();
+  double start_yaw = 0.0;
+  std::vector<PlannedStep> steps;
+  std::vector<TrajectorySample> trajectory;  ///< t_0 = 0, then t_i = i dt to the end
+  double duration = 0.0;
+  double dt = 0.01;
+  std::string message() const { return ok ? "ok" : "no plan: " + reason; }
+};
+
+/// The footstep planner. Stateless apart from its parameters.
+class FootstepPlanner {
+ public:
+  FootstepPlanner(const PlanningParams& params, const HumanoidDimensions& robot);
+
+  /// Plans from the torso pose `start` along `path` (torso poses after the start; empty: straight
+  /// ahead along start.yaw for path_length). `max_steps` < 0: params.max_steps. `footholds`
+  /// (optional): the foothold generator's result at the start; must have found p*.
+  Plan plan(const std::vector<Polygon3>& polygons, const TorsoPose& start, const std::vector<TorsoPose>& path = {},
+            int max_steps = -1, const foothold::FootholdResult* footholds = nullptr) const;
+
+  const PlanningParams& params() const { return params_; }
+
+ private:
+  PlanningParams params_;
+  HumanoidDimensions robot_;
+};
+
+/// Samples the plan's trajectory at t_i = i dt (called by plan(); exposed for tests).
+std::vector<TrajectorySample> sampleTrajectory(const Plan& plan, double dt);
+
+}  // namespace polygmap::planning

@@ -1,0 +1,506 @@
+#include "polygmap/planning/footstep_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "polygmap/foothold/foothold_generator.hpp"
+
+namespace polygmap::planning {
+
+void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
+  s.add("gait", &p.gait, {"DS", "SS"}, "DS: double step (both feet on each tread, plan after a stable stance); SS: single step (alternate feet)");
+  s.add("y_b", &p.y_b, 0.05, 0.3, "lateral foot offset y_b in b_f = [0, +-y_b, -z_t], m");
+  s.add("torso_height", &p.torso_height, 0.3, 1.2, "z_t: torso (base) height above the lower sole, m");
+  s.add("dt", &p.dt, 0.001, 0.1, "discretisation Delta t: t_i = i Delta t, s");
+  s.add("t_lift", &p.t_lift, 0.05, 2.0, "t_lift: lift-off phase of a swing, s");
+  s.add("t_land", &p.t_land, 0.05, 2.0, "t_land: landing phase of a swing, s");
+  s.add("t_transfer", &p.t_transfer, 0.0, 2.0, "double-support weight transfer after every step, s");
+  s.add("t_stance", &p.t_stance, 0.0, 5.0, "DS: stable stance once both feet are on a tread, s");
+  s.add("descend_land_factor", &p.descend_land_factor, 1.0, 4.0, "descending steps: t_land multiplied by this (slower landing)");
+  s.add("step_length", &p.step_length, 0.05, 0.6, "largest spacing of footsteps on a walkway (floor, landing), m");
+  s.add("max_step_length", &p.max_step_length, 0.1, 0.8, "landing foot ahead of the stance foot, at most, m");
+  s.add("min_step_width", &p.min_step_width, 0.0, 0.5, "lateral distance between the feet, at least, m");
+  s.add("max_step_width", &p.max_step_width, 0.1, 0.8, "lateral distance between the feet, at most, m");
+  s.add("max_step_up", &p.max_step_up, 0.0, 0.5, "highest step up (reach), m");
+  s.add("max_step_down", &p.max_step_down, 0.0, 0.5, "deepest step down (reach), m");
+  s.add("tread_margin", &p.tread_margin, 0.0, 0.1, "a sole that fits its tread keeps at least this to the tread edges, m");
+  s.add("approach_margin", &p.approach_margin, 0.0, 0.2, "walkways: toe to the far edge and heel to the near edge, m");
+  s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");
+  s.add("max_toe_overhang", &p.max_toe_overhang, 0.0, 0.15, "descending a tread shorter than the sole: toe beyond its front edge, m");
+  s.add("level_tolerance", &p.level_tolerance, 0.0, 0.1, "height differences below this are level ground, m");
+  s.add("max_overlap_shift", &p.max_overlap_shift, 0.0, 0.3, "largest sideways torso-path adjustment resolving a foot overlap, m");
+  s.add("reach_margin", &p.reach_margin, 0.0, 0.2, "hip-to-ankle distance at most thigh + shank - this, m");
+  s.add("path_length", &p.path_length, 0.1, 100.0, "default torso path: straight ahead this far, m");
+  s.add("max_steps", &p.max_steps, 1, 1000, "footsteps planned at most");
+  s.add("swing_clearance", &p.swing_clearance, 0.0, 0.2, "swept swing-foot box to every stair edge (nosing included), at least, m");
+  s.add("box_height", &p.box_height, 0.0, 0.2, "swing-foot box height above the sole (toe cap, heel counter), m");
+  s.add("min_lift", &p.min_lift, 0.0, 0.2, "swing apex at least this above the higher end of the swing, m");
+  s.add("max_lift", &p.max_lift, 0.02, 0.6, "swing apex at most this above the higher end (else no plan), m");
+  s.check([&p] {
+    return p.min_step_width <= p.max_step_width ? std::string() : std::string("planning.min_step_width must be <= planning.max_step_width");
+  });
+  s.check([&p] { return p.min_lift <= p.max_lift ? std::string() : std::string("planning.min_lift must be <= planning.max_lift"); });
+}
+
+namespace {
+
+std::string fmt(const char* f, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+/// The torso path as a polyline of torso poses with arc length.
+struct Path {
+  std::vector<TorsoPose> pts;
+  std::vector<double> s;
+  double length() const { return s.back(); }
+  TorsoPose at(double q) const {
+    if (pts.size() == 1) return pts[0];
+    q = std::clamp(q, 0.0, length());
+    size_t i = std::upper_bound(s.begin(), s.end(), q) - s.begin();
+    i = std::clamp<size_t>(i, 1, pts.size() - 1);
+    const double L = s[i] - s[i - 1];
+    const double a = L > 0 ? (q - s[i - 1]) / L : 0.0;
+    TorsoPose p;
+    p.position = pts[i - 1].position + a * (pts[i].position - pts[i - 1].position);
+    p.yaw = pts[i - 1].yaw + a * std::remainder(pts[i].yaw - pts[i - 1].yaw, 2 * M_PI);
+    return p;
+  }
+};
+
+struct Run {
+  int surface = -1;  // terrain surface index, -1 = gap
+  double s0 = 0, s1 = 0, z = 0;
+};
+
+enum class StationKind { Tread, Fixed };
+
+struct Station {
+  double s = 0.0;
+  int run = -1;
+  StationKind kind = StationKind::Fixed;
+  int slope = 0;  // +1 ascending onto it, -1 descending, 0 level
+  double yaw_offset = 0.0;
+};
+
+/// Interval [a, b] (params along o + t d) of the line inside the ring that contains t_ref.
+bool lineRun(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double t_ref,
+             double& a, double& b) {
+  std::vector<double> ts;
+  const size_t n = ring.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = ring[i], q = ring[(i + 1) % n];
+    const Eigen::Vector2d e = q - p;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) continue;
+    const Eigen::Vector2d w = p - o;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (u >= 0.0 && u < 1.0) ts.push_back(t);
+  }
+  std::sort(ts.begin(), ts.end());
+  for (size_t i = 0; i + 1 < ts.size(); i += 2) {
+    if (t_ref >= ts[i] - 1e-9 && t_ref <= ts[i + 1] + 1e-9) {
+      a = ts[i];
+      b = ts[i + 1];
+      return true;
+    }
+  }
+  return false;
+}
+
+struct FootState {
+  Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+};
+
+double meanYaw(double a, double b) { return std::atan2(std::sin(a) + std::sin(b), std::cos(a) + std::cos(b)); }
+
+}  // namespace
+
+FootstepPlanner::FootstepPlanner(const PlanningParams& params, const HumanoidDimensions& robot) : params_(params), robot_(robot) {}
+
+Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPose& start, const std::vector<TorsoPose>& path_in,
+                           int max_steps, const foothold::FootholdResult* footholds) const {
+  const PlanningParams& P = params_;
+  const FootGeometry& foot = robot_.foot;
+  Plan plan;
+  plan.gait = P.gait;
+  plan.dt = P.dt;
+  plan.start_torso = start;
+  if (max_steps < 0) max_steps = P.max_steps;
+  auto fail = [&](std::string why) {
+    plan.ok = false;
+    plan.reason = std::move(why);
+    plan.trajectory.clear();
+    return plan;
+  };
+  if (!start.position.allFinite() || !std::isfinite(start.yaw)) return fail("start torso pose is not finite");
+  for (const auto& p : path_in) {
+    if (!p.position.allFinite() || !std::isfinite(p.yaw)) return fail("torso path has a non-finite pose");
+  }
+  if (polygons.empty()) return fail("empty map (no polygons)");
+  if (footholds && !footholds->found()) return fail("no foothold: " + footholds->reason);
+  const StairTerrain terrain(polygons);
+  if (terrain.surfaces().empty()) return fail("no valid walkable polygon in the map");
+
+  // Torso path.
+  Path path;
+  path.pts.push_back(start);
+  if (path_in.empty()) {
+    TorsoPose end = start;
+    end.position += P.path_length * Eigen::Vector3d(std::cos(start.yaw), std::sin(start.yaw), 0.0);
+    path.pts.push_back(end);
+  } else {
+    path.pts.insert(path.pts.end(), path_in.begin(), path_in.end());
+  }
+  path.s.push_back(0.0);
+  for (size_t i = 1; i < path.pts.size(); ++i) {
+    path.s.push_back(path.s.back() + (path.pts[i].position - path.pts[i - 1].position).head<2>().norm());
+  }
+
+  // Start feet: p_f = p_t + R_z(phi) b_f, heights from the map.
+  FootState feet[2];
+  for (Side side : {Side::Left, Side::Right}) {
+    const Eigen::Vector3d p = footFromTorso(start, side, P.y_b, P.torso_height);
+    const RotatingRectangle r = footprint(foot, p.head<2>(), start.yaw);
+    const int k = terrain.surfaceAt(r.centre);
+    if (k < 0) return fail(std::string("no map surface under the start ") + toString(side) + " foot");
+    feet[static_cast<int>(side)].pos = Eigen::Vector3d(p.x(), p.y(), terrain.height(k, r.centre));
+    feet[static_cast<int>(side)].yaw = start.yaw;
+  }
+  plan.start_left = feet[0].pos;
+  plan.start_right = feet[1].pos;
+  plan.start_yaw = start.yaw;
+
+  // Runs of surfaces along the path centre line (5 mm samples; runs < 5 cm are noise).
+  std::vector<Run> runs;
+  const double ds = 0.005;
+  for (double q = 0.0; q <= path.length() + 1e-9; q += ds) {
+    const Eigen::Vector2d xy = path.at(q).position.head<2>();
+    const int k = terrain.surfaceAt(xy);
+    if (runs.empty() || runs.back().surface != k) runs.push_back({k, q, q, k >= 0 ? terrain.height(k, xy) : 0.0});
+    runs.back().s1 = q;
+  }
+  {
+    std::vector<Run> clean;
+    for (const Run& r : runs) {
+      if (!clean.empty() && r.s1 - r.s0 < 0.05 && &r != &runs.front()) {
+        clean.back().s1 = r.s1;  // absorb a sliver
+        continue;
+      }
+      if (!clean.empty() && clean.back().surface == r.surface) {
+        clean.back().s1 = r.s1;
+        continue;
+      }
+      clean.push_back(r);
+    }
+    runs.swap(clean);
+  }
+  if (runs.front().surface < 0) return fail("the torso path starts off the map");
+
+  // Stations.
+  const double toe = foot.ankle_to_toe, heel = foot.ankleToHeel(), off = 0.5 * (toe - heel);
+  std::vector<Station> stations;
+  double s_prev = 0.0;
+  auto walk = [&](int ri, double from, double to, int slope_first) {
+    if (to < from + 0.02) return;
+    const int n = std::max(1, static_cast<int>(std::ceil((to - from) / P.step_length - 1e-9)));
+    for (int i = 1; i <= n; ++i) stations.push_back({from + (to - from) * i / n, ri, StationKind::Fixed, i == 1 ? slope_first : 0, 0.0});
+  };
+  for (size_t ri = 0; ri < runs.size(); ++ri) {
+    const Run& r = runs[ri];
+    if (r.surface < 0) {
+      if (r.s1 - r.s0 > 0.15) break;  // end of the map along the path
+      continue;
+    }
+    int next = -1;
+    for (size_t j = ri + 1; j < runs.size(); ++j) {
+      if (runs[j].surface >= 0) {
+        next = static_cast<int>(j);
+        break;
+      }
+      if (runs[j].s1 - runs[j].s0 > 0.15) break;
+    }
+    const bool last = next < 0;
+    const double far = last ? std::min(r.s1 - P.approach_margin - toe, path.length()) : r.s1 - P.approach_margin - toe;
+    if (ri == 0) {
+      walk(static_cast<int>(ri), 0.0, far, 0);
+      s_prev = stations.empty() ? 0.0 : stations.back().s;
+      continue;
+    }
+    int prev_run = -1;
+    for (int j = static_cast<int>(ri) - 1; j >= 0; --j) {
+      if (runs[j].surface >= 0) {
+        prev_run = j;
+        break;
+      }
+    }
+    const double dz = r.z - runs[prev_run].z;
+    const int slope = dz > P.level_tolerance ? 1 : (dz < -P.level_tolerance ? -1 : 0);
+    const double len = r.s1 - r.s0;
+    if (len < foot.length + P.step_length) {
+      stations.push_back({0.5 * (r.s0 + r.s1) - off, static_cast<int>(ri), StationKind::Tread, slope, 0.0});
+    } else {
+      const double entry = r.s0 + P.approach_margin + heel;
+      stations.push_back({entry, static_cast<int>(ri), StationKind::Fixed, slope, 0.0});
+      walk(static_cast<int>(ri), entry, far, 0);
+    }
+    s_prev = stations.back().s;
+  }
+  (void)s_prev;
+
+  // Footholds from the generator take over the stations of their treads.
+  if (footholds) {
+    for (const auto* cand : {footholds->primary ? &*footholds->primary : nullptr, footholds->secondary ? &*footholds->secondary : nullptr}) {
+      if (!cand) continue;
+      const int k = terrain.surfaceAt(cand->position.head<2>());
+      bool used = false;
+      for (Station& st : stations) {
+        if (runs[st.run].surface != k || k < 0) continue;
+        // Project the candidate's ankle point onto the path (nearest sample).
+        const Eigen::Vector2d ankle = cand->position.head<2>() - off * Eigen::Vector2d(std::cos(cand->yaw), std::sin(cand->yaw));
+        double best = 1e300, sb = st.s;
+        for (double q = runs[st.run].s0 - 0.3; q <= runs[st.run].s1 + 0.3; q += 0.001) {
+          const double d = (path.at(q).position.head<2>() - ankle).squaredNorm();
+          if (d < best) {
+            best = d;
+            sb = q;
+          }
+        }
+        st.s = sb;
+        st.kind = StationKind::Fixed;
+        st.yaw_offset = footholds->theta_rel;
+        used = true;
+        break;
+      }
+      if (!used && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
+    }
+  }
+  if (stations.empty()) return fail("no foothold along the torso path");
+
+  // Footsteps.
+  const double t_lift = roundToStep(P.t_lift, P.dt), t_land = roundToStep(P.t_land, P.dt);
+  const double t_transfer = P.t_transfer > 0 ? roundToStep(P.t_transfer, P.dt) : 0.0;
+  const double t_stance = P.t_stance > 0 ? roundToStep(P.t_stance, P.dt) : 0.0;
+  ClearanceParams cp;
+  cp.clearance = P.swing_clearance;
+  cp.box_height = P.box_height;
+  cp.min_lift = P.min_lift;
+  cp.max_lift = P.max_lift;
+  const SwingClearanceSolver solver(cp, foot);
+  double t = 0.0;
+  TorsoPose torso_prev = start;
+
+  auto place = [&](const Station& st, Side side, double shift, FootState& out, PlannedStep& ps) -> std::string {
+    const Run& r = runs[st.run];
+    const int k = r.surface;
+    const TorsoPose tp = path.at(st.s);
+    const Eigen::Vector3d q3 = footFromTorso(tp, side, P.y_b + shift, P.torso_height);  // p_f = p_t + R_z b_f
+    const Eigen::Vector2d q = q3.head<2>();
+    const double yaw = tp.yaw + st.yaw_offset;
+    const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw)), n(-d.y(), d.x());
+    double a1, b1, a2, b2;
+    const auto& ring = terrain.surfaces()[k].ring;
+    if (!lineRun(ring, q + 0.5 * foot.width * n, d, off, a1, b1) || !lineRun(ring, q - 0.5 * foot.width * n, d, off, a2, b2)) {
+      return std::string("no foothold for the ") + toString(side) + " foot on surface " + std::to_string(terrain.surfaces()[k].id) +
+             " (the sole is off the polygon)";
+    }
+    const double a = std::max(a1, a2), b = std::min(b1, b2);
+    double ta = 0.0;  // ankle along d from q
+    if (st.kind == StationKind::Tread) {
+      if (b - a >= foot.length + 2 * P.tread_margin) {
+        ta = 0.5 * (a + b) - off;
+      } else if (st.slope > 0) {
+        ta = b - P.tread_margin - toe;
+      } else if (st.slope < 0) {
+        ta = a + P.tread_margin + heel;
+      } else {
+        return fmt("surface too short for the foot (%.3f m < %.3f m)", b - a, foot.length + 2 * P.tread_margin);
+      }
+    }
+    ps.toe_overhang = std::max(0.0, ta + toe - b);
+    ps.heel_overhang = std::max(0.0, a - (ta - heel));
+    if (ps.heel_overhang > (st.kind == StationKind::Tread && st.slope > 0 ? P.max_heel_overhang : 1e-3) + 1e-9) {
+      return fmt("tread too short: heel overhang %.3f m > %.3f m", ps.heel_overhang, st.slope > 0 ? P.max_heel_overhang : 0.0);
+    }
+    if (ps.toe_overhang > (st.kind == StationKind::Tread && st.slope < 0 ? P.max_toe_overhang : 1e-3) + 1e-9) {
+      return fmt("tread too short: toe overhang %.3f m > %.3f m", ps.toe_overhang, st.slope < 0 ? P.max_toe_overhang : 0.0);
+    }
+    const Eigen::Vector2d ankle = q + ta * d;
+    const RotatingRectangle rect = footprint(foot, ankle, yaw);
+    const int top = terrain.surfaceAt(rect.centre);
+    if (top != k) return "foothold on surface " + std::to_string(terrain.surfaces()[k].id) + " is covered by another surface";
+    out.pos = Eigen::Vector3d(ankle.x(), ankle.y(), terrain.height(k, rect.centre));
+    out.yaw = yaw;
+    ps.footstep.tread_id = terrain.surfaces()[k].id;
+    return {};
+  };
+
+  auto step = [&](const Station& st, Side side) -> std::string {
+    PlannedStep ps;
+    ps.index = static_cast<int>(plan.steps.size());
+    FootState& sw = feet[static_cast<int>(side)];
+    const FootState& stance = feet[static_cast<int>(other(side))];
+    FootState target;
+    // Placement with the torso-path adjustment for overlapping rectangles.
+    bool placed = false;
+    for (double shift = 0.0; shift <= P.max_overlap_shift + 1e-9; shift += 0.01) {
+      PlannedStep trial = ps;
+      const std::string why = place(st, side, shift, target, trial);
+      if (!why.empty()) return why;
+      const RotatingRectangle a = footprint(foot, target.pos.head<2>(), target.yaw);
+      const RotatingRectangle b = footprint(foot, stance.pos.head<2>(), stance.yaw);
+      if (!rectanglesOverlap(a, b)) {
+        ps = trial;
+        ps.lateral_shift = shift;
+        placed = true;
+        break;
+      }
+    }
+    if (!placed) return fmt("feet overlap even with the torso path shifted %.2f m sideways", P.max_overlap_shift, 0.0);
+    // Reach.
+    const double dz = target.pos.z() - stance.pos.z();
+    ps.step_height = dz;
+    if (dz > P.max_step_up + 1e-9) return fmt("step too high (%.2f m > %.2f m)", dz, P.max_step_up);
+    if (-dz > P.max_step_down + 1e-9) return fmt("step too deep (%.2f m > %.2f m)", -dz, P.max_step_down);
+    const Eigen::Vector3d rel = rotZ(stance.yaw).transpose() * (target.pos - stance.pos);
+    ps.step_length = rel.x();
+    ps.step_width = std::abs(rel.y());
+    if (std::abs(rel.x()) > P.max_step_length + 1e-9) return fmt("step too long (%.2f m > %.2f m)", std::abs(rel.x()), P.max_step_length);
+    if (ps.step_width > P.max_step_width + 1e-9) return fmt("step too wide (%.2f m > %.2f m)", ps.step_width, P.max_step_width);
+    if (ps.step_width < P.min_step_width - 1e-9) return fmt("step too narrow (%.2f m < %.2f m)", ps.step_width, P.min_step_width);
+    TorsoPose torso;
+    torso.position.head<2>() = 0.5 * (target.pos.head<2>() + stance.pos.head<2>());
+    torso.position.z() = std::min(target.pos.z(), stance.pos.z()) + P.torso_height;
+    torso.yaw = meanYaw(target.yaw, stance.yaw);
+    const double reach = robot_.thigh + robot_.shank - P.reach_margin;
+    for (Side s2 : {Side::Left, Side::Right}) {
+      const Eigen::Vector3d hip = torso.position + rotZ(torso.yaw) * robot_.hipInBase(s2);
+      const Eigen::Vector3d sole = s2 == side ? target.pos : stance.pos;
+      const double dl = (hip - (sole + Eigen::Vector3d(0, 0, foot.sole_height))).norm();
+      if (dl > reach + 1e-9) return std::string(toString(s2)) + fmt(" foot out of leg reach (hip to ankle %.3f m > %.3f m)", dl, reach);
+    }
+    // Swing.
+    ps.descending = target.pos.z() < sw.pos.z() - P.level_tolerance;
+    ps.request.start = sw.pos;
+    ps.request.end = target.pos;
+    ps.request.yaw_start = sw.yaw;
+    ps.request.yaw_end = target.yaw;
+    ps.request.t_lift = t_lift;
+    ps.request.t_land = ps.descending ? roundToStep(P.t_land * P.descend_land_factor, P.dt) : t_land;
+    ps.swing = solver.solve(terrain, ps.request);
+    if (!ps.swing.ok) return ps.swing.reason;
+    const double T = ps.request.t_lift + ps.request.t_land;
+    const double t_step = (1.0 - ps.swing.rho) * T;
+    ps.max_speed_bound = std::hypot((target.pos - sw.pos).head<2>().norm() / t_step, ps.swing.profile.maxVerticalSpeed());
+    ps.start = sw.pos;
+    ps.yaw_start = sw.yaw;
+    ps.footstep.side = side;
+    ps.footstep.position = target.pos;
+    ps.footstep.yaw = target.yaw;
+    ps.footstep.t_liftoff = t;
+    ps.footstep.t_touchdown = t + T;
+    ps.t_transfer = t_transfer;
+    ps.torso = torso;
+    t += T + t_transfer;
+    sw = target;
+    torso_prev = torso;
+    plan.steps.push_back(ps);
+    return {};
+  };
+
+  auto stepOrFail = [&](const Station& st, Side side) -> std::string {
+    const std::string why = step(st, side);
+    if (why.empty()) return why;
+    return "step " + std::to_string(plan.steps.size() + 1) + " (" + toString(side) + "): " + why;
+  };
+
+  TorsoPose station_prev = start;
+  Side last_side = Side::Left;
+  bool first = true;
+  for (size_t j = 0; j < stations.size() && static_cast<int>(plan.steps.size()) < max_steps; ++j) {
+    const Station& st = stations[j];
+    const TorsoPose tp = path.at(st.s);
+    if (P.gait == "DS") {
+      const Side lead = swingLeg(station_prev, tp);
+      std::string why = stepOrFail(st, lead);
+      if (!why.empty()) return fail(why);
+      if (static_cast<int>(plan.steps.size()) < max_steps) {
+        why = stepOrFail(st, other(lead));
+        if (!why.empty()) return fail(why);
+        plan.steps.back().t_transfer += t_stance;
+        t += t_stance;
+      }
+    } else {
+      const Side side = first ? swingLeg(station_prev, tp) : other(last_side);
+      const std::string why = stepOrFail(st, side);
+      if (!why.empty()) return fail(why);
+      last_side = side;
+      if (j + 1 == stations.size() && static_cast<int>(plan.steps.size()) < max_steps) {
+        const std::string why2 = stepOrFail(st, other(side));  // square the feet at the end
+        if (!why2.empty()) return fail(why2);
+      }
+    }
+    first = false;
+    station_prev = tp;
+  }
+  plan.duration = t;
+  plan.ok = true;
+  plan.trajectory = sampleTrajectory(plan, P.dt);
+  return plan;
+}
+
+std::vector<TrajectorySample> sampleTrajectory(const Plan& plan, double dt) {
+  std::vector<TrajectorySample> out;
+  if (!(dt > 0)) return out;
+  FootState feet[2];
+  feet[0] = {plan.start_left, plan.start_yaw};
+  feet[1] = {plan.start_right, plan.start_yaw};
+  TorsoPose torso = plan.start_torso;
+  const long N = std::lround(plan.duration / dt);
+  out.reserve(N + 1);
+  size_t k = 0;
+  for (long i = 0; i <= N; ++i) {
+    const double t = i * dt;
+    // Complete the steps that are over.
+    while (k < plan.steps.size() && t >= plan.steps[k].footstep.t_touchdown + plan.steps[k].t_transfer - 1e-9) {
+      const PlannedStep& s = plan.steps[k];
+      feet[static_cast<int>(s.footstep.side)] = {s.footstep.position, s.footstep.yaw};
+      torso = s.torso;
+      ++k;
+    }
+    TrajectorySample smp;
+    smp.t = t;
+    FootState f[2] = {feet[0], feet[1]};
+    TorsoPose tp = torso;
+    smp.phase = 2;
+    if (k < plan.steps.size() && t > plan.steps[k].footstep.t_liftoff - 1e-9) {
+      const PlannedStep& s = plan.steps[k];
+      const double ts = t - s.footstep.t_liftoff;
+      const int si = static_cast<int>(s.footstep.side);
+      if (t < s.footstep.t_touchdown - 1e-9) {
+        smp.phase = si;
+        f[si] = {swingPosition(s.request, s.swing, ts), swingYaw(s.request, s.swing, ts)};
+      } else {
+        f[si] = {s.footstep.position, s.footstep.yaw};
+      }
+      const double span = s.footstep.t_touchdown + s.t_transfer - s.footstep.t_liftoff;
+      const double a = std::clamp(ts / span, 0.0, 1.0);
+      tp.position = torso.position + a * (s.torso.position - torso.position);
+      tp.yaw = torso.yaw + a * std::remainder(s.torso.yaw - torso.yaw, 2 * M_PI);
+    }
+    smp.left = f[0].pos;
+    smp.left_yaw = f[0].yaw;
+    smp.right = f[1].pos;
+    smp.right_yaw = f[1].yaw;
+    smp.torso = tp;
+    out.push_back(smp);
+  }
+  return out;
+}
+
+}  // namespace polygmap::planning

@@ -1,0 +1,254 @@
+#include "polygmap/planning/swing_clearance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace polygmap::planning {
+
+StairTerrain::StairTerrain(const std::vector<Polygon3>& polygons) {
+  for (size_t i = 0; i < polygons.size(); ++i) {
+    const Polygon3& p = polygons[i];
+    if (!p.validate().empty() || !(p.normal.z() > 0.1)) continue;
+    Surface s;
+    s.index = static_cast<int>(i);
+    s.id = p.id;
+    s.polygon = &p;
+    for (const auto& v : p.vertices) s.ring.emplace_back(v.x(), v.y());
+    if (signedArea(s.ring) < 0) std::reverse(s.ring.begin(), s.ring.end());
+    s.lo = s.hi = s.ring.front();
+    for (const auto& q : s.ring) {
+      s.lo = s.lo.cwiseMin(q);
+      s.hi = s.hi.cwiseMax(q);
+    }
+    surfaces_.push_back(std::move(s));
+  }
+}
+
+double StairTerrain::height(int k, const Eigen::Vector2d& p) const { return surfaces_[k].polygon->heightAt(p.x(), p.y()); }
+
+int StairTerrain::surfaceAt(const Eigen::Vector2d& p) const {
+  int best = -1;
+  double zb = -std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < surfaces_.size(); ++k) {
+    const auto& s = surfaces_[k];
+    if (p.x() < s.lo.x() || p.y() < s.lo.y() || p.x() > s.hi.x() || p.y() > s.hi.y()) continue;
+    if (!pointInPolygon(s.ring, p)) continue;
+    const double z = height(static_cast<int>(k), p);
+    if (z > zb) {
+      zb = z;
+      best = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+std::vector<int> StairTerrain::near(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double margin) const {
+  std::vector<int> out;
+  for (size_t k = 0; k < surfaces_.size(); ++k) {
+    const auto& s = surfaces_[k];
+    if (s.hi.x() < lo.x() - margin || s.hi.y() < lo.y() - margin || s.lo.x() > hi.x() + margin || s.lo.y() > hi.y() + margin) continue;
+    out.push_back(static_cast<int>(k));
+  }
+  return out;
+}
+
+Eigen::Vector3d swingPosition(const SwingRequest& req, const SwingSolution& sol, double t) {
+  const double u = swingProgress(t, req.t_lift, req.t_land, sol.rho);
+  Eigen::Vector3d p = req.start + u * (req.end - req.start);
+  p.z() = sol.profile.z(t);
+  return p;
+}
+
+double swingYaw(const SwingRequest& req, const SwingSolution& sol, double t) {
+  const double u = swingProgress(t, req.t_lift, req.t_land, sol.rho);
+  return req.yaw_start + u * std::remainder(req.yaw_end - req.yaw_start, 2.0 * M_PI);
+}
+
+namespace {
+
+/// The geometry of one footprint sample against the nearby surfaces.
+struct SampleGeometry {
+  double u = 0.0;
+  double lower = -std::numeric_limits<double>::infinity();  // sole z lower bound (no penetration)
+  std::vector<std::pair<double, double>> bands;             // forbidden open sole-z intervals
+};
+
+struct EdgeHit {
+  double dh;
+  double z;
+  int surface;
+};
+
+/// Visits the edges of the nearby surfaces that are not exempt for this footprint, and reports
+/// overlap (footprint meets the surface) for the no-penetration rule.
+template <class OnEdge, class OnOverlap>
+void visit(const StairTerrain& terrain, const std::vector<int>& near, const RotatingRectangle& rect, double reach,
+           OnEdge&& onEdge, OnOverlap&& onOverlap) {
+  const auto corners = rect.corners();
+  std::vector<EdgeHit> hits;
+  for (int k : near) {
+    const auto& s = terrain.surfaces()[k];
+    const size_t n = s.ring.size();
+    hits.clear();
+    bool touches = false;
+    for (size_t i = 0; i < n; ++i) {
+      const auto& a = s.ring[i];
+      const auto& b = s.ring[(i + 1) % n];
+      const double dh = segmentRectangleDistance(a, b, rect);
+      if (dh <= 0.0) touches = true;
+      if (dh < reach) {
+        hits.push_back({dh, std::max(terrain.height(k, a), terrain.height(k, b)), k});
+      }
+    }
+    int corners_in = 0;
+    for (const auto& c : corners) corners_in += pointInPolygon(s.ring, c) ? 1 : 0;
+    const bool overlap = touches || corners_in > 0 || rect.contains(s.ring.front());
+    const bool inside = !touches && corners_in == 4;
+    if (overlap) {
+      double zmax = -std::numeric_limits<double>::infinity();
+      for (const auto& c : corners) zmax = std::max(zmax, terrain.height(k, c));
+      onOverlap(zmax, s.id);
+    }
+    if (!inside) {
+      for (const auto& h : hits) onEdge(h);
+    }
+  }
+}
+
+}  // namespace
+
+SwingSolution SwingClearanceSolver::solve(const StairTerrain& terrain, const SwingRequest& req) const {
+  SwingSolution sol;
+  sol.profile.z_start = req.start.z();
+  sol.profile.z_land = req.end.z();
+  sol.profile.t_lift = req.t_lift;
+  sol.profile.t_land = req.t_land;
+  if (!req.start.allFinite() || !req.end.allFinite() || !std::isfinite(req.yaw_start) || !std::isfinite(req.yaw_end) ||
+      !(req.t_lift > 0) || !(req.t_land > 0)) {
+    sol.reason = "invalid swing (non-finite pose or non-positive duration)";
+    return sol;
+  }
+  const double c = params_.clearance + params_.sampling_margin;
+  const double H = params_.box_height;
+  const double z_hi = std::max(req.start.z(), req.end.z());
+  const RotatingRectangle r0 = footprint(foot_, req.start.head<2>(), req.yaw_start);
+  const RotatingRectangle r1 = footprint(foot_, req.end.head<2>(), req.yaw_end);
+  Eigen::Vector2d lo = r0.centre.cwiseMin(r1.centre), hi = r0.centre.cwiseMax(r1.centre);
+  const std::vector<int> near = terrain.near(lo, hi, 0.5 * foot_.length + c + 0.05);
+
+  // Rest placements: the footprint must not be inside a higher solid.
+  const double tol = params_.penetration_tolerance;
+  for (int end = 0; end < 2; ++end) {
+    const RotatingRectangle& r = end ? r1 : r0;
+    const double z = end ? req.end.z() : req.start.z();
+    std::string bad;
+    visit(terrain, near, r, 0.0, [](const EdgeHit&) {}, [&](double zs, int id) {
+      if (zs > z + tol && bad.empty()) bad = "surface " + std::to_string(id);
+    });
+    if (!bad.empty()) {
+      sol.reason = std::string(end ? "landing" : "lift-off") + " footprint is inside " + bad + " (below its top)";
+      return sol;
+    }
+  }
+
+  // Footprint samples along the horizontal path (independent of the apex and the delay).
+  const double dyaw = std::remainder(req.yaw_end - req.yaw_start, 2.0 * M_PI);
+  const double travel = (req.end.head<2>() - req.start.head<2>()).norm() + std::abs(dyaw) * 0.5 * foot_.length;
+  const int N = std::max(8, static_cast<int>(std::ceil(travel / params_.sample_spacing)));
+  std::vector<SampleGeometry> samples(N - 1);
+  for (int j = 1; j < N; ++j) {
+    SampleGeometry& g = samples[j - 1];
+    g.u = static_cast<double>(j) / N;
+    const Eigen::Vector2d p = req.start.head<2>() + g.u * (req.end.head<2>() - req.start.head<2>());
+    const RotatingRectangle r = footprint(foot_, p, req.yaw_start + g.u * dyaw);
+    visit(
+        terrain, near, r, c,
+        [&](const EdgeHit& h) {
+          const double rr = std::sqrt(std::max(0.0, c * c - h.dh * h.dh));
+          g.bands.emplace_back(h.z - rr - H, h.z + rr);
+        },
+        [&](double zs, int) { g.lower = std::max(g.lower, zs - tol); });
+  }
+
+  // For each delay rho: forbidden apex intervals, then the lowest admissible apex.
+  const double a_min = z_hi + params_.min_lift, a_max = z_hi + params_.max_lift;
+  double best = std::numeric_limits<double>::infinity(), best_rho = 0.0;
+  std::vector<std::pair<double, double>> iv;
+  for (double rho : params_.rho_candidates) {
+    const double t0 = rho * req.t_lift, t_step = (1.0 - rho) * (req.t_lift + req.t_land);
+    if (!(t_step > 0)) continue;
+    SwingProfile prof = sol.profile;
+    iv.clear();
+    double a = a_min;
+    for (const auto& g : samples) {
+      double al, be;
+      prof.affine(t0 + g.u * t_step, al, be);
+      if (be < 1e-9) {  // at an end: z fixed; the constraint cannot be met by lifting
+        bool bad = al < g.lower;
+        for (const auto& b : g.bands) bad = bad || (al > b.first && al < b.second);
+        if (bad) iv.emplace_back(-1e300, 1e300);
+        continue;
+      }
+      if (std::isfinite(g.lower)) a = std::max(a, (g.lower - al) / be);
+      for (const auto& b : g.bands) iv.emplace_back((b.first - al) / be, (b.second - al) / be);
+    }
+    std::sort(iv.begin(), iv.end());
+    for (const auto& in : iv) {
+      if (in.first >= a) break;
+      if (in.second > a) a = in.second;
+    }
+    if (a < best - 1e-9) {
+      best = a;
+      best_rho = rho;
+    }
+  }
+  if (!(best <= a_max)) {
+    sol.reason = "no swing clears the stair edges by " + std::to_string(params_.clearance).substr(0, 5) +
+                 " m with a lift <= " + std::to_string(params_.max_lift).substr(0, 4) + " m";
+    return sol;
+  }
+  sol.ok = true;
+  sol.profile.z_apex = best;
+  sol.rho = best_rho;
+  sol.lift = best - z_hi;
+  sol.min_clearance = clearanceOf(terrain, req, sol, &sol.nearest_surface);
+  return sol;
+}
+
+double SwingClearanceSolver::clearanceOf(const StairTerrain& terrain, const SwingRequest& req, const SwingSolution& sol,
+                                         int* nearest) const {
+  const double H = params_.box_height;
+  const double reach = 0.3;  // edges farther than this horizontally are not reported
+  const RotatingRectangle r0 = footprint(foot_, req.start.head<2>(), req.yaw_start);
+  const RotatingRectangle r1 = footprint(foot_, req.end.head<2>(), req.yaw_end);
+  const std::vector<int> near = terrain.near(r0.centre.cwiseMin(r1.centre), r0.centre.cwiseMax(r1.centre), 0.5 * foot_.length + reach);
+  const double T = req.t_lift + req.t_land;
+  const double dyaw = std::remainder(req.yaw_end - req.yaw_start, 2.0 * M_PI);
+  const double travel = (req.end.head<2>() - req.start.head<2>()).norm() + std::abs(dyaw) * 0.5 * foot_.length;
+  const int N = std::max(8, static_cast<int>(std::ceil(travel / params_.sample_spacing)));
+  const double t0 = sol.rho * req.t_lift, t_step = (1.0 - sol.rho) * T;
+  double best = 1e9;
+  int best_id = -1;
+  for (int j = 1; j < N; ++j) {
+    const double u = static_cast<double>(j) / N;
+    const double z = sol.profile.z(t0 + u * t_step);
+    const Eigen::Vector2d p = req.start.head<2>() + u * (req.end.head<2>() - req.start.head<2>());
+    const RotatingRectangle r = footprint(foot_, p, req.yaw_start + u * dyaw);
+    visit(
+        terrain, near, r, reach,
+        [&](const EdgeHit& h) {
+          const double dv = std::max({0.0, z - h.z, h.z - (z + H)});
+          const double d = std::hypot(h.dh, dv);
+          if (d < best) {
+            best = d;
+            best_id = terrain.surfaces()[h.surface].id;
+          }
+        },
+        [](double, int) {});
+  }
+  if (nearest) *nearest = best_id;
+  return best;
+}
+
+}  // namespace polygmap::planning

@@ -56,6 +56,16 @@ Pose HumanoidKinematics::soleInBase(Side side, const LegAngles& q) const {
   return Pose(c.R_sole, c.p_sole);
 }
 
+LegFrames HumanoidKinematics::legFrames(Side side, const LegAngles& q) const {
+  const Chain c = chain(dims_, side, q);
+  LegFrames f;
+  f.thigh = Pose(c.R_hip, c.o_hip);
+  f.shank = Pose(Eigen::Matrix3d(c.R_hip * Ry(q[3])), c.o_knee);
+  f.ankle = Pose(c.R_sole, c.o_ankle);
+  f.sole = Pose(c.R_sole, c.p_sole);
+  return f;
+}
+
 std::array<Eigen::Vector3d, 4> HumanoidKinematics::contactsInBase(Side side, const LegAngles& q) const {
   const Chain c = chain(dims_, side, q);
   const auto corners = dims_.foot.corners();

@@ -38,6 +38,13 @@ namespace polygmap {
 /// The 6 joint angles (rad) or rates (rad/s) of one leg, in `kLegJointNames` order.
 using LegAngles = Eigen::Matrix<double, 6, 1>;
 
+/// The link frames of one leg in the base frame: thigh (origin at the hip point, rotation R_h),
+/// shank (knee point, R_h Ry(q3)), ankle (ankle point, R_s) and sole (sole origin, R_s). Each
+/// link extends from its origin along its own -z (thigh: `thigh` long, shank: `shank` long).
+struct LegFrames {
+  Pose thigh, shank, ankle, sole;
+};
+
 /// Analytic kinematics of one humanoid leg chain (see the file comment for the exact chain).
 /// Pure math on `HumanoidDimensions`; every result is in the base frame (base_link).
 class HumanoidKinematics {
@@ -48,6 +55,9 @@ class HumanoidKinematics {
 
   /// ᴮT_sole: the sole frame of leg `side` in the base frame.
   Pose soleInBase(Side side, const LegAngles& q) const;
+
+  /// Every link frame of leg `side` in the base frame (for drawing the robot).
+  LegFrames legFrames(Side side, const LegAngles& q) const;
 
   /// The 4 contact points (sole corners, `Corner` order) of leg `side` in the base frame.
   std::array<Eigen::Vector3d, 4> contactsInBase(Side side, const LegAngles& q) const;

@@ -105,10 +105,12 @@ std::optional<RayHit> raycast(const Scene& scene, const Eigen::Vector3d& origin,
 Scene sceneFromMjcfFile(const std::string& path);
 
 /// Rebuilds scene.surfaces from the solids (what the generator and the importer use): one
-/// Surface per solid with surface_id > 0 (ids must be unique), named after the solid (a leading
-/// "surface_<k>_" is stripped) with its material, whose polygon is the solid's top face minus the
-/// xy footprints of every solid whose top is higher. A solid whose top is entirely covered gets
-/// surface_id 0 and no Surface. Route entries of dropped surfaces are removed.
+/// Surface per surface id > 0, named after the first solid with that id (a leading
+/// "surface_<k>_" is stripped) with its material, whose polygon is the union of the top faces of
+/// the solids with that id (they must be coplanar, e.g. a spiral tread and its nosing piece)
+/// minus the xy footprints of every other solid whose top is higher. An id whose top is entirely
+/// covered (or not walkable) is cleared from its solids (set to 0), gets no Surface and is
+/// removed from the route.
 void computeSurfaces(Scene& scene);
 
 }  // namespace polygmap::sim

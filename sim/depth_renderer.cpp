@@ -41,7 +41,6 @@ int surfaceIdFromName(const char* name) {
 }
 
 constexpr double kCosUp = 0.906;   // cos(25 deg): a face normal within 25 deg of +z counts as "up"
-constexpr double kTopTol = 0.002;  // m: meshes/cylinders: point within 2 mm of the geom's top
 
 }  // namespace
 
@@ -57,6 +56,10 @@ struct DepthRenderer::Impl {
   mjvOption opt;
   mjvCamera cam;
   std::vector<int> geom_surface;  // geom id -> surface id (0 = not a walkable surface geom)
+
+  // Ground-truth polygons (xy) per surface id, when setSurfaces() was called.
+  std::vector<std::vector<Eigen::Vector2d>> surface_xy;  // index = surface id; empty = no polygon
+  double surface_margin = 0.003;
 
   std::vector<float> zbuf;
   std::vector<unsigned char> rgb;
@@ -161,6 +164,36 @@ struct DepthRenderer::Impl {
 DepthRenderer::DepthRenderer() : impl_(std::make_unique<Impl>()) {}
 DepthRenderer::~DepthRenderer() = default;
 
+void DepthRenderer::setSurfaces(const std::vector<Surface>& surfaces, double margin) {
+  if (!(std::isfinite(margin) && margin >= 0.0))
+    throw InputError("DepthRenderer: surface margin must be finite and >= 0");
+  auto& xy = impl_->surface_xy;
+  xy.clear();
+  impl_->surface_margin = margin;
+  for (const auto& s : surfaces) {
+    if (s.id <= 0 || s.polygon.vertices.size() < 3) continue;
+    if (s.id >= static_cast<int>(xy.size())) xy.resize(s.id + 1);
+    xy[s.id].clear();
+    for (const auto& v : s.polygon.vertices) xy[s.id].emplace_back(v.x(), v.y());
+  }
+}
+
+namespace {
+/// Inside the polygon, or within `margin` of its boundary.
+bool nearPolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p, double margin) {
+  if (pointInPolygon(poly, p)) return true;
+  const double m2 = margin * margin;
+  for (size_t i = 0, n = poly.size(); i < n; ++i) {
+    const Eigen::Vector2d& a = poly[i];
+    const Eigen::Vector2d ab = poly[(i + 1) % n] - a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    if ((a + s * ab - p).squaredNorm() <= m2) return true;
+  }
+  return false;
+}
+}  // namespace
+
 void DepthRenderer::clipPlanes(float min_range, float max_range, double& znear, double& zfar) {
   znear = std::clamp(0.5 * static_cast<double>(min_range), 0.005, 0.05);
   zfar = 2.0 * static_cast<double>(max_range) + 1.0;
@@ -250,8 +283,10 @@ void DepthRenderer::render(MujocoWorld& world, const Pose& T_world_cam, const Ca
     Eigen::Vector3d pos;
     Eigen::Matrix3d R;
     Eigen::Vector3d size;
-    double top_z = 0;
     bool up = false;
+    // Meshes: the face planes n . x = d (world), outward normals, one per triangle.
+    std::vector<Eigen::Vector3d> plane_n;
+    std::vector<double> plane_d;
   };
   std::vector<TopFace> faces(m->ngeom);
   for (int g = 0; g < m->ngeom; ++g) {
@@ -268,19 +303,28 @@ void DepthRenderer::render(MujocoWorld& world, const Pose& T_world_cam, const Ca
       // Seen from above only: the camera must be on the plane's normal side.
       tf.up = tf.R(2, 2) > kCosUp && (t - tf.pos).dot(tf.R.col(2)) > 0.0;
     } else if (tf.type == mjGEOM_MESH && m->geom_dataid[g] >= 0) {
+      // MuJoCo draws a vertex-only mesh as its convex hull (mesh_face): the face a surface point
+      // lies on is the plane it is closest to, argmax_f (n_f . p - d_f), as for a box.
       const int mesh = m->geom_dataid[g];
-      double top = -1e300;
-      for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
-        const float* pv = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
-        top = std::max(top, tf.pos.z() + tf.R(2, 0) * pv[0] + tf.R(2, 1) * pv[1] + tf.R(2, 2) * pv[2]);
+      const float* vert = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+      auto world = [&](int i) {
+        return Eigen::Vector3d(tf.pos + tf.R * Eigen::Vector3d(vert[3 * i], vert[3 * i + 1], vert[3 * i + 2]));
+      };
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (int i = 0; i < m->mesh_vertnum[mesh]; ++i) centre += world(i);
+      centre /= std::max(1, m->mesh_vertnum[mesh]);
+      for (int f = 0; f < m->mesh_facenum[mesh]; ++f) {
+        const int* tri = m->mesh_face + 3 * (m->mesh_faceadr[mesh] + f);
+        const Eigen::Vector3d a = world(tri[0]), b = world(tri[1]), c = world(tri[2]);
+        Eigen::Vector3d nn = (b - a).cross(c - a);
+        if (nn.norm() < 1e-12) continue;
+        nn.normalize();
+        if (nn.dot(a - centre) < 0) nn = -nn;  // outward (the hull is convex)
+        tf.plane_n.push_back(nn);
+        tf.plane_d.push_back(nn.dot(a));
       }
-      tf.top_z = top;
-      tf.up = true;
-    } else if (tf.type == mjGEOM_CYLINDER) {
-      const double c = std::abs(tf.R(2, 2));
-      tf.top_z = tf.pos.z() + c * tf.size[1] + std::sqrt(std::max(0.0, 1.0 - c * c)) * tf.size[0];
-      tf.up = c > kCosUp;
-    } else if (tf.type == mjGEOM_BOX) {
+      tf.up = !tf.plane_n.empty();
+    } else if (tf.type == mjGEOM_BOX || tf.type == mjGEOM_CYLINDER) {
       tf.up = true;
     }
   }
@@ -324,10 +368,28 @@ void DepthRenderer::render(MujocoWorld& world, const Pose& T_world_cam, const Ca
           top = normal_z > kCosUp;
           break;
         }
+        case mjGEOM_CYLINDER: {
+          // Cap (|l_z| - half height) or side (radial distance - radius), whichever is closer.
+          const Eigen::Vector3d l = tf.R.transpose() * (p - tf.pos);
+          const bool cap = std::abs(l.z()) - tf.size[1] >= std::hypot(l.x(), l.y()) - tf.size[0];
+          top = cap && (l.z() >= 0 ? 1.0 : -1.0) * tf.R(2, 2) > kCosUp;
+          break;
+        }
+        case mjGEOM_MESH: {
+          size_t best_f = 0;
+          double best = -1e300;
+          for (size_t f = 0; f < tf.plane_n.size(); ++f) {
+            const double r = tf.plane_n[f].dot(p) - tf.plane_d[f];
+            if (r > best) best = r, best_f = f;
+          }
+          top = tf.plane_n[best_f].z() > kCosUp;
+          break;
+        }
         default:
-          top = p.z() >= tf.top_z - kTopTol;
           break;
       }
+      if (top && k_id < static_cast<int>(s.surface_xy.size()) && !s.surface_xy[k_id].empty())
+        top = nearPolygon(s.surface_xy[k_id], p.head<2>(), s.surface_margin);
       if (top) out[u] = k_id;
     }
   }

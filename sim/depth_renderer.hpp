@@ -4,12 +4,14 @@
 /// ground-truth label image of the walkable surface each pixel sees.
 
 #include <memory>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
 #include "polygmap/core/camera.hpp"
 #include "polygmap/core/depth_image.hpp"
 #include "polygmap/core/pose.hpp"
+#include "polygmap/core/surface.hpp"
 #include "sim/mujoco_world.hpp"
 
 namespace polygmap::sim {
@@ -26,10 +28,11 @@ namespace polygmap::sim {
 /// not drawn; geom groups 0-2 are drawn (MuJoCo's default visibility).
 ///
 /// Labels: a pixel gets surface id k (> 0) when it sees the TOP face of a geom named
-/// `surface_<k>_...` (or `surface_<k>`): for boxes, the face hit is the +z face in the box frame
-/// and that face's normal points up (within 25 deg); for planes, the plane's normal points up;
-/// for meshes and cylinders, the back-projected point lies within 2 mm of the geom's highest
-/// point. Everything else (risers, sides, the robot, background) and pixels with invalid depth
+/// `surface_<k>_...` (or `surface_<k>`) and the face of that geom its back-projected point lies on
+/// has an upward normal (within 25 deg of +z). The face is the one whose plane the point is
+/// closest to (argmax over faces of the signed distance: exact for boxes, cylinders and the
+/// convex hulls MuJoCo draws for vertex-only meshes); planes count when seen from above; other
+/// geom types never carry labels. See also setSurfaces(). Everything else (risers, sides, the robot, background) and pixels with invalid depth
 /// get 0. Segmentation rendering (MuJoCo's mjRND_SEGMENT | mjRND_IDCOLOR) identifies the geom;
 /// depth and labels come from the same single render pass.
 ///
@@ -57,6 +60,13 @@ class DepthRenderer {
   /// image larger than the model's offscreen buffer.
   void render(MujocoWorld& world, const Pose& T_world_cam, const CameraIntrinsics& K, float min_range,
               float max_range, DepthImage& depth, cv::Mat1i* labels = nullptr);
+
+  /// Restricts labels to the ground-truth surface polygons: a pixel keeps surface id k only
+  /// where its back-projected point's xy lies inside surface k's polygon or within `margin` (m)
+  /// of it, so parts of a top face that are not walkable ground truth (e.g. a tread's back under
+  /// the next tread's nosing, seen from a low angle) get 0, as the analytic raycast() gives.
+  /// Ids not in the list keep the geom-based label. An empty list switches this off (default).
+  void setSurfaces(const std::vector<Surface>& surfaces, double margin = 0.0005);
 
   /// Near and far clip planes used for a range (m): near = clamp(min_range / 2, 5 mm, 5 cm)
   /// keeps depth resolution (the depth buffer's error grows as z^2 / near) while geometry

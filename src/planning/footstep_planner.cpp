@@ -38,6 +38,7 @@ void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("box_height", &p.box_height, 0.0, 0.2, "swing-foot box height above the sole (toe cap, heel counter), m");
   s.add("min_lift", &p.min_lift, 0.0, 0.2, "swing apex at least this above the higher end of the swing, m");
   s.add("max_lift", &p.max_lift, 0.02, 0.6, "swing apex at most this above the higher end (else no plan), m");
+  s.add("max_swing_speed", &p.max_swing_speed, 0.1, 10.0, "horizontal swing-foot speed limit (bounds the vertical lift delay), m/s");
   s.check([&p] {
     return p.min_step_width <= p.max_step_width ? std::string() : std::string("planning.min_step_width must be <= planning.max_step_width");
   });
@@ -135,6 +136,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   auto fail = [&](std::string why) {
     plan.ok = false;
     plan.reason = std::move(why);
+    plan.steps.clear();  // nothing of a failed plan is executable
     plan.trajectory.clear();
     return plan;
   };
@@ -291,6 +293,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   cp.box_height = P.box_height;
   cp.min_lift = P.min_lift;
   cp.max_lift = P.max_lift;
+  cp.max_horizontal_speed = P.max_swing_speed;
   const SwingClearanceSolver solver(cp, foot);
   double t = 0.0;
   TorsoPose torso_prev = start;
@@ -416,7 +419,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   auto stepOrFail = [&](const Station& st, Side side) -> std::string {
     const std::string why = step(st, side);
     if (why.empty()) return why;
-    return "step " + std::to_string(plan.steps.size() + 1) + " (" + toString(side) + "): " + why;
+    return why + " at step " + std::to_string(plan.steps.size() + 1) + " (" + toString(side) + " foot)";
   };
 
   TorsoPose station_prev = start;

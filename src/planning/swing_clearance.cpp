@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace polygmap::planning {
@@ -178,6 +179,7 @@ SwingSolution SwingClearanceSolver::solve(const StairTerrain& terrain, const Swi
   for (double rho : params_.rho_candidates) {
     const double t0 = rho * req.t_lift, t_step = (1.0 - rho) * (req.t_lift + req.t_land);
     if (!(t_step > 0)) continue;
+    if (rho > 0.0 && travel > params_.max_horizontal_speed * t_step) continue;
     SwingProfile prof = sol.profile;
     iv.clear();
     double a = a_min;
@@ -204,8 +206,9 @@ SwingSolution SwingClearanceSolver::solve(const StairTerrain& terrain, const Swi
     }
   }
   if (!(best <= a_max)) {
-    sol.reason = "no swing clears the stair edges by " + std::to_string(params_.clearance).substr(0, 5) +
-                 " m with a lift <= " + std::to_string(params_.max_lift).substr(0, 4) + " m";
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "no swing clears the stair edges by %.2f m with a lift <= %.2f m", params_.clearance, params_.max_lift);
+    sol.reason = buf;
     return sol;
   }
   sol.ok = true;

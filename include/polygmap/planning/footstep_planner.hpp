@@ -79,6 +79,7 @@ struct PlanningParams {
   double box_height = 0.04;       ///< foot box height above the sole (toe cap, heel counter), m
   double min_lift = 0.02;         ///< swing apex at least this above the higher end, m
   double max_lift = 0.30;         ///< ... at most this (else no plan), m
+  double max_swing_speed = 2.0;   ///< horizontal swing-foot speed limit for the lift delay, m/s
 };
 
 void registerParams(const ParamRegistry::Scope& scope, PlanningParams& p);

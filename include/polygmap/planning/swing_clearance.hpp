@@ -23,7 +23,8 @@
 /// the lowest apex is the smallest value >= the minimum that lies in none of them (exact for
 /// the samples; the samples are at most `sample_spacing` apart along the footprint path and the
 /// clearance is inflated by `sampling_margin` to cover the gaps). That is done for each lift
-/// delay rho in a small set, keeping the lowest apex (ties: the smallest rho).
+/// delay rho in a small set whose horizontal speed stays within max_horizontal_speed, keeping
+/// the lowest apex (ties: the smallest rho).
 
 #include <string>
 #include <vector>
@@ -70,7 +71,10 @@ struct ClearanceParams {
   double sample_spacing = 0.003;  ///< largest footprint travel between samples, m
   double sampling_margin = 0.002; ///< clearance inflation covering the gaps between samples, m
   double penetration_tolerance = 0.002;  ///< the sole may be this far below a surface it overlaps, m
-  std::vector<double> rho_candidates{0.0, 0.25, 0.5, 0.65, 0.8, 0.9};  ///< lift delays tried
+  /// Horizontal swing speed limit: a lift delay rho is only tried when the horizontal motion
+  /// over t_step = (1 - rho) T stays at or below this (rho = 0 is always tried), m/s.
+  double max_horizontal_speed = 2.0;
+  std::vector<double> rho_candidates{0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};  ///< lift delays tried
 };
 
 /// One swing: sole origins (world) and yaws at lift-off and touchdown, phase durations.

@@ -1,0 +1,297 @@
+// Footstep planner on hand-built stair maps: timing of DS and SS, up / landing / down with every
+// foot on a tread, continuity and velocity bounds, reach limits and bad input.
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "polygmap/foothold/foothold_generator.hpp"
+#include "polygmap/planning/footstep_planner.hpp"
+#include "stair_polygons.hpp"
+
+using namespace polygmap;
+using namespace polygmap::planning;
+
+namespace {
+
+TorsoPose startAt(double x, double y = 0.0, double yaw = 0.0) {
+  TorsoPose t;
+  t.position = {x, y, 0.72};
+  t.yaw = yaw;
+  return t;
+}
+
+void dump(const Plan& p) {
+  std::printf("%s  steps %zu  duration %.2f\n", p.message().c_str(), p.steps.size(), p.duration);
+  for (const auto& s : p.steps) {
+    std::printf("%2d %-5s x %.3f y %.3f z %.3f tread %d lift %.3f rho %.2f clr %.3f t %.2f-%.2f L %.3f toe %.3f heel %.3f\n", s.index,
+                toString(s.footstep.side), s.footstep.position.x(), s.footstep.position.y(), s.footstep.position.z(),
+                s.footstep.tread_id, s.swing.lift, s.swing.rho, s.swing.min_clearance, s.footstep.t_liftoff, s.footstep.t_touchdown,
+                s.step_length, s.toe_overhang, s.heel_overhang);
+  }
+}
+
+}  // namespace
+
+
+namespace {
+
+bool insideRing(const Polygon3& p, const Eigen::Vector2d& q, double tol) {
+  // Axis-aligned test polygons: inside the bounding box shrunk by -tol.
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const auto& v : p.vertices) {
+    x0 = std::min(x0, v.x());
+    x1 = std::max(x1, v.x());
+    y0 = std::min(y0, v.y());
+    y1 = std::max(y1, v.y());
+  }
+  return q.x() >= x0 - tol && q.x() <= x1 + tol && q.y() >= y0 - tol && q.y() <= y1 + tol;
+}
+
+const Polygon3* byId(const std::vector<Polygon3>& polys, int id) {
+  for (const auto& p : polys) {
+    if (p.id == id) return &p;
+  }
+  return nullptr;
+}
+
+/// Every sole corner of every footstep on its tread polygon, at its height.
+void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys) {
+  const FootGeometry foot;
+  for (const auto& s : plan.steps) {
+    const Polygon3* p = byId(polys, s.footstep.tread_id);
+    ASSERT_NE(p, nullptr) << s.index;
+    EXPECT_NEAR(s.footstep.position.z(), p->vertices[0].z(), 1e-9) << s.index;
+    for (const auto& c : footprint(foot, s.footstep.position.head<2>(), s.footstep.yaw).corners()) {
+      EXPECT_TRUE(insideRing(*p, c, 1e-9)) << "step " << s.index << " corner " << c.transpose() << " off tread " << p->id;
+    }
+  }
+}
+
+/// Positions continuous: between consecutive samples no point moves more than v_max dt, with
+/// v_max the largest per-step bound hypot(L / t_step, pi/2 max(dz / t_lift, dz / t_land)).
+void expectContinuousAndBounded(const Plan& plan) {
+  double vmax = 0.0;
+  for (const auto& s : plan.steps) vmax = std::max(vmax, s.max_speed_bound);
+  ASSERT_FALSE(plan.trajectory.empty());
+  const double dt = plan.dt;
+  double worst = 0.0;
+  for (size_t i = 1; i < plan.trajectory.size(); ++i) {
+    const auto& a = plan.trajectory[i - 1];
+    const auto& b = plan.trajectory[i];
+    EXPECT_NEAR(b.t - a.t, dt, 1e-9);
+    worst = std::max({worst, (b.left - a.left).norm() / dt, (b.right - a.right).norm() / dt});
+  }
+  EXPECT_LE(worst, vmax * 1.0001 + 1e-9);
+  EXPECT_LT(vmax, 4.0);  // the stated bound for the default parameters: < 4 m/s
+  // Starts at the start feet, ends on the last footsteps.
+  EXPECT_LT((plan.trajectory.front().left - plan.start_left).norm(), 1e-12);
+  Eigen::Vector3d last[2] = {plan.start_left, plan.start_right};
+  for (const auto& s : plan.steps) last[static_cast<int>(s.footstep.side)] = s.footstep.position;
+  EXPECT_LT((plan.trajectory.back().left - last[0]).norm(), 1e-9);
+  EXPECT_LT((plan.trajectory.back().right - last[1]).norm(), 1e-9);
+}
+
+}  // namespace
+
+TEST(Planner, DsAndSsTimingOnFourSteps) {
+  test::Stairs s;  // 4 x 0.13 x 0.28, no landing: the map ends after the top tread
+  const auto polys = test::stairPolygons(s);
+  PlanningParams pp;  // t_lift 0.3, t_land 0.3, transfer 0.2, DS stance 0.4
+  pp.gait = "DS";
+  const Plan ds = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
+  ASSERT_TRUE(ds.ok) << ds.message();
+  ASSERT_EQ(ds.steps.size(), 8u);  // both feet on each of the 4 treads
+  for (size_t i = 0; i < ds.steps.size(); ++i) {
+    const auto& st = ds.steps[i];
+    EXPECT_EQ(st.footstep.tread_id, 2 + static_cast<int>(i) / 2);
+    EXPECT_EQ(st.footstep.side, i % 2 == 0 ? Side::Right : Side::Left);  // straight: the rule picks right to lead
+    const double t0 = (i / 2) * (2 * 0.8 + 0.4) + (i % 2) * 0.8;
+    EXPECT_NEAR(st.footstep.t_liftoff, t0, 1e-9) << i;
+    EXPECT_NEAR(st.footstep.t_touchdown, t0 + 0.6, 1e-9) << i;
+  }
+  EXPECT_NEAR(ds.duration, 4 * 2.0, 1e-9);
+  EXPECT_EQ(ds.trajectory.size(), 801u);  // t_i = i dt, i = 0..800
+
+  pp.gait = "SS";
+  const Plan ss = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
+  ASSERT_TRUE(ss.ok) << ss.message();
+  ASSERT_EQ(ss.steps.size(), 5u);  // one foot per tread, then the feet squared on the top tread
+  for (size_t i = 0; i < ss.steps.size(); ++i) {
+    EXPECT_EQ(ss.steps[i].footstep.tread_id, std::min(5, 2 + static_cast<int>(i)));
+    EXPECT_EQ(ss.steps[i].footstep.side, i % 2 == 0 ? Side::Right : Side::Left);
+    EXPECT_NEAR(ss.steps[i].footstep.t_liftoff, 0.8 * i, 1e-9);
+  }
+  EXPECT_NEAR(ss.duration, 5 * 0.8, 1e-9);
+  // Every event is on the grid t_i = i dt.
+  for (const Plan* p : {&ds, &ss}) {
+    for (const auto& st : p->steps) {
+      EXPECT_NEAR(std::remainder(st.footstep.t_liftoff, 0.01), 0.0, 1e-9);
+      EXPECT_NEAR(std::remainder(st.footstep.t_touchdown, 0.01), 0.0, 1e-9);
+    }
+    // Phases: 0/1 while that foot swings, 2 in double support.
+    int swings = p->trajectory[0].phase != 2;  // the first swing lifts off at t_0 = 0
+    for (size_t i = 1; i < p->trajectory.size(); ++i) swings += p->trajectory[i].phase != 2 && p->trajectory[i - 1].phase == 2;
+    EXPECT_EQ(swings, static_cast<int>(p->steps.size()));
+    expectContinuousAndBounded(*p);
+    expectFeetOnTreads(*p, polys);
+  }
+}
+
+TEST(Planner, UpAcrossTheLandingAndDownWithEveryFootOnATread) {
+  test::Stairs s;
+  s.steps = 4;
+  s.nosing = 0.03;
+  s.landing_depth = 0.9;
+  s.down_steps = 4;
+  const auto polys = test::stairPolygons(s);  // floor 1, treads 2-4, landing 5, down 6-8, floor_end 9
+  for (const char* gait : {"DS", "SS"}) {
+    PlanningParams pp;
+    pp.gait = gait;
+    pp.path_length = 4.0;
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.6), {}, 200);
+    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
+    expectFeetOnTreads(p, polys);
+    expectContinuousAndBounded(p);
+    // The route: every surface in order, none skipped, ending on floor_end.
+    std::vector<int> seen;
+    for (const auto& st : p.steps) {
+      if (seen.empty() || seen.back() != st.footstep.tread_id) seen.push_back(st.footstep.tread_id);
+    }
+    EXPECT_EQ(seen, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9})) << gait;
+    for (const auto& st : p.steps) {
+      EXPECT_GE(st.swing.min_clearance, pp.swing_clearance - 1e-9) << gait << " step " << st.index;
+      if (st.descending) {
+        EXPECT_NEAR(st.request.t_land, 0.45, 1e-9);  // slower landing going down
+        EXPECT_LT(st.footstep.position.z(), st.start.z() - 0.1);
+      }
+    }
+  }
+}
+
+TEST(Planner, StepTooHigh) {
+  test::Stairs s;
+  s.rise = 0.25;
+  const Plan p = FootstepPlanner(PlanningParams(), HumanoidDimensions()).plan(test::stairPolygons(s), startAt(-0.17));
+  EXPECT_FALSE(p.ok);
+  EXPECT_EQ(p.message().rfind("no plan: step too high (0.25 m > 0.20 m)", 0), 0u) << p.message();
+  EXPECT_TRUE(p.steps.empty());
+  EXPECT_TRUE(p.trajectory.empty());
+  // Configurable: 0.26 m allowed -> a plan.
+  PlanningParams pp;
+  pp.max_step_up = 0.26;
+  pp.torso_height = 0.68;
+  const Plan q = FootstepPlanner(pp, HumanoidDimensions()).plan(test::stairPolygons(s), startAt(-0.17), {}, 2);
+  EXPECT_TRUE(q.ok) << q.message();
+}
+
+TEST(Planner, BadInputGivesAnExplicitNoPlan) {
+  const auto polys = test::stairPolygons(test::Stairs());
+  const FootstepPlanner planner{PlanningParams(), HumanoidDimensions()};
+  EXPECT_EQ(planner.plan({}, startAt(-0.17)).message(), "no plan: empty map (no polygons)");
+  TorsoPose nan = startAt(-0.17);
+  nan.position.x() = std::nan("");
+  EXPECT_EQ(planner.plan(polys, nan).message(), "no plan: start torso pose is not finite");
+  nan = startAt(-0.17);
+  nan.yaw = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(planner.plan(polys, nan).ok);
+  EXPECT_EQ(planner.plan(polys, startAt(-0.17), {startAt(std::nan(""))}).message(), "no plan: torso path has a non-finite pose");
+  // Off the map.
+  EXPECT_EQ(planner.plan(polys, startAt(-0.2, 5.0)).message(), "no plan: no map surface under the start left foot");
+  // Only unusable polygons.
+  std::vector<Polygon3> bad = polys;
+  for (auto& p : bad) p.vertices.resize(2);
+  EXPECT_EQ(planner.plan(bad, startAt(-0.17)).message(), "no plan: no valid walkable polygon in the map");
+  // Missing footholds: the generator found none.
+  foothold::FootholdResult none;
+  none.reason = "no surface higher than z_foot + delta_foot";
+  EXPECT_EQ(planner.plan(polys, startAt(-0.17), {}, -1, &none).message(), "no plan: no foothold: no surface higher than z_foot + delta_foot");
+  // Unreachable: the next tread is farther than the longest step.
+  PlanningParams pp;
+  pp.max_step_length = 0.2;
+  const Plan far = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
+  EXPECT_EQ(far.message().rfind("no plan: step too long (0.29 m > 0.20 m)", 0), 0u) << far.message();
+  // A tread shorter than the sole on the way up, beyond the heel overhang allowed.
+  test::Stairs shortrun;
+  shortrun.run = 0.20;
+  const Plan sh = planner.plan(test::stairPolygons(shortrun), startAt(-0.17));
+  EXPECT_EQ(sh.message().rfind("no plan: tread too short: heel overhang 0.070 m > 0.030 m", 0), 0u) << sh.message();
+  // Never through a collision: with the lift capped below what the edges need, no plan.
+  pp = PlanningParams();
+  pp.min_lift = 0.0;
+  pp.max_lift = 0.02;
+  const Plan low = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
+  EXPECT_EQ(low.message().rfind("no plan: no swing clears the stair edges by 0.03 m with a lift <= 0.02 m", 0), 0u) << low.message();
+}
+
+TEST(Planner, FeetOnTheFootholdCandidates) {
+  test::Stairs s;
+  const auto polys = test::stairPolygons(s);
+  const FootGeometry foot;
+  const foothold::FootholdGenerator gen(foothold::FootholdParams(), foot);
+  const TorsoPose start = startAt(-0.17);
+  const auto fh = gen.generate(polys, Pose::fromXYZYaw(start.position.x(), 0, start.position.z(), 0), 0.0);
+  ASSERT_TRUE(fh.found()) << fh.reason;
+  // p** is above z_foot + g_z (0.26 > 0.2 m) here: only p* exists, and takes the first tread.
+  const Plan p = FootstepPlanner(PlanningParams(), HumanoidDimensions()).plan(polys, start, {}, 2, &fh);
+  ASSERT_TRUE(p.ok) << p.message();
+  ASSERT_EQ(p.steps.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const auto& c = *fh.primary;
+    const auto r = footprint(foot, p.steps[i].footstep.position.head<2>(), p.steps[i].footstep.yaw);
+    EXPECT_NEAR(r.centre.x(), c.position.x(), 0.006) << i;  // along the heading: the candidate's centred position
+    EXPECT_NEAR(p.steps[i].footstep.position.z(), c.position.z(), 1e-6);
+    EXPECT_NEAR(p.steps[i].footstep.yaw, fh.theta_rel, 1e-12);  // oriented along theta_rel
+  }
+}
+
+TEST(Planner, OverlappingFeetAdjustTheTorsoPath) {
+  const auto polys = test::stairPolygons(test::Stairs());
+  PlanningParams pp;
+  pp.y_b = 0.045;  // b_f puts the soles 0.09 m apart: the 0.096 m wide rectangles overlap
+  pp.min_step_width = 0.0;
+  const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
+  ASSERT_TRUE(p.ok) << p.message();
+  const FootGeometry foot;
+  bool shifted = false;
+  Eigen::Vector3d feet[2] = {p.start_left, p.start_right};
+  for (const auto& st : p.steps) {
+    feet[static_cast<int>(st.footstep.side)] = st.footstep.position;
+    shifted = shifted || st.lateral_shift > 0.0;
+    EXPECT_FALSE(rectanglesOverlap(footprint(foot, feet[0].head<2>(), 0.0), footprint(foot, feet[1].head<2>(), 0.0))) << st.index;
+  }
+  EXPECT_TRUE(shifted);
+}
+
+TEST(Planner, TurningLeftLeadsWithTheLeftLeg) {
+  // A flat floor and a torso path turning left by 20 deg per 0.25 m.
+  std::vector<Polygon3> floor{test::rect(-3, 3, -3, 3, 0.0, 1)};
+  std::vector<TorsoPose> path;
+  TorsoPose t = startAt(0.0);
+  for (int i = 0; i < 4; ++i) {
+    t.yaw += 20.0 * M_PI / 180;
+    t.position += 0.25 * Eigen::Vector3d(std::cos(t.yaw), std::sin(t.yaw), 0);
+    path.push_back(t);
+  }
+  const Plan p = FootstepPlanner(PlanningParams(), HumanoidDimensions()).plan(floor, startAt(0.0), path, 2);
+  ASSERT_TRUE(p.ok) << p.message();
+  EXPECT_EQ(p.steps[0].footstep.side, Side::Left);
+  EXPECT_GT(p.steps[0].footstep.yaw, 0.0);
+}
+
+TEST(Planner, DISABLED_Debug) {
+  test::Stairs s;
+  s.steps = 4;
+  s.landing_depth = 0.9;
+  s.down_steps = 4;
+  s.nosing = 0.03;
+  const auto polys = test::stairPolygons(s);
+  for (const auto& p : polys) std::printf("poly %d x %.3f..%.3f z %.2f\n", p.id, p.vertices[0].x(), p.vertices[1].x(), p.vertices[0].z());
+  for (const char* g : {"DS", "SS"}) {
+    PlanningParams pp;
+    pp.gait = g;
+    FootstepPlanner planner(pp, HumanoidDimensions());
+    const Plan p = planner.plan(polys, startAt(-0.6));
+    dump(p);
+  }
+}

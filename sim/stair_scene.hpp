@@ -16,11 +16,13 @@
 /// lands on the floor behind the stairs ("floor_end").
 ///
 /// Spiral flight (spiral_angle_deg != 0): steps turn about a vertical axis at y = +-(inner_radius
-/// + width / 2) (left for a positive angle); tread k is an annular-sector wedge between the angles
-/// (k-1) a - nosing / r_mid and k a (measured from the first riser, r_mid = inner_radius + width/2),
-/// its outer arc discretised into segments of at most arc_segment_deg and its inner side the
-/// chord, making it a convex prism. A central column (radius inner_radius, up to the top tread,
-/// not walkable) fills the inside. `run` is unused (the walking line's going is a * r_mid).
+/// + width / 2) (left for a positive angle); tread k is an annular-sector wedge from riser angle
+/// (k-1) a to k a (measured from the first riser), its outer arc discretised into segments of at
+/// most arc_segment_deg and its inner side the chord, making it a convex prism. A nosing adds a
+/// thin convex wedge slab from (k-1) a - nosing / r_mid to (k-1) a (r_mid = inner_radius +
+/// width / 2) over the tread below, with the same surface id (so a Surface may come from two
+/// solids). A central column (radius inner_radius, up to the top tread, not walkable) fills the
+/// inside. `run` is unused (the walking line's going is a * r_mid).
 ///
 /// The floor (top at z = 0 in the stair frame) extends floor_margin beyond the staircase's
 /// footprint on every side, and is two boxes split across the staircase, so that each floor

@@ -9,10 +9,12 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 #include <polyclipping/clipper.hpp>
 
 #include "polygmap/core/error.hpp"
 #include "scene_test_util.hpp"
+#include "sim/mujoco_world.hpp"
 
 namespace polygmap::sim {
 namespace {
@@ -70,6 +72,9 @@ TEST(Scenario, EveryShippedScenarioLoadsAndBuildsAConsistentGroundTruth) {
     const Scene scene = buildScene(sc);
     ASSERT_GE(scene.surfaces.size(), 3u);
     ASSERT_GE(scene.route.size(), 3u);
+    // Its MJCF loads in MuJoCo with one geom per solid.
+    const MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene));
+    EXPECT_EQ(world.model()->ngeom, static_cast<int>(scene.boxes.size() + scene.prisms.size()));
     // The robot starts on the floor 0.6-1.0 m before the first riser, facing it.
     const Surface* floor = scene.findSurface(scene.route.front());
     ASSERT_NE(floor, nullptr);

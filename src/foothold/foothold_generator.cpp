@@ -17,28 +17,6 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr float kNoData = std::numeric_limits<float>::quiet_NaN();
 }  // namespace
 
-void registerParams(const ParamRegistry::Scope& s, FootholdParams& p) {
-  s.add("g_res", &p.g_res, 0.002, 0.1, "grid resolution g_res, m (paper: 0.01)");
-  s.add("g_range", &p.g_range, 0.1, 5.0, "range filter |x|, |y| <= g_range in the base frame, m (paper: 0.8)");
-  s.add("g_z", &p.g_z, 0.01, 2.0, "cells higher than z_foot + g_z are removed, m (paper: 0.2)");
-  s.add("delta_foot", &p.delta_foot, 0.0, 0.5, "Delta_foot: p* must be higher than z_foot + Delta_foot, m (paper: 0.04)");
-  s.add("h_layer", &p.h_layer, 0.005, 1.0,
-        "h_layer: thickest height layer, m (one tread fits one layer; half the lowest 0.10 m riser)");
-  s.add("layer_gap", &p.layer_gap, 0.001, 0.5, "gap layering: a height gap above this starts a new layer, m");
-  s.add("layering", &p.layering, {"gap", "floor"},
-        "gap: layers cut at height gaps (one tread = one layer); floor: the paper's floor(z_base / h_layer)");
-  s.add("erosion", &p.erosion, {"foot", "square"},
-        "foot: one erosion by the foot rectangle + margins; square: the paper's n_erosion 3x3 erosions");
-  s.add("n_erosion", &p.n_erosion, 0, 200, "N_erosion: 3x3 erosions per layer for square erosion (paper: 13)");
-  s.add("margin_along", &p.margin_along, 0.0, 0.2, "footstep-error margin ahead of the toe and behind the heel, m");
-  s.add("margin_across", &p.margin_across, 0.0, 0.2, "footstep-error margin beside the sole, m");
-  s.add("yaw_tolerance_deg", &p.yaw_tolerance_deg, 0.0, 90.0, "foot yaw error about the robot heading covered by the kernel, deg");
-  s.add("centre_along_heading", &p.centre_along_heading, "move p* / p** to the middle of their eroded run along the heading");
-  s.check([&p] {
-    return p.g_range / p.g_res <= 2000.0 ? std::string() : std::string("foothold.g_range / foothold.g_res must be <= 2000");
-  });
-}
-
 FootholdGenerator::FootholdGenerator(const FootholdParams& params, const FootGeometry& foot) : params_(params), foot_(foot) {
   if (!(params_.g_res > 0.0) || !(params_.g_range >= params_.g_res)) {
     throw InputError("FootholdGenerator: needs g_res > 0 and g_range >= g_res");

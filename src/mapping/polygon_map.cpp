@@ -22,32 +22,6 @@ bool boxesMeet(const Eigen::Vector2d& alo, const Eigen::Vector2d& ahi, const Eig
 }
 }  // namespace
 
-void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
-  s.add("merge_dis_thresh", &p.merge_dis_thresh, 0.001, 0.5,
-        "largest mean height difference over the XY overlap to associate, m (> drift + noise, < half the lowest riser)");
-  s.add("min_overlap_area", &p.min_overlap_area, 0.0, 1.0, "smallest XY overlap that associates, m^2");
-  s.add("min_overlap_ratio", &p.min_overlap_ratio, 0.0, 1.0, "smallest XY overlap as a fraction of the smaller polygon");
-  s.add("max_normal_angle_deg", &p.max_normal_angle_deg, 0.0, 90.0, "largest angle between associated planes' normals, deg");
-  s.add("merge_shape", &p.merge_shape, {"union", "convex_hull"},
-        "merged outline: true polygon union, or the reference's convex hull");
-  s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
-  s.add("max_weight_frames", &p.max_weight_frames, 1, 100000, "a map plane weighs at most this many frames of its area");
-  s.add("min_area", &p.min_area, 0.0, 10.0, "frame polygons smaller than this are ignored, m^2");
-  s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 89.0, "frame polygons steeper than this are not walkable, deg");
-  s.add("correct_drift", &p.correct_drift, "estimate and remove each frame's height drift (area-weighted least squares)");
-  s.add("max_drift", &p.max_drift, 0.0, 1.0, "drift estimates are clamped to +-this, m");
-  s.add("drift_min_overlap", &p.drift_min_overlap, 0.0, 10.0, "total associated overlap needed to estimate drift, m^2");
-  const auto pr = s.scope("prune");
-  pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
-  pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");
-  pr.add("see_through_margin", &p.see_through_margin, 0.001, 1.0, "measured depth beyond a polygon by more than this sees through it, m");
-  pr.add("see_through_fraction", &p.see_through_fraction, 0.0, 1.0, "fraction of a polygon's samples seen through that contradicts it");
-  pr.add("see_through_frames", &p.see_through_frames, 1, 1000, "consecutive contradicting frames that remove a polygon");
-  pr.add("drop_radius", &p.drop_radius, 0.1, 1000.0, "polygons farther than this behind the robot are dropped, m");
-  pr.add("sweep_per_frame", &p.sweep_per_frame, 1, 100000, "polygons checked for dropping per frame (amortised sweep)");
-  s.add("index_cell", &p.index_cell, 0.05, 10.0, "cell size of the uniform XY grid hash (spatial index), m");
-}
-
 // A validated frame polygon (plane normalised, outline CCW).
 struct PolygonMap::Obs {
   Ring2 ring;

@@ -17,43 +17,11 @@
 #include "polygmap/core/param_registry.hpp"
 #include "polygmap/core/polygon.hpp"
 #include "polygmap/core/pose.hpp"
+#include "polygmap/mapping/map_params.hpp"
 #include "polygmap/mapping/polygon_ops.hpp"
 
 namespace polygmap::mapping {
 
-/// Parameters of the polygon map (config section "mapping").
-struct MapParams {
-  // --- association and merging
-  /// merge_dis_thresh: largest mean height difference over the XY overlap for a frame polygon to
-  /// be the same surface as a map polygon, m. Must exceed the expected height drift per frame
-  /// (3 cm) plus noise and stay below half the lowest riser (0.10 m) so two treads never merge.
-  double merge_dis_thresh = 0.05;
-  double min_overlap_area = 0.002;   ///< smallest XY overlap that associates, m^2
-  double min_overlap_ratio = 0.05;   ///< ... and at least this fraction of the smaller polygon
-  double max_normal_angle_deg = 10;  ///< largest angle between the two planes' normals, deg
-  std::string merge_shape = "union"; ///< "union" (true polygon union) or "convex_hull" (reference)
-  double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
-  int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
-  // --- input rejection
-  double min_area = 0.002;           ///< frame polygons smaller than this are ignored, m^2
-  double max_tilt_deg = 20;          ///< frame polygons steeper than this are not walkable, deg
-  // --- height drift
-  bool correct_drift = true;         ///< estimate and remove each frame's height drift
-  double max_drift = 0.08;           ///< larger drift estimates are clamped to this, m
-  double drift_min_overlap = 0.01;   ///< total associated overlap needed to estimate drift, m^2
-  // --- pruning
-  int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
-  double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
-  double see_through_margin = 0.05;  ///< depth beyond the polygon by more than this = seen through, m
-  double see_through_fraction = 0.6; ///< fraction of the polygon's samples seen through to contradict it
-  int see_through_frames = 3;        ///< consecutive contradicting frames that remove a polygon
-  double drop_radius = 4.0;          ///< polygons farther than this behind the robot are dropped, m
-  int sweep_per_frame = 32;          ///< polygons checked for dropping per frame (amortised)
-  // --- spatial index
-  double index_cell = 0.5;           ///< cell size of the uniform XY grid hash, m
-};
-
-void registerParams(const ParamRegistry::Scope& scope, MapParams& p);
 
 /// One fused surface of the map, in the world frame.
 struct MapPolygon {

@@ -1,0 +1,70 @@
+#pragma once
+/// @file Parameters of the polygon map (config section "mapping"), header-only so the config
+/// loader can register them without linking the mapping library.
+
+#include <string>
+
+#include "polygmap/core/param_registry.hpp"
+
+namespace polygmap::mapping {
+
+/// Parameters of the polygon map (config section "mapping").
+struct MapParams {
+  // --- association and merging
+  /// merge_dis_thresh: largest mean height difference over the XY overlap for a frame polygon to
+  /// be the same surface as a map polygon, m. Must exceed the expected height drift per frame
+  /// (3 cm) plus noise and stay below half the lowest riser (0.10 m) so two treads never merge.
+  double merge_dis_thresh = 0.05;
+  double min_overlap_area = 0.002;   ///< smallest XY overlap that associates, m^2
+  double min_overlap_ratio = 0.05;   ///< ... and at least this fraction of the smaller polygon
+  double max_normal_angle_deg = 10;  ///< largest angle between the two planes' normals, deg
+  std::string merge_shape = "union"; ///< "union" (true polygon union) or "convex_hull" (reference)
+  double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
+  int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
+  // --- input rejection
+  double min_area = 0.002;           ///< frame polygons smaller than this are ignored, m^2
+  double max_tilt_deg = 20;          ///< frame polygons steeper than this are not walkable, deg
+  // --- height drift
+  bool correct_drift = true;         ///< estimate and remove each frame's height drift
+  double max_drift = 0.08;           ///< larger drift estimates are clamped to this, m
+  double drift_min_overlap = 0.01;   ///< total associated overlap needed to estimate drift, m^2
+  // --- pruning
+  int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
+  double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
+  double see_through_margin = 0.05;  ///< depth beyond the polygon by more than this = seen through, m
+  double see_through_fraction = 0.6; ///< fraction of the polygon's samples seen through to contradict it
+  int see_through_frames = 3;        ///< consecutive contradicting frames that remove a polygon
+  double drop_radius = 4.0;          ///< polygons farther than this behind the robot are dropped, m
+  int sweep_per_frame = 32;          ///< polygons checked for dropping per frame (amortised)
+  // --- spatial index
+  double index_cell = 0.5;           ///< cell size of the uniform XY grid hash, m
+};
+
+
+inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
+  s.add("merge_dis_thresh", &p.merge_dis_thresh, 0.001, 0.5,
+        "largest mean height difference over the XY overlap to associate, m (> drift + noise, < half the lowest riser)");
+  s.add("min_overlap_area", &p.min_overlap_area, 0.0, 1.0, "smallest XY overlap that associates, m^2");
+  s.add("min_overlap_ratio", &p.min_overlap_ratio, 0.0, 1.0, "smallest XY overlap as a fraction of the smaller polygon");
+  s.add("max_normal_angle_deg", &p.max_normal_angle_deg, 0.0, 90.0, "largest angle between associated planes' normals, deg");
+  s.add("merge_shape", &p.merge_shape, {"union", "convex_hull"},
+        "merged outline: true polygon union, or the reference's convex hull");
+  s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
+  s.add("max_weight_frames", &p.max_weight_frames, 1, 100000, "a map plane weighs at most this many frames of its area");
+  s.add("min_area", &p.min_area, 0.0, 10.0, "frame polygons smaller than this are ignored, m^2");
+  s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 89.0, "frame polygons steeper than this are not walkable, deg");
+  s.add("correct_drift", &p.correct_drift, "estimate and remove each frame's height drift (area-weighted least squares)");
+  s.add("max_drift", &p.max_drift, 0.0, 1.0, "drift estimates are clamped to +-this, m");
+  s.add("drift_min_overlap", &p.drift_min_overlap, 0.0, 10.0, "total associated overlap needed to estimate drift, m^2");
+  const auto pr = s.scope("prune");
+  pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
+  pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");
+  pr.add("see_through_margin", &p.see_through_margin, 0.001, 1.0, "measured depth beyond a polygon by more than this sees through it, m");
+  pr.add("see_through_fraction", &p.see_through_fraction, 0.0, 1.0, "fraction of a polygon's samples seen through that contradicts it");
+  pr.add("see_through_frames", &p.see_through_frames, 1, 1000, "consecutive contradicting frames that remove a polygon");
+  pr.add("drop_radius", &p.drop_radius, 0.1, 1000.0, "polygons farther than this behind the robot are dropped, m");
+  pr.add("sweep_per_frame", &p.sweep_per_frame, 1, 100000, "polygons checked for dropping per frame (amortised sweep)");
+  s.add("index_cell", &p.index_cell, 0.05, 10.0, "cell size of the uniform XY grid hash (spatial index), m");
+}
+
+}  // namespace polygmap::mapping

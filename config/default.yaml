@@ -115,6 +115,62 @@ sim:
     # DS: both feet on each tread; SS: one foot per tread {DS, SS}
     gait: DS
 
+perception:
+  validity:
+    # nearest valid depth, m (L515: 0.25) [0, 20]
+    min_range: 0.25
+    # farthest valid depth, m [0.01, 100]
+    max_range: 4
+  diffusion:
+    # anisotropic diffusion iterations at full resolution (reference: 60) [0, 1000]
+    num_iter: 60
+    # conduction coefficient kappa, in kappa_unit (reference: 134) [1e-06, 1000000000]
+    kappa: 134
+    # metres per kappa unit (0.00025: the L515 raw depth unit the reference's kappa is in) [1e-09, 1]
+    kappa_unit: 0.00025
+    # integration step lambda; > 0.25 is unstable and refused [0, 1]
+    gamma: 0.2
+    # conductance c(g): exp = exp(-(g/kappa)^2), rational = 1/(1+(g/kappa)^2) {exp, rational}
+    conductance: exp
+  contours:
+    # sharpen the normal image before Canny true|false
+    sharpen: false
+    # Canny low threshold thresh1 [0, 2000]
+    thresh1: 50
+    # Canny high threshold thresh2 [0, 2000]
+    thresh2: 100
+    # morphological closing kernel size, px at 640x480 [1, 101]
+    closing_kernel: 13
+    # smallest kept region, px at 640x480 (scaled with resolution) [0, 10000000]
+    min_area: 5000
+    # approxPolyDP epsilon / contour perimeter [0, 0.5]
+    approx_epsilon: 0.02
+    # move each approxPolyDP vertex to the intersection of lines fitted to its two contour runs true|false
+    refine_corners: true
+    # drop a region whose own pixels cover less than this fraction of its contour area (it encloses others) [0, 1]
+    min_region_fill: 0.8
+    # frame drawn on the edge image so regions at the image border close, px [0, 16]
+    border: 1
+  ransac:
+    # RANSAC hypotheses per polygon [1, 100000]
+    max_trials: 20
+    # inlier distance to the plane, m [1e-06, 1]
+    residual_threshold: 0.01
+    # polygons with a larger outlier fraction are dropped [0, 1]
+    max_outlier_ratio: 0.05
+    # use every k-th pixel (u and v) inside the polygon [1, 16]
+    point_stride: 2
+    # points used to score each hypothesis [16, 10000000]
+    max_hypothesis_points: 1024
+    # fewest valid pixels for a fit [3, 10000000]
+    min_points: 50
+    # random seed of the hypotheses [0, 2147483647]
+    seed: 7
+  # largest angle between a kept polygon's normal and world up, deg [0, 90]
+  max_tilt_deg: 25
+  # filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth) [0.1, 1]
+  processing_scale: 0.5
+
 estimation:
   # IMU steps longer than this are integrated as this long, s [0.0001, 1]
   max_imu_gap: 0.05
@@ -182,3 +238,74 @@ estimation:
     contact_frames: l_toe_left,l_toe_right,l_heel_left,l_heel_right,r_toe_left,r_toe_right,r_heel_left,r_heel_right
     # 12 URDF joint names in kLegJointNames order, comma separated any string
     joint_names: l_hip_yaw,l_hip_roll,l_hip_pitch,l_knee,l_ankle_pitch,l_ankle_roll,r_hip_yaw,r_hip_roll,r_hip_pitch,r_knee,r_ankle_pitch,r_ankle_roll
+
+mapping:
+  # largest mean height difference over the XY overlap to associate, m (> drift + noise, < half the lowest riser) [0.001, 0.5]
+  merge_dis_thresh: 0.05
+  # smallest XY overlap that associates, m^2 [0, 1]
+  min_overlap_area: 0.002
+  # smallest XY overlap as a fraction of the smaller polygon [0, 1]
+  min_overlap_ratio: 0.05
+  # largest angle between associated planes' normals, deg [0, 90]
+  max_normal_angle_deg: 10
+  # merged outline: true polygon union, or the reference's convex hull {union, convex_hull}
+  merge_shape: union
+  # merged outline: vertices this close to a straight line are dropped, m [0, 0.05]
+  simplify_distance: 0.003
+  # a map plane weighs at most this many frames of its area [1, 100000]
+  max_weight_frames: 30
+  # frame polygons smaller than this are ignored, m^2 [0, 10]
+  min_area: 0.002
+  # frame polygons steeper than this are not walkable, deg [0, 89]
+  max_tilt_deg: 20
+  # estimate and remove each frame's height drift (area-weighted least squares) true|false
+  correct_drift: true
+  # drift estimates are clamped to +-this, m [0, 1]
+  max_drift: 0.08
+  # total associated overlap needed to estimate drift, m^2 [0, 10]
+  drift_min_overlap: 0.01
+  prune:
+    # frames a polygon must be seen in to be confirmed [1, 1000]
+    confirm_observations: 2
+    # unconfirmed polygons older than this are removed, s [0, 1000]
+    confirm_timeout: 1
+    # measured depth beyond a polygon by more than this sees through it, m [0.001, 1]
+    see_through_margin: 0.05
+    # fraction of a polygon's samples seen through that contradicts it [0, 1]
+    see_through_fraction: 0.6
+    # consecutive contradicting frames that remove a polygon [1, 1000]
+    see_through_frames: 3
+    # polygons farther than this behind the robot are dropped, m [0.1, 1000]
+    drop_radius: 4
+    # polygons checked for dropping per frame (amortised sweep) [1, 100000]
+    sweep_per_frame: 32
+  # cell size of the uniform XY grid hash (spatial index), m [0.05, 10]
+  index_cell: 0.5
+
+foothold:
+  # grid resolution g_res, m (paper: 0.01) [0.002, 0.1]
+  g_res: 0.01
+  # range filter |x|, |y| <= g_range in the base frame, m (paper: 0.8) [0.1, 5]
+  g_range: 0.8
+  # cells higher than z_foot + g_z are removed, m (paper: 0.2) [0.01, 2]
+  g_z: 0.2
+  # Delta_foot: p* must be higher than z_foot + Delta_foot, m (paper: 0.04) [0, 0.5]
+  delta_foot: 0.04
+  # h_layer: thickest height layer, m (one tread fits one layer; half the lowest 0.10 m riser) [0.005, 1]
+  h_layer: 0.05
+  # gap layering: a height gap above this starts a new layer, m [0.001, 0.5]
+  layer_gap: 0.01
+  # gap: layers cut at height gaps (one tread = one layer); floor: the paper's floor(z_base / h_layer) {gap, floor}
+  layering: gap
+  # foot: one erosion by the foot rectangle + margins; square: the paper's n_erosion 3x3 erosions {foot, square}
+  erosion: foot
+  # N_erosion: 3x3 erosions per layer for square erosion (paper: 13) [0, 200]
+  n_erosion: 13
+  # footstep-error margin ahead of the toe and behind the heel, m [0, 0.2]
+  margin_along: 0
+  # footstep-error margin beside the sole, m [0, 0.2]
+  margin_across: 0.03
+  # foot yaw error about the robot heading covered by the kernel, deg [0, 90]
+  yaw_tolerance_deg: 0
+  # move p* / p** to the middle of their eroded run along the heading true|false
+  centre_along_heading: true

@@ -243,7 +243,16 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     }
     const double dz = r.z - runs[prev_run].z;
     const int slope = dz > P.level_tolerance ? 1 : (dz < -P.level_tolerance ? -1 : 0);
-    const double len = r.s1 - r.s0;
+    // The surface's own extent along the path (the run may be cut short by the path's end).
+    double len = r.s1 - r.s0;
+    {
+      const double mid = 0.5 * (r.s0 + r.s1);
+      const TorsoPose tm = path.at(mid);
+      double a, b;
+      if (lineRun(terrain.surfaces()[r.surface].ring, tm.position.head<2>(), Eigen::Vector2d(std::cos(tm.yaw), std::sin(tm.yaw)), 0.0, a, b)) {
+        len = b - a;
+      }
+    }
     if (len < foot.length + P.step_length) {
       stations.push_back({0.5 * (r.s0 + r.s1) - off, static_cast<int>(ri), StationKind::Tread, slope, 0.0});
     } else {

@@ -139,17 +139,20 @@ TEST(Planner, DsAndSsTimingOnFourSteps) {
 }
 
 TEST(Planner, UpAcrossTheLandingAndDownWithEveryFootOnATread) {
-  test::Stairs s;
-  s.steps = 4;
-  s.nosing = 0.03;
-  s.landing_depth = 0.9;
-  s.down_steps = 4;
-  const auto polys = test::stairPolygons(s);  // floor 1, treads 2-4, landing 5, down 6-8, floor_end 9
+  // The up_and_down scenario's geometry (4 x 0.13 x 0.28 up, 1.0 m landing, 4 down), and the
+  // same with a 0.03 m nosing.
+  for (double nosing : {0.0, 0.03})
   for (const char* gait : {"DS", "SS"}) {
+    test::Stairs s;
+    s.steps = 4;
+    s.nosing = nosing;
+    s.landing_depth = 1.0;
+    s.down_steps = 4;
+    const auto polys = test::stairPolygons(s);  // floor 1, treads 2-4, landing 5, down 6-8, floor_end 9
     PlanningParams pp;
     pp.gait = gait;
     pp.path_length = 4.0;
-    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.6), {}, 200);
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.8), {}, 200);
     ASSERT_TRUE(p.ok) << gait << ": " << p.message();
     expectFeetOnTreads(p, polys);
     expectContinuousAndBounded(p);
@@ -282,16 +285,17 @@ TEST(Planner, TurningLeftLeadsWithTheLeftLeg) {
 TEST(Planner, DISABLED_Debug) {
   test::Stairs s;
   s.steps = 4;
-  s.landing_depth = 0.9;
+  s.landing_depth = 1.0;
   s.down_steps = 4;
-  s.nosing = 0.03;
+  s.nosing = 0.0;
   const auto polys = test::stairPolygons(s);
   for (const auto& p : polys) std::printf("poly %d x %.3f..%.3f z %.2f\n", p.id, p.vertices[0].x(), p.vertices[1].x(), p.vertices[0].z());
   for (const char* g : {"DS", "SS"}) {
     PlanningParams pp;
     pp.gait = g;
+    pp.path_length = 4.0;
     FootstepPlanner planner(pp, HumanoidDimensions());
-    const Plan p = planner.plan(polys, startAt(-0.6));
+    const Plan p = planner.plan(polys, startAt(-0.8), {}, 28);
     dump(p);
   }
 }

@@ -81,13 +81,28 @@ FootholdGenerator::FootholdGenerator(const FootholdParams& params, const FootGeo
 }
 
 cv::Mat1b FootholdGenerator::erode(const cv::Mat1b& mask) const {
-  cv::Mat1b out;
-  cv::Mat1b tmp;
+  cv::Mat1b out, tmp, shifted;
   for (const Rect& r : rects_) {
-    const cv::Mat k = cv::Mat::ones(r.dr1 - r.dr0 + 1, r.dc1 - r.dc0 + 1, CV_8U);
+    const int h = r.dr1 - r.dr0 + 1, w = r.dc1 - r.dc0 + 1;
+    const cv::Mat k = cv::Mat::ones(h, w, CV_8U);
     // Outside the raster counts as unsupported (nothing is known beyond g_range).
-    cv::erode(mask, out.empty() ? out : tmp, k, cv::Point(-r.dc0, -r.dr0), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    if (!tmp.empty()) cv::bitwise_and(out, tmp, out);
+    const bool centred = r.dr0 <= 0 && r.dr1 >= 0 && r.dc0 <= 0 && r.dc1 >= 0;
+    cv::Mat1b& dst = out.empty() ? out : tmp;
+    if (centred) {
+      cv::erode(mask, dst, k, cv::Point(-r.dc0, -r.dr0), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    } else {
+      // OpenCV wants the anchor inside the kernel: erode with the top-left anchor, giving
+      // min over src(x + [0, w), y + [0, h)), then shift by (dc0, dr0).
+      cv::erode(mask, shifted, k, cv::Point(0, 0), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      dst = cv::Mat1b(mask.size(), uchar(0));
+      const int rows = mask.rows, cols = mask.cols;
+      const int r0 = std::max(0, -r.dr0), r1 = std::min(rows, rows - r.dr0);
+      const int c0 = std::max(0, -r.dc0), c1 = std::min(cols, cols - r.dc0);
+      if (r1 > r0 && c1 > c0) {
+        shifted(cv::Range(r0 + r.dr0, r1 + r.dr0), cv::Range(c0 + r.dc0, c1 + r.dc0)).copyTo(dst(cv::Range(r0, r1), cv::Range(c0, c1)));
+      }
+    }
+    if (&dst == &tmp) cv::bitwise_and(out, tmp, out);
   }
   if (out.empty()) out = mask.clone();
   return out;
@@ -347,17 +362,28 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     cand.position = toWorld(x, cell.y(), res.height(r, cc));
     cand.yaw = psi;
     // Clearance from the distance transform of the layer (raster limits are not tread edges):
-    // distance to the nearest cell centre outside the layer, minus half a cell.
+    // distance to the nearest cell centre outside the layer, minus half a cell. Computed in a
+    // window reaching 0.25 m beyond the foot; a value is clamped to the distance to the window's
+    // edge, so it never overstates the clearance (it is exact up to 0.25 m).
+    const int wr = static_cast<int>(std::ceil((std::max(0.5 * foot_.length, 0.5 * foot_.width) + 0.25) / g));
+    const cv::Rect win = cv::Rect(c - wr, r - wr, 2 * wr + 1, 2 * wr + 1) & cv::Rect(0, 0, n, n);
     cv::Mat1b padded;
-    cv::copyMakeBorder(L.mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+    cv::copyMakeBorder(L.mask(win), padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(255));
     cv::Mat1f dt;
-    cv::distanceTransform(padded, dt, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    cv::distanceTransform(padded, dt, cv::DIST_L2, cv::DIST_MASK_5);  // 5x5 chamfer: < 2% error
     auto dtAt = [&](double xb, double yb) {
-      const double fc = xb / g + half + 1.0, fr = yb / g + half + 1.0;  // +1: padding
+      const double fc = xb / g + half - win.x + 1.0, fr = yb / g + half - win.y + 1.0;  // +1: padding
       const int c0 = static_cast<int>(std::floor(fc)), r0 = static_cast<int>(std::floor(fr));
       if (c0 < 0 || r0 < 0 || c0 + 1 >= dt.cols || r0 + 1 >= dt.rows) return 0.0;
       const double tx = fc - c0, ty = fr - r0;
-      return (1 - ty) * ((1 - tx) * dt(r0, c0) + tx * dt(r0, c0 + 1)) + ty * ((1 - tx) * dt(r0 + 1, c0) + tx * dt(r0 + 1, c0 + 1));
+      const double v = (1 - ty) * ((1 - tx) * dt(r0, c0) + tx * dt(r0, c0 + 1)) + ty * ((1 - tx) * dt(r0 + 1, c0) + tx * dt(r0 + 1, c0 + 1));
+      // Window edges that are not the raster's limit bound what the window can tell.
+      double bound = std::numeric_limits<double>::infinity();
+      if (win.x > 0) bound = std::min(bound, fc - 1.0);
+      if (win.y > 0) bound = std::min(bound, fr - 1.0);
+      if (win.x + win.width < n) bound = std::min(bound, win.width - (fc - 1.0));
+      if (win.y + win.height < n) bound = std::min(bound, win.height - (fr - 1.0));
+      return std::min(v, bound);
     };
     cand.edge_distance = dtAt(x, cell.y()) * g - 0.5 * g;
     const double ax = 0.5 * foot_.length, ay = 0.5 * foot_.width;

@@ -97,7 +97,10 @@ class Builder {
     b.material = mat;
     b.surface_id = surface_id;
     scene.boxes.push_back(std::move(b));
-    if (stair) extend(x0, y0), extend(x1, y1);
+    if (stair) {
+      extend(x0, y0);
+      extend(x1, y1);
+    }
   }
 
   /// A vertical prism over a convex stair-frame footprint.

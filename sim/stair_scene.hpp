@@ -85,7 +85,8 @@ struct StairSpecMaterialNames {
 void registerParams(const ParamRegistry::Scope& s, StairSpec& spec, StairSpecMaterialNames& materials);
 
 /// Builds the scene and its exact ground truth. Surface ids: 1 = floor (in front), then the steps
-/// in route order (treads "tread_<k>", "landing", "down_<j>"), then "floor_end".
+/// in route order (treads "tread_<k>", "landing", "down_<j>"), then "floor_end" (without a floor
+/// the steps start at id 1).
 /// @throws InputError "stairs: <reason>" when spec.validate() fails.
 Scene buildStairScene(const StairSpec& spec);
 

@@ -250,6 +250,16 @@ TEST(StairScene, PlacedAndRotatedInTheWorld) {
   EXPECT_NEAR(surfaceNamed(sc, "floor")->height, 0.5, 1e-12);
 }
 
+TEST(StairScene, WithoutFloorTheStepsStartAtIdOne) {
+  StairSpec spec = paperStairs();
+  spec.floor = false;
+  const Scene sc = buildStairScene(spec);
+  ASSERT_EQ(sc.surfaces.size(), 4u);
+  EXPECT_EQ(sc.route, (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(sc.findSurface(1)->name, "tread_1");
+  expectTread(sc, "tread_4", 0.52, 0.84, 1.12, -0.5, 0.5);
+}
+
 TEST(StairScene, PerTreadMaterials) {
   StairSpec spec = paperStairs();
   spec.tread_materials = {SurfaceMaterial::Dark, SurfaceMaterial::Glossy};

@@ -9,13 +9,8 @@
 namespace polygmap::sim {
 namespace {
 
-/// SplitMix64: turns one user seed into well-separated seeds for the independent streams.
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+/// Turns one user seed into well-separated starting states for the independent streams.
+std::uint64_t splitmix64(std::uint64_t x) { return DepthNoiseModel::Rng{x}(); }
 
 void requireRange(double v, double lo, double hi, const char* name) {
   if (!(std::isfinite(v) && v >= lo && v <= hi))
@@ -23,14 +18,41 @@ void requireRange(double v, double lo, double hi, const char* name) {
                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
-/// Uniform double in [0, 1) from 53 random bits (faster than uniform_real_distribution and
-/// identical across standard libraries).
-inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+/// Uniform double in [0, 1) from 53 random bits.
+inline double uniform01(DepthNoiseModel::Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+/// Standard normal samples by Marsaglia's polar method (two per accepted pair), written out so the
+/// sequence is the same with any standard library.
+class Gaussian {
+ public:
+  double operator()(DepthNoiseModel::Rng& rng) {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double x, y, r2;
+    do {
+      x = 2.0 * uniform01(rng) - 1.0;
+      y = 2.0 * uniform01(rng) - 1.0;
+      r2 = x * x + y * y;
+    } while (r2 >= 1.0 || r2 == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(r2) / r2);
+    spare_ = y * f;
+    has_spare_ = true;
+    return x * f;
+  }
+
+ private:
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
 
 }  // namespace
 
 DepthNoiseModel::DepthNoiseModel(const DepthNoiseParams& p, std::uint64_t seed)
-    : params_(p), image_rng_(splitmix64(seed ^ 0x1111111111111111ull)), jitter_rng_(splitmix64(seed ^ 0x2222222222222222ull)) {
+    : params_(p),
+      image_rng_{splitmix64(seed ^ 0x1111111111111111ull)},
+      jitter_rng_{splitmix64(seed ^ 0x2222222222222222ull)} {
   constexpr double kBig = 1e6;
   requireRange(p.sigma_a, 0.0, kBig, "sigma_a");
   requireRange(p.sigma_b, 0.0, kBig, "sigma_b");
@@ -111,7 +133,7 @@ void DepthNoiseModel::apply(DepthImage& image, const cv::Mat1i& labels, const st
   // 3-5. Axial Gaussian noise, quantisation, range.
   const bool noise = p.sigma_a > 0.0 || p.sigma_b > 0.0;
   const double q = p.quantization;
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  Gaussian gauss;
   for (int v = 0; v < H; ++v) {
     float* out = z.ptr<float>(v);
     for (int u = 0; u < W; ++u) {
@@ -129,7 +151,7 @@ void DepthNoiseModel::apply(DepthImage& image, const cv::Mat1i& labels, const st
 
 Pose DepthNoiseModel::jitter() {
   if (!params_.enabled || (params_.jitter_rot_deg <= 0.0 && params_.jitter_trans <= 0.0)) return Pose::identity();
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  Gaussian gauss;
   const double sr = params_.jitter_rot_deg * M_PI / 180.0, st = params_.jitter_trans;
   Eigen::Vector3d w, t;
   for (int i = 0; i < 3; ++i) w[i] = sr * gauss(jitter_rng_);

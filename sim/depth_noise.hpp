@@ -3,7 +3,6 @@
 
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -34,11 +33,24 @@ namespace polygmap::sim {
 /// `jitter_rot_deg` (deg) and `jitter_trans` (m) per axis, expressed in the camera optical frame,
 /// so the pose the frame was really taken from is T_world_cam * jitter().
 ///
-/// Deterministic: the same seed and the same sequence of calls give bit-identical results (on the
-/// same standard library). Image terms and jitter draw from separate streams, so enabling one
+/// Deterministic: the same seed and the same sequence of calls give bit-identical results
+/// (no standard-library distributions are used, so on any platform). Image terms and jitter draw from separate streams, so enabling one
 /// does not change the other's samples.
 class DepthNoiseModel {
  public:
+  /// The random bit generator: SplitMix64 (Steele, Lea, Flood 2014), a 64-bit counter through a
+  /// bijective mixer. Statistically strong for simulation, and ~1 ns per draw, which matters at
+  /// 300k draws per frame.
+  struct Rng {
+    std::uint64_t state;
+    std::uint64_t operator()() {
+      std::uint64_t x = (state += 0x9E3779B97F4A7C15ull);
+      x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+      x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+      return x ^ (x >> 31);
+    }
+  };
+
   /// @throws InputError for negative sigmas/steps, probabilities outside [0, 1], a
   /// non-positive discontinuity threshold or non-finite values.
   DepthNoiseModel(const DepthNoiseParams& params, std::uint64_t seed);
@@ -60,8 +72,8 @@ class DepthNoiseModel {
 
  private:
   DepthNoiseParams params_;
-  std::mt19937_64 image_rng_;
-  std::mt19937_64 jitter_rng_;
+  Rng image_rng_;
+  Rng jitter_rng_;
   cv::Mat1f scratch_;  // copy of the exact depth for the flying-pixel neighbourhood test
 };
 

@@ -130,8 +130,10 @@ void ScriptedWalk::planFootsteps(const std::vector<Surface>& surfaces, const std
   for (int id : route) {
     const auto it = by_id.find(id);
     if (it == by_id.end()) throw InputError("scripted walk: route names surface " + std::to_string(id) + ", which the scene lacks");
-    if (it->second->polygon.vertices.size() < 3)
-      throw InputError("scripted walk: surface " + std::to_string(id) + " has fewer than 3 vertices");
+    const std::string why = it->second->polygon.validate();
+    if (!why.empty() || !std::isfinite(it->second->height))
+      throw InputError("scripted walk: surface " + std::to_string(id) + " ('" + it->second->name + "') is unusable: " +
+                       (why.empty() ? std::string("height is not finite") : why));
     path.push_back(it->second);
   }
   const FootGeometry& foot = dims_.foot;

@@ -210,6 +210,25 @@ TEST(ScriptedWalk, ScenarioStartsOnTheFloor) {
   }
 }
 
+TEST(ScriptedWalk, TurnsAndWalksFromAnOffsetStart) {
+  // Start 2 m before the stairs, 0.6 m to the side, facing 46 deg away: the approach turns in
+  // steps of <= 0.4 rad and still lands every foot fully on its tread.
+  const TestWorld w = world("stairs_10");
+  const HumanoidDimensions dims;
+  const ScriptedWalk walk(w.scene, Pose::fromXYZYaw(-2.0, 0.6, 0.0, 0.8), w.walk, dims);
+  double prev_yaw[2] = {0.8, 0.8};
+  for (const auto& f : walk.footsteps()) {
+    const Surface* s = w.scene.findSurface(f.tread_id);
+    ASSERT_NE(s, nullptr);
+    const Pose T = Pose::fromXYZYaw(f.position.x(), f.position.y(), f.position.z(), f.yaw);
+    for (const auto& p : solePoints(T, dims.foot)) EXPECT_TRUE(pointInPolygon(xy(s->polygon), p.head<2>())) << s->name;
+    const int i = static_cast<int>(f.side);
+    EXPECT_LE(std::abs(wrapAngle(f.yaw - prev_yaw[i])), 0.4 + 1e-9);
+    prev_yaw[i] = f.yaw;
+  }
+  EXPECT_NEAR(walk.footsteps().back().yaw, 0.0, 1e-9);
+}
+
 TEST(ScriptedWalk, JointAnglesReproduceTheSolePosesAndBaseHeight) {
   const TestWorld w = world("stairs_4");
   const ScriptedWalk walk(w.scene, w.start, w.walk);
@@ -295,6 +314,9 @@ TEST(ScriptedWalk, BadInputThrowsInputError) {
   p = w.walk;
   p.gait = "hop";
   EXPECT_THROW(ScriptedWalk(w.scene, w.start, p), InputError);
+  std::vector<Surface> broken = w.scene.surfaces;
+  broken[2].polygon.vertices[1].x() = std::nan("");
+  EXPECT_THROW(ScriptedWalk(broken, w.scene.route, w.start, w.walk), InputError);
   Pose bad = w.start;
   bad.translation.x() = std::nan("");
   EXPECT_THROW(ScriptedWalk(w.scene, bad, w.walk), InputError);

@@ -95,6 +95,19 @@ struct SolidInfo {
 
 const double kCosWalkable = std::cos(25.0 * M_PI / 180.0);
 
+/// Throws InputError naming the first solid with a non-finite or degenerate shape.
+void checkSolids(const Scene& scene, const char* where) {
+  for (const auto& b : scene.boxes) {
+    if (!b.pose.isFinite() || !b.half_size.allFinite() || !(b.half_size.array() > 0).all())
+      throw InputError(std::string(where) + ": box '" + b.name + "' has a non-finite pose or a non-positive half size");
+  }
+  for (const auto& p : scene.prisms) {
+    bool ok = p.footprint.size() >= 3 && std::isfinite(p.z_bottom) && std::isfinite(p.z_top) && p.z_top > p.z_bottom;
+    for (const auto& q : p.footprint) ok = ok && q.allFinite();
+    if (!ok) throw InputError(std::string(where) + ": prism '" + p.name + "' needs >= 3 finite footprint vertices and z_top > z_bottom");
+  }
+}
+
 SolidInfo infoOf(const SceneBox& b) {
   SolidInfo s;
   s.name = b.name;
@@ -214,6 +227,7 @@ std::string stripSurfacePrefix(const std::string& name) {
 }  // namespace
 
 void computeSurfaces(Scene& scene) {
+  checkSolids(scene, "computeSurfaces");
   std::vector<SolidInfo> solids;
   for (const auto& b : scene.boxes) solids.push_back(infoOf(b));
   for (const auto& p : scene.prisms) solids.push_back(infoOf(p));
@@ -319,7 +333,8 @@ std::string geomName(const std::string& name, int surface_id, std::set<std::stri
 
 std::string toMjcf(const Scene& scene, const MjcfOptions& o) {
   if (o.offwidth < 1 || o.offheight < 1) throw InputError("toMjcf: offwidth and offheight must be positive");
-  if (!(o.znear > 0.0) || !(o.zfar > o.znear)) throw InputError("toMjcf: need 0 < znear < zfar");
+  if (!(o.znear > 0.0) || !(o.zfar > o.znear) || !std::isfinite(o.zfar)) throw InputError("toMjcf: need 0 < znear < zfar");
+  checkSolids(scene, "toMjcf");
   // Centre of the scene, for MuJoCo's free camera (rendering itself ignores it).
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const auto& b : scene.boxes) {

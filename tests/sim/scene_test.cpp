@@ -241,6 +241,19 @@ TEST(Mjcf, PrismsBecomeMeshesAtTheirPlace) {
   }
 }
 
+TEST(Mjcf, DegenerateSolidsAreRefused) {
+  Scene sc = buildStairScene(paperStairs());
+  sc.boxes[0].half_size.x() = std::nan("");
+  EXPECT_THROW(toMjcf(sc), InputError);
+  EXPECT_THROW(computeSurfaces(sc), InputError);
+  Scene pr;
+  pr.prisms.push_back({"flat", {{0, 0}, {1, 0}, {0, 1}}, 0.2, 0.2, SurfaceMaterial::Matte, 1});
+  EXPECT_THROW(toMjcf(pr), InputError);
+  MjcfOptions o;
+  o.znear = 0.0;
+  EXPECT_THROW(toMjcf(buildStairScene(paperStairs()), o), InputError);
+}
+
 TEST(MjcfImport, HandWrittenBoxSceneGivesItsUpwardFaces) {
   const std::string xml = R"(<mujoco model="user">
   <compiler angle="radian"/>

@@ -19,6 +19,7 @@ void registerConfig(ParamRegistry& reg, Config& cfg) {
   estimation::registerParams(root.scope("estimation"), cfg.estimation);
   mapping::registerParams(root.scope("mapping"), cfg.mapping);
   foothold::registerParams(root.scope("foothold"), cfg.foothold);
+  planning::registerParams(root.scope("planning"), cfg.planning);
 }
 
 namespace {

@@ -17,6 +17,7 @@
 #include "polygmap/foothold/foothold_params.hpp"
 #include "polygmap/mapping/map_params.hpp"
 #include "polygmap/estimation/estimation_params.hpp"
+#include "polygmap/planning/planning_params.hpp"
 #include "sim/sim_params.hpp"
 
 namespace polygmap {
@@ -30,6 +31,7 @@ struct Config {
 
   mapping::MapParams mapping;           ///< "mapping": the polygon map across frames
   foothold::FootholdParams foothold;    ///< "foothold": foothold generation from the map
+  planning::PlanningParams planning;    ///< "planning": footsteps and swing trajectories
 
   Config() = default;
   Config(const Config&) = default;

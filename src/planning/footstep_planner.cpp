@@ -9,42 +9,6 @@
 
 namespace polygmap::planning {
 
-void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
-  s.add("gait", &p.gait, {"DS", "SS"}, "DS: double step (both feet on each tread, plan after a stable stance); SS: single step (alternate feet)");
-  s.add("y_b", &p.y_b, 0.05, 0.3, "lateral foot offset y_b in b_f = [0, +-y_b, -z_t], m");
-  s.add("torso_height", &p.torso_height, 0.3, 1.2, "z_t: torso (base) height above the lower sole, m");
-  s.add("dt", &p.dt, 0.001, 0.1, "discretisation Delta t: t_i = i Delta t, s");
-  s.add("t_lift", &p.t_lift, 0.05, 2.0, "t_lift: lift-off phase of a swing, s");
-  s.add("t_land", &p.t_land, 0.05, 2.0, "t_land: landing phase of a swing, s");
-  s.add("t_transfer", &p.t_transfer, 0.0, 2.0, "double-support weight transfer after every step, s");
-  s.add("t_stance", &p.t_stance, 0.0, 5.0, "DS: stable stance once both feet are on a tread, s");
-  s.add("descend_land_factor", &p.descend_land_factor, 1.0, 4.0, "descending steps: t_land multiplied by this (slower landing)");
-  s.add("step_length", &p.step_length, 0.05, 0.6, "largest spacing of footsteps on a walkway (floor, landing), m");
-  s.add("max_step_length", &p.max_step_length, 0.1, 0.8, "landing foot ahead of the stance foot, at most, m");
-  s.add("min_step_width", &p.min_step_width, 0.0, 0.5, "lateral distance between the feet, at least, m");
-  s.add("max_step_width", &p.max_step_width, 0.1, 0.8, "lateral distance between the feet, at most, m");
-  s.add("max_step_up", &p.max_step_up, 0.0, 0.5, "highest step up (reach), m");
-  s.add("max_step_down", &p.max_step_down, 0.0, 0.5, "deepest step down (reach), m");
-  s.add("tread_margin", &p.tread_margin, 0.0, 0.1, "a sole that fits its tread keeps at least this to the tread edges, m");
-  s.add("approach_margin", &p.approach_margin, 0.0, 0.2, "walkways: toe to the far edge and heel to the near edge, m");
-  s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");
-  s.add("max_toe_overhang", &p.max_toe_overhang, 0.0, 0.15, "descending a tread shorter than the sole: toe beyond its front edge, m");
-  s.add("level_tolerance", &p.level_tolerance, 0.0, 0.1, "height differences below this are level ground, m");
-  s.add("max_overlap_shift", &p.max_overlap_shift, 0.0, 0.3, "largest sideways torso-path adjustment resolving a foot overlap, m");
-  s.add("reach_margin", &p.reach_margin, 0.0, 0.2, "hip-to-ankle distance at most thigh + shank - this, m");
-  s.add("path_length", &p.path_length, 0.1, 100.0, "default torso path: straight ahead this far, m");
-  s.add("max_steps", &p.max_steps, 1, 1000, "footsteps planned at most");
-  s.add("swing_clearance", &p.swing_clearance, 0.0, 0.2, "swept swing-foot box to every stair edge (nosing included), at least, m");
-  s.add("box_height", &p.box_height, 0.0, 0.2, "swing-foot box height above the sole (toe cap, heel counter), m");
-  s.add("min_lift", &p.min_lift, 0.0, 0.2, "swing apex at least this above the higher end of the swing, m");
-  s.add("max_lift", &p.max_lift, 0.02, 0.6, "swing apex at most this above the higher end (else no plan), m");
-  s.add("max_swing_speed", &p.max_swing_speed, 0.1, 10.0, "horizontal swing-foot speed limit (bounds the vertical lift delay), m/s");
-  s.check([&p] {
-    return p.min_step_width <= p.max_step_width ? std::string() : std::string("planning.min_step_width must be <= planning.max_step_width");
-  });
-  s.check([&p] { return p.min_lift <= p.max_lift ? std::string() : std::string("planning.min_lift must be <= planning.max_lift"); });
-}
-
 namespace {
 
 std::string fmt(const char* f, double a, double b) {

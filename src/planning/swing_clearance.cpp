@@ -1,6 +1,7 @@
 #include "polygmap/planning/swing_clearance.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -81,38 +82,111 @@ struct EdgeHit {
   int surface;
 };
 
+/// A footprint with its axes and corners precomputed (the hot loop avoids trigonometry).
+struct FastRect {
+  Eigen::Vector2d c, ax, ay;
+  double hx, hy;
+  std::array<Eigen::Vector2d, 4> k;
+  Eigen::Vector2d lo, hi;
+  explicit FastRect(const RotatingRectangle& r)
+      : c(r.centre), ax(std::cos(r.theta), std::sin(r.theta)), ay(-ax.y(), ax.x()), hx(0.5 * r.length), hy(0.5 * r.width) {
+    k = {c + hx * ax + hy * ay, c - hx * ax + hy * ay, c - hx * ax - hy * ay, c + hx * ax - hy * ay};
+    lo = hi = k[0];
+    for (const auto& q : k) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+  double dist(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d d = p - c;
+    const double ex = std::max(0.0, std::abs(d.dot(ax)) - hx), ey = std::max(0.0, std::abs(d.dot(ay)) - hy);
+    return std::sqrt(ex * ex + ey * ey);
+  }
+  bool inside(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d d = p - c;
+    return std::abs(d.dot(ax)) <= hx && std::abs(d.dot(ay)) <= hy;
+  }
+};
+
+double segDist(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double L2 = ab.squaredNorm();
+  const double s = L2 > 0.0 ? std::clamp((p - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
+/// Horizontal distance segment-rectangle (0 when they meet): in the rectangle's frame the
+/// segment is clipped against the box (Liang-Barsky); if nothing is left, the distance is the
+/// smallest of the endpoint and corner distances.
+double segRectDist(const FastRect& r, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d da = a - r.c, db = b - r.c;
+  const double x0 = da.dot(r.ax), y0 = da.dot(r.ay), x1 = db.dot(r.ax), y1 = db.dot(r.ay);
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = x1 - x0, dy = y1 - y0;
+  auto clip = [&](double p, double q) {
+    if (p == 0.0) return q >= 0.0;
+    const double t = q / p;
+    if (p < 0.0) {
+      if (t > t1) return false;
+      t0 = std::max(t0, t);
+    } else {
+      if (t < t0) return false;
+      t1 = std::min(t1, t);
+    }
+    return true;
+  };
+  if (clip(-dx, x0 + r.hx) && clip(dx, r.hx - x0) && clip(-dy, y0 + r.hy) && clip(dy, r.hy - y0) && t0 <= t1) return 0.0;
+  double d = std::min(r.dist(a), r.dist(b));
+  for (const auto& q : r.k) d = std::min(d, segDist(q, a, b));
+  return d;
+}
+
 /// Visits the edges of the nearby surfaces that are not exempt for this footprint, and reports
 /// overlap (footprint meets the surface) for the no-penetration rule.
 template <class OnEdge, class OnOverlap>
 void visit(const StairTerrain& terrain, const std::vector<int>& near, const RotatingRectangle& rect, double reach,
            OnEdge&& onEdge, OnOverlap&& onOverlap) {
-  const auto corners = rect.corners();
-  std::vector<EdgeHit> hits;
+  const FastRect fr(rect);
+  EdgeHit hits[64];
   for (int k : near) {
     const auto& s = terrain.surfaces()[k];
+    if (s.hi.x() < fr.lo.x() - reach || s.hi.y() < fr.lo.y() - reach || s.lo.x() > fr.hi.x() + reach || s.lo.y() > fr.hi.y() + reach) {
+      continue;  // no edge within reach, no overlap
+    }
     const size_t n = s.ring.size();
-    hits.clear();
+    int nh = 0;
     bool touches = false;
+    std::vector<EdgeHit> more;
     for (size_t i = 0; i < n; ++i) {
       const auto& a = s.ring[i];
       const auto& b = s.ring[(i + 1) % n];
-      const double dh = segmentRectangleDistance(a, b, rect);
+      if (std::max(a.x(), b.x()) < fr.lo.x() - reach || std::min(a.x(), b.x()) > fr.hi.x() + reach ||
+          std::max(a.y(), b.y()) < fr.lo.y() - reach || std::min(a.y(), b.y()) > fr.hi.y() + reach) {
+        continue;
+      }
+      const double dh = segRectDist(fr, a, b);
       if (dh <= 0.0) touches = true;
       if (dh < reach) {
-        hits.push_back({dh, std::max(terrain.height(k, a), terrain.height(k, b)), k});
+        const EdgeHit h{dh, std::max(terrain.height(k, a), terrain.height(k, b)), k};
+        if (nh < 64) hits[nh++] = h;
+        else more.push_back(h);
       }
     }
+    const bool bbox_meets = !(s.hi.x() < fr.lo.x() || s.hi.y() < fr.lo.y() || s.lo.x() > fr.hi.x() || s.lo.y() > fr.hi.y());
     int corners_in = 0;
-    for (const auto& c : corners) corners_in += pointInPolygon(s.ring, c) ? 1 : 0;
-    const bool overlap = touches || corners_in > 0 || rect.contains(s.ring.front());
+    if (bbox_meets) {
+      for (const auto& c : fr.k) corners_in += pointInPolygon(s.ring, c) ? 1 : 0;
+    }
+    const bool overlap = touches || corners_in > 0 || (bbox_meets && fr.inside(s.ring.front()));
     const bool inside = !touches && corners_in == 4;
     if (overlap) {
       double zmax = -std::numeric_limits<double>::infinity();
-      for (const auto& c : corners) zmax = std::max(zmax, terrain.height(k, c));
+      for (const auto& c : fr.k) zmax = std::max(zmax, terrain.height(k, c));
       onOverlap(zmax, s.id);
     }
     if (!inside) {
-      for (const auto& h : hits) onEdge(h);
+      for (int i = 0; i < nh; ++i) onEdge(hits[i]);
+      for (const auto& h : more) onEdge(h);
     }
   }
 }
@@ -222,7 +296,7 @@ SwingSolution SwingClearanceSolver::solve(const StairTerrain& terrain, const Swi
 double SwingClearanceSolver::clearanceOf(const StairTerrain& terrain, const SwingRequest& req, const SwingSolution& sol,
                                          int* nearest) const {
   const double H = params_.box_height;
-  const double reach = 0.3;  // edges farther than this horizontally are not reported
+  const double reach = 0.15;  // edges farther than this horizontally are not reported
   const RotatingRectangle r0 = footprint(foot_, req.start.head<2>(), req.yaw_start);
   const RotatingRectangle r1 = footprint(foot_, req.end.head<2>(), req.yaw_end);
   const std::vector<int> near = terrain.near(r0.centre.cwiseMin(r1.centre), r0.centre.cwiseMax(r1.centre), 0.5 * foot_.length + reach);

@@ -40,6 +40,7 @@
 #include "polygmap/core/humanoid.hpp"
 #include "polygmap/core/param_registry.hpp"
 #include "polygmap/core/polygon.hpp"
+#include "polygmap/planning/planning_params.hpp"
 #include "polygmap/planning/swing.hpp"
 #include "polygmap/planning/swing_clearance.hpp"
 
@@ -49,40 +50,6 @@ struct FootholdResult;
 
 namespace polygmap::planning {
 
-/// Parameters of the footstep planner (config section "planning").
-struct PlanningParams {
-  std::string gait = "DS";        ///< "DS" (double step: both feet per tread) or "SS" (single step)
-  double y_b = 0.10;              ///< lateral foot offset y_b in b_f = [0, +-y_b, -z_t], m
-  double torso_height = 0.72;     ///< z_t: torso (base) height above the lower sole, m
-  double dt = 0.01;               ///< discretisation Delta t (t_i = i Delta t), s
-  double t_lift = 0.3;            ///< t_lift: lift-off phase of the swing, s
-  double t_land = 0.3;            ///< t_land: landing phase of the swing, s
-  double t_transfer = 0.2;        ///< double-support weight transfer after every step, s
-  double t_stance = 0.4;          ///< DS: stable stance once both feet are on a tread, s
-  double descend_land_factor = 1.5;  ///< descending steps: t_land multiplied by this
-  double step_length = 0.25;      ///< largest spacing of walkway stations, m
-  double max_step_length = 0.45;  ///< landing foot ahead of the stance foot, at most, m
-  double min_step_width = 0.12;   ///< lateral distance between the feet, at least, m
-  double max_step_width = 0.40;   ///< ... and at most, m
-  double max_step_up = 0.20;      ///< highest step up, m
-  double max_step_down = 0.20;    ///< deepest step down, m
-  double tread_margin = 0.01;     ///< a sole that fits keeps at least this to the tread edges, m
-  double approach_margin = 0.02;  ///< walkways: toe to the far edge / heel to the near edge, m
-  double max_heel_overhang = 0.03;  ///< ascending a short tread: heel beyond its near edge, m
-  double max_toe_overhang = 0.05;   ///< descending a short tread: toe beyond its front edge, m
-  double level_tolerance = 0.02;  ///< height differences below this are level, m
-  double max_overlap_shift = 0.08;  ///< largest sideways torso-path adjustment for overlap, m
-  double reach_margin = 0.01;     ///< hip-to-ankle distance at most thigh + shank - this, m
-  double path_length = 6.0;       ///< default torso path: straight ahead this far, m
-  int max_steps = 40;             ///< footsteps planned at most
-  double swing_clearance = 0.03;  ///< c: swept foot box to every stair edge, m
-  double box_height = 0.04;       ///< foot box height above the sole (toe cap, heel counter), m
-  double min_lift = 0.02;         ///< swing apex at least this above the higher end, m
-  double max_lift = 0.30;         ///< ... at most this (else no plan), m
-  double max_swing_speed = 2.0;   ///< horizontal swing-foot speed limit for the lift delay, m/s
-};
-
-void registerParams(const ParamRegistry::Scope& scope, PlanningParams& p);
 
 /// One planned footstep with its swing.
 struct PlannedStep {

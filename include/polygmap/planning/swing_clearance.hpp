@@ -90,7 +90,7 @@ struct SwingSolution {
   std::string reason;           ///< why not, when !ok
   SwingProfile profile;         ///< z_apex = the lowest apex found
   double rho = 0.0;             ///< lift delay fraction (swingProgress)
-  double min_clearance = 1e9;   ///< smallest 3D distance box-edge while moving (edges within reach), m
+  double min_clearance = 1e9;   ///< smallest 3D distance box-edge while moving (edges within 0.15 m; 1e9: none), m
   int nearest_surface = -1;     ///< Polygon3::id of the polygon owning that edge (-1: none near)
   double lift = 0.0;            ///< z_apex - max(z_start, z_land), m
 };

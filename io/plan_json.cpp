@@ -1,0 +1,171 @@
+#include "io/plan_json.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "polygmap/core/error.hpp"
+
+namespace polygmap {
+
+using nlohmann::json;
+using planning::Plan;
+
+namespace {
+
+json pose4(const Eigen::Vector3d& p, double yaw) { return json::array({p.x(), p.y(), p.z(), yaw}); }
+json pose4(const planning::TorsoPose& t) { return pose4(t.position, t.yaw); }
+
+/// Trajectory samples of the swing of step k (t in [t_liftoff, t_touchdown]).
+template <class F>
+void forSwingSamples(const Plan& plan, const planning::PlannedStep& s, F&& f) {
+  if (plan.trajectory.empty() || !(plan.dt > 0)) return;
+  const long i0 = std::lround(s.footstep.t_liftoff / plan.dt), i1 = std::lround(s.footstep.t_touchdown / plan.dt);
+  for (long i = std::max(0L, i0); i <= i1 && i < static_cast<long>(plan.trajectory.size()); ++i) {
+    const auto& smp = plan.trajectory[i];
+    const bool left = s.footstep.side == Side::Left;
+    f(smp.t, left ? smp.left : smp.right, left ? smp.left_yaw : smp.right_yaw);
+  }
+}
+
+}  // namespace
+
+json planToKuavoJson(const Plan& plan, bool swing_waypoints) {
+  json time = json::array(), index = json::array(), poses = json::array(), heights = json::array(), extra = json::array();
+  for (const auto& s : plan.steps) {
+    time.push_back(s.footstep.t_touchdown);
+    index.push_back(static_cast<int>(s.footstep.side));
+    poses.push_back({{"footPose", pose4(s.footstep.position, s.footstep.yaw)}, {"torsoPose", pose4(s.torso)}});
+    heights.push_back(s.swing.lift);
+    json wp = json::array();
+    if (swing_waypoints) {
+      forSwingSamples(plan, s, [&](double, const Eigen::Vector3d& p, double yaw) { wp.push_back({{"footPose", pose4(p, yaw)}}); });
+    }
+    extra.push_back({{"data", wp}});
+    if (s.t_transfer > 0) {
+      time.push_back(s.footstep.t_touchdown + s.t_transfer);
+      index.push_back(2);
+      poses.push_back({{"footPose", pose4(s.footstep.position, s.footstep.yaw)}, {"torsoPose", pose4(s.torso)}});
+      heights.push_back(0.0);
+      extra.push_back({{"data", json::array()}});
+    }
+  }
+  json j = {{"timeTrajectory", time}, {"footIndexTrajectory", index}, {"footPoseTrajectory", poses}, {"swingHeightTrajectory", heights}};
+  if (swing_waypoints) j["additionalFootPoseTrajectory"] = extra;
+  return j;
+}
+
+json planToStepListJson(const Plan& plan) {
+  json steps = json::array();
+  for (const auto& s : plan.steps) {
+    json wp = json::array();
+    forSwingSamples(plan, s, [&](double t, const Eigen::Vector3d& p, double yaw) { wp.push_back({t, p.x(), p.y(), p.z(), yaw}); });
+    steps.push_back({{"index", s.index},
+                     {"side", toString(s.footstep.side)},
+                     {"sole_pose", pose4(s.footstep.position, s.footstep.yaw)},
+                     {"tread_id", s.footstep.tread_id},
+                     {"swing_height", s.swing.lift},
+                     {"apex_z", s.swing.profile.z_apex},
+                     {"lift_delay", s.swing.rho},
+                     {"t_liftoff", s.footstep.t_liftoff},
+                     {"t_touchdown", s.footstep.t_touchdown},
+                     {"swing_duration", s.footstep.t_touchdown - s.footstep.t_liftoff},
+                     {"transfer_duration", s.t_transfer},
+                     {"clearance", s.swing.nearest_surface >= 0 ? json(s.swing.min_clearance) : json(nullptr)},
+                     {"torso_pose", pose4(s.torso)},
+                     {"waypoints", wp}});
+  }
+  return {{"ok", plan.ok}, {"reason", plan.ok ? std::string() : plan.message()}, {"gait", plan.gait}, {"dt", plan.dt},
+          {"duration", plan.duration}, {"steps", steps}};
+}
+
+void writePlanJson(const Plan& plan, const std::string& path) {
+  const json j = {{"kuavo", planToKuavoJson(plan)}, {"steps", planToStepListJson(plan)}};
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write the plan");
+  out << j.dump(1) << "\n";
+  if (!out) throw InputError(path + ": write failed");
+}
+
+namespace {
+
+Eigen::Vector3d vec3(const json& v, const std::string& where) {
+  if (!v.is_array() || v.size() != 3) throw InputError(where + ": expected [x, y, z]");
+  Eigen::Vector3d p;
+  for (int i = 0; i < 3; ++i) {
+    if (!v[i].is_number()) throw InputError(where + ": expected numbers in [x, y, z]");
+    p[i] = v[i].get<double>();
+  }
+  if (!p.allFinite()) throw InputError(where + ": non-finite coordinate");
+  return p;
+}
+
+}  // namespace
+
+std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) {
+  const char* key = j.contains("polygons") ? "polygons" : (j.contains("surfaces") ? "surfaces" : nullptr);
+  if (!j.is_object() || !key) throw InputError(where + ": expected an object with a \"polygons\" (or \"surfaces\") list");
+  const json& list = j[key];
+  if (!list.is_array()) throw InputError(where + ": \"" + key + "\" must be a list");
+  std::vector<Polygon3> out;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const json& e = list[i];
+    const std::string w = where + ": " + key + "[" + std::to_string(i) + "]";
+    if (!e.is_object()) throw InputError(w + ": expected an object");
+    const json* verts = e.contains("vertices") ? &e["vertices"] : (e.contains("polygon") ? &e["polygon"] : nullptr);
+    if (!verts || !verts->is_array()) throw InputError(w + ": missing \"vertices\" list");
+    Polygon3 p;
+    for (size_t k = 0; k < verts->size(); ++k) p.vertices.push_back(vec3((*verts)[k], w + ".vertices[" + std::to_string(k) + "]"));
+    if (p.vertices.size() < 3) throw InputError(w + ": fewer than 3 vertices");
+    if (e.contains("id") && e["id"].is_number_integer()) p.id = e["id"].get<int>();
+    // Plane: given, or Newell's normal through the centroid.
+    Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < p.vertices.size(); ++k) {
+      const auto& a = p.vertices[k];
+      const auto& b = p.vertices[(k + 1) % p.vertices.size()];
+      n += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()), (a.x() - b.x()) * (a.y() + b.y()));
+      c += a;
+    }
+    c /= static_cast<double>(p.vertices.size());
+    if (e.contains("normal")) n = vec3(e["normal"], w + ".normal");
+    if (!(n.norm() > 0)) throw InputError(w + ": degenerate polygon (zero area)");
+    n.normalize();
+    if (n.z() < 0) n = -n;
+    p.normal = n;
+    p.offset = e.contains("offset") && e["offset"].is_number() ? e["offset"].get<double>() : n.dot(c);
+    p.area = std::abs(signedAreaXY(p.vertices)) / std::max(1e-9, std::abs(n.z()));
+    if (signedAreaXY(p.vertices) < 0) std::reverse(p.vertices.begin(), p.vertices.end());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::vector<Polygon3> readPolygonsJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open map file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": invalid JSON: " + std::string(e.what()));
+  }
+  return polygonsFromJson(j, path);
+}
+
+json polygonsToJson(const std::vector<Polygon3>& polygons) {
+  json list = json::array();
+  for (const auto& p : polygons) {
+    json v = json::array();
+    for (const auto& q : p.vertices) v.push_back({q.x(), q.y(), q.z()});
+    list.push_back({{"id", p.id}, {"normal", {p.normal.x(), p.normal.y(), p.normal.z()}}, {"offset", p.offset}, {"vertices", v}});
+  }
+  return {{"polygons", list}};
+}
+
+void writePolygonsJson(const std::vector<Polygon3>& polygons, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write");
+  out << polygonsToJson(polygons).dump(1) << "\n";
+}
+
+}  // namespace polygmap

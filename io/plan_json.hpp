@@ -1,0 +1,43 @@
+#pragma once
+/// @file JSON for the footstep planner: the plan in two controller formats, and polygon lists
+/// (maps) to plan on.
+///
+/// KUAVO foot-pose target trajectory (the `kuavo` object; the fields of kuavo_msgs/
+/// footPoseTargetTrajectories): `timeTrajectory` (s), `footIndexTrajectory` (0 = left, 1 = right,
+/// 2 = double support), `footPoseTrajectory` ([{"footPose": [x, y, z, yaw], "torsoPose": [x, y,
+/// z, yaw]}]), `swingHeightTrajectory` (lift above the higher end, m) and, optionally,
+/// `additionalFootPoseTrajectory` (per entry the swing waypoints [{"footPose": [...]}] at every
+/// dt, empty for double support). One swing entry at each touchdown (the swing foot's target)
+/// and one double-support entry at the end of its weight transfer (torso target). World frame.
+///
+/// Per-step list (the `steps` object): {"ok", "reason", "gait", "dt", "duration", "steps": [{
+/// "index", "side", "sole_pose": [x, y, z, yaw], "tread_id", "swing_height", "apex_z",
+/// "lift_delay", "t_liftoff", "t_touchdown", "swing_duration", "transfer_duration",
+/// "clearance" (null when no edge is near), "torso_pose", "waypoints": [[t, x, y, z, yaw], ...]}]}.
+///
+/// Polygon lists: {"polygons": [{"id", "vertices": [[x, y, z], ...], "normal": [..],
+/// "offset"}]} (normal/offset optional: fitted from the vertices); treads.json's
+/// {"surfaces": [{"id", "polygon": [[x, y, z], ...]}]} is read as well.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "polygmap/core/polygon.hpp"
+#include "polygmap/planning/footstep_planner.hpp"
+
+namespace polygmap {
+
+nlohmann::json planToKuavoJson(const planning::Plan& plan, bool swing_waypoints = true);
+nlohmann::json planToStepListJson(const planning::Plan& plan);
+/// Writes {"kuavo": ..., "steps": ...} to `path`; throws InputError when it cannot.
+void writePlanJson(const planning::Plan& plan, const std::string& path);
+
+/// Reads a polygon list (see above); throws InputError("<path>: <what>") on bad input.
+std::vector<Polygon3> readPolygonsJson(const std::string& path);
+std::vector<Polygon3> polygonsFromJson(const nlohmann::json& j, const std::string& where);
+nlohmann::json polygonsToJson(const std::vector<Polygon3>& polygons);
+void writePolygonsJson(const std::vector<Polygon3>& polygons, const std::string& path);
+
+}  // namespace polygmap

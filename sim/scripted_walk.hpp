@@ -50,7 +50,9 @@ struct Stance {
 /// flat areas (floor, landings). On each tread the travel heading is the tangent of the curve
 /// through the tread centroids (chord of the neighbours' centroids; a spiral gives the tangent),
 /// each foot sits ±hip_spacing/2 to the side of the centroid line and is centred in the tread's
-/// depth along the heading at its own lateral band (the whole sole width). Gait "DS" puts both
+/// depth along the heading at its own lateral band (the whole sole width). When the pair does
+/// not fit there with `tread_margin` to spare front and back (the inner foot on a spiral), the
+/// pair shifts sideways to the nearest offset that does (or, failing that, the best one). Gait "DS" puts both
 /// feet on each tread (left, right alternately), "SS" one foot per tread. Before a flight both
 /// feet stop side by side with the toes `tread_margin` behind the first tread's front edge;
 /// after a flight they land side by side with the heels `tread_margin` past the last tread's back

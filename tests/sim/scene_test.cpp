@@ -305,6 +305,25 @@ TEST(MjcfImport, HandWrittenBoxSceneGivesItsUpwardFaces) {
   EXPECT_EQ(hit->surface_id, s2->id);
 }
 
+TEST(MjcfImport, PlanesBecomeFloorSurfaces) {
+  const std::string xml = R"(<mujoco>
+  <worldbody>
+    <geom name="glossy_floor" type="plane" pos="0 0 0.1" size="3 2 0.1"/>
+    <geom name="step" type="box" pos="0 0 0.2" size="0.5 0.5 0.1"/>
+  </worldbody>
+</mujoco>)";
+  const Scene sc = sceneFromMjcfFile(tempFile("plane_scene.xml", xml));
+  const Surface* floor = surfaceNamed(sc, "glossy_floor");
+  ASSERT_NE(floor, nullptr);
+  EXPECT_NEAR(floor->height, 0.1, 1e-12);
+  EXPECT_EQ(floor->material, SurfaceMaterial::Glossy);
+  EXPECT_NEAR(floor->polygon.area, 6.0 * 4.0 - 1.0, 1e-7);
+  const auto hit = raycast(sc, {2.0, 1.0, 1.0}, {0, 0, -1});
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->distance, 0.9, 1e-12);
+  EXPECT_EQ(hit->surface_id, floor->id);
+}
+
 TEST(MjcfImport, MalformedOrMissingFileIsOneLineErrorNamingTheFile) {
   const std::string bad = tempFile("broken.xml", "<mujoco>\n  <worldbody>\n    <geom type=\"box\" size=\"1 1\"\n</mujoco>\n");
   try {

@@ -40,29 +40,59 @@ int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat
   return n;
 }
 
-void downsampleDepth(const cv::Mat1f& depth, const cv::Mat1b& valid, int f, float max_spread, cv::Mat1f& out,
-                     cv::Mat1b& out_valid) {
+int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, float max_spread, cv::Mat1f& out,
+                    cv::Mat1b& out_valid) {
   const int W = depth.cols / f;
   const int H = depth.rows / f;
   out.create(H, W);
   out_valid.create(H, W);
+  const float lo = static_cast<float>(p.min_range);
+  const float hi = static_cast<float>(p.max_range);
   const int need = (f * f + 1) / 2;
+  int n_valid_in = 0;
   for (int v = 0; v < H; ++v) {
     float* o = out.ptr<float>(v);
     uint8_t* ov = out_valid.ptr<uint8_t>(v);
+    if (f == 2) {  // the default: branch-free 2x2 blocks
+      const float* r0 = depth.ptr<float>(2 * v);
+      const float* r1 = depth.ptr<float>(2 * v + 1);
+      for (int u = 0; u < W; ++u) {
+        const float z[4] = {r0[2 * u], r0[2 * u + 1], r1[2 * u], r1[2 * u + 1]};
+        bool ok[4];
+        float zmin = INFINITY;
+        int count = 0;
+        for (int i = 0; i < 4; ++i) {
+          ok[i] = z[i] >= lo && z[i] <= hi;  // false for NaN
+          zmin = ok[i] && z[i] < zmin ? z[i] : zmin;
+          count += ok[i];
+        }
+        float sum = 0.0f;
+        int m = 0;
+        for (int i = 0; i < 4; ++i) {
+          const bool use = ok[i] && z[i] - zmin <= max_spread;
+          sum += use ? z[i] : 0.0f;
+          m += use;
+        }
+        n_valid_in += count;
+        const bool valid = count >= need;
+        o[u] = valid ? sum / static_cast<float>(m) : 0.0f;
+        ov[u] = valid ? 255 : 0;
+      }
+      continue;
+    }
     for (int u = 0; u < W; ++u) {
       float zmin = INFINITY;
       int count = 0;
       for (int j = 0; j < f; ++j) {
         const float* d = depth.ptr<float>(v * f + j) + u * f;
-        const uint8_t* m = valid.ptr<uint8_t>(v * f + j) + u * f;
         for (int i = 0; i < f; ++i) {
-          if (m[i]) {
+          if (d[i] >= lo && d[i] <= hi) {
             zmin = std::min(zmin, d[i]);
             ++count;
           }
         }
       }
+      n_valid_in += count;
       if (count < need) {
         o[u] = 0.0f;
         ov[u] = 0;
@@ -72,9 +102,8 @@ void downsampleDepth(const cv::Mat1f& depth, const cv::Mat1b& valid, int f, floa
       int n = 0;
       for (int j = 0; j < f; ++j) {
         const float* d = depth.ptr<float>(v * f + j) + u * f;
-        const uint8_t* m = valid.ptr<uint8_t>(v * f + j) + u * f;
         for (int i = 0; i < f; ++i) {
-          if (m[i] && d[i] - zmin <= max_spread) {
+          if (d[i] >= lo && d[i] <= hi && d[i] - zmin <= max_spread) {
             sum += d[i];
             ++n;
           }
@@ -84,6 +113,7 @@ void downsampleDepth(const cv::Mat1f& depth, const cv::Mat1b& valid, int f, floa
       ov[u] = 255;
     }
   }
+  return n_valid_in;
 }
 
 namespace {

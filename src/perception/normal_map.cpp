@@ -23,44 +23,43 @@ int NormalMap::compute(const cv::Mat1f& depth, const cv::Mat1b& valid, const Cam
   const float cy = static_cast<float>(K.cy);
   int count = 0;
   for (int v = 0; v < H; ++v) {
+    const int v1 = v + 1 < H ? v + 1 : v;
     const float* z0 = depth.ptr<float>(v);
-    const float* z1 = depth.ptr<float>(v + 1 < H ? v + 1 : v);
+    const float* z1 = depth.ptr<float>(v1);
     const uint8_t* m0 = valid.ptr<uint8_t>(v);
-    const uint8_t* m1 = valid.ptr<uint8_t>(v + 1 < H ? v + 1 : v);
+    const uint8_t* m1 = valid.ptr<uint8_t>(v1);
     float* n = normals.ptr<float>(v);
     uint8_t* nv = normal_valid.ptr<uint8_t>(v);
     const float ry0 = (static_cast<float>(v) - cy) * ify;
-    const float ry1 = (static_cast<float>(v + 1) - cy) * ify;
-    for (int u = 0; u < W; ++u) {
-      const bool ok = v + 1 < H && u + 1 < W && m0[u] && m0[u + 1] && m1[u];
-      if (!ok) {
-        n[3 * u] = n[3 * u + 1] = n[3 * u + 2] = 0.0f;
-        nv[u] = 0;
-        continue;
-      }
+    const float ry1 = (static_cast<float>(v1) - cy) * ify;
+    const int last = v + 1 < H ? W - 1 : 0;  // the last row has no (u, v+1)
+    // Branch-free so it vectorises: compute everywhere, then mask (invalid depth is finite 0
+    // after the diffusion's masking, so nothing here produces NaN).
+    for (int u = 0; u < last; ++u) {
       const float rx0 = (static_cast<float>(u) - cx) * ifx;
-      const float rx1 = (static_cast<float>(u + 1) - cx) * ifx;
-      // P(u,v), P(u+1,v), P(u,v+1).
-      const float px = rx0 * z0[u], py = ry0 * z0[u], pz = z0[u];
-      const float ax = rx1 * z0[u + 1] - px, ay = ry0 * z0[u + 1] - py, az = z0[u + 1] - pz;
-      const float bx = rx0 * z1[u] - px, by = ry1 * z1[u] - py, bz = z1[u] - pz;
-      float nx = ay * bz - az * by;
-      float ny = az * bx - ax * bz;
-      float nz = ax * by - ay * bx;
+      const float rx1 = rx0 + ifx;
+      const float za = z0[u], zb = z0[u + 1], zc = z1[u];
+      const float px = rx0 * za, py = ry0 * za, pz = za;
+      const float ax = rx1 * zb - px, ay = ry0 * zb - py, az = zb - pz;
+      const float bx = rx0 * zc - px, by = ry1 * zc - py, bz = zc - pz;
+      const float nx = ay * bz - az * by;
+      const float ny = az * bx - ax * bz;
+      const float nz = ax * by - ay * bx;
       const float len2 = nx * nx + ny * ny + nz * nz;
-      if (!(len2 > 0.0f)) {
-        n[3 * u] = n[3 * u + 1] = n[3 * u + 2] = 0.0f;
-        nv[u] = 0;
-        continue;
-      }
-      // Towards the camera: the camera sits at the origin, so n . P must be negative.
-      const float s = (nx * px + ny * py + nz * pz > 0.0f ? -1.0f : 1.0f) / std::sqrt(len2);
+      const bool ok = (m0[u] & m0[u + 1] & m1[u]) != 0 && len2 > 1e-30f;
+      // Towards the camera (at the origin): n . P < 0.
+      const float sign = 1.0f - 2.0f * static_cast<float>(nx * px + ny * py + nz * pz > 0.0f);
+      const float s = static_cast<float>(ok) * sign / std::sqrt(len2 + 1e-30f);
       n[3 * u] = nx * s;
       n[3 * u + 1] = ny * s;
       n[3 * u + 2] = nz * s;
-      nv[u] = 255;
-      ++count;
+      nv[u] = ok ? 255 : 0;
     }
+    for (int u = last; u < W; ++u) {
+      n[3 * u] = n[3 * u + 1] = n[3 * u + 2] = 0.0f;
+      nv[u] = 0;
+    }
+    for (int u = 0; u < W; ++u) count += nv[u] != 0;
   }
   return count;
 }

@@ -106,20 +106,18 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
 
   // 1. Validity (+ block mean to the processing scale).
   auto t0 = Clock::now();
-  out.valid_pixels = computeValidityMask(frame.depth, params_.validity, valid_);
+  const float kappa_m = static_cast<float>(params_.diffusion.kappaMetres());
+  if (factor_ == 1) {
+    out.valid_pixels = computeValidityMask(frame.depth, params_.validity, pvalid_);
+    frame.depth.copyTo(filtered_);
+  } else {
+    out.valid_pixels = downsampleValid(frame.depth, params_.validity, factor_, kappa_m, filtered_, pvalid_);
+  }
   if (out.valid_pixels == 0) {
     out.reason = "no valid depth (all pixels 0, NaN or outside [" + std::to_string(params_.validity.min_range) + ", " +
                  std::to_string(params_.validity.max_range) + "] m)";
     out.timings.validity = msSince(t0);
     return finish();
-  }
-  frame.depth.copyTo(depth_);
-  const float kappa_m = static_cast<float>(params_.diffusion.kappaMetres());
-  if (factor_ == 1) {
-    depth_.copyTo(filtered_);
-    valid_.copyTo(pvalid_);
-  } else {
-    downsampleDepth(depth_, valid_, factor_, kappa_m, filtered_, pvalid_);
   }
   out.timings.validity = msSince(t0);
 
@@ -164,19 +162,19 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   const int stride = std::max(1, params_.ransac.point_stride);
   const float ifx = static_cast<float>(1.0 / K_.fx), ify = static_cast<float>(1.0 / K_.fy);
   const float cx = static_cast<float>(K_.cx), cy = static_cast<float>(K_.cy);
-  const int off = stride / 2;  // sample the middle of each stride cell
+  const int off = stride / 2;
+  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);  // sample the middle of each stride cell
   for (int v = off; v < K_.height; v += stride) {
     const int vp = v / factor_;
     if (vp >= Kp_.height) break;
     const uint8_t* lab = labels_.ptr<uint8_t>(vp);
-    const float* z = depth_.ptr<float>(v);
-    const uint8_t* m = valid_.ptr<uint8_t>(v);
+    const float* z = frame.depth.ptr<float>(v);
     const float ry = (static_cast<float>(v) - cy) * ify;
     for (int u = off; u < K_.width; u += stride) {
       const int up = u / factor_;
       if (up >= Kp_.width) break;
       const int L = lab[up];
-      if (L == 0 || !m[u]) continue;
+      if (L == 0 || !(z[u] >= zlo && z[u] <= zhi)) continue;  // labelled and a valid measurement
       points_[L - 1].emplace_back((static_cast<float>(u) - cx) * ifx * z[u], ry * z[u], z[u]);
     }
   }

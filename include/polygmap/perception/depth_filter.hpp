@@ -15,13 +15,14 @@ namespace polygmap::perception {
 /// number of valid pixels. `mask` is (re)allocated only when its size changes.
 int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat1b& mask);
 
-/// Block-mean downsampling by an integer `factor` for the processing scale. A block is valid when
-/// at least half of its pixels are; its depth is the mean of the valid pixels within `max_spread`
-/// (m) of the block's nearest valid pixel, so a block straddling a depth jump takes the near
-/// surface instead of a mixed ("flying") depth. Output pixel (u', v') is centred on input pixel
-/// (factor u' + (factor-1)/2, factor v' + (factor-1)/2). Invalid output pixels hold 0.
-void downsampleDepth(const cv::Mat1f& depth, const cv::Mat1b& valid, int factor, float max_spread, cv::Mat1f& out,
-                     cv::Mat1b& out_valid);
+/// Validity and block-mean downsampling by an integer `factor` in one pass (the processing
+/// scale). A block is valid when at least half of its pixels are valid under `p`; its depth is
+/// the mean of the valid pixels within `max_spread` (m) of the block's nearest valid pixel, so a
+/// block straddling a depth jump takes the near surface instead of a mixed ("flying") depth.
+/// Output pixel (u', v') is centred on input pixel (factor u' + (factor-1)/2, ...). Invalid
+/// output pixels hold 0. Returns the number of valid input pixels (in the blocks covered).
+int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int factor, float max_spread, cv::Mat1f& out,
+                    cv::Mat1b& out_valid);
 
 /// Perona-Malik anisotropic diffusion of a depth image in metres, in the paper's explicit form
 /// over the 4 neighbours: I <- I + lambda (c_N dN + c_S dS + c_E dE + c_W dW), dX = I(X) - I,

@@ -91,8 +91,6 @@ class PlaneExtractor {
   AnisotropicDiffusion diffusion_;
   ContourExtractor contours_;
   RansacPlaneFitter fitter_;
-  cv::Mat1f depth_;     // input copy (full resolution, invalid = 0)
-  cv::Mat1b valid_;     // full-resolution validity
   cv::Mat1f filtered_;  // processing resolution
   cv::Mat1b pvalid_;
   cv::Mat3f normals_;

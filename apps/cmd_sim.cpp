@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -15,11 +16,14 @@
 #include "apps/commands.hpp"
 #include "io/dataset.hpp"
 #include "polygmap/core/error.hpp"
+#include "sim/depth_noise.hpp"
 #include "sim/depth_renderer.hpp"
+#include "sim/humanoid_body.hpp"
 #include "sim/mujoco_world.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scene.hpp"
 #include "sim/scripted_walk.hpp"
+#include "sim/sensor_models.hpp"
 
 namespace polygmap::apps {
 namespace {
@@ -62,12 +66,6 @@ Pose cameraInBase(const sim::DepthCameraParams& c) {
   return Pose(Eigen::Matrix3d(Ry * R0), c.position_in_base);
 }
 
-/// ᴮT_lidar: the LiDAR frame (x forward, z up at zero pitch) at lidar_in_base, pitched about y.
-Pose lidarInBase(const sim::LioParams& l) {
-  return Pose(Eigen::Matrix3d(Eigen::AngleAxisd(l.lidar_pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitY())),
-              l.lidar_in_base);
-}
-
 // --- scenario + config --------------------------------------------------------------------------
 
 struct SimSetup {
@@ -99,8 +97,10 @@ SimSetup loadSetup(const std::string& scenario_name, const std::vector<std::stri
 
 Pose startPose(const sim::Scenario& sc) { return Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw); }
 
+/// MJCF options: an offscreen buffer large enough for the camera, the robot's mocap links.
 sim::MjcfOptions mjcfOptions(const Config& cfg) {
   sim::MjcfOptions o;
+  o.robot_bodies = sim::HumanoidBody(cfg.robot).mjcf();
   o.offwidth = std::max(o.offwidth, cfg.sim.camera.intrinsics.width);
   o.offheight = std::max(o.offheight, cfg.sim.camera.intrinsics.height);
   return o;
@@ -155,8 +155,16 @@ int record(const RecordOptions& o) {
   if (!(o.duration >= 0.0) || !std::isfinite(o.duration)) throw InputError("--duration: must be a finite number >= 0");
   const double duration = o.duration > 0.0 ? o.duration : walk.duration();
 
+  const sim::HumanoidBody body(cfg.robot);
   sim::MujocoWorld world = sim::MujocoWorld::fromXml(sim::toMjcf(setup.scene, mjcfOptions(cfg)));
   sim::DepthRenderer renderer;
+  // The same models and seeds as sim::simulateSensors (sample for sample), streamed instead of
+  // collected; the depth noise has its own stream.
+  const auto seed = static_cast<std::uint64_t>(sp.seed);
+  sim::ImuModel imu(sp.imu, seed);
+  sim::EncoderModel encoders(sp.encoders, seed);
+  sim::LioModel lio(sp.lio, seed);
+  sim::DepthNoiseModel depth_noise(sp.depth_noise, seed * 8 + 1);
 
   const CameraIntrinsics& K = sp.camera.intrinsics;
   io::DatasetCamera cam;
@@ -165,7 +173,7 @@ int record(const RecordOptions& o) {
   cam.min_range = sp.camera.min_range;
   cam.max_range = sp.camera.max_range;
   cam.T_base_camera = cameraInBase(sp.camera);
-  cam.T_base_lidar = lidarInBase(sp.lio);
+  cam.T_base_lidar = sim::LioModel::lidarInBase(sp.lio);
 
   const size_t n_frames = static_cast<size_t>(std::floor(duration * sp.camera.rate_hz + 1e-9)) + 1;
   std::fprintf(stderr, "polygmap sim record: scenario %s (%s), %.2f s of a %.2f s walk, %zu frames %dx%d at %.0f Hz -> %s\n",
@@ -176,44 +184,40 @@ int record(const RecordOptions& o) {
   std::unique_ptr<io::DatasetWriter> writer = std::make_unique<io::DatasetWriter>(o.out, cam, o.force);
   writer->setSurfaces(setup.scene.surfaces);
 
+  // The high-rate streams up to t_limit (each stream has its own file: order across them is free).
   Ticker imu_tick{sp.imu.rate_hz}, enc_tick{sp.encoders.rate_hz}, lio_tick{sp.lio.rate_hz};
+  auto emitUpTo = [&](Timestamp t_limit) {
+    for (; imu_tick.t() <= t_limit; ++imu_tick.next) writer->addImu(imu.sample(walk.at(imu_tick.t())));
+    for (; enc_tick.t() <= t_limit; ++enc_tick.next) {
+      const sim::RobotState s = walk.at(enc_tick.t());
+      writer->addBasePose({s.t, s.T_world_base});
+      writer->addJoints(encoders.sample(s));
+      writer->addContacts(sim::contactSample(s));
+    }
+    for (; lio_tick.t() <= t_limit; ++lio_tick.next) writer->addLio(lio.sample(walk.at(lio_tick.t())));
+  };
+
   Progress progress(n_frames);
   DepthImage depth;
   cv::Mat1i labels;
-  for (size_t k = 0; k < n_frames; ++k) {
-    if (signals.stopRequested()) break;
+  const auto zmin = static_cast<float>(sp.camera.min_range), zmax = static_cast<float>(sp.camera.max_range);
+  for (size_t k = 0; k < n_frames && !signals.stopRequested(); ++k) {
     const Timestamp t_frame = static_cast<double>(k) / sp.camera.rate_hz;
-    // The high-rate streams up to this frame (each stream has its own file: order across them is free).
-    for (; imu_tick.t() <= t_frame; ++imu_tick.next) {
-      const sim::RobotState s = walk.at(imu_tick.t());
-      ImuSample m;
-      m.t = s.t;
-      // Ideal specific force and rate in the IMU (= base) frame; the sensor model adds noise.
-      m.accel = s.T_world_base.rotation.conjugate() * (s.a_world + Eigen::Vector3d(0, 0, 9.81));
-      m.gyro = s.omega_body;
-      writer->addImu(m);
-    }
-    for (; enc_tick.t() <= t_frame; ++enc_tick.next) {
-      const sim::RobotState s = walk.at(enc_tick.t());
-      writer->addBasePose({s.t, s.T_world_base});
-      writer->addJoints({s.t, s.q, s.dq});
-      writer->addContacts({s.t, s.in_contact});
-    }
-    for (; lio_tick.t() <= t_frame; ++lio_tick.next) {
-      const sim::RobotState s = walk.at(lio_tick.t());
-      writer->addLio({s.t, s.t + sp.lio.latency, s.T_world_base * *cam.T_base_lidar});
-    }
-
+    emitUpTo(t_frame);
     const sim::RobotState s = walk.at(t_frame);
+    body.apply(world, s.T_world_base, s.q);  // the camera sees the robot's own legs and feet
     world.forward();
-    const Pose T_world_cam = s.T_world_base * *cam.T_base_camera;
-    renderer.render(world, T_world_cam, K, static_cast<float>(sp.camera.min_range), static_cast<float>(sp.camera.max_range),
-                    depth, &labels);
+    // The pose the frame is really taken from: the mount's, perturbed by body vibration.
+    // groundtruth.txt records this one; camera.yaml's extrinsic is the nominal mount.
+    const Pose T_world_cam = s.T_world_base * *cam.T_base_camera * depth_noise.jitter();
+    renderer.render(world, T_world_cam, K, zmin, zmax, depth, &labels);
+    depth_noise.apply(depth, labels, setup.scene.surfaces, zmin, zmax);
     depth.stamp = t_frame;
     writer->addFrame(depth, &labels);
     writer->addCameraPose({t_frame, T_world_cam});
     progress.update(k + 1, t_frame, duration);
   }
+  if (!signals.stopRequested()) emitUpTo(duration + 1e-9);
 
   if (signals.stopRequested()) {
     const std::string partial = writer->partialDir();

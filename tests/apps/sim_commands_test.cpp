@@ -1,6 +1,7 @@
 // End-to-end tests of `polygmap sim mjcf|record` and bad input, through the built binary.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -120,10 +121,13 @@ TEST(SimCommands, RecordWritesAConsistentDataset) {
 
   // The camera ground truth is the base ground truth composed with the extrinsic (up to the
   // body-vibration jitter, a few mm / tenths of a degree).
+  // (Base poses are at 500 Hz, frames at 30 Hz: compare with the nearest base sample, < 1 ms away.)
   size_t j = 0;
   for (const auto& c : ds.camera_groundtruth) {
-    while (j < ds.base_groundtruth.size() && ds.base_groundtruth[j].t < c.t - 1e-6) ++j;
-    ASSERT_LT(j, ds.base_groundtruth.size());
+    while (j + 1 < ds.base_groundtruth.size() &&
+           std::abs(ds.base_groundtruth[j + 1].t - c.t) <= std::abs(ds.base_groundtruth[j].t - c.t)) {
+      ++j;
+    }
     ASSERT_NEAR(ds.base_groundtruth[j].t, c.t, 1e-3);
     const Pose expect = ds.base_groundtruth[j].pose * *ds.camera.T_base_camera;
     EXPECT_LT((expect.translation - c.pose.translation).norm(), 0.02) << "t = " << c.t;

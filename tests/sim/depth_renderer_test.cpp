@@ -352,3 +352,24 @@ TEST_F(DepthRendererTest, PlaneFloorAndMeshWedge) {
 
 }  // namespace
 }  // namespace polygmap::sim
+
+namespace polygmap::sim {
+namespace {
+
+// Two renderers (two EGL contexts) in one thread, alternating on the same world, agree.
+TEST_F(DepthRendererTest, TwoRenderersAlternate) {
+  MujocoWorld world = MujocoWorld::fromXml(sceneXml(160, 120));
+  const CameraIntrinsics K = smallCamera();
+  const Pose T = lookAt({-0.4, 0.2, 1.1}, {0.8, 0.0, 0.0});
+  DepthRenderer other;
+  DepthImage a, b, c;
+  renderer_->render(world, T, K, 0.25f, 4.0f, a);
+  other.render(world, T, K, 0.25f, 4.0f, b);
+  renderer_->render(world, T, K, 0.25f, 4.0f, c);
+  EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.depth, c.depth, cv::NORM_INF), 0.0);
+  EXPECT_GT(a.countValid(0.25f, 4.0f), 5000);
+}
+
+}  // namespace
+}  // namespace polygmap::sim

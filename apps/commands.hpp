@@ -23,6 +23,10 @@ struct ConfigOptions {
 };
 
 void addConfigCommand(CLI::App& app);
+/// `polygmap plan --map MAP.json --from "x y z yaw" [--gait DS|SS] [--steps N] --out plan.json`.
+void addPlanCommand(CLI::App& app);
+/// `polygmap map --dataset DIR --out OUT`: perception + polygon map + footholds over a dataset.
+void addMapCommand(CLI::App& app);
 #ifdef POLYGMAP_HAVE_SIM
 void addSimCommands(CLI::App& app);
 #endif

@@ -1,0 +1,265 @@
+// `polygmap map`: perception + polygon map over a recorded dataset, foothold candidates along the
+// recorded path, and (with ground truth) a per-tread evaluation of the map and the footholds.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "io/dataset.hpp"
+#include "polygmap/core/error.hpp"
+#include "polygmap/core/humanoid_kinematics.hpp"
+#include "polygmap/foothold/foothold_generator.hpp"
+#include "polygmap/mapping/polygon_map.hpp"
+#include "polygmap/perception/plane_extractor.hpp"
+
+namespace polygmap::apps {
+
+namespace {
+
+struct MapOptions {
+  ConfigOptions config;
+  std::string dataset, out, poses = "groundtruth";
+  int every = 1, foothold_every = 5;
+  double drift = 0.0, drift_after = 0.0;
+};
+
+std::optional<Pose> poseAt(const std::vector<StampedPose>& v, Timestamp t, double max_gap = 0.1) {
+  if (v.empty()) return std::nullopt;
+  auto it = std::lower_bound(v.begin(), v.end(), t, [](const StampedPose& s, Timestamp x) { return s.t < x; });
+  if (it == v.begin()) return t >= it->t - max_gap ? std::optional<Pose>(it->pose) : std::nullopt;
+  if (it == v.end()) return t <= v.back().t + max_gap ? std::optional<Pose>(v.back().pose) : std::nullopt;
+  const auto& a = *(it - 1);
+  const auto& b = *it;
+  if (b.t - a.t > 2 * max_gap) return std::nullopt;
+  return interpolate(a.pose, b.pose, (t - a.t) / std::max(1e-12, b.t - a.t));
+}
+
+nlohmann::json toJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Signed distance (inside positive) from point p to the boundary of a CCW ring.
+double insideDistance(const mapping::Ring2& ring, const Eigen::Vector2d& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const Eigen::Vector2d a = ring[i], b = ring[(i + 1) % ring.size()];
+    const Eigen::Vector2d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(1e-18, ab.squaredNorm()), 0.0, 1.0);
+    d = std::min(d, (a + t * ab - p).norm());
+  }
+  return pointInPolygon(ring, p) ? d : -d;
+}
+
+// Margin of the foot rectangle on the true surface under it: the smallest inside distance over
+// points along the rectangle's outline (negative = overhangs). Also returns the surface id.
+std::pair<int, double> footMargin(const std::vector<Surface>& surfaces, const foothold::FootholdCandidate& c,
+                                  const FootGeometry& foot) {
+  int best_id = -1;
+  double best = -std::numeric_limits<double>::infinity();
+  const double ax = 0.5 * foot.length, ay = 0.5 * foot.width, cs = std::cos(c.yaw), sn = std::sin(c.yaw);
+  for (const Surface& s : surfaces) {
+    if (std::abs(s.polygon.heightAt(c.position.x(), c.position.y()) - c.position.z()) > 0.03) continue;
+    mapping::Ring2 ring = mapping::projectXY(s.polygon);
+    if (signedArea(ring) < 0) std::reverse(ring.begin(), ring.end());
+    if (!pointInPolygon(ring, c.position.head<2>())) continue;
+    double m = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 20; ++i) {
+      for (int side = 0; side < 4; ++side) {
+        const double u = -1.0 + 2.0 * i / 20.0;
+        const double lx = side < 2 ? u * ax : (side == 2 ? -ax : ax);
+        const double ly = side < 2 ? (side == 0 ? -ay : ay) : u * ay;
+        const Eigen::Vector2d p = c.position.head<2>() + Eigen::Vector2d(cs * lx - sn * ly, sn * lx + cs * ly);
+        m = std::min(m, insideDistance(ring, p));
+      }
+    }
+    if (m > best) {
+      best = m;
+      best_id = s.id;
+    }
+  }
+  return {best_id, best};
+}
+
+int runMap(const MapOptions& o) {
+  const Config cfg = o.config.load();
+  const io::Dataset ds = io::readDataset(o.dataset);
+  if (o.poses != "groundtruth" && o.poses != "lio") {
+    throw InputError("--poses " + o.poses + ": only groundtruth and lio are available (fused needs the estimation replay)");
+  }
+  if (o.poses == "groundtruth" && ds.camera_groundtruth.empty()) throw InputError(o.dataset + ": no groundtruth.txt for --poses groundtruth");
+  if (o.poses == "lio" && (ds.lio.empty() || !ds.camera.T_base_lidar || !ds.camera.T_base_camera)) {
+    throw InputError(o.dataset + ": --poses lio needs lio.csv and camera_in_base/lidar_in_base in camera.yaml");
+  }
+  std::vector<StampedPose> lio_world_base;
+  for (const auto& s : ds.lio) lio_world_base.push_back({s.t, s.T_world_lidar * ds.camera.T_base_lidar->inverse()});
+
+  perception::PlaneExtractor extractor(cfg.perception, ds.camera.intrinsics);
+  mapping::PolygonMap map(cfg.mapping);
+  const foothold::FootholdGenerator footholds(cfg.foothold, cfg.robot.foot);
+  const HumanoidKinematics kin(cfg.robot);
+  nlohmann::json fh = nlohmann::json::array();
+  int frames = 0, perceived = 0, fh_runs = 0, fh_found = 0, fh_checked = 0, fh_unsafe = 0;
+  double fh_min_margin = std::numeric_limits<double>::infinity();
+  size_t joint_i = 0;
+  for (size_t i = 0; i < ds.frames.size(); i += static_cast<size_t>(std::max(1, o.every))) {
+    const Timestamp t = ds.frames[i].t;
+    std::optional<Pose> T_wc, T_wb;
+    if (o.poses == "groundtruth") {
+      T_wc = poseAt(ds.camera_groundtruth, t);
+      T_wb = poseAt(ds.base_groundtruth, t);
+    } else {
+      T_wb = poseAt(lio_world_base, t);
+      if (T_wb) T_wc = *T_wb * *ds.camera.T_base_camera;
+    }
+    if (!T_wc) continue;
+    if (o.drift != 0.0 && t >= o.drift_after) {
+      T_wc->translation.z() += o.drift;
+      if (T_wb) T_wb->translation.z() += o.drift;
+    }
+    ++frames;
+    const DepthImage depth = ds.depth(i);
+    const auto pr = extractor.extract(depth, *T_wc);
+    perceived += static_cast<int>(pr.polygons.size());
+    mapping::MapFrame f;
+    f.stamp = t;
+    f.polygons = pr.polygons;
+    f.T_world_base = T_wb;
+    mapping::DepthView view;
+    view.T_world_cam = *T_wc;
+    view.intrinsics = ds.camera.intrinsics;
+    view.depth = &depth;
+    view.min_range = static_cast<float>(cfg.perception.validity.min_range);
+    view.max_range = static_cast<float>(cfg.perception.validity.max_range);
+    f.view = view;
+    map.addFrame(f);
+    // Footholds from the map, with z_foot from the recorded joint angles (forward kinematics).
+    if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
+    while (joint_i + 1 < ds.joints.size() && ds.joints[joint_i + 1].t <= t) ++joint_i;
+    const auto& q = ds.joints[joint_i].q;
+    const Pose left = *T_wb * kin.soleInBase(Side::Left, q.head<6>());
+    const Pose right = *T_wb * kin.soleInBase(Side::Right, q.tail<6>());
+    const auto res = footholds.generate(map.polygons(), *T_wb, left, right);
+    ++fh_runs;
+    nlohmann::json j{{"t", t}, {"found", res.found()}, {"reason", res.reason}, {"z_foot", res.z_foot},
+                     {"theta_rel", res.theta_rel}};
+    auto cand = [&](const char* name, const std::optional<foothold::FootholdCandidate>& c) {
+      if (!c) return;
+      nlohmann::json cj{{"position", toJson(c->position)}, {"yaw", c->yaw}, {"edge_distance", c->edge_distance},
+                        {"foot_margin", c->foot_margin}};
+      if (!ds.surfaces.empty()) {
+        const auto [id, m] = footMargin(ds.surfaces, *c, cfg.robot.foot);
+        cj["true_surface"] = id;
+        cj["true_margin"] = m;
+        ++fh_checked;
+        fh_min_margin = std::min(fh_min_margin, m);
+        if (m < 0.01) ++fh_unsafe;
+      }
+      j[name] = cj;
+    };
+    cand("primary", res.primary);
+    cand("secondary", res.secondary);
+    fh_found += res.found();
+    fh.push_back(j);
+  }
+
+  std::filesystem::create_directories(o.out);
+  nlohmann::json mj;
+  mj["dataset"] = o.dataset;
+  mj["poses"] = o.poses;
+  mj["frames"] = frames;
+  mj["polygons"] = nlohmann::json::array();
+  for (const auto& [id, m] : map.entries()) {
+    nlohmann::json pj{{"id", id}, {"normal", toJson(m.polygon.normal)}, {"offset", m.polygon.offset}, {"area", m.polygon.area},
+                      {"observations", m.observations}, {"confirmed", m.confirmed}, {"first_seen", m.first_seen},
+                      {"last_seen", m.last_seen}};
+    pj["vertices"] = nlohmann::json::array();
+    for (const auto& v : m.polygon.vertices) pj["vertices"].push_back(toJson(v));
+    mj["polygons"].push_back(pj);
+  }
+  const auto& tot = map.totals();
+  mj["totals"] = {{"input", tot.input}, {"rejected", tot.rejected}, {"merged", tot.merged}, {"created", tot.created},
+                  {"removed_unconfirmed", tot.removed_unconfirmed}, {"removed_seen_through", tot.removed_seen_through},
+                  {"removed_far", tot.removed_far}};
+  std::printf("polygmap map: %d frames, %d perceived polygons -> %zu map polygons (%zu confirmed); rejected %d, "
+              "removed: %d unconfirmed, %d seen through, %d far\n",
+              frames, perceived, map.size(), map.polygons().size(), tot.rejected, tot.removed_unconfirmed,
+              tot.removed_seen_through, tot.removed_far);
+
+  // Evaluation against the ground-truth surfaces.
+  if (!ds.surfaces.empty()) {
+    std::vector<int> matched_by(map.entries().size() + 1, 0);
+    std::vector<const mapping::MapPolygon*> confirmed;
+    for (const auto& [id, m] : map.entries()) {
+      if (m.confirmed) confirmed.push_back(&m);
+    }
+    std::vector<bool> used(confirmed.size(), false);
+    nlohmann::json ev = nlohmann::json::array();
+    int missed = 0, duplicated = 0;
+    double worst_dz = 0.0, worst_iou = 1.0;
+    std::printf("%-12s %6s %8s %10s %6s\n", "surface", "height", "matches", "dz_mm", "IoU");
+    for (const Surface& s : ds.surfaces) {
+      mapping::Ring2 ring = mapping::projectXY(s.polygon);
+      if (signedArea(ring) < 0) std::reverse(ring.begin(), ring.end());
+      const Eigen::Vector2d c = mapping::ringCentroid(ring);
+      int count = 0;
+      double best_iou = 0.0, best_dz = 0.0;
+      for (size_t k = 0; k < confirmed.size(); ++k) {
+        const auto& m = *confirmed[k];
+        const double dz = m.polygon.heightAt(c.x(), c.y()) - s.height;
+        if (std::abs(dz) > 0.05) continue;
+        const auto ov = mapping::intersectXY(m.outline, ring);
+        if (ov.area < 0.3 * m.polygon.area && ov.area < 0.3 * std::abs(signedArea(ring))) continue;
+        used[k] = true;
+        ++count;
+        const double iou = mapping::iouXY(m.outline, ring);
+        if (iou > best_iou) {
+          best_iou = iou;
+          best_dz = dz;
+        }
+      }
+      if (count == 0) ++missed;
+      if (count > 1) ++duplicated;
+      if (count > 0 && s.name != "floor") {
+        worst_dz = std::max(worst_dz, std::abs(best_dz));
+        worst_iou = std::min(worst_iou, best_iou);
+      }
+      std::printf("%-12s %6.3f %8d %10.1f %6.3f\n", s.name.c_str(), s.height, count, 1000 * best_dz, best_iou);
+      ev.push_back({{"surface", s.id}, {"name", s.name}, {"matches", count}, {"height_error", best_dz}, {"iou", best_iou}});
+    }
+    int spurious = 0;
+    for (size_t k = 0; k < confirmed.size(); ++k) spurious += !used[k];
+    std::printf("missed %d, duplicated %d, spurious %d; treads seen: worst |dz| %.1f mm, worst IoU %.3f\n", missed, duplicated,
+                spurious, 1000 * worst_dz, worst_iou);
+    mj["evaluation"] = {{"surfaces", ev}, {"missed", missed}, {"duplicated", duplicated}, {"spurious", spurious},
+                        {"worst_height_error", worst_dz}, {"worst_iou", worst_iou}};
+  }
+  std::printf("footholds: %d runs, %d with p*; %d candidates checked on the true treads, %d with < 1 cm to spare, "
+              "min margin %.1f mm\n",
+              fh_runs, fh_found, fh_checked, fh_unsafe, fh_checked ? 1000 * fh_min_margin : 0.0);
+  std::ofstream(o.out + "/map.json") << mj.dump(1) << "\n";
+  std::ofstream(o.out + "/footholds.json") << nlohmann::json{{"footholds", fh}}.dump(1) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void addMapCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("map", "Perception + polygon map over a dataset; footholds along the recorded path");
+  auto* o = new MapOptions();  // lives as long as the app (the process)
+  o->config.addTo(*cmd);
+  cmd->add_option("--dataset", o->dataset, "dataset folder (TUM-style, see io/dataset.hpp)")->required();
+  cmd->add_option("--out", o->out, "output folder for map.json and footholds.json")->required();
+  cmd->add_option("--poses", o->poses, "camera poses: groundtruth | lio (fused: not yet)");
+  cmd->add_option("--every", o->every, "use every n-th depth frame");
+  cmd->add_option("--foothold-every", o->foothold_every, "generate footholds every n-th used frame");
+  cmd->add_option("--inject-drift", o->drift, "add this height drift (m) to the poses from --drift-after on");
+  cmd->add_option("--drift-after", o->drift_after, "time (s) the injected drift starts");
+  cmd->callback([o] {
+    const int rc = runMap(*o);
+    if (rc != 0) std::exit(rc);
+  });
+}
+
+}  // namespace polygmap::apps

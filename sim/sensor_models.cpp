@@ -8,18 +8,7 @@
 namespace polygmap::sim {
 namespace {
 
-// One independent random stream per model, from the run's seed.
-std::mt19937_64 stream(uint64_t seed, uint64_t model) {
-  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(model),
-                    0x9e3779b9u};
-  return std::mt19937_64(seq);
-}
-
-Eigen::Vector3d gaussian3(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  const double x = n(rng), y = n(rng), z = n(rng);
-  return {x, y, z};
-}
+constexpr uint64_t kImuStream = 1, kEncoderStream = 2, kLioStream = 3;
 
 void checkState(const RobotState& s, Timestamp t_last, const char* who) {
   const bool finite = isValidTimestamp(s.t) && s.T_world_base.isFinite() && s.a_world.allFinite() &&
@@ -34,42 +23,66 @@ void checkState(const RobotState& s, Timestamp t_last, const char* who) {
 
 }  // namespace
 
-ImuModel::ImuModel(const ImuParams& params, uint64_t seed) : p_(params), rng_(stream(seed, 1)) {}
+GaussianStream::GaussianStream(uint64_t seed, uint64_t stream_id) {
+  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(stream_id),
+                    0x9e3779b9u};
+  rng_.seed(seq);
+}
+
+double GaussianStream::operator()() {
+  if (has_cached_) {
+    has_cached_ = false;
+    return cached_;
+  }
+  constexpr double k53 = 1.0 / 9007199254740992.0;  // 2^-53
+  const double u1 = (static_cast<double>(rng_() >> 11) + 1.0) * k53;  // (0, 1]: log is finite
+  const double u2 = static_cast<double>(rng_() >> 11) * k53;          // [0, 1)
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  cached_ = r * std::sin(2.0 * M_PI * u2);
+  has_cached_ = true;
+  return r * std::cos(2.0 * M_PI * u2);
+}
+
+Eigen::Vector3d GaussianStream::vec3() {
+  const double x = (*this)(), y = (*this)(), z = (*this)();
+  return {x, y, z};
+}
+
+ImuModel::ImuModel(const ImuParams& params, uint64_t seed) : p_(params), rng_(seed, kImuStream) {}
 
 ImuSample ImuModel::sample(const RobotState& s) {
   checkState(s, t_last_, "imu model");
   if (t_last_ >= 0.0) {
     const double sq = std::sqrt(s.t - t_last_);
-    b_a_ += p_.accel_bias_walk * sq * gaussian3(rng_);
-    b_g_ += p_.gyro_bias_walk * sq * gaussian3(rng_);
+    b_a_ += p_.accel_bias_walk * sq * rng_.vec3();
+    b_g_ += p_.gyro_bias_walk * sq * rng_.vec3();
   }
   t_last_ = s.t;
   ImuSample out;
   out.t = s.t;
   const Eigen::Matrix3d R = s.T_world_base.R();
   // Specific force: what an accelerometer reads, the reaction to gravity included.
-  out.accel = R.transpose() * (s.a_world + Eigen::Vector3d(0, 0, kGravity)) + b_a_ + p_.accel_noise * gaussian3(rng_);
-  out.gyro = s.omega_body + b_g_ + p_.gyro_noise * gaussian3(rng_);
+  out.accel = R.transpose() * (s.a_world + Eigen::Vector3d(0, 0, kGravity)) + b_a_ + p_.accel_noise * rng_.vec3();
+  out.gyro = s.omega_body + b_g_ + p_.gyro_noise * rng_.vec3();
   return out;
 }
 
-EncoderModel::EncoderModel(const EncoderParams& params, uint64_t seed) : p_(params), rng_(stream(seed, 2)) {}
+EncoderModel::EncoderModel(const EncoderParams& params, uint64_t seed) : p_(params), rng_(seed, kEncoderStream) {}
 
 JointSample EncoderModel::sample(const RobotState& s) {
   checkState(s, -1.0, "encoder model");
-  std::normal_distribution<double> n(0.0, 1.0);
   JointSample out;
   out.t = s.t;
   const double rate_sigma = std::sqrt(2.0) * p_.noise * p_.rate_hz;
   for (int i = 0; i < kNumLegJoints; ++i) {
-    out.q[i] = s.q[i] + p_.noise * n(rng_);
-    out.dq[i] = s.dq[i] + rate_sigma * n(rng_);
+    out.q[i] = s.q[i] + p_.noise * rng_();
+    out.dq[i] = s.dq[i] + rate_sigma * rng_();
   }
   return out;
 }
 
 LioModel::LioModel(const LioParams& params, uint64_t seed)
-    : p_(params), T_base_lidar_(lidarInBase(params)), rng_(stream(seed, 3)) {}
+    : p_(params), T_base_lidar_(lidarInBase(params)), rng_(seed, kLioStream) {}
 
 Pose LioModel::lidarInBase(const LioParams& p) {
   return Pose(Eigen::Quaterniond(Eigen::AngleAxisd(p.lidar_pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitY())),
@@ -78,12 +91,12 @@ Pose LioModel::lidarInBase(const LioParams& p) {
 
 LioSample LioModel::sample(const RobotState& s) {
   checkState(s, t_last_, "lio model");
-  if (t_last_ >= 0.0) drift_ += p_.drift_rate.cwiseProduct(gaussian3(rng_)) * std::sqrt(s.t - t_last_);
+  if (t_last_ >= 0.0) drift_ += p_.drift_rate.cwiseProduct(rng_.vec3()) * std::sqrt(s.t - t_last_);
   t_last_ = s.t;
   const Pose truth = s.T_world_base * T_base_lidar_;
   const Eigen::Matrix3d R_heading = Eigen::AngleAxisd(s.T_world_base.yaw(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Vector3d osc = R_heading * p_.oscillation.cwiseProduct(gaussian3(rng_));
-  const Eigen::Vector3d dtheta = (p_.oscillation_rot_deg * M_PI / 180.0) * gaussian3(rng_);
+  const Eigen::Vector3d osc = R_heading * p_.oscillation.cwiseProduct(rng_.vec3());
+  const Eigen::Vector3d dtheta = (p_.oscillation_rot_deg * M_PI / 180.0) * rng_.vec3();
   LioSample out;
   out.t = s.t;
   out.t_arrival = s.t + p_.latency;

@@ -17,6 +17,21 @@ namespace polygmap::sim {
 /// Standard gravity used by the simulator, m/s^2 (world -z).
 constexpr double kGravity = 9.81;
 
+/// Standard normal numbers: a 64-bit Mersenne Twister (seeded through std::seed_seq from the run's
+/// seed and a stream id) and the Box-Muller transform, so the sequence is the same with any
+/// standard library (std::normal_distribution's algorithm is implementation-defined).
+class GaussianStream {
+ public:
+  GaussianStream(uint64_t seed, uint64_t stream_id);
+  double operator()();
+  Eigen::Vector3d vec3();
+
+ private:
+  std::mt19937_64 rng_;
+  double cached_ = 0.0;
+  bool has_cached_ = false;
+};
+
 /// Any source of ground-truth robot states (e.g. `[&](Timestamp t) { return walk.at(t); }`).
 using RobotStateSource = std::function<RobotState(Timestamp)>;
 
@@ -35,7 +50,7 @@ class ImuModel {
 
  private:
   ImuParams p_;
-  std::mt19937_64 rng_;
+  GaussianStream rng_;
   Eigen::Vector3d b_a_ = Eigen::Vector3d::Zero(), b_g_ = Eigen::Vector3d::Zero();
   Timestamp t_last_ = -1.0;
 };
@@ -49,7 +64,7 @@ class EncoderModel {
 
  private:
   EncoderParams p_;
-  std::mt19937_64 rng_;
+  GaussianStream rng_;
 };
 
 /// LiDAR-inertial odometry: the LiDAR's pose ᵂT_lidar = ᵂT_base · ᴮT_lidar, corrupted by
@@ -69,7 +84,7 @@ class LioModel {
  private:
   LioParams p_;
   Pose T_base_lidar_;
-  std::mt19937_64 rng_;
+  GaussianStream rng_;
   Eigen::Vector3d drift_ = Eigen::Vector3d::Zero();
   Timestamp t_last_ = -1.0;
 };

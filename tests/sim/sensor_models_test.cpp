@@ -265,3 +265,23 @@ TEST(SimulateSensors, RatesStampsAndDeterminism) {
   EXPECT_NE(a.lio[10].T_world_lidar.translation, c.lio[10].T_world_lidar.translation);
   EXPECT_THROW(simulateSensors(src, std::nan(""), p), InputError);
 }
+
+TEST(GaussianStream, StandardNormalMomentsAndReproducible) {
+  GaussianStream g(42, 7), h(42, 7), other(42, 8);
+  std::vector<double> v;
+  double m4 = 0;
+  bool differs = false;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = g();
+    ASSERT_EQ(x, h());
+    differs |= x != other();
+    v.push_back(x);
+    m4 += x * x * x * x;
+  }
+  double mean = 0;
+  for (double x : v) mean += x / v.size();
+  EXPECT_NEAR(mean, 0.0, 0.01);
+  EXPECT_NEAR(stddev(v), 1.0, 0.01);
+  EXPECT_NEAR(m4 / v.size(), 3.0, 0.1);  // Gaussian kurtosis (standard error ~0.022 at this N)
+  EXPECT_TRUE(differs);
+}

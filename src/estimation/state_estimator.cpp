@@ -150,7 +150,7 @@ void StateEstimator::stepChannel(Channel& c, const ImuSample& s, double dt, cons
       c.heights[i] = pc[i].z();
       c.height_from_map[i] = false;
       if (use_map && tread_height_ && stance[i]) {
-        if (const auto h = tread_height_(pc[i])) {
+        if (const auto h = tread_height_(pc[i]); h && std::isfinite(*h) && std::abs(*h - pc[i].z()) <= params_.tread_height_gate) {
           c.heights[i] = *h;
           c.height_from_map[i] = true;
         }
@@ -170,7 +170,7 @@ void StateEstimator::stepChannel(Channel& c, const ImuSample& s, double dt, cons
       c.heights[i] = p.z();
       c.height_from_map[i] = false;
       if (use_map && tread_height_) {
-        if (const auto h = tread_height_(p); h && std::isfinite(*h)) {
+        if (const auto h = tread_height_(p); h && std::isfinite(*h) && std::abs(*h - p.z()) <= params_.tread_height_gate) {
           c.heights[i] = *h;
           c.height_from_map[i] = true;
         }

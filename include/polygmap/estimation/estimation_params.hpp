@@ -74,10 +74,14 @@ struct EstimationParams {
   FusionParams fusion;
   KinematicsParams kinematics;
   double max_imu_gap = 0.05;  ///< IMU steps longer than this are integrated as this long, s
+  /// A tread height from the map farther than this from the contact's touchdown height is not
+  /// trusted (a corner over a tread edge, a map error): the touchdown height is used, m.
+  double tread_height_gate = 0.04;
 };
 
 inline void registerParams(const ParamRegistry::Scope& s, EstimationParams& p) {
   s.add("max_imu_gap", &p.max_imu_gap, 1e-4, 1.0, "IMU steps longer than this are integrated as this long, s");
+  s.add("tread_height_gate", &p.tread_height_gate, 0.0, 1.0, "map tread heights farther than this from the touchdown height are ignored, m");
   {
     const auto k = s.scope("kf");
     k.add("base_position_noise", &p.kf.base_position_noise, 0.0, 1.0, "base position process noise, m/sqrt(s)");

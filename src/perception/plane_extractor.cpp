@@ -70,6 +70,79 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
   if (params_.diffusion.num_iter > 0) iterations_ = std::max(iterations_, 1);
 }
 
+const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageRegion& out) {
+  if (!fit.has_plane) return "no plane";
+  // Pixels of the region (processing scale) within the residual threshold of the plane, from
+  // the filtered depth.
+  split_mask_.create(Kp_.height, Kp_.width);
+  const float thr = static_cast<float>(params_.ransac.residual_threshold);
+  const Eigen::Vector3f n = fit.normal.cast<float>();
+  const float d = static_cast<float>(fit.d);
+  const float ifx = static_cast<float>(1.0 / Kp_.fx), ify = static_cast<float>(1.0 / Kp_.fy);
+  const float cx = static_cast<float>(Kp_.cx), cy = static_cast<float>(Kp_.cy);
+  const uint8_t L = static_cast<uint8_t>(index + 1);
+  for (int v = 0; v < Kp_.height; ++v) {
+    const uint8_t* lab = labels_.ptr<uint8_t>(v);
+    const uint8_t* m = pvalid_.ptr<uint8_t>(v);
+    const float* z = filtered_.ptr<float>(v);
+    uint8_t* o = split_mask_.ptr<uint8_t>(v);
+    const float ry = (static_cast<float>(v) - cy) * ify;
+    for (int u = 0; u < Kp_.width; ++u) {
+      const float r = n.x() * (static_cast<float>(u) - cx) * ifx * z[u] + n.y() * ry * z[u] + n.z() * z[u] - d;
+      o[u] = lab[u] == L && m[u] && std::abs(r) < thr ? 255 : 0;
+    }
+  }
+  // Cut thin bridges, then the largest connected part.
+  cv::morphologyEx(split_mask_, split_mask_, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  const int nc = cv::connectedComponentsWithStats(split_mask_, split_cc_, split_stats_, split_centroids_, 8, CV_32S);
+  int best = -1, best_area = 0;
+  for (int c = 1; c < nc; ++c) {
+    const int a = split_stats_.at<int>(c, cv::CC_STAT_AREA);
+    if (a > best_area) best_area = a, best = c;
+  }
+  const double min_area = contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height));
+  if (best < 0 || best_area < min_area) return "no part of the region on its plane is large enough";
+  cv::compare(split_cc_, best, split_mask_, cv::CMP_EQ);
+  std::vector<std::vector<cv::Point>> cs;
+  cv::findContours(split_mask_, cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (cs.empty()) return "no contour";
+  size_t k = 0;
+  for (size_t j = 1; j < cs.size(); ++j)
+    if (cs[j].size() > cs[k].size()) k = j;
+  out.contour = cs[k];
+  out.area_px = cv::contourArea(out.contour);
+  if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";
+  cv::approxPolyDP(out.contour, out.polygon, params_.contours.approx_epsilon * cv::arcLength(out.contour, true), true);
+  if (out.polygon.size() < 3) return "degenerate polygon";
+  if (params_.contours.refine_corners) {
+    refinePolygon(out.contour, out.polygon,
+                  std::max(2.0, 2.0 * params_.contours.approx_epsilon * cv::arcLength(out.contour, true)), out.refined);
+  } else {
+    out.refined.assign(out.polygon.begin(), out.polygon.end());
+  }
+  // Full-resolution measurements inside the part.
+  split_points_.clear();
+  const int stride = std::max(1, params_.ransac.point_stride);
+  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
+  const float fifx = static_cast<float>(1.0 / K_.fx), fify = static_cast<float>(1.0 / K_.fy);
+  const float fcx = static_cast<float>(K_.cx), fcy = static_cast<float>(K_.cy);
+  (void)fit;
+  for (int v = stride / 2; v < K_.height; v += stride) {
+    const int vp = v / factor_;
+    if (vp >= Kp_.height) break;
+    const uint8_t* m = split_mask_.ptr<uint8_t>(vp);
+    const float* z = last_depth_->ptr<float>(v);
+    const float ry = (static_cast<float>(v) - fcy) * fify;
+    for (int u = stride / 2; u < K_.width; u += stride) {
+      const int up = u / factor_;
+      if (up >= Kp_.width) break;
+      if (!m[up] || !(z[u] >= zlo && z[u] <= zhi)) continue;
+      split_points_.emplace_back((static_cast<float>(u) - fcx) * fifx * z[u], ry * z[u], z[u]);
+    }
+  }
+  return nullptr;
+}
+
 void PlaneExtractor::useThreadCpuClock(bool on) { g_thread_cpu_clock = on; }
 
 PerceptionResult PlaneExtractor::extract(const DepthImage& frame, const Pose& T_world_cam) {
@@ -104,6 +177,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     return finish();
   }
 
+  last_depth_ = &frame.depth;
   // 1. Validity (+ block mean to the processing scale).
   auto t0 = Clock::now();
   const float kappa_m = static_cast<float>(params_.diffusion.kappaMetres());
@@ -184,54 +258,42 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   const double cos_tilt = std::cos(params_.max_tilt_deg * M_PI / 180.0);
   const double half = 0.5 * (factor_ - 1);
   double world_ms = 0.0;
-  for (size_t i = 0; i < regions_.size(); ++i) {
-    const ImageRegion& reg = regions_[i];
+  // Emits one region's polygon: world frame, tilt test, Polygon3. Returns the status.
+  auto emit = [&](const std::vector<cv::Point2f>& refined, double area_px, const PlaneFit& fit) {
     if (n_reg == out.regions.size()) out.regions.emplace_back();
     RegionReport& rep = out.regions[n_reg++];
     rep.polygon_px.clear();
-    for (const auto& p : reg.refined) {
+    for (const auto& p : refined) {
       rep.polygon_px.emplace_back(static_cast<float>(factor_ * p.x + half), static_cast<float>(factor_ * p.y + half));
     }
-    rep.area_px = reg.area_px * factor_ * factor_;
+    rep.area_px = area_px * factor_ * factor_;
     rep.kept = false;
     rep.polygon_index = -1;
-    // A region enclosing other surfaces: its outer contour would claim their area too (a
-    // Polygon3 has no holes), so it is not output.
-    if (region_px_[i] < params_.contours.min_region_fill * reg.area_px) {
-      rep.status = "encloses other regions (its polygon would cover them; no holes in Polygon3)";
-      continue;
-    }
-    const PlaneFit fit = fitter_.fit(points_[i], static_cast<uint32_t>(params_.ransac.seed + 7919 * i));
     if (!fit.ok) {
       rep.status = fit.reason;
-      continue;
+      return;
     }
     // 6. World frame and the walkability (tilt) test.
     const auto tw = Clock::now();
     const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera
     if (nw.z() < cos_tilt) {
-      rep.status = nw.z() > 0.0 ? "tilted beyond perception.max_tilt_deg" : "faces down (seen from below)";
+      rep.status = "tilted beyond perception.max_tilt_deg (or facing down)";
       world_ms += msSince(tw);
-      continue;
+      return;
     }
     if (n_poly == out.polygons.size()) out.polygons.emplace_back();
     Polygon3& P = out.polygons[n_poly];
     P.vertices.clear();
-    bool ok = true;
     for (const auto& px : rep.polygon_px) {
       const Eigen::Vector3d ray = K_.ray(px.x, px.y);
       const double nr = fit.normal.dot(ray);
       const double t = std::abs(nr) > 1e-9 ? fit.d / nr : -1.0;
       if (!(t > 0.0) || !std::isfinite(t)) {
-        ok = false;
-        break;
+        rep.status = "a vertex ray misses the plane (plane seen edge-on)";
+        world_ms += msSince(tw);
+        return;
       }
       P.vertices.push_back(R * (t * ray) + cam);
-    }
-    if (!ok || P.vertices.size() < 3) {
-      rep.status = "a vertex ray misses the plane (plane seen edge-on)";
-      world_ms += msSince(tw);
-      continue;
     }
     if (signedAreaXY(P.vertices) < 0.0) std::reverse(P.vertices.begin(), P.vertices.end());
     Eigen::Vector3d newell = Eigen::Vector3d::Zero();
@@ -248,6 +310,46 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     rep.polygon_index = static_cast<int>(n_poly);
     ++n_poly;
     world_ms += msSince(tw);
+  };
+
+  for (size_t i = 0; i < regions_.size(); ++i) {
+    const ImageRegion& reg = regions_[i];
+    const uint32_t seed = static_cast<uint32_t>(params_.ransac.seed + 7919 * i);
+    PlaneFit fit = fitter_.fit(points_[i], seed);
+    // A region enclosing other surfaces (its outer contour would claim their area: a Polygon3
+    // has no holes), or one whose edges did not close around a single plane (too many
+    // outliers): output the largest connected parts of it lying on its dominant planes, one
+    // plane at a time (at most max_planes_per_region).
+    const bool encloses = region_px_[i] < params_.contours.min_region_fill * reg.area_px;
+    if (!encloses && (fit.ok || !fit.has_plane)) {
+      emit(reg.refined, reg.area_px, fit);
+      continue;
+    }
+    std::vector<Eigen::Vector3f>& remaining = points_[i];
+    for (int part = 0; part < params_.contours.max_planes_per_region && fit.has_plane; ++part) {
+      const char* why = splitRegion(static_cast<int>(i), fit, split_region_);
+      if (why) {
+        if (part == 0) {
+          PlaneFit failed = fit;
+          failed.ok = false;
+          failed.reason = why;
+          emit(reg.refined, reg.area_px, failed);
+        }
+        break;
+      }
+      emit(split_region_.refined, split_region_.area_px, fitter_.fit(split_points_, seed + 1 + part));
+      // Remove the part from the region and look for the next plane in what is left.
+      labels_.setTo(0, split_mask_);
+      size_t kept = 0;
+      for (size_t j = 0; j < remaining.size(); ++j) {
+        const Eigen::Vector3f& q = remaining[j];
+        const int up = std::clamp(static_cast<int>(std::lround((K_.fx * q.x() / q.z() + K_.cx - half) / factor_)), 0, Kp_.width - 1);
+        const int vp = std::clamp(static_cast<int>(std::lround((K_.fy * q.y() / q.z() + K_.cy - half) / factor_)), 0, Kp_.height - 1);
+        if (!split_mask_(vp, up)) remaining[kept++] = q;
+      }
+      remaining.resize(kept);
+      fit = fitter_.fit(remaining, seed + 101 + part);
+    }
   }
   out.timings.world = world_ms;
   out.timings.planes = msSince(t0) - world_ms;

@@ -100,6 +100,7 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
   }
   out.normal = n;
   out.d = d;
+  out.has_plane = true;
   out.num_inliers = inl;
   out.inlier_ratio = static_cast<double>(inl) / N;
   out.rms = inl > 0 ? std::sqrt(r2 / inl) : 0.0;

@@ -58,7 +58,8 @@ class AnisotropicDiffusion {
 };
 
 /// exp(-t) for t >= 0 in float, branch-free and vectorisable (range reduction to 2^n 2^f,
-/// |f| <= 1/2, degree-6 polynomial): relative error below 1e-6 against std::exp; 2^-125 for
+/// |f| <= 1/2, degree-6 polynomial): relative error below 1e-6 against std::exp for
+/// t < 10 (1e-5 up to 86, the float rounding of t itself); 2^-125 for
 /// t > 86.6 (where std::exp gives ~1e-38 or less). Exposed for the equivalence test.
 float fastExpNeg(float t);
 

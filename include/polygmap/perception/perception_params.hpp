@@ -48,6 +48,10 @@ struct ContourParams {
   /// A region whose own pixels (edges and enclosed regions removed) cover less than this
   /// fraction of its contour's area encloses other surfaces and is not output.
   double min_region_fill = 0.8;
+  /// A region that encloses others or whose edges did not close around one plane (RANSAC
+  /// outliers above the limit) is split: up to this many of its largest connected parts lying
+  /// on its dominant planes are output instead (0: drop such regions).
+  int max_planes_per_region = 3;
 };
 
 /// RANSAC plane fit per polygon, then least-squares refit on the inliers.
@@ -114,6 +118,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
           "move each approxPolyDP vertex to the intersection of lines fitted to its two contour runs");
     c.add("min_region_fill", &p.contours.min_region_fill, 0.0, 1.0,
           "drop a region whose own pixels cover less than this fraction of its contour area (it encloses others)");
+    c.add("max_planes_per_region", &p.contours.max_planes_per_region, 0, 16,
+          "a region enclosing others or not on one plane yields up to this many connected single-plane parts");
     c.add("border", &p.contours.border, 0, 16, "frame drawn on the edge image so regions at the image border close, px");
     c.check([&p] {
       return p.contours.thresh1 <= p.contours.thresh2 ? std::string()

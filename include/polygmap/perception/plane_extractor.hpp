@@ -100,6 +100,13 @@ class PlaneExtractor {
   std::vector<ImageRegion> regions_;
   std::vector<std::vector<Eigen::Vector3f>> points_;
   std::vector<int> region_px_;
+  // Region splitting (a region whose edges did not close around one plane).
+  const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
+  const cv::Mat1f* last_depth_ = nullptr;
+  cv::Mat1b split_mask_;
+  cv::Mat split_cc_, split_stats_, split_centroids_;
+  ImageRegion split_region_;
+  std::vector<Eigen::Vector3f> split_points_;
 };
 
 }  // namespace polygmap::perception

@@ -16,6 +16,7 @@ namespace polygmap::perception {
 struct PlaneFit {
   bool ok = false;
   const char* reason = "";  ///< why the fit was refused (static text), empty when ok
+  bool has_plane = false;   ///< a refit plane exists (also when refused for its outlier ratio)
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double d = 0.0;
   int num_points = 0;

@@ -1,0 +1,273 @@
+// Unit tests of each perception stage against analytic results: validity mask, Perona-Malik
+// diffusion (against a plain double-precision implementation of the paper's formula), the
+// normal map, contours, RANSAC, and the config rules.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "io/config.hpp"
+#include "polygmap/core/error.hpp"
+#include "polygmap/perception/contour_extractor.hpp"
+#include "polygmap/perception/depth_filter.hpp"
+#include "polygmap/perception/normal_map.hpp"
+#include "polygmap/perception/plane_fitter.hpp"
+
+namespace polygmap::perception {
+namespace {
+
+TEST(Validity, ZeroNanInfAndOutOfRangeAreInvalid) {
+  cv::Mat1f d(1, 7);
+  d << 0.0f, NAN, INFINITY, 0.1f, 5.0f, 1.0f, 0.25f;
+  cv::Mat1b m;
+  ValidityParams p;  // [0.25, 4]
+  EXPECT_EQ(computeValidityMask(d, p, m), 2);
+  const uint8_t expect[7] = {0, 0, 0, 0, 0, 255, 255};
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(m(0, i), expect[i]) << i;
+}
+
+TEST(Validity, BlockMeanTakesTheNearSurfaceAtAJump) {
+  cv::Mat1f d(2, 4);
+  d << 1.0f, 1.2f, 2.0f, 0.0f,  //
+      1.1f, 3.0f, 0.0f, 0.0f;
+  cv::Mat1f out;
+  cv::Mat1b v;
+  ValidityParams p;
+  EXPECT_EQ(downsampleValid(d, p, 2, 0.0335f, out, v), 5);
+  ASSERT_EQ(out.cols, 2);
+  EXPECT_EQ(v(0, 0), 255);
+  EXPECT_FLOAT_EQ(out(0, 0), 1.0f);  // 1.2, 1.1, 3.0 are > 33.5 mm behind 1.0
+  EXPECT_EQ(v(0, 1), 0);             // 1 valid of 4
+}
+
+TEST(Diffusion, FastExpMatchesStdExp) {
+  // Relative error: ~float epsilon where conductances matter (t < 10), and limited by the float
+  // rounding of the argument itself (t ulp * t) up to t = 86.
+  double worst_small = 0.0, worst = 0.0;
+  for (float t = 0.0f; t < 86.0f; t += 0.001f) {
+    const double ref = std::exp(-static_cast<double>(t));
+    const double e = std::abs(fastExpNeg(t) - ref) / ref;
+    worst = std::max(worst, e);
+    if (t < 10.0f) worst_small = std::max(worst_small, e);
+  }
+  EXPECT_LT(worst_small, 1e-6);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(fastExpNeg(1e6f), 0.0f);
+  EXPECT_LT(fastExpNeg(1e6f), 1e-37f);
+}
+
+// The paper's update written out directly, in double: every pixel gathers its 4 neighbour
+// differences from the previous iterate; invalid pixels are skipped and never used.
+cv::Mat1d referenceDiffusion(const cv::Mat1f& in, const cv::Mat1b& valid, int iters, double kappa, double lambda,
+                             bool exp_c) {
+  cv::Mat1d I;
+  in.convertTo(I, CV_64F);
+  for (int it = 0; it < iters; ++it) {
+    cv::Mat1d next = I.clone();
+    for (int v = 0; v < I.rows; ++v) {
+      for (int u = 0; u < I.cols; ++u) {
+        if (!valid(v, u)) continue;
+        double sum = 0.0;
+        const int du[4] = {0, 0, 1, -1}, dv[4] = {-1, 1, 0, 0};
+        for (int k = 0; k < 4; ++k) {
+          const int uu = u + du[k], vv = v + dv[k];
+          if (uu < 0 || vv < 0 || uu >= I.cols || vv >= I.rows || !valid(vv, uu)) continue;
+          const double g = I(vv, uu) - I(v, u);
+          const double c = exp_c ? std::exp(-(g / kappa) * (g / kappa)) : 1.0 / (1.0 + (g / kappa) * (g / kappa));
+          sum += c * g;
+        }
+        next(v, u) = I(v, u) + lambda * sum;
+      }
+    }
+    I = next;
+  }
+  return I;
+}
+
+void expectEquivalent(const std::string& conductance) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  const int W = 37, H = 29;
+  cv::Mat1f d(H, W);
+  cv::Mat1b valid(H, W);
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      // A slanted plane, a 5 cm step (an edge kappa must keep), noise and 10% holes.
+      d(v, u) = 1.0f + 0.002f * u + (v > H / 2 ? 0.05f : 0.0f) + noise(rng);
+      valid(v, u) = uni(rng) < 0.1f ? 0 : 255;
+      if (!valid(v, u)) d(v, u) = (u % 2) ? NAN : 0.0f;
+    }
+  }
+  DiffusionParams p;
+  p.conductance = conductance;
+  AnisotropicDiffusion diff(p);
+  const cv::Mat1d ref = referenceDiffusion(d, valid, p.num_iter, p.kappaMetres(), p.gamma, conductance == "exp");
+  cv::Mat1f out = d.clone();
+  diff.apply(out, valid, p.num_iter);
+  double worst = 0.0;
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      if (!valid(v, u)) {
+        EXPECT_EQ(out(v, u), 0.0f);
+        continue;
+      }
+      worst = std::max(worst, std::abs(out(v, u) - ref(v, u)));
+    }
+  }
+  EXPECT_LT(worst, 2e-6) << conductance;  // float vs double over 60 iterations: sub-micrometre
+}
+
+TEST(Diffusion, FluxFormMatchesThePapersFormulaExp) { expectEquivalent("exp"); }
+TEST(Diffusion, FluxFormMatchesThePapersFormulaRational) { expectEquivalent("rational"); }
+
+TEST(Diffusion, HolesDoNotSmearIntoValidDepth) {
+  cv::Mat1f d(20, 20, 2.0f);
+  cv::Mat1b valid(20, 20, uint8_t(255));
+  d(cv::Rect(5, 5, 6, 6)).setTo(0.0f);
+  valid(cv::Rect(5, 5, 6, 6)).setTo(0);
+  d(12, 12) = NAN;
+  valid(12, 12) = 0;
+  DiffusionParams p;
+  AnisotropicDiffusion diff(p);
+  diff.apply(d, valid, 60);
+  for (int v = 0; v < 20; ++v)
+    for (int u = 0; u < 20; ++u) EXPECT_EQ(d(v, u), valid(v, u) ? 2.0f : 0.0f) << u << "," << v;
+}
+
+TEST(Diffusion, SmoothsNoiseAndKeepsSteps) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.002f);
+  cv::Mat1f d(60, 60);
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 60; ++u) d(v, u) = (u < 30 ? 1.0f : 1.2f) + noise(rng);
+  cv::Mat1b valid(60, 60, uint8_t(255));
+  AnisotropicDiffusion diff(DiffusionParams{});
+  diff.apply(d, valid, 60);
+  double s2 = 0;
+  int n = 0;
+  for (int v = 10; v < 50; ++v)
+    for (int u = 5; u < 25; ++u) s2 += (d(v, u) - 1.0) * (d(v, u) - 1.0), ++n;
+  EXPECT_LT(std::sqrt(s2 / n), 0.0005);   // noise sigma 2 mm -> well below 0.5 mm
+  EXPECT_NEAR(d(30, 29), 1.0f, 0.002f);  // the 20 cm step survives (20 cm >> kappa = 33.5 mm)
+  EXPECT_NEAR(d(30, 30), 1.2f, 0.002f);
+}
+
+TEST(Diffusion, UnstableLambdaIsAConfigError) {
+  DiffusionParams p;
+  p.gamma = 0.3;
+  EXPECT_THROW(AnisotropicDiffusion{p}, InputError);
+  p.gamma = 0.25;
+  EXPECT_NO_THROW(AnisotropicDiffusion{p});
+  Config cfg;
+  EXPECT_THROW(applyConfigYaml(cfg, YAML::Load("perception: {diffusion: {gamma: 0.3}}"), "test.yaml"), InputError);
+  try {
+    applyConfigYaml(cfg, YAML::Load("perception: {diffusion: {gamma: 0.26}}"), "test.yaml");
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gamma"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(applyConfigYaml(cfg, YAML::Load("perception: {diffusion: {conductance: gauss}}"), "t"), InputError);
+}
+
+TEST(NormalMap, TiltedPlaneGivesItsNormalTowardsTheCamera) {
+  CameraIntrinsics K;
+  K.width = 64, K.height = 48, K.fx = K.fy = 50, K.cx = 31.5, K.cy = 23.5;
+  const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.7, -0.5).normalized();  // towards the camera
+  const double dplane = -1.0;                                               // n . p = d
+  cv::Mat1f depth(K.height, K.width);
+  cv::Mat1b valid(K.height, K.width, uint8_t(255));
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) depth(v, u) = static_cast<float>(dplane / n.dot(K.ray(u, v)));
+  valid(10, 10) = 0;
+  cv::Mat3f normals;
+  cv::Mat1b nv;
+  const int count = NormalMap::compute(depth, valid, K, normals, nv);
+  EXPECT_EQ(count, (K.width - 1) * (K.height - 1) - 3);  // (10,10) and the two pixels that need it
+  EXPECT_EQ(nv(10, 10), 0);
+  EXPECT_EQ(nv(10, 9), 0);
+  EXPECT_EQ(nv(9, 10), 0);
+  EXPECT_EQ(nv(K.height - 1, 5), 0);
+  EXPECT_EQ(nv(5, K.width - 1), 0);
+  for (int v = 0; v + 1 < K.height; ++v) {
+    for (int u = 0; u + 1 < K.width; ++u) {
+      if (!nv(v, u)) continue;
+      const cv::Vec3f m = normals(v, u);
+      EXPECT_NEAR(m[0], n.x(), 2e-4);
+      EXPECT_NEAR(m[1], n.y(), 2e-4);
+      EXPECT_NEAR(m[2], n.z(), 2e-4);
+    }
+  }
+  EXPECT_THROW(NormalMap::compute(depth, valid, CameraIntrinsics{}, normals, nv), InputError);
+  cv::Mat3b colour;
+  NormalMap::toColour(normals, colour);
+  EXPECT_EQ(colour(10, 10), cv::Vec3b(127, 127, 127));
+  EXPECT_EQ(colour(0, 0)[1], static_cast<uint8_t>((n.y() + 1) * 127.5));
+}
+
+TEST(Contours, FindsEnclosedRegionsIncludingBorderOnes) {
+  // Three flat-colour regions: two rectangles and the background, which touches the border.
+  cv::Mat3b img(240, 320, cv::Vec3b(127, 40, 40));
+  img(cv::Rect(40, 40, 120, 80)).setTo(cv::Vec3b(230, 127, 127));
+  img(cv::Rect(180, 120, 100, 90)).setTo(cv::Vec3b(20, 200, 127));
+  cv::Mat1b valid(240, 320, uint8_t(255));
+  ContourParams p;
+  ContourExtractor ex(p);
+  std::vector<ImageRegion> regions;
+  ex.extract(img, valid, regions);
+  ASSERT_EQ(regions.size(), 3u);
+  // Sorted by area: the background (whole image), then the two rectangles.
+  EXPECT_GT(regions[0].area_px, 0.8 * 320 * 240);
+  EXPECT_NEAR(regions[1].area_px, 120 * 80, 0.08 * 120 * 80);
+  EXPECT_NEAR(regions[2].area_px, 100 * 90, 0.08 * 100 * 90);
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_EQ(regions[i].polygon.size(), 4u);
+    EXPECT_EQ(regions[i].refined.size(), 4u);
+  }
+  EXPECT_EQ(ex.closingKernelFor({320, 240}), 7);
+  EXPECT_DOUBLE_EQ(ex.minAreaFor({320, 240}), 1250.0);
+}
+
+TEST(Contours, SmallRegionsAreDropped) {
+  cv::Mat3b img(240, 320, cv::Vec3b(127, 40, 40));
+  img(cv::Rect(40, 40, 30, 30)).setTo(cv::Vec3b(230, 127, 127));  // 900 px < 1250
+  cv::Mat1b valid(240, 320, uint8_t(255));
+  ContourExtractor ex(ContourParams{});
+  std::vector<ImageRegion> regions;
+  ex.extract(img, valid, regions);
+  EXPECT_EQ(regions.size(), 1u);  // only the background
+}
+
+TEST(Ransac, FitsPlaneWithOutliersAndRefusesTooMany) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.002f);
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  const Eigen::Vector3f n = Eigen::Vector3f(0.1f, -0.8f, -0.5f).normalized();
+  const float d = -0.9f;
+  auto make = [&](double outlier_frac) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < 5000; ++i) {
+      Eigen::Vector3f p(uni(rng), uni(rng), 0.0f);
+      p.z() = (d - n.x() * p.x() - n.y() * p.y()) / n.z();
+      p += n * noise(rng);
+      if (i < outlier_frac * 5000) p += n * (0.05f + 0.1f * std::abs(uni(rng)));
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  RansacParams rp;
+  const RansacPlaneFitter fitter(rp);
+  const PlaneFit ok = fitter.fit(make(0.03), 1);
+  ASSERT_TRUE(ok.ok) << ok.reason;
+  EXPECT_GT(ok.normal.dot(n.cast<double>()), std::cos(0.2 * M_PI / 180));
+  EXPECT_NEAR(ok.d, d, 0.001);
+  EXPECT_NEAR(ok.inlier_ratio, 0.97, 0.01);
+  EXPECT_NEAR(ok.rms, 0.002, 0.0005);
+  const PlaneFit bad = fitter.fit(make(0.2), 1);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_FALSE(fitter.fit(std::vector<Eigen::Vector3f>(10, Eigen::Vector3f(0, 0, 1)), 1).ok);
+}
+
+}  // namespace
+}  // namespace polygmap::perception

@@ -149,6 +149,8 @@ perception:
     refine_corners: true
     # drop a region whose own pixels cover less than this fraction of its contour area (it encloses others) [0, 1]
     min_region_fill: 0.8
+    # a region enclosing others or not on one plane yields up to this many connected single-plane parts [0, 16]
+    max_planes_per_region: 3
     # frame drawn on the edge image so regions at the image border close, px [0, 16]
     border: 1
   ransac:

@@ -23,6 +23,11 @@ struct ConfigOptions {
 };
 
 void addConfigCommand(CLI::App& app);
+/// `polygmap segment --depth FILE.png --camera camera.yaml [--pose ...] --out DIR` or `--dataset DIR`.
+void addSegmentCommand(CLI::App& app);
+/// `polygmap estimate --dataset DIR [--csv FILE] [--trajectory FILE] [--gt-treads]`: the state
+/// estimator over a recording; RMSE / jitter / drift of odom_base, odom_lidar, odom_fused.
+void addEstimateCommand(CLI::App& app);
 /// `polygmap plan --map MAP.json --from "x y z yaw" [--gait DS|SS] [--steps N] --out plan.json`.
 void addPlanCommand(CLI::App& app);
 /// `polygmap map --dataset DIR --out OUT`: perception + polygon map + footholds over a dataset.

@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
   CLI::App app{"polygmap: perceptive stair climbing for humanoid robots"};
   app.require_subcommand(1);
   apps::addConfigCommand(app);
+  apps::addSegmentCommand(app);
+  apps::addEstimateCommand(app);
   apps::addPlanCommand(app);
   apps::addMapCommand(app);
 #ifdef POLYGMAP_HAVE_SIM

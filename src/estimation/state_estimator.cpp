@@ -40,6 +40,11 @@ void StateEstimator::setInitialPose(const Pose& T) {
   aligned_ = true;
 }
 
+void StateEstimator::setLidarInBase(const Pose& T) {
+  if (!finite(T)) throw InputError("StateEstimator: LiDAR extrinsic is not finite");
+  T_base_lidar_ = T;
+}
+
 bool StateEstimator::addJoints(const JointSample& s) {
   if (!isValidTimestamp(s.t) || !s.q.allFinite() || !s.dq.allFinite()) {
     ++stats_.rejected_non_finite;

@@ -101,7 +101,9 @@ TEST_P(EstimationAccuracy, FusedBeatsLioInRmseAndJitterAndHoldsBaseHeight) {
     EXPECT_LE(r.ev.fused.jitter, r.ev.lidar.jitter / 5.0);
     // Base height <= 1 cm needs the treads' heights (the polygon map); with touchdown heights
     // alone the height follows the LIO's vertical drift (1 mm/sqrt(s)) and is only reported.
-    if (map) EXPECT_LE(r.max_base_height_error, 0.01);
+    if (map) {
+      EXPECT_LE(r.max_base_height_error, 0.01);
+    }
     EXPECT_EQ(r.stats.rejected(), 0);
     EXPECT_EQ(r.stats.lio_gated, 0);
   }

@@ -68,6 +68,8 @@ class StateEstimator {
 
   /// Sets ᵂT_base at the first IMU sample (call before feeding samples).
   void setInitialPose(const Pose& T_world_base);
+  /// Overrides the LiDAR mount ᴮT_lidar of the config (e.g. a dataset's calibration).
+  void setLidarInBase(const Pose& T_base_lidar);
   /// Tread heights for the fused channel's contacts at touchdown (see TreadHeightProvider; a
   /// height farther than `tread_height_gate` from the touchdown height is ignored).
   void setTreadHeightProvider(TreadHeightProvider provider) { tread_height_ = std::move(provider); }

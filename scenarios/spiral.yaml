@@ -1,9 +1,10 @@
-# A left-turning spiral staircase around a central column: 14 wedge treads of 22 deg.
+# A left-turning spiral staircase around a central column: 12 wedge treads of 22 deg (264 deg: a
+# full 14-step turn would curl back over the start area on the floor).
 # At the walking line (radius inner_radius + width / 2 = 0.7 m) each tread is 0.27 m deep.
 name: spiral
-description: 14-step spiral staircase turning left, 22 deg and 0.15 m per step
+description: 12-step spiral staircase turning left, 22 deg and 0.15 m per step
 scene:
-  steps: 14
+  steps: 12
   rise: 0.15
   spiral_angle_deg: 22.0
   inner_radius: 0.25

@@ -311,3 +311,63 @@ foothold:
   yaw_tolerance_deg: 0
   # move p* / p** to the middle of their eroded run along the heading true|false
   centre_along_heading: true
+
+planning:
+  # DS: double step (both feet on each tread, plan after a stable stance); SS: single step (alternate feet) {DS, SS}
+  gait: DS
+  # lateral foot offset y_b in b_f = [0, +-y_b, -z_t], m [0.05, 0.3]
+  y_b: 0.1
+  # z_t: torso (base) height above the lower sole, m [0.3, 1.2]
+  torso_height: 0.72
+  # discretisation Delta t: t_i = i Delta t, s [0.001, 0.1]
+  dt: 0.01
+  # t_lift: lift-off phase of a swing, s [0.05, 2]
+  t_lift: 0.3
+  # t_land: landing phase of a swing, s [0.05, 2]
+  t_land: 0.3
+  # double-support weight transfer after every step, s [0, 2]
+  t_transfer: 0.2
+  # DS: stable stance once both feet are on a tread, s [0, 5]
+  t_stance: 0.4
+  # descending steps: t_land multiplied by this (slower landing) [1, 4]
+  descend_land_factor: 1.5
+  # largest spacing of footsteps on a walkway (floor, landing), m [0.05, 0.6]
+  step_length: 0.25
+  # landing foot ahead of the stance foot, at most, m [0.1, 0.8]
+  max_step_length: 0.45
+  # lateral distance between the feet, at least, m [0, 0.5]
+  min_step_width: 0.12
+  # lateral distance between the feet, at most, m [0.1, 0.8]
+  max_step_width: 0.4
+  # highest step up (reach), m [0, 0.5]
+  max_step_up: 0.2
+  # deepest step down (reach), m [0, 0.5]
+  max_step_down: 0.2
+  # a sole that fits its tread keeps at least this to the tread edges, m [0, 0.1]
+  tread_margin: 0.01
+  # walkways: toe to the far edge and heel to the near edge, m [0, 0.2]
+  approach_margin: 0.02
+  # ascending a tread shorter than the sole: heel beyond its near edge, m [0, 0.15]
+  max_heel_overhang: 0.03
+  # descending a tread shorter than the sole: toe beyond its front edge, m [0, 0.15]
+  max_toe_overhang: 0.05
+  # height differences below this are level ground, m [0, 0.1]
+  level_tolerance: 0.02
+  # largest sideways torso-path adjustment resolving a foot overlap, m [0, 0.3]
+  max_overlap_shift: 0.08
+  # hip-to-ankle distance at most thigh + shank - this, m [0, 0.2]
+  reach_margin: 0.01
+  # default torso path: straight ahead this far, m [0.1, 100]
+  path_length: 6
+  # footsteps planned at most [1, 1000]
+  max_steps: 40
+  # swept swing-foot box to every stair edge (nosing included), at least, m [0, 0.2]
+  swing_clearance: 0.03
+  # swing-foot box height above the sole (toe cap, heel counter), m [0, 0.2]
+  box_height: 0.04
+  # swing apex at least this above the higher end of the swing, m [0, 0.2]
+  min_lift: 0.02
+  # swing apex at most this above the higher end (else no plan), m [0.02, 0.6]
+  max_lift: 0.3
+  # horizontal swing-foot speed limit (bounds the vertical lift delay), m/s [0.1, 10]
+  max_swing_speed: 2

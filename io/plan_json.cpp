@@ -112,6 +112,7 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
     const json& e = list[i];
     const std::string w = where + ": " + key + "[" + std::to_string(i) + "]";
     if (!e.is_object()) throw InputError(w + ": expected an object");
+    if (e.contains("confirmed") && e["confirmed"].is_boolean() && !e["confirmed"].get<bool>()) continue;  // tentative map polygon
     const json* verts = e.contains("vertices") ? &e["vertices"] : (e.contains("polygon") ? &e["polygon"] : nullptr);
     if (!verts || !verts->is_array()) throw InputError(w + ": missing \"vertices\" list");
     Polygon3 p;

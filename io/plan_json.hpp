@@ -16,7 +16,8 @@
 /// "clearance" (null when no edge is near), "torso_pose", "waypoints": [[t, x, y, z, yaw], ...]}]}.
 ///
 /// Polygon lists: {"polygons": [{"id", "vertices": [[x, y, z], ...], "normal": [..],
-/// "offset"}]} (normal/offset optional: fitted from the vertices); treads.json's
+/// "offset"}]} (normal/offset optional: fitted from the vertices; `polygmap map`'s map.json, whose
+/// polygons with "confirmed": false are skipped); treads.json's
 /// {"surfaces": [{"id", "polygon": [[x, y, z], ...]}]} is read as well.
 
 #include <string>

@@ -172,6 +172,39 @@ TEST(Planner, UpAcrossTheLandingAndDownWithEveryFootOnATread) {
   }
 }
 
+TEST(Planner, DescendingShortTreadsOverhangTheToe) {
+  // Down treads of 0.24 m (< 0.26 m sole + margins): the heel goes against the riser (1 cm), the
+  // toe overhangs the tread's front edge by 0.27 - 0.24 = 0.03 m (<= max_toe_overhang 0.05).
+  test::Stairs s;
+  s.steps = 2;
+  s.landing_depth = 0.8;
+  s.down_steps = 3;
+  s.down_run = 0.24;
+  const auto polys = test::stairPolygons(s);  // floor 1, tread 2, landing 3, down 4-5, floor_end 6
+  PlanningParams pp;
+  pp.path_length = 2.6;
+  const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17), {}, 200);
+  ASSERT_TRUE(p.ok) << p.message();
+  int overhanging = 0;
+  for (const auto& st : p.steps) {
+    if (st.footstep.tread_id == 4 || st.footstep.tread_id == 5) {
+      EXPECT_NEAR(st.toe_overhang, 0.03, 0.006) << st.index;
+      EXPECT_EQ(st.heel_overhang, 0.0);
+      EXPECT_TRUE(st.descending || st.footstep.position.z() == st.start.z());
+      ++overhanging;
+    } else {
+      EXPECT_EQ(st.toe_overhang, 0.0) << st.index;
+    }
+    EXPECT_GE(st.swing.min_clearance, pp.swing_clearance - 1e-9) << st.index;
+  }
+  EXPECT_EQ(overhanging, 4);  // DS: both feet on each of the two short treads
+  expectContinuousAndBounded(p);
+  // With a 2 cm limit the same treads are refused, with the reason.
+  pp.max_toe_overhang = 0.02;
+  const Plan q = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17), {}, 200);
+  EXPECT_EQ(q.message().rfind("no plan: tread too short: toe overhang 0.03", 0), 0u) << q.message();
+}
+
 TEST(Planner, StepTooHigh) {
   test::Stairs s;
   s.rise = 0.25;

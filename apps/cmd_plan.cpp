@@ -1,0 +1,78 @@
+// `polygmap plan`: footsteps and swing trajectories on a saved polygon map (offline).
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "io/plan_json.hpp"
+#include "polygmap/core/error.hpp"
+#include "polygmap/planning/footstep_planner.hpp"
+
+namespace polygmap::apps {
+
+namespace {
+
+struct PlanOptions {
+  ConfigOptions config;
+  std::string map, from, gait, out;
+  int steps = -1;
+};
+
+planning::TorsoPose parseFrom(const std::string& text) {
+  std::istringstream in(text);
+  double v[4];
+  for (double& x : v) {
+    if (!(in >> x)) throw InputError("--from: expected \"x y z yaw\" (m, m, m, rad), got '" + text + "'");
+  }
+  std::string rest;
+  if (in >> rest) throw InputError("--from: expected 4 numbers \"x y z yaw\", got '" + text + "'");
+  for (double x : v) {
+    if (!std::isfinite(x)) throw InputError("--from: non-finite value in '" + text + "'");
+  }
+  planning::TorsoPose t;
+  t.position = {v[0], v[1], v[2]};
+  t.yaw = v[3];
+  return t;
+}
+
+void printTable(const planning::Plan& plan) {
+  std::printf("%4s %-5s %8s %8s %7s %6s %7s %6s %9s %7s %7s\n", "step", "side", "x", "y", "z", "tread", "height", "lift",
+              "clearance", "t_lift", "t_down");
+  for (const auto& s : plan.steps) {
+    char clr[16];
+    if (s.swing.nearest_surface >= 0) std::snprintf(clr, sizeof clr, "%.3f", s.swing.min_clearance);
+    else std::snprintf(clr, sizeof clr, "-");
+    std::printf("%4d %-5s %8.3f %8.3f %7.3f %6d %7.3f %6.3f %9s %7.2f %7.2f\n", s.index + 1, toString(s.footstep.side),
+                s.footstep.position.x(), s.footstep.position.y(), s.footstep.position.z(), s.footstep.tread_id, s.step_height,
+                s.swing.lift, clr, s.footstep.t_liftoff, s.footstep.t_touchdown);
+  }
+}
+
+}  // namespace
+
+void addPlanCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("plan", "Plan footsteps and swing trajectories on a saved polygon map");
+  auto* o = new PlanOptions();  // lives as long as the app (the process)
+  o->config.addTo(*cmd);
+  cmd->add_option("--map", o->map, "map JSON: {\"polygons\": [{\"id\", \"vertices\": [[x, y, z], ...]}]} (polygmap map's map.json)")->required();
+  cmd->add_option("--from", o->from, "start torso pose \"x y z yaw\" in the map frame (m, m, m, rad)")->required();
+  cmd->add_option("--gait", o->gait, "DS (double step) or SS (single step); default: planning.gait")->check(CLI::IsMember({"DS", "SS"}));
+  cmd->add_option("--steps", o->steps, "footsteps at most; default: planning.max_steps")->check(CLI::Range(1, 1000));
+  cmd->add_option("--out", o->out, "plan JSON: {\"kuavo\": foot-pose targets, \"steps\": per-step list}")->required();
+  cmd->callback([o] {
+    Config cfg = o->config.load();
+    if (!o->gait.empty()) cfg.planning.gait = o->gait;
+    const planning::TorsoPose start = parseFrom(o->from);
+    const std::vector<Polygon3> polygons = readPolygonsJson(o->map);
+    const planning::FootstepPlanner planner(cfg.planning, cfg.robot);
+    const planning::Plan plan = planner.plan(polygons, start, {}, o->steps);
+    writePlanJson(plan, o->out);
+    std::printf("polygmap plan: %s gait, %zu polygons, from (%.3f, %.3f, %.3f, yaw %.3f)\n", cfg.planning.gait.c_str(),
+                polygons.size(), start.position.x(), start.position.y(), start.position.z(), start.yaw);
+    if (!plan.ok) throw InputError(plan.message() + " (written to " + o->out + ")");
+    printTable(plan);
+    std::printf("%zu steps, %.2f s; wrote %s\n", plan.steps.size(), plan.duration, o->out.c_str());
+  });
+}
+
+}  // namespace polygmap::apps

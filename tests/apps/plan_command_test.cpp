@@ -1,0 +1,102 @@
+// End-to-end tests of `polygmap plan` through the built binary: a map.json of the nosing stairs
+// in, a plan in both controller formats out, the per-step table, and "no plan" / bad input.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../planning/stair_polygons.hpp"
+#include "io/plan_json.hpp"
+
+using namespace polygmap;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Tmp {
+  fs::path dir;
+  Tmp() {
+    dir = fs::temp_directory_path() / ("polygmap_plancmd_" + std::to_string(::getpid()) + "_" +
+                                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Tmp() { fs::remove_all(dir); }
+  std::string operator/(const std::string& s) const { return (dir / s).string(); }
+};
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+Run run(const std::string& args, const Tmp& tmp) {
+  const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
+  const int st = std::system((std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'").c_str());
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), slurp(out), slurp(err)};
+}
+
+}  // namespace
+
+TEST(PlanCommand, PlansTheNosingStairsInBothFormats) {
+  Tmp tmp;
+  test::Stairs s;
+  s.steps = 5;
+  s.rise = 0.15;
+  s.nosing = 0.03;
+  writePolygonsJson(test::stairPolygons(s), tmp / "map.json");
+  for (const char* gait : {"SS", "DS"}) {
+    const Run r = run("plan --map '" + (tmp / "map.json") + "' --from '-0.8 0 0.72 0' --gait " + gait + " --steps 12 --out '" +
+                          (tmp / "plan.json") + "'",
+                      tmp);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("clearance"), std::string::npos) << r.out;  // the table header
+    EXPECT_NE(r.out.find("12 steps"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(slurp(tmp / "plan.json"));
+    ASSERT_TRUE(j["steps"]["ok"].get<bool>());
+    EXPECT_EQ(j["steps"]["gait"], gait);
+    ASSERT_EQ(j["steps"]["steps"].size(), 12u);
+    EXPECT_EQ(j["kuavo"]["timeTrajectory"].size(), j["kuavo"]["footIndexTrajectory"].size());
+    EXPECT_GE(j["kuavo"]["timeTrajectory"].size(), 12u);
+    for (const auto& st : j["steps"]["steps"]) {
+      if (!st["clearance"].is_null()) EXPECT_GE(st["clearance"].get<double>(), 0.03);
+    }
+  }
+}
+
+TEST(PlanCommand, NoPlanAndBadInput) {
+  Tmp tmp;
+  test::Stairs s;
+  s.rise = 0.25;
+  writePolygonsJson(test::stairPolygons(s), tmp / "high.json");
+  const Run high = run("plan --map '" + (tmp / "high.json") + "' --from '-0.17 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
+  EXPECT_EQ(high.code, 2);
+  EXPECT_NE(high.err.find("no plan: step too high (0.25 m > 0.20 m)"), std::string::npos) << high.err;
+  const auto j = nlohmann::json::parse(slurp(tmp / "p.json"));  // the reason is in the file too
+  EXPECT_FALSE(j["steps"]["ok"].get<bool>());
+
+  const Run from = run("plan --map '" + (tmp / "high.json") + "' --from '1 2 nan' --out '" + (tmp / "p.json") + "'", tmp);
+  EXPECT_EQ(from.code, 2);
+  EXPECT_NE(from.err.find("--from"), std::string::npos) << from.err;
+  const Run nomap = run("plan --map '" + (tmp / "none.json") + "' --from '0 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
+  EXPECT_EQ(nomap.code, 2);
+  EXPECT_NE(nomap.err.find("cannot open map file"), std::string::npos) << nomap.err;
+  std::ofstream(tmp / "empty.json") << R"({"polygons": []})";
+  const Run empty = run("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find("no plan: empty map"), std::string::npos) << empty.err;
+  const Run gait = run("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --gait XX --out '" + (tmp / "p.json") + "'", tmp);
+  EXPECT_EQ(gait.code, 2);
+}

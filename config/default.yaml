@@ -176,6 +176,8 @@ perception:
 estimation:
   # IMU steps longer than this are integrated as this long, s [0.0001, 1]
   max_imu_gap: 0.05
+  # map tread heights farther than this from the touchdown height are ignored, m [0, 1]
+  tread_height_gate: 0.04
   kf:
     # base position process noise, m/sqrt(s) [0, 1]
     base_position_noise: 0.01

@@ -66,8 +66,26 @@ static void BM_UrdfKinematics(benchmark::State& state) {
 }
 BENCHMARK(BM_UrdfKinematics);
 
+static void BM_AnalyticKinematics(benchmark::State& state) {
+  const AnalyticLegKinematics kin;
+  ContactKinematics k;
+  const LegJointVector q = standingJoints(), dq = LegJointVector::Constant(0.1);
+  for (auto _ : state) {
+    kin.contacts(q, dq, k);
+    benchmark::DoNotOptimize(k.position[0].data());
+  }
+}
+BENCHMARK(BM_AnalyticKinematics);
+
+// One IMU sample through the whole estimator (both channels), arg 0: analytic, 1: URDF kinematics.
 static void BM_EstimatorImuStep(benchmark::State& state) {
-  StateEstimator est(EstimationParams(), urdfKinematics());
+  std::shared_ptr<const LegKinematics> kin;
+  if (state.range(0) == 0) {
+    kin = std::make_shared<AnalyticLegKinematics>();
+  } else {
+    kin = urdfKinematics();
+  }
+  StateEstimator est(EstimationParams(), kin);
   est.setInitialPose(Pose::fromXYZYaw(0, 0, 0.8, 0));
   JointSample j;
   j.q = standingJoints();
@@ -79,6 +97,6 @@ static void BM_EstimatorImuStep(benchmark::State& state) {
     benchmark::DoNotOptimize(est.addImu(s));
   }
 }
-BENCHMARK(BM_EstimatorImuStep);
+BENCHMARK(BM_EstimatorImuStep)->Arg(0)->Arg(1);
 
 BENCHMARK_MAIN();

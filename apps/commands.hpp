@@ -25,6 +25,8 @@ struct ConfigOptions {
 void addConfigCommand(CLI::App& app);
 /// `polygmap segment --depth FILE.png --camera camera.yaml [--pose ...] --out DIR` or `--dataset DIR`.
 void addSegmentCommand(CLI::App& app);
+/// `polygmap segment --depth FILE.png --camera camera.yaml [--pose ...] --out DIR` or `--dataset DIR`.
+void addSegmentCommand(CLI::App& app);
 /// `polygmap estimate --dataset DIR [--csv FILE] [--trajectory FILE] [--gt-treads]`: the state
 /// estimator over a recording; RMSE / jitter / drift of odom_base, odom_lidar, odom_fused.
 void addEstimateCommand(CLI::App& app);

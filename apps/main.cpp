@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   apps::addConfigCommand(app);
   apps::addSegmentCommand(app);
+  apps::addSegmentCommand(app);
   apps::addEstimateCommand(app);
   apps::addPlanCommand(app);
   apps::addMapCommand(app);

@@ -1,0 +1,292 @@
+// `polygmap segment`: the perception stage on one depth PNG (polygons.json + overlay.png), or
+// over every frame of a dataset (per-frame time, polygon count, accuracy against ground truth).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apps/commands.hpp"
+#include "io/dataset.hpp"
+#include "polygmap/core/error.hpp"
+#include "polygmap/perception/plane_extractor.hpp"
+
+namespace polygmap::apps {
+
+namespace {
+
+struct SegmentOptions {
+  ConfigOptions config;
+  std::string depth, camera, pose, out, dataset;
+  int every = 1;
+};
+
+// Optical frame -> a level world frame (x forward, y left, z up) at the origin: the default
+// when no pose is given, so "up" is the camera's -y.
+Pose levelCamera() {
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return Pose(R, Eigen::Vector3d::Zero());
+}
+
+Pose parsePose(const std::string& s) {
+  std::istringstream is(s);
+  double v[7];
+  for (double& x : v) {
+    if (!(is >> x)) throw InputError("--pose \"" + s + "\": expected 7 numbers \"tx ty tz qx qy qz qw\"");
+  }
+  std::string rest;
+  if (is >> rest) throw InputError("--pose \"" + s + "\": expected exactly 7 numbers");
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (!(std::abs(q.norm() - 1.0) < 1e-3)) throw InputError("--pose: quaternion (qx qy qz qw) must have unit norm");
+  return Pose(q, Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+std::optional<Pose> poseAt(const std::vector<StampedPose>& v, Timestamp t, double max_gap = 0.1) {
+  if (v.empty()) return std::nullopt;
+  auto it = std::lower_bound(v.begin(), v.end(), t, [](const StampedPose& s, Timestamp x) { return s.t < x; });
+  if (it == v.begin()) return t >= it->t - max_gap ? std::optional<Pose>(it->pose) : std::nullopt;
+  if (it == v.end()) return t <= v.back().t + max_gap ? std::optional<Pose>(v.back().pose) : std::nullopt;
+  const auto& a = *(it - 1);
+  const auto& b = *it;
+  if (b.t - a.t > 2 * max_gap) return std::nullopt;
+  return interpolate(a.pose, b.pose, (t - a.t) / std::max(1e-12, b.t - a.t));
+}
+
+perception::PerceptionParams paramsFor(const Config& cfg, const io::DatasetCamera& cam) {
+  perception::PerceptionParams p = cfg.perception;
+  if (cam.min_range > 0) p.validity.min_range = cam.min_range;
+  if (cam.max_range > 0) p.validity.max_range = cam.max_range;
+  return p;
+}
+
+nlohmann::json resultJson(const perception::PerceptionResult& r) {
+  nlohmann::json polys = nlohmann::json::array();
+  for (size_t i = 0; i < r.polygons.size(); ++i) {
+    const Polygon3& P = r.polygons[i];
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& p : P.vertices) v.push_back({p.x(), p.y(), p.z()});
+    polys.push_back({{"id", static_cast<int>(i)},
+                     {"vertices", v},
+                     {"normal", {P.normal.x(), P.normal.y(), P.normal.z()}},
+                     {"offset", P.offset},
+                     {"area", P.area},
+                     {"inlier_ratio", P.inlier_ratio},
+                     {"rms_residual", P.rms_residual},
+                     {"stamp", P.stamp}});
+  }
+  nlohmann::json regions = nlohmann::json::array();
+  for (const auto& reg : r.regions) {
+    nlohmann::json px = nlohmann::json::array();
+    for (const auto& p : reg.polygon_px) px.push_back({p.x, p.y});
+    regions.push_back({{"polygon_px", px}, {"area_px", reg.area_px}, {"status", reg.status}, {"polygon", reg.polygon_index}});
+  }
+  const auto& t = r.timings;
+  return {{"polygons", polys},
+          {"regions", regions},
+          {"valid_pixels", r.valid_pixels},
+          {"timings_ms",
+           {{"validity", t.validity}, {"diffusion", t.diffusion}, {"normals", t.normals}, {"contours", t.contours},
+            {"planes", t.planes}, {"world", t.world}, {"total", t.total}}}};
+}
+
+// Normal image (upsampled) with every region's polygon: kept ones green and numbered, dropped
+// ones red; invalid depth black.
+cv::Mat overlay(const perception::PlaneExtractor& ex, const DepthImage& depth, const perception::PerceptionResult& r) {
+  cv::Mat img;
+  cv::resize(ex.normalColour(), img, cv::Size(depth.width(), depth.height()), 0, 0, cv::INTER_NEAREST);
+  const auto& v = ex.params().validity;
+  for (int y = 0; y < depth.height(); ++y) {
+    for (int x = 0; x < depth.width(); ++x) {
+      if (!DepthImage::isValid(depth.depth(y, x), static_cast<float>(v.min_range), static_cast<float>(v.max_range))) {
+        img.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+      }
+    }
+  }
+  cv::Mat fill = img.clone();
+  for (const auto& reg : r.regions) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : reg.polygon_px) pts.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    if (pts.size() < 3) continue;
+    if (reg.kept) cv::fillPoly(fill, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(0, 200, 0));
+  }
+  cv::addWeighted(img, 0.6, fill, 0.4, 0.0, img);
+  for (const auto& reg : r.regions) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : reg.polygon_px) pts.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    if (pts.size() < 3) continue;
+    cv::polylines(img, std::vector<std::vector<cv::Point>>{pts}, true, reg.kept ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255),
+                  reg.kept ? 2 : 1, cv::LINE_AA);
+    if (reg.kept) {
+      cv::Point2f c(0, 0);
+      for (const auto& p : reg.polygon_px) c += p;
+      c *= 1.0f / static_cast<float>(reg.polygon_px.size());
+      const Polygon3& P = r.polygons[reg.polygon_index];
+      char label[64];
+      std::snprintf(label, sizeof label, "#%d z=%.3f", reg.polygon_index, P.meanHeight());
+      cv::putText(img, label, c, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    }
+  }
+  return img;
+}
+
+DepthImage readDepthPng(const std::string& path, const io::DatasetCamera& cam) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (raw.empty()) throw InputError(path + ": cannot read the image (not a PNG/decodable image?)");
+  if (raw.type() != CV_16UC1) {
+    throw InputError(path + ": depth must be a 16-bit single-channel PNG (got " + std::to_string(raw.elemSize1() * 8) +
+                     "-bit, " + std::to_string(raw.channels()) + " channel(s))");
+  }
+  if (raw.cols != cam.intrinsics.width || raw.rows != cam.intrinsics.height) {
+    throw InputError(path + ": image is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+                     " but the camera is " + std::to_string(cam.intrinsics.width) + "x" + std::to_string(cam.intrinsics.height));
+  }
+  return DepthImage::fromRaw16(raw, 1.0 / cam.depth_scale);
+}
+
+void segmentOne(const SegmentOptions& o) {
+  if (o.camera.empty()) throw InputError("segment: --depth needs --camera camera.yaml");
+  if (o.out.empty()) throw InputError("segment: --depth needs --out DIR");
+  const Config cfg = o.config.load();
+  const io::DatasetCamera cam = io::readCameraYaml(o.camera);
+  const DepthImage depth = readDepthPng(o.depth, cam);
+  const Pose T = o.pose.empty() ? levelCamera() : parsePose(o.pose);
+  perception::PlaneExtractor ex(paramsFor(cfg, cam), cam.intrinsics);
+  const perception::PerceptionResult r = ex.extract(depth, T);
+  if (!r.reason.empty()) throw InputError(o.depth + ": " + r.reason);
+  std::filesystem::create_directories(o.out);
+  std::ofstream(o.out + "/polygons.json") << resultJson(r).dump(2) << "\n";
+  if (!cv::imwrite(o.out + "/overlay.png", overlay(ex, depth, r))) throw InputError(o.out + "/overlay.png: cannot write");
+  std::printf("%zu polygons (%zu regions) in %.2f ms -> %s/polygons.json, overlay.png\n", r.polygons.size(),
+              r.regions.size(), r.timings.total, o.out.c_str());
+  for (const auto& P : r.polygons) {
+    std::printf("  area %.3f m2  height %.3f m  normal (%.3f %.3f %.3f)  inliers %.3f  rms %.1f mm\n", P.area,
+                P.meanHeight(), P.normal.x(), P.normal.y(), P.normal.z(), P.inlier_ratio, P.rms_residual * 1e3);
+  }
+}
+
+// Accuracy of one frame against treads.json: each polygon is matched to the surface with the
+// nearest height whose xy polygon contains its centroid.
+struct Accuracy {
+  int polygons = 0, matched = 0, false_pos = 0;
+  std::vector<double> height_err, normal_err_deg;
+  std::vector<int> detected_ids;
+};
+
+Accuracy evaluate(const std::vector<Surface>& surfaces, const std::vector<Polygon3>& polys) {
+  Accuracy a;
+  for (const auto& P : polys) {
+    ++a.polygons;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& v : P.vertices) c += v;
+    c /= static_cast<double>(P.vertices.size());
+    const Surface* best = nullptr;
+    double best_err = 1e9;
+    for (const auto& s : surfaces) {
+      std::vector<Eigen::Vector2d> xy;
+      for (const auto& v : s.polygon.vertices) xy.push_back(v.head<2>());
+      if (!pointInPolygon(xy, c.head<2>())) continue;
+      const double e = std::abs(P.heightAt(c.x(), c.y()) - s.height);
+      if (e < best_err) best_err = e, best = &s;
+    }
+    if (!best || best_err > 0.005) {
+      ++a.false_pos;
+      continue;
+    }
+    ++a.matched;
+    a.height_err.push_back(best_err);
+    a.normal_err_deg.push_back(std::acos(std::clamp(P.normal.z(), -1.0, 1.0)) * 180.0 / M_PI);
+    a.detected_ids.push_back(best->id);
+  }
+  return a;
+}
+
+void segmentDataset(const SegmentOptions& o) {
+  const Config cfg = o.config.load();
+  const io::Dataset ds = io::readDataset(o.dataset);
+  if (ds.frames.empty()) throw InputError(o.dataset + ": no depth frames");
+  perception::PlaneExtractor ex(paramsFor(cfg, ds.camera), ds.camera.intrinsics);
+  const bool have_gt = !ds.camera_groundtruth.empty();
+  if (!have_gt) std::fprintf(stderr, "%s: no groundtruth.txt: level camera pose, no accuracy figures\n", o.dataset.c_str());
+  std::vector<double> times, herr, nerr;
+  int n_frames = 0, polygons = 0, false_pos = 0, matched = 0;
+  perception::PerceptionResult r;
+  nlohmann::json frames = nlohmann::json::array();
+  const size_t N = ds.frames.size();
+  for (size_t i = 0; i < N; i += static_cast<size_t>(std::max(1, o.every))) {
+    const Timestamp t = ds.frames[i].t;
+    const std::optional<Pose> T = have_gt ? poseAt(ds.camera_groundtruth, t) : std::optional<Pose>(levelCamera());
+    if (!T) continue;
+    DepthImage depth = ds.depth(i);
+    depth.stamp = t;
+    ex.extract(depth, *T, r);
+    ++n_frames;
+    times.push_back(r.timings.total);
+    polygons += static_cast<int>(r.polygons.size());
+    std::string acc;
+    if (have_gt && !ds.surfaces.empty()) {
+      const Accuracy a = evaluate(ds.surfaces, r.polygons);
+      false_pos += a.false_pos;
+      matched += a.matched;
+      herr.insert(herr.end(), a.height_err.begin(), a.height_err.end());
+      nerr.insert(nerr.end(), a.normal_err_deg.begin(), a.normal_err_deg.end());
+      char buf[96];
+      std::snprintf(buf, sizeof buf, " matched %d false %d", a.matched, a.false_pos);
+      acc = buf;
+    }
+    const int bar = static_cast<int>(30.0 * (i + 1) / N);
+    std::fprintf(stderr, "\r[%-30s] %zu/%zu", std::string(bar, '#').c_str(), i + 1, N);
+    std::printf("\nframe %zu t=%.3f: %.2f ms, %zu polygons%s%s%s", i, t, r.timings.total, r.polygons.size(), acc.c_str(),
+                r.reason.empty() ? "" : ", ", r.reason.c_str());
+    frames.push_back({{"frame", i}, {"t", t}, {"ms", r.timings.total}, {"polygons", r.polygons.size()}, {"reason", r.reason}});
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("\n");
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double tmax = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
+  std::printf("%d frames: median %.2f ms, max %.2f ms, %d polygons\n", n_frames, median(times), tmax, polygons);
+  if (!herr.empty() || false_pos > 0) {
+    const double hmax = herr.empty() ? 0.0 : *std::max_element(herr.begin(), herr.end());
+    const double nmax = nerr.empty() ? 0.0 : *std::max_element(nerr.begin(), nerr.end());
+    std::printf("accuracy: %d matched, %d not on a walkable surface (precision %.1f%%), height error median %.2f mm max %.2f mm, "
+                "normal error max %.2f deg\n",
+                matched, false_pos, polygons ? 100.0 * matched / polygons : 100.0, 1e3 * median(herr), 1e3 * hmax, nmax);
+    std::printf("(recall and boundary Hausdorff need per-tread visibility: see tests/perception for those figures)\n");
+  }
+  if (!o.out.empty()) {
+    std::filesystem::create_directories(o.out);
+    std::ofstream(o.out + "/segment.json") << nlohmann::json{{"frames", frames}}.dump(2) << "\n";
+  }
+}
+
+}  // namespace
+
+void addSegmentCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("segment", "Perception: depth frame(s) -> world-frame stair polygons");
+  auto* o = new SegmentOptions();  // lives as long as the app (the process)
+  o->config.addTo(*cmd);
+  auto* depth = cmd->add_option("--depth", o->depth, "16-bit depth PNG (units: camera.yaml depth_scale per metre)");
+  cmd->add_option("--camera", o->camera, "camera.yaml (intrinsics, depth_scale; a dataset's format)");
+  cmd->add_option("--pose", o->pose, "camera optical frame pose in the world \"tx ty tz qx qy qz qw\" (default: level camera at the origin)");
+  cmd->add_option("--out", o->out, "output folder: polygons.json and overlay.png (--dataset: segment.json)");
+  auto* dataset = cmd->add_option("--dataset", o->dataset, "run every frame of a dataset folder");
+  cmd->add_option("--every", o->every, "--dataset: use every N-th frame")->check(CLI::PositiveNumber);
+  depth->excludes(dataset);
+  cmd->callback([o] {
+    if (!o->dataset.empty()) return segmentDataset(*o);
+    if (o->depth.empty()) throw InputError("segment: give --depth FILE.png --camera camera.yaml --out DIR, or --dataset DIR");
+    segmentOne(*o);
+  });
+}
+
+}  // namespace polygmap::apps

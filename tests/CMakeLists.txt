@@ -32,3 +32,13 @@ foreach(src ${POLYGMAP_TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
 endforeach()
+
+# The perception libFuzzer target (clang, ASan + UBSan), run briefly: off by default because it
+# compiles the perception and core sources once more with clang.
+option(POLYGMAP_FUZZ "Add a ctest entry that builds and runs the perception fuzzer for POLYGMAP_FUZZ_SECONDS (needs clang++)" OFF)
+set(POLYGMAP_FUZZ_SECONDS 20 CACHE STRING "Run time of the perception fuzzer test, s")
+if(POLYGMAP_FUZZ)
+  add_test(NAME perception_fuzz
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/perception/fuzz/run_fuzzer.sh ${CMAKE_BINARY_DIR}/fuzz ${POLYGMAP_FUZZ_SECONDS})
+  set_tests_properties(perception_fuzz PROPERTIES LABELS "perception;fuzz" TIMEOUT 1800)
+endif()

@@ -100,8 +100,10 @@ int runMap(const MapOptions& o) {
   const foothold::FootholdGenerator footholds(cfg.foothold, cfg.robot.foot);
   const HumanoidKinematics kin(cfg.robot);
   nlohmann::json fh = nlohmann::json::array();
-  int frames = 0, perceived = 0, fh_runs = 0, fh_found = 0, fh_checked = 0, fh_unsafe = 0;
-  double fh_min_margin = std::numeric_limits<double>::infinity();
+  int frames = 0, perceived = 0, fh_runs = 0, fh_found = 0;
+  // [0]: p*, [1]: p**
+  int fh_checked[2] = {0, 0}, fh_unsafe[2] = {0, 0};
+  double fh_min_margin[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   size_t joint_i = 0;
   for (size_t i = 0; i < ds.frames.size(); i += static_cast<size_t>(std::max(1, o.every))) {
     const Timestamp t = ds.frames[i].t;
@@ -138,6 +140,9 @@ int runMap(const MapOptions& o) {
     if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
     while (joint_i + 1 < ds.joints.size() && ds.joints[joint_i + 1].t <= t) ++joint_i;
     const auto& q = ds.joints[joint_i].q;
+    // The map removed this frame's height drift from the polygons: express the base (and so the
+    // soles) in the map's frame too.
+    T_wb->translation.z() -= map.totals().drift;
     const Pose left = *T_wb * kin.soleInBase(Side::Left, q.head<6>());
     const Pose right = *T_wb * kin.soleInBase(Side::Right, q.tail<6>());
     const auto res = footholds.generate(map.polygons(), *T_wb, left, right);
@@ -145,6 +150,7 @@ int runMap(const MapOptions& o) {
     nlohmann::json j{{"t", t}, {"found", res.found()}, {"reason", res.reason}, {"z_foot", res.z_foot},
                      {"theta_rel", res.theta_rel}};
     auto cand = [&](const char* name, const std::optional<foothold::FootholdCandidate>& c) {
+      const int w = std::string(name) == "primary" ? 0 : 1;
       if (!c) return;
       nlohmann::json cj{{"position", toJson(c->position)}, {"yaw", c->yaw}, {"edge_distance", c->edge_distance},
                         {"foot_margin", c->foot_margin}};
@@ -152,9 +158,9 @@ int runMap(const MapOptions& o) {
         const auto [id, m] = footMargin(ds.surfaces, *c, cfg.robot.foot);
         cj["true_surface"] = id;
         cj["true_margin"] = m;
-        ++fh_checked;
-        fh_min_margin = std::min(fh_min_margin, m);
-        if (m < 0.01) ++fh_unsafe;
+        ++fh_checked[w];
+        fh_min_margin[w] = std::min(fh_min_margin[w], m);
+        if (m < 0.01) ++fh_unsafe[w];
       }
       j[name] = cj;
     };
@@ -235,9 +241,11 @@ int runMap(const MapOptions& o) {
     mj["evaluation"] = {{"surfaces", ev}, {"missed", missed}, {"duplicated", duplicated}, {"spurious", spurious},
                         {"worst_height_error", worst_dz}, {"worst_iou", worst_iou}};
   }
-  std::printf("footholds: %d runs, %d with p*; %d candidates checked on the true treads, %d with < 1 cm to spare, "
-              "min margin %.1f mm\n",
-              fh_runs, fh_found, fh_checked, fh_unsafe, fh_checked ? 1000 * fh_min_margin : 0.0);
+  std::printf("footholds: %d runs, %d with p*\n", fh_runs, fh_found);
+  for (int w = 0; w < 2; ++w) {
+    std::printf("  %s: %d checked on the true treads, %d with < 1 cm to spare, min margin %.1f mm\n", w ? "p**" : "p* ",
+                fh_checked[w], fh_unsafe[w], fh_checked[w] ? 1000 * fh_min_margin[w] : 0.0);
+  }
   std::ofstream(o.out + "/map.json") << mj.dump(1) << "\n";
   std::ofstream(o.out + "/footholds.json") << nlohmann::json{{"footholds", fh}}.dump(1) << "\n";
   return 0;

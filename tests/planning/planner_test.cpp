@@ -1,7 +1,6 @@
 // Footstep planner on hand-built stair maps: timing of DS and SS, up / landing / down with every
 // foot on a tread, continuity and velocity bounds, reach limits and bad input.
 #include <cmath>
-#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -19,16 +18,6 @@ TorsoPose startAt(double x, double y = 0.0, double yaw = 0.0) {
   t.position = {x, y, 0.72};
   t.yaw = yaw;
   return t;
-}
-
-void dump(const Plan& p) {
-  std::printf("%s  steps %zu  duration %.2f\n", p.message().c_str(), p.steps.size(), p.duration);
-  for (const auto& s : p.steps) {
-    std::printf("%2d %-5s x %.3f y %.3f z %.3f tread %d lift %.3f rho %.2f clr %.3f t %.2f-%.2f L %.3f toe %.3f heel %.3f\n", s.index,
-                toString(s.footstep.side), s.footstep.position.x(), s.footstep.position.y(), s.footstep.position.z(),
-                s.footstep.tread_id, s.swing.lift, s.swing.rho, s.swing.min_clearance, s.footstep.t_liftoff, s.footstep.t_touchdown,
-                s.step_length, s.toe_overhang, s.heel_overhang);
-  }
 }
 
 }  // namespace
@@ -176,18 +165,18 @@ TEST(Planner, DescendingShortTreadsOverhangTheToe) {
   // Down treads of 0.24 m (< 0.26 m sole + margins): the heel goes against the riser (1 cm), the
   // toe overhangs the tread's front edge by 0.27 - 0.24 = 0.03 m (<= max_toe_overhang 0.05).
   test::Stairs s;
-  s.steps = 2;
+  s.steps = 3;
   s.landing_depth = 0.8;
   s.down_steps = 3;
   s.down_run = 0.24;
-  const auto polys = test::stairPolygons(s);  // floor 1, tread 2, landing 3, down 4-5, floor_end 6
+  const auto polys = test::stairPolygons(s);  // floor 1, treads 2-3, landing 4, down 5-6, floor_end 7
   PlanningParams pp;
   pp.path_length = 2.6;
   const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17), {}, 200);
   ASSERT_TRUE(p.ok) << p.message();
   int overhanging = 0;
   for (const auto& st : p.steps) {
-    if (st.footstep.tread_id == 4 || st.footstep.tread_id == 5) {
+    if (st.footstep.tread_id == 5 || st.footstep.tread_id == 6) {
       EXPECT_NEAR(st.toe_overhang, 0.03, 0.006) << st.index;
       EXPECT_EQ(st.heel_overhang, 0.0);
       EXPECT_TRUE(st.descending || st.footstep.position.z() == st.start.z());
@@ -313,22 +302,4 @@ TEST(Planner, TurningLeftLeadsWithTheLeftLeg) {
   ASSERT_TRUE(p.ok) << p.message();
   EXPECT_EQ(p.steps[0].footstep.side, Side::Left);
   EXPECT_GT(p.steps[0].footstep.yaw, 0.0);
-}
-
-TEST(Planner, DISABLED_Debug) {
-  test::Stairs s;
-  s.steps = 4;
-  s.landing_depth = 1.0;
-  s.down_steps = 4;
-  s.nosing = 0.0;
-  const auto polys = test::stairPolygons(s);
-  for (const auto& p : polys) std::printf("poly %d x %.3f..%.3f z %.2f\n", p.id, p.vertices[0].x(), p.vertices[1].x(), p.vertices[0].z());
-  for (const char* g : {"DS", "SS"}) {
-    PlanningParams pp;
-    pp.gait = g;
-    pp.path_length = 4.0;
-    FootstepPlanner planner(pp, HumanoidDimensions());
-    const Plan p = planner.plan(polys, startAt(-0.8), {}, 28);
-    dump(p);
-  }
 }

@@ -53,30 +53,26 @@ int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, floa
   for (int v = 0; v < H; ++v) {
     float* o = out.ptr<float>(v);
     uint8_t* ov = out_valid.ptr<uint8_t>(v);
-    if (f == 2) {  // the default: branch-free 2x2 blocks
+    if (f == 2) {  // the default: 2x2 blocks
       const float* r0 = depth.ptr<float>(2 * v);
       const float* r1 = depth.ptr<float>(2 * v + 1);
       for (int u = 0; u < W; ++u) {
-        const float z[4] = {r0[2 * u], r0[2 * u + 1], r1[2 * u], r1[2 * u + 1]};
-        bool ok[4];
-        float zmin = INFINITY;
-        int count = 0;
-        for (int i = 0; i < 4; ++i) {
-          ok[i] = z[i] >= lo && z[i] <= hi;  // false for NaN
-          zmin = ok[i] && z[i] < zmin ? z[i] : zmin;
-          count += ok[i];
-        }
-        float sum = 0.0f;
-        int m = 0;
-        for (int i = 0; i < 4; ++i) {
-          const bool use = ok[i] && z[i] - zmin <= max_spread;
-          sum += use ? z[i] : 0.0f;
-          m += use;
-        }
+        const float a = r0[2 * u], b = r0[2 * u + 1], c = r1[2 * u], d = r1[2 * u + 1];
+        const bool oa = a >= lo && a <= hi, ob = b >= lo && b <= hi, oc = c >= lo && c <= hi, od = d >= lo && d <= hi;
+        const int count = oa + ob + oc + od;
         n_valid_in += count;
-        const bool valid = count >= need;
-        o[u] = valid ? sum / static_cast<float>(m) : 0.0f;
-        ov[u] = valid ? 255 : 0;
+        if (count < need) {
+          o[u] = 0.0f;
+          ov[u] = 0;
+          continue;
+        }
+        const float big = 1e30f;
+        const float zmin = std::min(std::min(oa ? a : big, ob ? b : big), std::min(oc ? c : big, od ? d : big));
+        const float lim = zmin + max_spread;
+        const bool ua = oa && a <= lim, ub = ob && b <= lim, uc = oc && c <= lim, ud = od && d <= lim;
+        const float sum = (ua ? a : 0.0f) + (ub ? b : 0.0f) + (uc ? c : 0.0f) + (ud ? d : 0.0f);
+        o[u] = sum / static_cast<float>(ua + ub + uc + ud);
+        ov[u] = 255;
       }
       continue;
     }

@@ -39,7 +39,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   DepthImage img;
   if (mode & 8) {  // the bytes as an image file
-    const cv::Mat raw = cv::imdecode(std::vector<uint8_t>(data, data + size), cv::IMREAD_UNCHANGED);
+    if (size == 0) return 0;  // cv::imdecode asserts on an empty buffer
+    cv::Mat raw;
+    try {
+      raw = cv::imdecode(std::vector<uint8_t>(data, data + size), cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+      return 0;  // OpenCV's decoder refusing corrupt data is not a perception finding
+    }
     if (raw.empty() || raw.cols > 256 || raw.rows > 256) return 0;
     try {
       img = DepthImage::fromRaw16(raw, 0.001);

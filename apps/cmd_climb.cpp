@@ -1,0 +1,315 @@
+// `polygmap climb`: the simulated closed-loop climb on the robot's own perception (issue 7).
+// `polygmap suite`: randomised staircases, each run a child `polygmap climb` process.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "io/plan_json.hpp"
+#include "polygmap/core/error.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/scenario.hpp"
+
+namespace fs = std::filesystem;
+
+namespace polygmap::apps {
+namespace {
+
+struct ClimbCmd {
+  std::string scenario = "stairs_10";
+  std::string gait;  // empty: the config's planning.gait
+  std::string out;
+  std::vector<std::string> config_files;
+  bool quiet = false;
+};
+
+Config loadClimbConfig(const sim::Scenario& sc, const std::vector<std::string>& files) {
+  Config cfg = sim::scenarioConfig(sc, loadConfig({defaultConfigPath()}));
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    if (!in) throw InputError(f + ": cannot open config file");
+    YAML::Node root;
+    try {
+      root = YAML::Load(in);
+    } catch (const YAML::Exception& e) {
+      throw InputError(f + ": invalid YAML: " + e.msg);
+    }
+    applyConfigYaml(cfg, root, f);
+  }
+  return cfg;
+}
+
+void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::Scenario& sc, const Config& cfg,
+                  const std::string& gait) {
+  fs::create_directories(dir);
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["scenario_path"] = sc.path;
+  j["gait"] = gait;
+  j["success"] = r.success;
+  j["safe_stop"] = r.safe_stop;
+  j["reason"] = r.reason;
+  j["table1"] = {{"T_s", r.sim_time}, {"steps", r.steps}, {"perception_fps", r.perception_hz}, {"e_m_mm", r.e_m * 1e3}};
+  j["metrics"] = {{"sim_time_s", r.sim_time},
+                  {"wall_time_s", r.wall_time},
+                  {"realtime_factor", r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0},
+                  {"steps", r.steps},
+                  {"plans", r.plans},
+                  {"frames", r.frames},
+                  {"frames_processed", r.frames_processed},
+                  {"perception_hz_sim", r.perception_hz},
+                  {"perception_fps_wall", r.perception_fps},
+                  {"e_m_mm", r.e_m * 1e3},
+                  {"max_height_error_mm", r.max_height_error * 1e3},
+                  {"min_support", r.min_support},
+                  {"max_penetration_mm", r.max_penetration * 1e3},
+                  {"goal_surface", r.goal_surface},
+                  {"refused_out_of_order", r.pipeline_stats.refused_out_of_order},
+                  {"frames_no_pose", r.pipeline_stats.frames_no_pose}};
+  j["settings"] = {{"seed", cfg.sim.seed},
+                   {"camera", {{"width", cfg.sim.camera.intrinsics.width}, {"height", cfg.sim.camera.intrinsics.height}, {"rate_hz", cfg.sim.camera.rate_hz}}},
+                   {"landing_sigma", cfg.loop.landing_sigma},
+                   {"landing_bias", {cfg.loop.landing_bias_x, cfg.loop.landing_bias_y}}};
+  j["config"] = dumpConfig(cfg);
+  std::ofstream(dir + "/run.json") << j.dump(2) << "\n";
+
+  std::ofstream st(dir + "/steps.csv");
+  st << "index,plan,side,t_liftoff,t_touchdown,planned_x,planned_y,planned_z,planned_yaw,executed_x,executed_y,executed_z,"
+        "executed_yaw,error_mm,support,surface_id,planned_height,true_height,max_penetration_mm,apex_z,failure\n";
+  for (const auto& s : r.step_records) {
+    char b[1024];
+    std::snprintf(b, sizeof b, "%d,%d,%s,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%d,%.5f,%.5f,%.3f,%.4f,\"%s\"\n",
+                  s.index, s.plan, toString(s.side), s.t_liftoff, s.t_touchdown, s.planned.x(), s.planned.y(), s.planned.z(),
+                  s.planned_yaw, s.executed.x(), s.executed.y(), s.executed.z(), s.executed_yaw, s.error * 1e3, s.support,
+                  s.surface_id, s.planned_height, s.true_height, s.max_penetration * 1e3, s.apex, s.failure.c_str());
+    st << b;
+  }
+  std::ofstream tr(dir + "/trajectories.csv");
+  tr << "t";
+  for (const char* n : {"true_base", "planned_base", "true_left", "true_right", "planned_left", "planned_right", "odom_base",
+                        "odom_lidar", "odom_fused"}) {
+    tr << "," << n << "_x," << n << "_y," << n << "_z," << n << "_yaw";
+  }
+  tr << "\n";
+  for (const auto& row : r.trajectory) {
+    tr << row.t;
+    for (const Pose* p : {&row.true_base, &row.planned_base, &row.true_sole[0], &row.true_sole[1], &row.planned_sole[0],
+                          &row.planned_sole[1], &row.odom_base, &row.odom_lidar, &row.odom_fused}) {
+      char b[128];
+      std::snprintf(b, sizeof b, ",%.5f,%.5f,%.5f,%.5f", p->translation.x(), p->translation.y(), p->translation.z(), p->yaw());
+      tr << b;
+    }
+    tr << "\n";
+  }
+  writePolygonsJson(r.final_map, dir + "/map.json");
+}
+
+int climb(const ClimbCmd& o) {
+  const sim::Scenario sc = sim::loadScenario(o.scenario, scenarioDir());
+  Config cfg = loadClimbConfig(sc, o.config_files);
+  const std::string gait = o.gait.empty() ? cfg.planning.gait : o.gait;
+  if (gait != "DS" && gait != "SS") throw InputError("--gait: must be DS or SS, not '" + gait + "'");
+  cfg.planning.gait = gait;
+  const sim::Scene scene = sim::buildScene(sc);
+  sim::ClimbOptions opt;
+  opt.gait = gait;
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (!o.quiet) {
+    std::fprintf(stderr, "polygmap climb: scenario %s (%s), gait %s, camera %dx%d at %.0f Hz\n", sc.name.c_str(),
+                 sc.description.c_str(), gait.c_str(), cfg.sim.camera.intrinsics.width, cfg.sim.camera.intrinsics.height,
+                 cfg.sim.camera.rate_hz);
+    opt.progress = [tty](const sim::ClimbProgress& p) {
+      std::fprintf(stderr, "%sstep %d/%d  t %.1f s  perception %.1f Hz  wall %.1f s%s", tty ? "\r" : "", p.step,
+                   p.steps_planned, p.t, p.perception_hz, p.wall, tty ? "   " : "\n");
+      std::fflush(stderr);
+    };
+  }
+  const sim::ClimbResult r = sim::runClimb(scene, Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw), cfg, opt);
+  if (!o.quiet && tty) std::fprintf(stderr, "\n");
+  std::printf("Table I  %-12s %-3s | T (s) %6.1f | steps %3d | perception FPS %5.1f | e_m (mm) %5.1f\n", sc.name.c_str(),
+              gait.c_str(), r.sim_time, r.steps, r.perception_hz, r.e_m * 1e3);
+  std::printf("%s: %s (simulated %.1f s in %.1f s wall, %.2fx real time; perception %.0f FPS wall)\n",
+              r.success ? "SUCCESS" : "FAILURE", r.reason.c_str(), r.sim_time, r.wall_time,
+              r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.perception_fps);
+  if (!o.out.empty()) writeOutputs(o.out, r, sc, cfg, gait);
+  return r.success ? 0 : 1;
+}
+
+// --- suite ------------------------------------------------------------------------------------
+
+struct SuiteCmd {
+  int n = 200;
+  int seed = 1;
+  int jobs = 0;
+  std::string out;
+  std::vector<std::string> config_files;
+};
+
+struct SuiteCase {
+  int index = 0;
+  int seed = 0;
+  std::string gait, yaml, desc;
+};
+
+SuiteCase makeCase(int base_seed, int i) {
+  SuiteCase c;
+  c.index = i;
+  c.seed = base_seed * 100003 + i;
+  std::mt19937_64 g(static_cast<uint64_t>(c.seed));
+  auto U = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); };
+  const double rise = U(0.08, 0.18), run = U(0.24, 0.36), width = U(0.8, 2.0);
+  const double nosing = U(0.0, 1.0) < 0.5 ? 0.0 : U(0.0, 0.04);
+  const double spiral = U(0.0, 1.0) < 0.7 ? 0.0 : U(0.0, 15.0);
+  const bool dark = U(0.0, 1.0) < 0.2;
+  const bool updown = U(0.0, 1.0) < 0.3 && spiral == 0.0;
+  const int steps = 3 + static_cast<int>(U(0.0, 4.0));
+  const double noise = U(0.5, 1.5), drift = U(0.0, 2.0);
+  c.gait = U(0.0, 1.0) < 0.5 ? "DS" : "SS";
+  char b[2048];
+  std::snprintf(b, sizeof b,
+                "name: suite_%d\ndescription: suite case %d\nscene:\n  steps: %d\n  rise: %.4f\n  run: %.4f\n  width: %.3f\n"
+                "  nosing: %.4f\n  spiral_angle_deg: %.2f\n%s%s%s"
+                "start: {x: -0.8, y: 0.0, yaw_deg: 0.0}\nseed: %d\nconfig:\n  sim:\n    depth_noise:\n      sigma_a: %.5f\n"
+                "      sigma_b: %.5f\n    lio:\n      drift_rate: [%.5f, %.5f, %.5f]\n",
+                i, i, steps, rise, run, width, nosing, spiral, spiral > 0 ? "  inner_radius: 0.25\n" : "",
+                dark ? "  tread_material: dark\n" : "",
+                updown ? (std::string("  landing_depth: 1.0\n  down_steps: ") + std::to_string(steps) + "\n  down_rise: " +
+                          std::to_string(rise) + "\n  down_run: " + std::to_string(run) + "\n").c_str()
+                       : "",
+                c.seed % 1000000, 0.001 * noise, 0.0012 * noise, 0.002 * drift, 0.002 * drift, 0.001 * drift);
+  c.yaml = b;
+  snprintf(b, sizeof b, "rise %.3f run %.3f width %.2f nosing %.3f spiral %.1f%s%s steps %d noise x%.2f drift x%.2f %s", rise,
+           run, width, nosing, spiral, dark ? " dark" : "", updown ? " up+down" : "", steps, noise, drift, c.gait.c_str());
+  c.desc = b;
+  return c;
+}
+
+int suite(const SuiteCmd& o) {
+  if (o.n < 1) throw InputError("--n: must be >= 1");
+  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const std::string dir = o.out.empty() ? (fs::temp_directory_path() / ("polygmap_suite_" + std::to_string(::getpid()))).string() : o.out;
+  fs::create_directories(dir);
+  std::vector<SuiteCase> cases;
+  for (int i = 0; i < o.n; ++i) cases.push_back(makeCase(o.seed, i));
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  std::map<pid_t, int> running;
+  size_t next = 0, done = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto launch = [&](const SuiteCase& c) {
+    const std::string cdir = dir + "/case_" + std::to_string(c.index);
+    fs::create_directories(cdir);
+    std::ofstream(cdir + "/scenario.yaml") << c.yaml;
+    std::vector<std::string> args{exe, "climb", "--scenario", cdir + "/scenario.yaml", "--gait", c.gait, "--out", cdir, "--quiet"};
+    for (const auto& f : o.config_files) args.insert(args.end(), {"--config", f});
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int fd = ::open((cdir + "/log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+      }
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(exe.c_str(), argv.data());
+      ::_exit(127);
+    }
+    if (pid < 0) throw std::runtime_error("suite: fork failed");
+    running[pid] = c.index;
+  };
+  while (done < cases.size()) {
+    while (running.size() < static_cast<size_t>(jobs) && next < cases.size()) launch(cases[next++]);
+    int status = 0;
+    const pid_t pid = ::wait(&status);
+    if (pid <= 0) break;
+    running.erase(pid);
+    ++done;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int w = 30, f = static_cast<int>(w * done / cases.size());
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu  %.0f s", std::string(f, '#').c_str(), std::string(w - f, '.').c_str(), done,
+                 cases.size(), wall);
+    std::fflush(stderr);
+  }
+  std::fprintf(stderr, "\n");
+  int ok = 0;
+  std::vector<double> em, fps;
+  std::vector<std::string> failures;
+  for (const auto& c : cases) {
+    const std::string cdir = dir + "/case_" + std::to_string(c.index);
+    std::ifstream in(cdir + "/run.json");
+    if (!in) {
+      std::ifstream log(cdir + "/log.txt");
+      std::string line, last;
+      while (std::getline(log, line)) if (!line.empty()) last = line;
+      failures.push_back("case " + std::to_string(c.index) + " seed " + std::to_string(c.seed) + " [" + c.desc + "]: crashed or refused: " + last);
+      continue;
+    }
+    const nlohmann::json j = nlohmann::json::parse(in);
+    em.push_back(j["metrics"]["e_m_mm"].get<double>());
+    fps.push_back(j["metrics"]["perception_hz_sim"].get<double>());
+    if (j["success"].get<bool>()) {
+      ++ok;
+    } else {
+      failures.push_back("case " + std::to_string(c.index) + " seed " + std::to_string(c.seed) + " [" + c.desc +
+                         "]: " + j["reason"].get<std::string>() + "  (rerun: " + cdir + "/scenario.yaml)");
+    }
+  }
+  auto pct = [](std::vector<double> v, double p) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
+  };
+  std::printf("suite: %d/%d succeeded (%.1f%%), seed %d, %d jobs, results in %s\n", ok, o.n, 100.0 * ok / o.n, o.seed, jobs,
+              dir.c_str());
+  std::printf("e_m (mm): p50 %.1f  p90 %.1f  p99 %.1f  max %.1f;  perception (frames per sim s): p50 %.1f  min %.1f\n",
+              pct(em, 0.5), pct(em, 0.9), pct(em, 0.99), pct(em, 1.0), pct(fps, 0.5), pct(fps, 0.0));
+  for (const auto& f : failures) std::printf("FAIL %s\n", f.c_str());
+  return ok == o.n ? 0 : 1;
+}
+
+}  // namespace
+
+void addClimbCommands(CLI::App& app) {
+  {
+    auto* o = new ClimbCmd();
+    auto* cmd = app.add_subcommand("climb", "Simulated closed-loop stair climb on the robot's own perception (Table I)");
+    cmd->add_option("--scenario", o->scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml (default stairs_10)");
+    cmd->add_option("--gait", o->gait, "DS (double step) or SS (single step); default: planning.gait");
+    cmd->add_option("--out", o->out, "folder for run.json, steps.csv, trajectories.csv, map.json");
+    cmd->add_option("--config", o->config_files, "YAML file(s) overriding config/default.yaml and the scenario, in order");
+    cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+    cmd->callback([o] {
+      const int rc = climb(*o);
+      if (rc != 0) std::exit(rc);
+    });
+  }
+  {
+    auto* o = new SuiteCmd();
+    auto* cmd = app.add_subcommand("suite", "Randomised staircases in parallel: success rate, e_m percentiles, failures");
+    cmd->add_option("--n", o->n, "number of runs (default 200)");
+    cmd->add_option("--seed", o->seed, "suite seed (each case's seed derives from it)");
+    cmd->add_option("--jobs", o->jobs, "parallel runs (default: all cores)");
+    cmd->add_option("--out", o->out, "folder for the cases (default: a temporary folder)");
+    cmd->add_option("--config", o->config_files, "YAML file(s) passed to every run");
+    cmd->callback([o] {
+      const int rc = suite(*o);
+      if (rc != 0) std::exit(rc);
+    });
+  }
+}
+
+}  // namespace polygmap::apps

@@ -1,0 +1,140 @@
+#pragma once
+/// @file The real-time loop that wires the stages (ARCHITECTURE.md, "Pipeline"): state
+/// estimation -> perception -> polygon map -> footholds -> footstep planning. The same object
+/// serves the simulator, the ROS node and offline replay; adapters only translate messages.
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "polygmap/core/camera.hpp"
+#include "polygmap/core/depth_image.hpp"
+#include "polygmap/core/humanoid.hpp"
+#include "polygmap/core/humanoid_kinematics.hpp"
+#include "polygmap/core/pose.hpp"
+#include "polygmap/core/sensor_data.hpp"
+#include "polygmap/estimation/state_estimator.hpp"
+#include "polygmap/foothold/foothold_generator.hpp"
+#include "polygmap/mapping/polygon_map.hpp"
+#include "polygmap/perception/plane_extractor.hpp"
+#include "polygmap/planning/footstep_planner.hpp"
+
+namespace polygmap::pipeline {
+
+/// Everything the pipeline needs: each stage's parameters, the robot and the camera mount.
+struct PipelineParams {
+  estimation::EstimationParams estimation;
+  perception::PerceptionParams perception;
+  mapping::MapParams mapping;
+  foothold::FootholdParams foothold;
+  planning::PlanningParams planning;
+  HumanoidDimensions robot;
+  CameraIntrinsics intrinsics;  ///< the depth camera's intrinsics (frames must match)
+  Pose T_base_camera;           ///< ᴮT_camera_optical: camera optical frame in base_link
+  float min_range = 0.25f, max_range = 4.0f;  ///< valid depth range, m (see-through test)
+  double pose_buffer = 2.0;     ///< fused poses kept for interpolation at frame stamps, s
+  double max_frame_wait = 0.5;  ///< a frame waiting longer than this for a later pose is dropped, s
+  bool map_tread_heights = true;
+  /// The stance support rectangle (see stanceSupport) reaches at most this far past the toes, m.
+  double stance_reach = 0.5;  ///< feed the map's tread heights to the estimator at touchdown
+};
+
+/// Counters of what the pipeline accepted, refused and did.
+struct PipelineStats {
+  long imu = 0, joints = 0, contacts = 0, lio = 0;  ///< samples the estimator accepted
+  long refused_out_of_order = 0;  ///< a sample or frame not after the previous one of its stream
+  long refused_invalid = 0;       ///< rejected by the estimator as invalid (NaN, ...)
+  long frames_received = 0, frames_processed = 0;
+  long frames_no_pose = 0;        ///< frames older than the pose buffer, or waiting too long
+  long frames_failed = 0;         ///< perception refused the frame (reason in the frame report)
+  double perception_ms_total = 0.0;  ///< sum of PerceptionResult::timings.total
+  long plans = 0, plans_failed = 0;
+};
+
+/// What happened to the last processed depth frame.
+struct FrameReport {
+  Timestamp stamp = 0.0;
+  Pose T_world_base;  ///< fused base pose interpolated at the frame's stamp
+  Pose T_world_cam;   ///< = T_world_base * T_base_camera, what perception used
+  int polygons = 0;
+  std::string reason;  ///< perception's reason when the frame was not processed
+  double perception_ms = 0.0;
+  mapping::MapUpdateStats map;
+};
+
+/// The stage chain with one instance of each stage, fed timestamped inputs in arrival order.
+///
+/// Poses: every IMU sample gives a fused odometry ᵂT_base (odom_fused) stored in a buffer of
+/// `pose_buffer` seconds. A depth frame is processed with the fused pose interpolated at the
+/// frame's own stamp (linear position, slerp rotation between the two bracketing samples),
+/// never with the latest pose: a frame newer than the latest pose waits until an IMU sample
+/// at or after its stamp arrives. The camera pose is ᵂT_base(t) ᴮT_camera.
+/// Inputs not strictly after the previous one of the same stream are refused and counted.
+/// The map's tread heights are given to the estimator (TreadHeightProvider) when enabled.
+class Pipeline {
+ public:
+  /// Throws InputError for invalid parameters (perception intrinsics, ...).
+  explicit Pipeline(const PipelineParams& params);
+
+  void setInitialPose(const Pose& T_world_base);
+
+  /// One IMU sample; returns the odometry it produced (and processes waiting frames).
+  std::optional<estimation::Odometry> onImu(const ImuSample& s);
+  bool onJoints(const JointSample& s);
+  bool onContacts(const ContactSample& s);
+  bool onLio(const LioSample& s);
+  /// A depth frame (metres, `frame.stamp` = capture time). Returns false when refused (out of
+  /// order, too old for the pose buffer); true when processed or queued for a later pose.
+  bool onDepth(const DepthImage& frame);
+
+  /// The latest odometry (nullopt before the first).
+  const std::optional<estimation::Odometry>& odometry() const { return odom_; }
+  /// Fused base pose at time t interpolated from the buffer; nullopt outside it.
+  std::optional<Pose> fusedPoseAt(Timestamp t) const;
+  /// World sole poses from the latest fused base pose and joint sample (nullopt before both).
+  std::optional<std::array<Pose, 2>> solePoses() const;
+
+  const mapping::PolygonMap& map() const { return map_; }
+  /// Foothold candidates from the map for the latest fused pose and soles (p*, p**).
+  foothold::FootholdResult footholds() const;
+  /// Plans from the latest fused torso pose on the confirmed map polygons in `gait` ("DS"/"SS"),
+  /// with the foothold candidates when they exist. Times are relative to `planStamp()`.
+  planning::Plan plan(const std::string& gait);
+  /// When a foot stands where the map has no surface (the camera cannot see under the robot,
+  /// e.g. at the start): a level rectangle under both soles, extended forward to the first map
+  /// surface (at most stance_reach); nullopt when the map covers both feet. plan() adds it.
+  std::optional<Polygon3> stanceSupport() const;
+  /// Time of the odometry the last plan started from.
+  Timestamp planStamp() const { return plan_stamp_; }
+
+  const PipelineStats& stats() const { return stats_; }
+  const estimation::EstimatorStats& estimatorStats() const { return estimator_.stats(); }
+  const FrameReport& lastFrame() const { return last_frame_; }
+  const PipelineParams& params() const { return params_; }
+
+ private:
+  void processFrame(const DepthImage& frame, const Pose& T_world_base);
+  void processWaitingFrames();
+  std::optional<double> treadHeight(const Eigen::Vector3d& p) const;
+
+  PipelineParams params_;
+  HumanoidKinematics kinematics_;
+  estimation::StateEstimator estimator_;
+  perception::PlaneExtractor extractor_;
+  mapping::PolygonMap map_;
+  foothold::FootholdGenerator footholds_;
+
+  std::optional<estimation::Odometry> odom_;
+  std::deque<StampedPose> poses_;
+  std::deque<DepthImage> waiting_;
+  std::optional<JointSample> joints_;
+  Timestamp t_imu_ = -1e300, t_joints_ = -1e300, t_contacts_ = -1e300, t_lio_ = -1e300, t_frame_ = -1e300;
+  Timestamp plan_stamp_ = 0.0;
+  perception::PerceptionResult perception_;
+  FrameReport last_frame_;
+  PipelineStats stats_;
+};
+
+}  // namespace polygmap::pipeline

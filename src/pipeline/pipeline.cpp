@@ -1,0 +1,249 @@
+#include "polygmap/pipeline/pipeline.hpp"
+
+#include <cmath>
+
+#include "polygmap/core/error.hpp"
+#include "polygmap/core/polygon.hpp"
+
+namespace polygmap::pipeline {
+
+Pipeline::Pipeline(const PipelineParams& params)
+    : params_(params),
+      kinematics_(params.robot),
+      estimator_(params.estimation, std::make_shared<estimation::AnalyticLegKinematics>(params.robot)),
+      extractor_(params.perception, params.intrinsics),
+      map_(params.mapping),
+      footholds_(params.foothold, params.robot.foot) {
+  if (!params.T_base_camera.isFinite()) throw InputError("pipeline: camera extrinsic is not finite");
+  if (!(params.pose_buffer > 0.0)) throw InputError("pipeline: pose_buffer must be > 0");
+  if (params.map_tread_heights) {
+    estimator_.setTreadHeightProvider([this](const Eigen::Vector3d& p) { return treadHeight(p); });
+  }
+}
+
+void Pipeline::setInitialPose(const Pose& T_world_base) { estimator_.setInitialPose(T_world_base); }
+
+std::optional<double> Pipeline::treadHeight(const Eigen::Vector3d& p) const {
+  // The highest confirmed map polygon whose outline contains the contact's xy.
+  std::optional<double> best;
+  const Eigen::Vector2d xy = p.head<2>();
+  for (const mapping::MapPolygon* m : map_.query(xy, xy)) {
+    if (!m->confirmed || !pointInPolygon(m->outline, xy)) continue;
+    const double z = m->polygon.heightAt(xy.x(), xy.y());
+    if (std::isfinite(z) && (!best || z > *best)) best = z;
+  }
+  return best;
+}
+
+std::optional<estimation::Odometry> Pipeline::onImu(const ImuSample& s) {
+  if (!(s.t > t_imu_)) {
+    ++stats_.refused_out_of_order;
+    return std::nullopt;
+  }
+  const long rejected_before = estimator_.stats().rejected();
+  std::optional<estimation::Odometry> o = estimator_.addImu(s);
+  if (estimator_.stats().rejected() > rejected_before) {
+    ++stats_.refused_invalid;
+    return std::nullopt;
+  }
+  t_imu_ = s.t;
+  ++stats_.imu;
+  if (!o) return o;
+  odom_ = o;
+  poses_.push_back({o->t, o->odom_fused});
+  while (poses_.size() > 2 && poses_.back().t - poses_.front().t > params_.pose_buffer) poses_.pop_front();
+  processWaitingFrames();
+  return o;
+}
+
+bool Pipeline::onJoints(const JointSample& s) {
+  if (!(s.t > t_joints_)) return ++stats_.refused_out_of_order, false;
+  if (!estimator_.addJoints(s)) return ++stats_.refused_invalid, false;
+  t_joints_ = s.t;
+  joints_ = s;
+  ++stats_.joints;
+  return true;
+}
+
+bool Pipeline::onContacts(const ContactSample& s) {
+  if (!(s.t > t_contacts_)) return ++stats_.refused_out_of_order, false;
+  if (!estimator_.addContacts(s)) return ++stats_.refused_invalid, false;
+  t_contacts_ = s.t;
+  ++stats_.contacts;
+  return true;
+}
+
+bool Pipeline::onLio(const LioSample& s) {
+  if (!(s.t > t_lio_)) return ++stats_.refused_out_of_order, false;
+  if (!estimator_.addLio(s)) return ++stats_.refused_invalid, false;
+  t_lio_ = s.t;
+  ++stats_.lio;
+  return true;
+}
+
+std::optional<Pose> Pipeline::fusedPoseAt(Timestamp t) const {
+  if (poses_.empty() || !std::isfinite(t) || t < poses_.front().t || t > poses_.back().t) return std::nullopt;
+  // Binary search for the first sample at or after t.
+  size_t lo = 0, hi = poses_.size() - 1;
+  while (lo < hi) {
+    const size_t mid = (lo + hi) / 2;
+    if (poses_[mid].t < t) lo = mid + 1; else hi = mid;
+  }
+  if (lo == 0 || poses_[lo].t == t) return poses_[lo].pose;
+  const StampedPose& a = poses_[lo - 1];
+  const StampedPose& b = poses_[lo];
+  return interpolate(a.pose, b.pose, (t - a.t) / (b.t - a.t));
+}
+
+bool Pipeline::onDepth(const DepthImage& frame) {
+  ++stats_.frames_received;
+  if (!(frame.stamp > t_frame_)) return ++stats_.refused_out_of_order, false;
+  if (!poses_.empty() && frame.stamp < poses_.front().t) return ++stats_.frames_no_pose, false;
+  t_frame_ = frame.stamp;
+  if (const std::optional<Pose> T = fusedPoseAt(frame.stamp)) {
+    processFrame(frame, *T);
+  } else {
+    DepthImage copy;
+    copy.stamp = frame.stamp;
+    copy.depth = frame.depth.clone();
+    waiting_.push_back(std::move(copy));
+  }
+  return true;
+}
+
+void Pipeline::processWaitingFrames() {
+  while (!waiting_.empty()) {
+    const DepthImage& f = waiting_.front();
+    if (const std::optional<Pose> T = fusedPoseAt(f.stamp)) {
+      processFrame(f, *T);
+    } else if (!poses_.empty() && poses_.back().t - f.stamp > params_.max_frame_wait) {
+      ++stats_.frames_no_pose;
+    } else if (!poses_.empty() && f.stamp < poses_.front().t) {
+      ++stats_.frames_no_pose;
+    } else {
+      break;  // still newer than the latest pose
+    }
+    waiting_.pop_front();
+  }
+}
+
+void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
+  FrameReport& r = last_frame_;
+  r = FrameReport();
+  r.stamp = frame.stamp;
+  r.T_world_base = T_world_base;
+  r.T_world_cam = T_world_base * params_.T_base_camera;
+  extractor_.extract(frame, r.T_world_cam, perception_);
+  r.perception_ms = perception_.timings.total;
+  stats_.perception_ms_total += perception_.timings.total;
+  if (!perception_.reason.empty()) {
+    r.reason = perception_.reason;
+    ++stats_.frames_failed;
+    return;
+  }
+  ++stats_.frames_processed;
+  r.polygons = static_cast<int>(perception_.polygons.size());
+  mapping::MapFrame mf;
+  mf.stamp = frame.stamp;
+  mf.polygons = perception_.polygons;
+  mf.T_world_base = T_world_base;
+  mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, &frame, params_.min_range, params_.max_range};
+  r.map = map_.addFrame(mf);
+}
+
+std::optional<std::array<Pose, 2>> Pipeline::solePoses() const {
+  if (!odom_ || !joints_) return std::nullopt;
+  std::array<Pose, 2> soles;
+  for (Side s : {Side::Left, Side::Right}) {
+    const LegAngles q = joints_->q.segment<kJointsPerLeg>(kJointsPerLeg * static_cast<int>(s));
+    soles[static_cast<int>(s)] = odom_->odom_fused * kinematics_.soleInBase(s, q);
+  }
+  return soles;
+}
+
+foothold::FootholdResult Pipeline::footholds() const {
+  const auto soles = solePoses();
+  if (!soles) {
+    foothold::FootholdResult r;
+    r.reason = "no odometry or joint sample yet";
+    return r;
+  }
+  return footholds_.generate(map_.polygons(), odom_->odom_fused, (*soles)[0], (*soles)[1]);
+}
+
+std::optional<Polygon3> Pipeline::stanceSupport() const {
+  const auto soles = solePoses();
+  if (!soles) return std::nullopt;
+  const FootGeometry& foot = params_.robot.foot;
+  bool covered = true;
+  for (const Pose& S : *soles) {
+    const Eigen::Vector3d c = S * Eigen::Vector3d(foot.ankle_to_toe - 0.5 * foot.length, 0, 0);
+    if (!treadHeight(c)) covered = false;
+  }
+  if (covered) return std::nullopt;
+  // The ground the feet stand on is walkable even where the camera cannot see it (under and
+  // just ahead of the robot): a level rectangle at the soles' height, in the heading frame,
+  // from behind the heels to ahead of the toes until the first map surface (at most
+  // stance_reach), as wide as the feet plus a margin.
+  const double yaw = odom_->odom_fused.yaw();
+  const Eigen::Vector3d o = odom_->odom_fused.translation;
+  const Eigen::Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9, z = 0.0;
+  for (const Pose& S : *soles) {
+    for (const Eigen::Vector3d& c : foot.corners()) {
+      const Eigen::Vector3d w = S * c;
+      const Eigen::Vector2d b = R.transpose() * (w - o).head<2>();
+      x0 = std::min(x0, b.x()), x1 = std::max(x1, b.x()), y0 = std::min(y0, b.y()), y1 = std::max(y1, b.y());
+    }
+    z += 0.5 * S.translation.z();
+  }
+  double reach = 0.0;
+  for (; reach < params_.stance_reach; reach += 0.01) {
+    const Eigen::Vector2d xy = o.head<2>() + R * Eigen::Vector2d(x1 + reach, 0.5 * (y0 + y1));
+    if (treadHeight(Eigen::Vector3d(xy.x(), xy.y(), 0.0))) {
+      reach += 0.02;  // overlap the map surface so the two join
+      break;
+    }
+  }
+  x0 -= 0.03, x1 += reach, y0 -= 0.05, y1 += 0.05;
+  Polygon3 poly;
+  for (const Eigen::Vector2d& b : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1), Eigen::Vector2d(x0, y1)}) {
+    const Eigen::Vector2d w = o.head<2>() + R * b;
+    poly.vertices.emplace_back(w.x(), w.y(), z);
+  }
+  poly.normal = Eigen::Vector3d::UnitZ();
+  poly.offset = z;
+  poly.area = (x1 - x0) * (y1 - y0);
+  poly.inlier_ratio = 1.0;
+  poly.stamp = odom_->t;
+  poly.id = 0;  // not a map polygon
+  return poly;
+}
+
+planning::Plan Pipeline::plan(const std::string& gait) {
+  planning::Plan p;
+  ++stats_.plans;
+  if (gait != "DS" && gait != "SS") throw InputError("pipeline: gait must be DS or SS, not '" + gait + "'");
+  if (!odom_) {
+    ++stats_.plans_failed;
+    p.reason = "no odometry yet";
+    return p;
+  }
+  plan_stamp_ = odom_->t;
+  planning::PlanningParams pp = params_.planning;
+  pp.gait = gait;
+  const planning::FootstepPlanner planner(pp, params_.robot);
+  planning::TorsoPose start;
+  start.position = odom_->odom_fused.translation;
+  start.yaw = odom_->odom_fused.yaw();
+  const foothold::FootholdResult f = footholds();
+  // The candidates guide the plan when the generator found p*; without one (the top of the
+  // stairs, a landing) the planner works on the map alone.
+  std::vector<Polygon3> polygons = map_.polygons();
+  if (std::optional<Polygon3> support = stanceSupport()) polygons.push_back(*support);
+  p = planner.plan(polygons, start, {}, -1, f.found() ? &f : nullptr);
+  if (!p.ok) ++stats_.plans_failed;
+  return p;
+}
+
+}  // namespace polygmap::pipeline

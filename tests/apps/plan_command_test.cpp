@@ -37,12 +37,12 @@ std::string slurp(const std::string& p) {
   return ss.str();
 }
 
-struct Run {
+struct CmdResult {
   int code = -1;
   std::string out, err;
 };
 
-Run run(const std::string& args, const Tmp& tmp) {
+CmdResult runCmd(const std::string& args, const Tmp& tmp) {
   const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
   const int st = std::system((std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'").c_str());
   return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), slurp(out), slurp(err)};
@@ -58,7 +58,7 @@ TEST(PlanCommand, PlansTheNosingStairsInBothFormats) {
   s.nosing = 0.03;
   writePolygonsJson(test::stairPolygons(s), tmp / "map.json");
   for (const char* gait : {"SS", "DS"}) {
-    const Run r = run("plan --map '" + (tmp / "map.json") + "' --from '-0.8 0 0.72 0' --gait " + gait + " --steps 12 --out '" +
+    const CmdResult r = runCmd("plan --map '" + (tmp / "map.json") + "' --from '-0.8 0 0.72 0' --gait " + gait + " --steps 12 --out '" +
                           (tmp / "plan.json") + "'",
                       tmp);
     ASSERT_EQ(r.code, 0) << r.err;
@@ -81,22 +81,22 @@ TEST(PlanCommand, NoPlanAndBadInput) {
   test::Stairs s;
   s.rise = 0.25;
   writePolygonsJson(test::stairPolygons(s), tmp / "high.json");
-  const Run high = run("plan --map '" + (tmp / "high.json") + "' --from '-0.17 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
+  const CmdResult high = runCmd("plan --map '" + (tmp / "high.json") + "' --from '-0.17 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
   EXPECT_EQ(high.code, 2);
   EXPECT_NE(high.err.find("no plan: step too high (0.25 m > 0.20 m)"), std::string::npos) << high.err;
   const auto j = nlohmann::json::parse(slurp(tmp / "p.json"));  // the reason is in the file too
   EXPECT_FALSE(j["steps"]["ok"].get<bool>());
 
-  const Run from = run("plan --map '" + (tmp / "high.json") + "' --from '1 2 nan' --out '" + (tmp / "p.json") + "'", tmp);
+  const CmdResult from = runCmd("plan --map '" + (tmp / "high.json") + "' --from '1 2 nan' --out '" + (tmp / "p.json") + "'", tmp);
   EXPECT_EQ(from.code, 2);
   EXPECT_NE(from.err.find("--from"), std::string::npos) << from.err;
-  const Run nomap = run("plan --map '" + (tmp / "none.json") + "' --from '0 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
+  const CmdResult nomap = runCmd("plan --map '" + (tmp / "none.json") + "' --from '0 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
   EXPECT_EQ(nomap.code, 2);
   EXPECT_NE(nomap.err.find("cannot open map file"), std::string::npos) << nomap.err;
   std::ofstream(tmp / "empty.json") << R"({"polygons": []})";
-  const Run empty = run("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
+  const CmdResult empty = runCmd("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --out '" + (tmp / "p.json") + "'", tmp);
   EXPECT_EQ(empty.code, 2);
   EXPECT_NE(empty.err.find("no plan: empty map"), std::string::npos) << empty.err;
-  const Run gait = run("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --gait XX --out '" + (tmp / "p.json") + "'", tmp);
+  const CmdResult gait = runCmd("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --gait XX --out '" + (tmp / "p.json") + "'", tmp);
   EXPECT_EQ(gait.code, 2);
 }

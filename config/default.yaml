@@ -256,6 +256,8 @@ mapping:
   merge_shape: union
   # merged outline: vertices this close to a straight line are dropped, m [0, 0.05]
   simplify_distance: 0.003
+  # published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m [0, 0.1]
+  publish_shrink: 0
   # a map plane weighs at most this many frames of its area [1, 100000]
   max_weight_frames: 30
   # frame polygons smaller than this are ignored, m^2 [0, 10]

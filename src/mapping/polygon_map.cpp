@@ -441,7 +441,18 @@ std::vector<Polygon3> PolygonMap::polygons(bool all) const {
   std::vector<Polygon3> out;
   out.reserve(polys_.size());
   for (const auto& [id, m] : polys_) {
-    if (all || m.confirmed) out.push_back(m.polygon);
+    if (!all && !m.confirmed) continue;
+    if (params_.publish_shrink <= 0.0) {
+      out.push_back(m.polygon);
+      continue;
+    }
+    const Ring2 r = offsetXY(m.outline, -params_.publish_shrink);
+    if (r.size() < 3) continue;  // narrower than twice the shrink: not a usable surface
+    Polygon3 p = m.polygon;
+    p.vertices.clear();
+    for (const auto& v : r) p.vertices.emplace_back(v.x(), v.y(), p.heightAt(v.x(), v.y()));
+    p.area = std::abs(signedArea(r));
+    out.push_back(std::move(p));
   }
   return out;
 }

@@ -176,6 +176,24 @@ Ring2 unionXY(const std::vector<const Ring2*>& rings, double clean_distance) {
   return fromPath(out);
 }
 
+Ring2 offsetXY(const Ring2& ring, double delta) {
+  if (ring.size() < 3) return {};
+  ClipperLib::ClipperOffset off(2.0);
+  off.AddPath(toPath(ring), ClipperLib::jtMiter, ClipperLib::etClosedPolygon);
+  ClipperLib::Paths sol;
+  off.Execute(sol, delta * kClipperScale);
+  const ClipperLib::Path* best = nullptr;
+  double best_area = 0.0;
+  for (const auto& p : sol) {
+    const double a = ClipperLib::Area(p);
+    if (a > best_area) {
+      best_area = a;
+      best = &p;
+    }
+  }
+  return best ? fromPath(*best) : Ring2{};
+}
+
 Ring2 convexHull(std::vector<Eigen::Vector2d> pts) {
   std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());

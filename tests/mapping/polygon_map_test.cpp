@@ -341,3 +341,19 @@ TEST(PolygonMap, PolygonsFarBehindAreDropped) {
   EXPECT_EQ(map.size(), 7u);
   for (const auto& [id, m] : map.entries()) EXPECT_GE(m.bb_max.x(), 3.0 - 1e-9);
 }
+
+TEST(PolygonMap, PublishedOutlinesCanBeShrunk) {
+  MapParams p;
+  p.confirm_observations = 1;
+  p.publish_shrink = 0.01;
+  PolygonMap map(p);
+  MapFrame f;
+  f.stamp = 0;
+  f.polygons = {horizontal(tread(1), treadZ(1)), horizontal(rect(3, 3, 3.015, 3.5), 0.0)};  // the second: 1.5 cm wide
+  map.addFrame(f);
+  EXPECT_EQ(map.size(), 2u);
+  const auto out = map.polygons();
+  ASSERT_EQ(out.size(), 1u);  // the sliver is narrower than twice the shrink
+  EXPECT_NEAR(out[0].area, 0.28 * 0.98, 1e-6);
+  EXPECT_NEAR(map.entries().begin()->second.polygon.area, 0.3, 1e-6);  // the map keeps the union
+}

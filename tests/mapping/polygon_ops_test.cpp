@@ -82,3 +82,9 @@ TEST(PolygonOps, CheckPolygonNamesEachDefect) {
   steep.normal = Eigen::Vector3d(std::sin(0.6), 0, std::cos(0.6));  // 34 deg
   EXPECT_EQ(checkPolygon(steep, tilt), PolygonDefect::TooSteep);
 }
+
+TEST(PolygonOps, OffsetShrinksAndGrows) {
+  EXPECT_NEAR(signedArea(offsetXY(rect(0, 0, 1, 0.5), -0.1)), 0.8 * 0.3, 1e-6);
+  EXPECT_NEAR(signedArea(offsetXY(rect(0, 0, 1, 0.5), 0.1)), 1.2 * 0.7, 1e-6);  // mitred corners
+  EXPECT_TRUE(offsetXY(rect(0, 0, 1, 0.1), -0.06).empty());
+}

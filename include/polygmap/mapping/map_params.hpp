@@ -21,6 +21,9 @@ struct MapParams {
   std::string merge_shape = "union"; ///< "union" (true polygon union) or "convex_hull" (reference)
   double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
   int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
+  /// Published outlines are shrunk by this, m: the union of many noisy outlines is biased
+  /// outward by about the extreme of the boundary noise (0 = publish the union as is).
+  double publish_shrink = 0.0;
   // --- input rejection
   double min_area = 0.002;           ///< frame polygons smaller than this are ignored, m^2
   double max_tilt_deg = 20;          ///< frame polygons steeper than this are not walkable, deg
@@ -50,6 +53,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("merge_shape", &p.merge_shape, {"union", "convex_hull"},
         "merged outline: true polygon union, or the reference's convex hull");
   s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
+  s.add("publish_shrink", &p.publish_shrink, 0.0, 0.1,
+        "published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m");
   s.add("max_weight_frames", &p.max_weight_frames, 1, 100000, "a map plane weighs at most this many frames of its area");
   s.add("min_area", &p.min_area, 0.0, 10.0, "frame polygons smaller than this are ignored, m^2");
   s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 89.0, "frame polygons steeper than this are not walkable, deg");

@@ -43,6 +43,10 @@ Overlap intersectXY(const Ring2& a, const Ring2& b);
 /// or to the line through them are removed afterwards (0 = keep all).
 Ring2 unionXY(const std::vector<const Ring2*>& rings, double clean_distance);
 
+/// The ring offset by `delta` m (negative = inward, mitred corners); the largest piece, or empty
+/// when an inward offset consumes it.
+Ring2 offsetXY(const Ring2& ring, double delta);
+
 /// 2D convex hull (Andrew's monotone chain), counter-clockwise, collinear points dropped.
 Ring2 convexHull(std::vector<Eigen::Vector2d> points);
 

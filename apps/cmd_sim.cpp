@@ -155,6 +155,7 @@ int record(const RecordOptions& o) {
   if (!(o.duration >= 0.0) || !std::isfinite(o.duration)) throw InputError("--duration: must be a finite number >= 0");
   const double duration = o.duration > 0.0 ? o.duration : walk.duration();
 
+  io::DatasetWriter::checkTarget(o.out, o.force);  // refuse a bad --out before the set-up
   const sim::HumanoidBody body(cfg.robot);
   sim::MujocoWorld world = sim::MujocoWorld::fromXml(sim::toMjcf(setup.scene, mjcfOptions(cfg)));
   sim::DepthRenderer renderer;
@@ -175,14 +176,14 @@ int record(const RecordOptions& o) {
   cam.T_base_camera = cameraInBase(sp.camera);
   cam.T_base_lidar = sim::LioModel::lidarInBase(sp.lio);
 
-  const size_t n_frames = static_cast<size_t>(std::floor(duration * sp.camera.rate_hz + 1e-9)) + 1;
-  std::fprintf(stderr, "polygmap sim record: scenario %s (%s), %.2f s of a %.2f s walk, %zu frames %dx%d at %.0f Hz -> %s\n",
-               setup.scenario.name.c_str(), setup.scenario.path.c_str(), duration, walk.duration(), n_frames, K.width,
-               K.height, sp.camera.rate_hz, o.out.c_str());
-
   StopSignals signals;
   std::unique_ptr<io::DatasetWriter> writer = std::make_unique<io::DatasetWriter>(o.out, cam, o.force);
   writer->setSurfaces(setup.scene.surfaces);
+  const size_t n_frames = static_cast<size_t>(std::floor(duration * sp.camera.rate_hz + 1e-9)) + 1;
+  std::fprintf(stderr, "polygmap sim record: scenario %s (%s), %.2f s of a %.2f s walk, %zu frames %dx%d at %.0f Hz -> %s (via %s)\n",
+               setup.scenario.name.c_str(), setup.scenario.path.c_str(), duration, walk.duration(), n_frames, K.width,
+               K.height, sp.camera.rate_hz, o.out.c_str(), writer->partialDir().c_str());
+
 
   // The high-rate streams up to t_limit (each stream has its own file: order across them is free).
   Ticker imu_tick{sp.imu.rate_hz}, enc_tick{sp.encoders.rate_hz}, lio_tick{sp.lio.rate_hz};

@@ -110,6 +110,9 @@ void writeDataset(const Dataset& dataset, const std::string& dir, bool force = f
 class DatasetWriter {
  public:
   DatasetWriter(const std::string& dir, const DatasetCamera& camera, bool force = false);
+  /// The constructor's checks of `dir` alone, without creating anything (so a command can refuse
+  /// a bad --out before its expensive set-up). Throws InputError.
+  static void checkTarget(const std::string& dir, bool force);
   ~DatasetWriter();  ///< without finish(): closes the files and leaves `<dir>.partial`
   DatasetWriter(const DatasetWriter&) = delete;
   DatasetWriter& operator=(const DatasetWriter&) = delete;

@@ -84,12 +84,7 @@ DatasetWriter::DatasetWriter(const std::string& dir, const DatasetCamera& camera
     : dir_(fs::path(dir).lexically_normal().string()), camera_(camera), force_(force) {
   while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
   partial_ = dir_ + ".partial";
-  if (fs::exists(dir_)) {
-    if (!force_) throw InputError(dir_ + ": already exists (use --force to replace it)");
-    if (!fs::is_directory(dir_) || !replaceable(dir_)) {
-      throw InputError(dir_ + ": exists and is not a dataset folder (no depth.txt); refusing to replace it even with --force");
-    }
-  }
+  checkTarget(dir_, force_);
   const std::string why = camera.intrinsics.validate();
   if (!why.empty()) throw InputError("dataset camera: " + why);
   if (!(camera.depth_scale > 0) || !std::isfinite(camera.depth_scale)) throw InputError("dataset camera: depth_scale must be > 0");
@@ -123,6 +118,16 @@ DatasetWriter::DatasetWriter(const std::string& dir, const DatasetCamera& camera
   if (std::fclose(f) != 0) throw InputError(cam_path + ": write failed");
   // depth.txt now too (a dataset with no frames still lists them).
   stream(format::kDepthTxt, "# depth maps (polygmap)\n# timestamp filename\n");
+}
+
+void DatasetWriter::checkTarget(const std::string& dir, bool force) {
+  if (dir.empty()) throw InputError("dataset folder: empty path");
+  if (fs::exists(dir)) {
+    if (!force) throw InputError(dir + ": already exists (use --force to replace it)");
+    if (!fs::is_directory(dir) || !replaceable(dir)) {
+      throw InputError(dir + ": exists and is not a dataset folder (no depth.txt); refusing to replace it even with --force");
+    }
+  }
 }
 
 DatasetWriter::~DatasetWriter() {

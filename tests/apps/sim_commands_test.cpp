@@ -160,6 +160,7 @@ TEST(SimCommands, RecordWritesAConsistentDataset) {
   // The folder is not overwritten without --force.
   const RunResult again = run("sim record --scenario stairs_4 --duration 0.1 --out '" + out + "'", tmp);
   EXPECT_EQ(again.code, 2);
+  EXPECT_EQ(nonEmptyLines(again.err), 1u) << again.err;  // refused before anything is set up or printed
   EXPECT_NE(again.err.find("already exists (use --force to replace it)"), std::string::npos) << again.err;
   EXPECT_EQ(io::readDataset(out).frames.size(), 61u);
 }

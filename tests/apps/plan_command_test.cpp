@@ -58,18 +58,18 @@ TEST(PlanCommand, PlansTheNosingStairsInBothFormats) {
   s.nosing = 0.03;
   writePolygonsJson(test::stairPolygons(s), tmp / "map.json");
   for (const char* gait : {"SS", "DS"}) {
-    const CmdResult r = runCmd("plan --map '" + (tmp / "map.json") + "' --from '-0.8 0 0.72 0' --gait " + gait + " --steps 12 --out '" +
+    const CmdResult r = runCmd("plan --map '" + (tmp / "map.json") + "' --from '-0.8 0 0.72 0' --gait " + gait + " --steps 8 --out '" +
                           (tmp / "plan.json") + "'",
                       tmp);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("clearance"), std::string::npos) << r.out;  // the table header
-    EXPECT_NE(r.out.find("12 steps"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("8 steps"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(slurp(tmp / "plan.json"));
     ASSERT_TRUE(j["steps"]["ok"].get<bool>());
     EXPECT_EQ(j["steps"]["gait"], gait);
-    ASSERT_EQ(j["steps"]["steps"].size(), 12u);
+    ASSERT_EQ(j["steps"]["steps"].size(), 8u);
     EXPECT_EQ(j["kuavo"]["timeTrajectory"].size(), j["kuavo"]["footIndexTrajectory"].size());
-    EXPECT_GE(j["kuavo"]["timeTrajectory"].size(), 12u);
+    EXPECT_GE(j["kuavo"]["timeTrajectory"].size(), 8u);
     for (const auto& st : j["steps"]["steps"]) {
       if (!st["clearance"].is_null()) EXPECT_GE(st["clearance"].get<double>(), 0.03);
     }

@@ -68,7 +68,7 @@ struct ClearanceParams {
   double box_height = 0.04;       ///< foot box height above the sole (toe cap / heel counter), m
   double min_lift = 0.02;         ///< apex at least this above the higher end of the swing, m
   double max_lift = 0.30;         ///< ... and at most this (else no plan), m
-  double sample_spacing = 0.003;  ///< largest footprint travel between samples, m
+  double sample_spacing = 0.005;  ///< largest footprint travel between samples, m
   double sampling_margin = 0.002; ///< clearance inflation covering the gaps between samples, m
   double penetration_tolerance = 0.002;  ///< the sole may be this far below a surface it overlaps, m
   /// Horizontal swing speed limit: a lift delay rho is only tried when the horizontal motion

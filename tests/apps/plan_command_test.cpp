@@ -71,7 +71,9 @@ TEST(PlanCommand, PlansTheNosingStairsInBothFormats) {
     EXPECT_EQ(j["kuavo"]["timeTrajectory"].size(), j["kuavo"]["footIndexTrajectory"].size());
     EXPECT_GE(j["kuavo"]["timeTrajectory"].size(), 8u);
     for (const auto& st : j["steps"]["steps"]) {
-      if (!st["clearance"].is_null()) EXPECT_GE(st["clearance"].get<double>(), 0.03);
+      if (!st["clearance"].is_null()) {
+        EXPECT_GE(st["clearance"].get<double>(), 0.03);
+      }
     }
   }
 }

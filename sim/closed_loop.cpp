@@ -574,7 +574,17 @@ ClimbResult ClimbRun::run() {
       end(false, false, "time limit reached");
       break;
     }
-    plans.push_back(std::make_unique<planning::Plan>(pipe_.plan(opt_.gait)));
+    // DS: the next pair only (lead + trail, ending in the stable stance); the map ahead keeps
+    // improving, so the far treads are planned when the robot is closer. SS: the longest plan
+    // the current map allows (its far end may lie on treads still seen poorly), up to 8 steps.
+    if (opt_.gait == "DS") {
+      plans.push_back(std::make_unique<planning::Plan>(pipe_.plan("DS", 2)));
+    } else {
+      for (int n : {8, 6, 4, 3, 2, 1}) {
+        plans.push_back(std::make_unique<planning::Plan>(pipe_.plan("SS", n)));
+        if (plans.back()->ok) break;
+      }
+    }
     const planning::Plan& plan = *plans.back();
     ++plans_;
     if (plans_ == 1) {

@@ -220,7 +220,7 @@ std::optional<Polygon3> Pipeline::stanceSupport() const {
   return poly;
 }
 
-planning::Plan Pipeline::plan(const std::string& gait) {
+planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   planning::Plan p;
   ++stats_.plans;
   if (gait != "DS" && gait != "SS") throw InputError("pipeline: gait must be DS or SS, not '" + gait + "'");
@@ -241,7 +241,7 @@ planning::Plan Pipeline::plan(const std::string& gait) {
   // stairs, a landing) the planner works on the map alone.
   std::vector<Polygon3> polygons = map_.polygons();
   if (std::optional<Polygon3> support = stanceSupport()) polygons.push_back(*support);
-  p = planner.plan(polygons, start, {}, -1, f.found() ? &f : nullptr);
+  p = planner.plan(polygons, start, {}, max_steps, f.found() ? &f : nullptr);
   if (!p.ok) ++stats_.plans_failed;
   return p;
 }

@@ -100,8 +100,8 @@ class Pipeline {
   /// Foothold candidates from the map for the latest fused pose and soles (p*, p**).
   foothold::FootholdResult footholds() const;
   /// Plans from the latest fused torso pose on the confirmed map polygons in `gait` ("DS"/"SS"),
-  /// with the foothold candidates when they exist. Times are relative to `planStamp()`.
-  planning::Plan plan(const std::string& gait);
+  /// with the foothold candidates when they exist; at most `max_steps` footsteps (< 0: planning.max_steps). Times are relative to `planStamp()`.
+  planning::Plan plan(const std::string& gait, int max_steps = -1);
   /// When a foot stands where the map has no surface (the camera cannot see under the robot,
   /// e.g. at the start): a level rectangle under both soles, extended forward to the first map
   /// surface (at most stance_reach); nullopt when the map covers both feet. plan() adds it.

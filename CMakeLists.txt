@@ -52,7 +52,7 @@ polygmap_stage(perception polygmap_core)
 polygmap_stage(mapping polygmap_core polygmap::polyclipping)
 polygmap_stage(foothold polygmap_core polygmap_mapping)
 polygmap_stage(planning polygmap_core polygmap_foothold)
-polygmap_stage(pipeline polygmap_core)
+polygmap_stage(pipeline polygmap_core polygmap_estimation polygmap_perception polygmap_mapping polygmap_foothold polygmap_planning)
 # The stages that exist so far (later folders appear as their issues land).
 set(POLYGMAP_STAGE_LIBS)
 foreach(stage estimation perception mapping foothold planning pipeline)
@@ -73,7 +73,7 @@ if(POLYGMAP_BUILD_SIM)
   file(GLOB_RECURSE POLYGMAP_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
   add_library(polygmap_sim ${POLYGMAP_SIM_SOURCES})
   target_include_directories(polygmap_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(polygmap_sim PUBLIC polygmap_core polygmap_io mujoco::mujoco OpenGL::EGL polygmap::polyclipping)
+  target_link_libraries(polygmap_sim PUBLIC polygmap_core polygmap_io polygmap_pipeline mujoco::mujoco OpenGL::EGL polygmap::polyclipping)
 endif()
 
 # The command line.

@@ -20,6 +20,7 @@ void registerConfig(ParamRegistry& reg, Config& cfg) {
   mapping::registerParams(root.scope("mapping"), cfg.mapping);
   foothold::registerParams(root.scope("foothold"), cfg.foothold);
   planning::registerParams(root.scope("planning"), cfg.planning);
+  sim::registerParams(root.scope("loop"), cfg.loop);
 }
 
 namespace {

@@ -18,6 +18,7 @@
 #include "polygmap/mapping/map_params.hpp"
 #include "polygmap/estimation/estimation_params.hpp"
 #include "polygmap/planning/planning_params.hpp"
+#include "sim/loop_params.hpp"
 #include "sim/sim_params.hpp"
 
 namespace polygmap {
@@ -32,6 +33,7 @@ struct Config {
   mapping::MapParams mapping;           ///< "mapping": the polygon map across frames
   foothold::FootholdParams foothold;    ///< "foothold": foothold generation from the map
   planning::PlanningParams planning;    ///< "planning": footsteps and swing trajectories
+  sim::LoopParams loop;                 ///< "loop": the simulated closed-loop climb (executor errors, step judge)
 
   Config() = default;
   Config(const Config&) = default;

@@ -25,8 +25,6 @@ struct ConfigOptions {
 void addConfigCommand(CLI::App& app);
 /// `polygmap segment --depth FILE.png --camera camera.yaml [--pose ...] --out DIR` or `--dataset DIR`.
 void addSegmentCommand(CLI::App& app);
-/// `polygmap segment --depth FILE.png --camera camera.yaml [--pose ...] --out DIR` or `--dataset DIR`.
-void addSegmentCommand(CLI::App& app);
 /// `polygmap estimate --dataset DIR [--csv FILE] [--trajectory FILE] [--gt-treads]`: the state
 /// estimator over a recording; RMSE / jitter / drift of odom_base, odom_lidar, odom_fused.
 void addEstimateCommand(CLI::App& app);
@@ -36,6 +34,8 @@ void addPlanCommand(CLI::App& app);
 void addMapCommand(CLI::App& app);
 #ifdef POLYGMAP_HAVE_SIM
 void addSimCommands(CLI::App& app);
+/// `polygmap climb [--scenario S] [--gait DS|SS] [--out DIR]` and `polygmap suite [--n N] [--seed S] [--jobs J]`.
+void addClimbCommands(CLI::App& app);
 #endif
 
 /// The directory that holds the built-in scenarios (scenarios/ under the source tree).

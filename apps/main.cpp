@@ -46,12 +46,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   apps::addConfigCommand(app);
   apps::addSegmentCommand(app);
-  apps::addSegmentCommand(app);
   apps::addEstimateCommand(app);
   apps::addPlanCommand(app);
   apps::addMapCommand(app);
 #ifdef POLYGMAP_HAVE_SIM
   apps::addSimCommands(app);
+  apps::addClimbCommands(app);
 #endif
   try {
     app.parse(argc, argv);

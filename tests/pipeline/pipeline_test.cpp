@@ -1,0 +1,182 @@
+// Wiring of the Pipeline: pose interpolation at the frame stamp, out-of-order inputs refused and
+// counted, the map fed by perception, candidates from the map; and the offline replay of a
+// recorded closed-loop run giving the live run's plan.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "io/config.hpp"
+#include "io/dataset.hpp"
+#include "polygmap/core/humanoid_kinematics.hpp"
+#include "polygmap/pipeline/pipeline.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/scenario.hpp"
+
+namespace polygmap {
+namespace {
+
+pipeline::PipelineParams smallParams() {
+  Config cfg = loadConfig({defaultConfigPath()});
+  cfg.sim.camera.intrinsics.width = 320;
+  cfg.sim.camera.intrinsics.height = 240;
+  cfg.sim.camera.intrinsics.fx = cfg.sim.camera.intrinsics.fy = 230;
+  cfg.sim.camera.intrinsics.cx = 159.5;
+  cfg.sim.camera.intrinsics.cy = 119.5;
+  return sim::pipelineParams(cfg);
+}
+
+/// Standing joint angles for a base `h` above the soles (feet under the hips).
+LegJointVector standing(const HumanoidDimensions& d, double h) {
+  HumanoidKinematics k(d);
+  LegJointVector q = LegJointVector::Zero();
+  for (Side s : {Side::Left, Side::Right}) {
+    LegAngles qs = LegAngles::Zero();
+    const Eigen::Vector3d hip = d.hipInBase(s);
+    EXPECT_TRUE(k.inverse(s, Pose::fromXYZYaw(hip.x(), hip.y(), -h, 0.0), qs));
+    q.segment<6>(6 * static_cast<int>(s)) = qs;
+  }
+  return q;
+}
+
+/// Feeds a robot standing still but turning its base (gyro yaw rate) at 500 Hz up to t_end.
+struct Feeder {
+  pipeline::Pipeline& p;
+  LegJointVector q;
+  double yaw_rate = 0.5;
+  long k = 1;
+  std::vector<estimation::Odometry> out;
+  void until(double t_end) {
+    for (; k / 500.0 <= t_end + 1e-12; ++k) {
+      const double t = k / 500.0;
+      JointSample j;
+      j.t = t;
+      j.q = q;
+      p.onJoints(j);
+      ContactSample c;
+      c.t = t;
+      p.onContacts(c);
+      ImuSample s;
+      s.t = t;
+      s.accel = Eigen::Vector3d(0, 0, 9.81);
+      s.gyro = Eigen::Vector3d(0, 0, yaw_rate);
+      if (auto o = p.onImu(s)) out.push_back(*o);
+    }
+  }
+};
+
+/// Depth of a level floor at z = 0 seen from T_world_cam.
+DepthImage floorDepth(const CameraIntrinsics& K, const Pose& T_world_cam, double stamp) {
+  DepthImage d;
+  d.stamp = stamp;
+  d.depth = cv::Mat1f(K.height, K.width, 0.0f);
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      const Eigen::Vector3d ray_c((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+      const Eigen::Vector3d ray_w = T_world_cam.R() * ray_c;
+      if (ray_w.z() >= -1e-6) continue;
+      const double z = -T_world_cam.translation.z() / ray_w.z();  // ray_c has unit depth
+      if (z < 4.0) d.depth(v, u) = static_cast<float>(z);
+    }
+  }
+  return d;
+}
+
+TEST(Pipeline, FramePoseIsInterpolatedAtTheFrameStampAndOutOfOrderInputsAreRefused) {
+  const auto P = smallParams();
+  pipeline::Pipeline p(P);
+  const double h = 0.72;
+  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
+  Feeder f{p, standing(P.robot, h)};
+  f.until(0.5);
+  ASSERT_FALSE(f.out.empty());
+  // A frame between two IMU samples (0.5011: after the latest pose at 0.5) waits for the next one.
+  const double stamp = 0.5011;
+  const Pose T_cam_guess = p.odometry()->odom_fused * P.T_base_camera;
+  EXPECT_TRUE(p.onDepth(floorDepth(P.intrinsics, T_cam_guess, stamp)));
+  EXPECT_EQ(p.stats().frames_processed + p.stats().frames_failed, 0);
+  f.until(0.503);
+  ASSERT_EQ(p.stats().frames_processed, 1) << p.lastFrame().reason;
+  // The bracketing odometry outputs at 0.500 and 0.502 and the expected interpolation.
+  const estimation::Odometry* a = nullptr;
+  const estimation::Odometry* b = nullptr;
+  for (const auto& o : f.out) {
+    if (std::abs(o.t - 0.500) < 1e-9) a = &o;
+    if (std::abs(o.t - 0.502) < 1e-9) b = &o;
+  }
+  ASSERT_TRUE(a && b);
+  const Pose expected = interpolate(a->odom_fused, b->odom_fused, (stamp - 0.5) / 0.002);
+  const Pose& used = p.lastFrame().T_world_base;
+  EXPECT_NEAR((used.translation - expected.translation).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(used.rotation.angularDistance(expected.rotation), 0.0, 1e-12);
+  // The base turns at 0.5 rad/s: the frame's pose is not the latest one.
+  EXPECT_GT(used.rotation.angularDistance(p.odometry()->odom_fused.rotation), 1e-4);
+  const Pose cam = used * P.T_base_camera;
+  EXPECT_NEAR((p.lastFrame().T_world_cam.translation - cam.translation).norm(), 0.0, 1e-12);
+
+  // Out of order: an IMU sample, a joint sample and a frame not after the previous ones.
+  const long before = p.stats().refused_out_of_order;
+  ImuSample old;
+  old.t = 0.25;
+  old.accel = Eigen::Vector3d(0, 0, 9.81);
+  EXPECT_FALSE(p.onImu(old).has_value());
+  JointSample oj;
+  oj.t = 0.25;
+  EXPECT_FALSE(p.onJoints(oj));
+  EXPECT_FALSE(p.onDepth(floorDepth(P.intrinsics, cam, stamp)));
+  EXPECT_EQ(p.stats().refused_out_of_order, before + 3);
+}
+
+TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
+  const auto P = smallParams();
+  pipeline::Pipeline p(P);
+  const double h = 0.72;
+  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
+  Feeder f{p, standing(P.robot, h)};
+  f.yaw_rate = 0.0;
+  for (int i = 1; i <= 5; ++i) {
+    const double t = 0.1 * i;
+    f.until(t);
+    p.onDepth(floorDepth(P.intrinsics, p.odometry()->odom_fused * P.T_base_camera, t + 1e-4));
+  }
+  f.until(0.6);
+  EXPECT_EQ(p.stats().frames_processed, 5) << p.lastFrame().reason;
+  ASSERT_GE(p.map().polygons().size(), 1u);
+  // The floor polygon is at z = 0 (the feet are on it).
+  EXPECT_NEAR(p.map().polygons().front().meanHeight(), 0.0, 0.01);
+  const foothold::FootholdResult r = p.footholds();
+  EXPECT_GE(r.polygons_used, 1);
+  EXPECT_NEAR(r.z_foot, 0.0, 0.01);
+}
+
+TEST(Pipeline, OfflineReplayOfARecordedRunGivesTheLivePlan) {
+  const sim::Scenario sc = sim::loadScenario("stairs_4", std::string(POLYGMAP_SOURCE_DIR) + "/scenarios");
+  Config cfg = sim::scenarioConfig(sc, loadConfig({defaultConfigPath()}));
+  cfg.loop.max_steps = 1;  // the first plan is what is compared; one step keeps the test short
+  const sim::Scene scene = sim::buildScene(sc);
+  const std::string dir = ::testing::TempDir() + "/pipeline_replay_ds";
+  std::filesystem::remove_all(dir);
+  sim::ClimbOptions opt;
+  opt.gait = "DS";
+  opt.record_dir = dir;
+  const sim::ClimbResult live = sim::runClimb(scene, Pose::fromXYZYaw(sc.start_x, sc.start_y, 0, sc.start_yaw), cfg, opt);
+  ASSERT_TRUE(live.first_plan.ok) << live.first_plan.message();
+  ASSERT_FALSE(live.first_plan.steps.empty());
+
+  const io::Dataset data = io::readDataset(dir);
+  ASSERT_FALSE(data.frames.empty());
+  pipeline::Pipeline p(sim::pipelineParams(cfg));
+  p.setInitialPose(data.base_groundtruth.front().pose);
+  sim::replayDataset(data, p, live.first_plan_stamp);
+  const planning::Plan replayed = p.plan("DS", 2);
+  ASSERT_TRUE(replayed.ok) << replayed.message();
+  ASSERT_EQ(replayed.steps.size(), live.first_plan.steps.size());
+  for (size_t i = 0; i < replayed.steps.size(); ++i) {
+    EXPECT_EQ(replayed.steps[i].footstep.side, live.first_plan.steps[i].footstep.side);
+    EXPECT_NEAR((replayed.steps[i].footstep.position - live.first_plan.steps[i].footstep.position).norm(), 0.0, 1e-6);
+    EXPECT_NEAR(replayed.steps[i].footstep.t_touchdown, live.first_plan.steps[i].footstep.t_touchdown, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace polygmap

@@ -375,3 +375,30 @@ planning:
   max_lift: 0.3
   # horizontal swing-foot speed limit (bounds the vertical lift delay), m/s [0.1, 10]
   max_swing_speed: 2
+loop:
+  # executor landing error sigma per horizontal axis, m [0, 0.1]
+  landing_sigma: 0.0015
+  # executor landing error bias along the foot heading, m [-0.1, 0.1]
+  landing_bias_x: 0.0005
+  # executor landing error bias to the foot's left, m [-0.1, 0.1]
+  landing_bias_y: 0
+  # executor landing heading error sigma, deg [0, 10]
+  landing_yaw_sigma_deg: 0.2
+  # standing (mapping) before the first plan, s [0.1, 10]
+  stand_time: 1
+  # judge: fraction of the sole area that must rest on the tread [0, 1]
+  min_support: 0.75
+  # judge: swept sole box inside a solid deeper than this is a collision, m [0, 0.05]
+  collision_tolerance: 0.003
+  # judge: largest |planned - true tread height|, m [0.001, 0.2]
+  tread_height_tolerance: 0.02
+  # judge: a sole point is supported when the surface under it is within this, m [0, 0.05]
+  support_tolerance: 0.005
+  # footsteps executed at most (else: no progress) [1, 1000]
+  max_steps: 80
+  # simulated time at most, s [1, 3600]
+  max_time: 150
+  # SS: replan at every touchdown and re-target the remaining footsteps true|false
+  ss_retarget: true
+  # rows per second of the trajectories CSV, Hz [1, 500]
+  trajectory_rate: 50

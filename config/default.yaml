@@ -375,6 +375,7 @@ planning:
   max_lift: 0.3
   # horizontal swing-foot speed limit (bounds the vertical lift delay), m/s [0.1, 10]
   max_swing_speed: 2
+
 loop:
   # executor landing error sigma per horizontal axis, m [0, 0.1]
   landing_sigma: 0.0015

@@ -165,15 +165,23 @@ struct SuiteCase {
   std::string gait, yaml, desc;
 };
 
+std::string fmtNum(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", v);
+  return b;
+}
+
 SuiteCase makeCase(int base_seed, int i) {
   SuiteCase c;
   c.index = i;
   c.seed = base_seed * 100003 + i;
   std::mt19937_64 g(static_cast<uint64_t>(c.seed));
   auto U = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); };
-  const double rise = U(0.08, 0.18), run = U(0.24, 0.36), width = U(0.8, 2.0);
-  const double nosing = U(0.0, 1.0) < 0.5 ? 0.0 : U(0.0, 0.04);
-  const double spiral = U(0.0, 1.0) < 0.7 ? 0.0 : U(0.0, 15.0);
+  // Values rounded as they are written (the descending flight must match the ascending one).
+  auto R = [](double v, double q) { return std::round(v / q) * q; };
+  const double rise = R(U(0.08, 0.18), 1e-4), run = R(U(0.24, 0.36), 1e-4), width = R(U(0.8, 2.0), 1e-3);
+  const double nosing = U(0.0, 1.0) < 0.5 ? 0.0 : R(U(0.0, 0.04), 1e-4);
+  const double spiral = U(0.0, 1.0) < 0.7 ? 0.0 : R(U(1.0, 15.0), 0.01);  // the scene allows 0 or [1, 90] deg
   const bool dark = U(0.0, 1.0) < 0.2;
   const bool updown = U(0.0, 1.0) < 0.3 && spiral == 0.0;
   const int steps = 3 + static_cast<int>(U(0.0, 4.0));
@@ -188,7 +196,7 @@ SuiteCase makeCase(int base_seed, int i) {
                 i, i, steps, rise, run, width, nosing, spiral, spiral > 0 ? "  inner_radius: 0.25\n" : "",
                 dark ? "  tread_material: dark\n" : "",
                 updown ? (std::string("  landing_depth: 1.0\n  down_steps: ") + std::to_string(steps) + "\n  down_rise: " +
-                          std::to_string(rise) + "\n  down_run: " + std::to_string(run) + "\n").c_str()
+                          fmtNum(rise) + "\n  down_run: " + fmtNum(run) + "\n").c_str()
                        : "",
                 c.seed % 1000000, 0.001 * noise, 0.0012 * noise, 0.002 * drift, 0.002 * drift, 0.001 * drift);
   c.yaml = b;

@@ -39,17 +39,7 @@ struct ClimbCmd {
 
 Config loadClimbConfig(const sim::Scenario& sc, const std::vector<std::string>& files) {
   Config cfg = sim::scenarioConfig(sc, loadConfig({defaultConfigPath()}));
-  for (const auto& f : files) {
-    std::ifstream in(f);
-    if (!in) throw InputError(f + ": cannot open config file");
-    YAML::Node root;
-    try {
-      root = YAML::Load(in);
-    } catch (const YAML::Exception& e) {
-      throw InputError(f + ": invalid YAML: " + e.msg);
-    }
-    applyConfigYaml(cfg, root, f);
-  }
+  for (const auto& f : files) applyConfigFile(cfg, f);
   return cfg;
 }
 

@@ -27,16 +27,6 @@ struct MapOptions {
   double drift = 0.0, drift_after = 0.0;
 };
 
-std::optional<Pose> poseAt(const std::vector<StampedPose>& v, Timestamp t, double max_gap = 0.1) {
-  if (v.empty()) return std::nullopt;
-  auto it = std::lower_bound(v.begin(), v.end(), t, [](const StampedPose& s, Timestamp x) { return s.t < x; });
-  if (it == v.begin()) return t >= it->t - max_gap ? std::optional<Pose>(it->pose) : std::nullopt;
-  if (it == v.end()) return t <= v.back().t + max_gap ? std::optional<Pose>(v.back().pose) : std::nullopt;
-  const auto& a = *(it - 1);
-  const auto& b = *it;
-  if (b.t - a.t > 2 * max_gap) return std::nullopt;
-  return interpolate(a.pose, b.pose, (t - a.t) / std::max(1e-12, b.t - a.t));
-}
 
 nlohmann::json toJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -109,10 +99,10 @@ int runMap(const MapOptions& o) {
     const Timestamp t = ds.frames[i].t;
     std::optional<Pose> T_wc, T_wb;
     if (o.poses == "groundtruth") {
-      T_wc = poseAt(ds.camera_groundtruth, t);
-      T_wb = poseAt(ds.base_groundtruth, t);
+      T_wc = poseAtTime(ds.camera_groundtruth, t);
+      T_wb = poseAtTime(ds.base_groundtruth, t);
     } else {
-      T_wb = poseAt(lio_world_base, t);
+      T_wb = poseAtTime(lio_world_base, t);
       if (T_wb) T_wc = *T_wb * *ds.camera.T_base_camera;
     }
     if (!T_wc) continue;

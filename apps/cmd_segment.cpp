@@ -47,16 +47,6 @@ Pose parsePose(const std::string& s) {
   return Pose(q, Eigen::Vector3d(v[0], v[1], v[2]));
 }
 
-std::optional<Pose> poseAt(const std::vector<StampedPose>& v, Timestamp t, double max_gap = 0.1) {
-  if (v.empty()) return std::nullopt;
-  auto it = std::lower_bound(v.begin(), v.end(), t, [](const StampedPose& s, Timestamp x) { return s.t < x; });
-  if (it == v.begin()) return t >= it->t - max_gap ? std::optional<Pose>(it->pose) : std::nullopt;
-  if (it == v.end()) return t <= v.back().t + max_gap ? std::optional<Pose>(v.back().pose) : std::nullopt;
-  const auto& a = *(it - 1);
-  const auto& b = *it;
-  if (b.t - a.t > 2 * max_gap) return std::nullopt;
-  return interpolate(a.pose, b.pose, (t - a.t) / std::max(1e-12, b.t - a.t));
-}
 
 perception::PerceptionParams paramsFor(const Config& cfg, const io::DatasetCamera& cam) {
   perception::PerceptionParams p = cfg.perception;
@@ -221,7 +211,7 @@ void segmentDataset(const SegmentOptions& o) {
   const size_t N = ds.frames.size();
   for (size_t i = 0; i < N; i += static_cast<size_t>(std::max(1, o.every))) {
     const Timestamp t = ds.frames[i].t;
-    const std::optional<Pose> T = have_gt ? poseAt(ds.camera_groundtruth, t) : std::optional<Pose>(levelCamera());
+    const std::optional<Pose> T = have_gt ? poseAtTime(ds.camera_groundtruth, t) : std::optional<Pose>(levelCamera());
     if (!T) continue;
     DepthImage depth = ds.depth(i);
     depth.stamp = t;

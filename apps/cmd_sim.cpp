@@ -54,17 +54,6 @@ class StopSignals {
 
 // --- the simulated robot's fixed frames --------------------------------------------------------
 
-/// ᴮT_camera_optical from the mount parameters: the optical frame (x right, y down, z forward)
-/// sits at `position_in_base`, its optical axis along base x pitched down by pitch_down_deg.
-Pose cameraInBase(const sim::DepthCameraParams& c) {
-  Eigen::Matrix3d R0;  // columns: optical x, y, z in base_link with no pitch
-  R0 << 0, 0, 1,       //
-      -1, 0, 0,        //
-      0, -1, 0;
-  const double p = c.pitch_down_deg * M_PI / 180.0;  // + about base y turns x toward -z (down)
-  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  return Pose(Eigen::Matrix3d(Ry * R0), c.position_in_base);
-}
 
 // --- scenario + config --------------------------------------------------------------------------
 
@@ -80,17 +69,7 @@ SimSetup loadSetup(const std::string& scenario_name, const std::vector<std::stri
   SimSetup s;
   s.scenario = sim::loadScenario(scenario_name, scenarioDir());
   s.config = sim::scenarioConfig(s.scenario, loadConfig({defaultConfigPath()}));
-  for (const auto& f : config_files) {
-    std::ifstream in(f);
-    if (!in) throw InputError(f + ": cannot open config file");
-    YAML::Node root;
-    try {
-      root = YAML::Load(in);
-    } catch (const YAML::Exception& e) {
-      throw InputError(f + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
-    }
-    applyConfigYaml(s.config, root, f);
-  }
+  for (const auto& f : config_files) applyConfigFile(s.config, f);
   s.scene = sim::buildScene(s.scenario);
   return s;
 }
@@ -173,7 +152,7 @@ int record(const RecordOptions& o) {
   cam.depth_scale = 1000.0;  // millimetres, like the L515 / RealSense
   cam.min_range = sp.camera.min_range;
   cam.max_range = sp.camera.max_range;
-  cam.T_base_camera = cameraInBase(sp.camera);
+  cam.T_base_camera = sim::cameraMountInBase(sp.camera);
   cam.T_base_lidar = sim::LioModel::lidarInBase(sp.lio);
 
   StopSignals signals;

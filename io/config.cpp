@@ -112,19 +112,21 @@ void applyConfigYaml(Config& cfg, const YAML::Node& root, const std::string& sou
   }
 }
 
+void applyConfigFile(Config& cfg, const std::string& f) {
+  std::ifstream in(f);
+  if (!in) throw InputError(f + ": cannot open config file");
+  YAML::Node root;
+  try {
+    root = YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    throw InputError(f + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
+  }
+  applyConfigYaml(cfg, root, f);
+}
+
 Config loadConfig(const std::vector<std::string>& files) {
   Config cfg;
-  for (const auto& f : files) {
-    std::ifstream in(f);
-    if (!in) throw InputError(f + ": cannot open config file");
-    YAML::Node root;
-    try {
-      root = YAML::Load(in);
-    } catch (const YAML::Exception& e) {
-      throw InputError(f + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
-    }
-    applyConfigYaml(cfg, root, f);
-  }
+  for (const auto& f : files) applyConfigFile(cfg, f);
   return cfg;
 }
 

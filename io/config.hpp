@@ -46,6 +46,10 @@ void registerConfig(ParamRegistry& reg, Config& cfg);
 /// Applies the keys of one parsed YAML document to `cfg`; `source` names it in errors.
 void applyConfigYaml(Config& cfg, const YAML::Node& root, const std::string& source);
 
+/// Applies one YAML config file to `cfg` (only the keys it names). Throws InputError naming
+/// the file (cannot open, invalid YAML with its line, or a bad key/value).
+void applyConfigFile(Config& cfg, const std::string& path);
+
 /// Compiled-in defaults overridden by each file in order. Throws InputError naming file and key.
 Config loadConfig(const std::vector<std::string>& files);
 

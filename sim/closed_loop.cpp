@@ -16,15 +16,6 @@
 
 namespace polygmap::sim {
 
-Pose cameraMountInBase(const DepthCameraParams& c) {
-  Eigen::Matrix3d R0;  // columns: optical x, y, z in base_link with no pitch
-  R0 << 0, 0, 1,       //
-      -1, 0, 0,        //
-      0, -1, 0;
-  const double p = c.pitch_down_deg * M_PI / 180.0;
-  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  return Pose(Eigen::Matrix3d(Ry * R0), c.position_in_base);
-}
 
 // --- RobotMotion -------------------------------------------------------------------------------
 

@@ -21,9 +21,6 @@
 
 namespace polygmap::sim {
 
-/// ᴮT_camera_optical for the depth-camera mount: optical frame (x right, y down, z forward) at
-/// `position_in_base`, optical axis along base x pitched down by pitch_down_deg (as `sim record`).
-Pose cameraMountInBase(const DepthCameraParams& c);
 
 /// The executed (true) motion of the kinematic robot, world frame: base moves (quintic
 /// smoothstep between poses, so velocity and acceleration are continuous for the IMU), swings

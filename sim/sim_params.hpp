@@ -8,6 +8,7 @@
 
 #include "polygmap/core/camera.hpp"
 #include "polygmap/core/param_registry.hpp"
+#include "polygmap/core/pose.hpp"
 
 namespace polygmap::sim {
 
@@ -21,6 +22,18 @@ struct DepthCameraParams {
   Eigen::Vector3d position_in_base{0.10, 0.0, 0.42};
   double pitch_down_deg = 50.0;  ///< optical axis below base_link's x axis, deg
 };
+
+/// ᴮT_camera_optical for the mount: the optical frame (x right, y down, z forward) at
+/// `position_in_base`, its optical axis along base x pitched down by pitch_down_deg.
+inline Pose cameraMountInBase(const DepthCameraParams& c) {
+  Eigen::Matrix3d R0;  // columns: optical x, y, z in base_link with no pitch
+  R0 << 0, 0, 1,       //
+      -1, 0, 0,        //
+      0, -1, 0;
+  const double p = c.pitch_down_deg * M_PI / 180.0;  // + about base y turns x toward -z (down)
+  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return Pose(Eigen::Matrix3d(Ry * R0), c.position_in_base);
+}
 
 /// Terms of the depth sensor model, applied on top of the rendered (exact) depth.
 struct DepthNoiseParams {

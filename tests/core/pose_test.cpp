@@ -57,3 +57,18 @@ TEST(Pose, InterpolateAndWrap) {
   EXPECT_NEAR(wrapAngle(-0.5), -0.5, 1e-12);
   EXPECT_NEAR(wrapAngle(2 * M_PI + 0.25), 0.25, 1e-12);
 }
+
+#include "polygmap/core/sensor_data.hpp"
+
+TEST(PoseAtTime, InterpolatesAndRefusesGaps) {
+  std::vector<StampedPose> v{{0.0, Pose::fromXYZYaw(0, 0, 0, 0)}, {1.0, Pose::fromXYZYaw(1, 0, 0, 0.5)},
+                             {5.0, Pose::fromXYZYaw(2, 0, 0, 0)}};
+  const auto m = poseAtTime(v, 0.25, 0.6);
+  ASSERT_TRUE(m);
+  EXPECT_NEAR(m->translation.x(), 0.25, 1e-12);
+  EXPECT_NEAR(m->yaw(), 0.125, 1e-12);
+  EXPECT_FALSE(poseAtTime(v, 3.0, 0.6));   // a 4 s hole between samples
+  EXPECT_FALSE(poseAtTime(v, -1.0, 0.6));  // before the trajectory
+  EXPECT_TRUE(poseAtTime(v, 5.5, 0.6));    // within max_gap after the end
+  EXPECT_FALSE(poseAtTime({}, 0.0));
+}

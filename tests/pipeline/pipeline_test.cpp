@@ -45,7 +45,7 @@ struct Feeder {
   LegJointVector q;
   double yaw_rate = 0.5;
   long k = 1;
-  std::vector<estimation::Odometry> out;
+  std::vector<estimation::Odometry> out{};
   void until(double t_end) {
     for (; k / 500.0 <= t_end + 1e-12; ++k) {
       const double t = k / 500.0;

@@ -2,6 +2,8 @@
 /// @file Timestamped sensor samples: what the robot's sensors deliver and datasets store.
 
 #include <array>
+#include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -57,5 +59,10 @@ struct LioSample {
   Timestamp t_arrival = 0.0;
   Pose T_world_lidar;
 };
+
+/// The pose at time t from a time-sorted trajectory: linear/slerp interpolation between the two
+/// bracketing samples; nullopt when t lies more than `max_gap` outside the trajectory or the
+/// bracketing samples are more than 2 max_gap apart (a hole in the recording).
+std::optional<Pose> poseAtTime(const std::vector<StampedPose>& trajectory, Timestamp t, double max_gap = 0.1);
 
 }  // namespace polygmap

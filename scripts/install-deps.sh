@@ -19,8 +19,9 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # leg kinematics from URDF
-  liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev
+  # leg kinematics from URDF (KDL chains are built from urdfdom directly: Debian's kdl_parser
+  # library pulls in ROS' rosconsole)
+  liburdfdom-dev liborocos-kdl-dev
   # simulator: MuJoCo with headless EGL (surfaceless Mesa, no GPU needed)
   libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev
 )

@@ -399,7 +399,5 @@ loop:
   max_steps: 80
   # simulated time at most, s [1, 3600]
   max_time: 150
-  # SS: replan at every touchdown and re-target the remaining footsteps true|false
-  ss_retarget: true
   # rows per second of the trajectories CSV, Hz [1, 500]
   trajectory_rate: 50

@@ -19,7 +19,6 @@ struct LoopParams {
   double support_tolerance = 0.005;  ///< a sole point is supported when its surface is within this below the sole, m
   int max_steps = 80;                ///< footsteps executed at most (no progress = failure)
   double max_time = 150.0;           ///< simulated time at most, s
-  bool ss_retarget = true;           ///< SS: replan at every touchdown and re-target the remaining footsteps
   double trajectory_rate = 50.0;     ///< rows per second of the trajectories CSV, Hz
 };
 
@@ -35,7 +34,6 @@ inline void registerParams(const ParamRegistry::Scope& s, LoopParams& p) {
   s.add("support_tolerance", &p.support_tolerance, 0.0, 0.05, "judge: a sole point is supported when the surface under it is within this, m");
   s.add("max_steps", &p.max_steps, 1, 1000, "footsteps executed at most (else: no progress)");
   s.add("max_time", &p.max_time, 1.0, 3600.0, "simulated time at most, s");
-  s.add("ss_retarget", &p.ss_retarget, "SS: replan at every touchdown and re-target the remaining footsteps");
   s.add("trajectory_rate", &p.trajectory_rate, 1.0, 500.0, "rows per second of the trajectories CSV, Hz");
 }
 

@@ -2,6 +2,8 @@
 // 10%), plus the off switches, determinism and input checks. Synthetic images: no rendering.
 #include <gtest/gtest.h>
 
+#include "tests/sim/sample_stats.hpp"
+
 #include <cmath>
 #include <set>
 #include <vector>
@@ -32,14 +34,7 @@ DepthImage flat(int w, int h, float z) {
   return d;
 }
 
-double stddev(const std::vector<double>& x) {
-  double m = 0;
-  for (double v : x) m += v;
-  m /= x.size();
-  double s = 0;
-  for (double v : x) s += (v - m) * (v - m);
-  return std::sqrt(s / (x.size() - 1));
-}
+using test::stddev;
 
 TEST(DepthNoise, GaussianSigmaFollowsAPlusBZSquaredAtTwoDepths) {
   DepthNoiseParams p = allOff();

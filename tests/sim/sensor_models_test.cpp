@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "tests/sim/sample_stats.hpp"
+
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
@@ -19,14 +21,7 @@ RobotState still(Timestamp t, const Pose& T = Pose::identity()) {
   return s;
 }
 
-double stddev(const std::vector<double>& v) {
-  double m = 0;
-  for (double x : v) m += x;
-  m /= v.size();
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / (v.size() - 1));
-}
+using test::stddev;
 
 double rms(const std::vector<double>& v) {
   double s = 0;

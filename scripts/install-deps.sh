@@ -24,6 +24,9 @@ PACKAGES=(
   liburdfdom-dev liborocos-kdl-dev
   # simulator: MuJoCo with headless EGL (surfaceless Mesa, no GPU needed)
   libmujoco-dev libqhull-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev
+  # web report test (tests/report): Debian's Chromium runs the page headless (the page is bundled
+  # with the machine's Node.js/npm; without them the report is skipped)
+  chromium
 )
 
 missing=()

@@ -28,6 +28,10 @@ PACKAGES=(
   # with the machine's Node.js/npm; without them the report is skipped)
   chromium
 )
+# ROS 1 (roscpp, messages, tf2, rosbag, roscore): the polygmap node, sim bridge, replay/export
+# commands and tests/ros. Installed unless --no-ros is given (then POLYGMAP_ROS=AUTO skips them).
+ROS_PACKAGES=(ros-core-dev libtf2-ros-dev librosbag-storage-dev)
+[[ " $* " == *" --no-ros "* ]] || PACKAGES+=("${ROS_PACKAGES[@]}")
 
 missing=()
 for p in "${PACKAGES[@]}"; do

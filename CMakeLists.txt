@@ -28,6 +28,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PolygmapDeps)
+include(PolygmapRos)  # POLYGMAP_ROS=AUTO|ON|OFF: the ROS 1 node, sim bridge, replay/export
 
 # ---------------------------------------------------------------------------
 # Core and stage libraries, one per src/<stage> folder: Eigen, OpenCV core/imgproc and Clipper
@@ -87,6 +88,11 @@ endif()
 # Built-in scenarios and the default config are found next to the sources.
 target_compile_definitions(polygmap PRIVATE POLYGMAP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 set_target_properties(polygmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+polygmap_add_ros_targets()  # ros/: polygmap_ros, polygmap_node, polygmap_sim_bridge
+if(POLYGMAP_HAVE_ROS)
+  target_link_libraries(polygmap PRIVATE polygmap_ros)
+  target_compile_definitions(polygmap PRIVATE POLYGMAP_HAVE_ROS=1)  # apps/cmd_ros.cpp: replay, export
+endif()
 
 if(POLYGMAP_BUILD_TESTS)
   enable_testing()

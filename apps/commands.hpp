@@ -32,6 +32,10 @@ void addEstimateCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 /// `polygmap map --dataset DIR --out OUT`: perception + polygon map + footholds over a dataset.
 void addMapCommand(CLI::App& app);
+#ifdef POLYGMAP_HAVE_ROS
+/// `polygmap replay BAG [--out plan.json]` and `polygmap export --dataset DIR --bag OUT.bag` (apps/cmd_ros.cpp).
+void addRosCommands(CLI::App& app);
+#endif
 #ifdef POLYGMAP_HAVE_SIM
 void addSimCommands(CLI::App& app);
 /// `polygmap climb [--scenario S] [--gait DS|SS] [--out DIR]` and `polygmap suite [--n N] [--seed S] [--jobs J]`.

@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   apps::addEstimateCommand(app);
   apps::addPlanCommand(app);
   apps::addMapCommand(app);
+#ifdef POLYGMAP_HAVE_ROS
+  apps::addRosCommands(app);
+#endif
 #ifdef POLYGMAP_HAVE_SIM
   apps::addSimCommands(app);
   apps::addClimbCommands(app);

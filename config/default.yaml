@@ -164,6 +164,8 @@ perception:
     point_stride: 2
     # points used to score each hypothesis [16, 10000000]
     max_hypothesis_points: 1024
+    # at most about this many points per polygon (the stride grows: an even grid subsample) [16, 100000000]
+    max_points: 3000
     # fewest valid pixels for a fit [3, 10000000]
     min_points: 50
     # random seed of the hypotheses [0, 2147483647]

@@ -107,61 +107,52 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
   const int H = colour.rows;
   if (W < 3 || H < 3) return;
 
-  // 1. Fill dropouts for edge detection; mark large holes as edges.
-  const int box = 5;
-  normal_valid.convertTo(valid_f_, CV_32F, 1.0 / 255.0);
-  cv::boxFilter(valid_f_, valid_sum_, CV_32F, cv::Size(box, box), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  // 1. Fill dropouts for edge detection; mark large holes as edges. Only the invalid pixels need
+  // their 5x5 window (valid ones keep their colour), so the window sums are taken there alone
+  // (integer sums, exact: the same numbers as box-filtering the masked image); the number of
+  // valid pixels in a window comes from an integral image, so pixels deep inside a hole cost O(1).
+  const int box = 5, hb = box / 2;
   colour.copyTo(filled_);
-  edges_.create(H, W);
-  bool any_invalid = false;
-  for (int v = 0; v < H && !any_invalid; ++v) {
+  holes_.clear();
+  cv::integral(normal_valid, valid_integral_, CV_32S);
+  for (int v = 0; v < H; ++v) {
     const uint8_t* m = normal_valid.ptr<uint8_t>(v);
-    for (int u = 0; u < W; ++u) any_invalid |= m[u] == 0;
-  }
-  if (any_invalid) {
-    colour.convertTo(colour_sum_, CV_32F);
-    for (int v = 0; v < H; ++v) {  // zero the invalid pixels' colour before summing
-      cv::Vec3f* c = colour_sum_.ptr<cv::Vec3f>(v);
-      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
-      for (int u = 0; u < W; ++u) {
-        if (!m[u]) c[u] = cv::Vec3f(0, 0, 0);
+    cv::Vec3b* f = filled_.ptr<cv::Vec3b>(v);
+    const int y0 = std::max(0, v - hb), y1 = std::min(H, v + hb + 1);
+    const int* i0 = valid_integral_.ptr<int>(y0);
+    const int* i1 = valid_integral_.ptr<int>(y1);
+    for (int u = 0; u < W; ++u) {
+      if (m[u]) continue;
+      const int x0 = std::max(0, u - hb), x1 = std::min(W, u + hb + 1);
+      if (i1[x1] - i1[x0] - i0[x1] + i0[x0] == 0) {
+        holes_.emplace_back(u, v);  // no valid normal nearby: an edge
+        continue;
       }
+      int n = 0, s0 = 0, s1 = 0, s2 = 0;
+      for (int y = std::max(0, v - hb); y <= std::min(H - 1, v + hb); ++y) {
+        const uint8_t* my = normal_valid.ptr<uint8_t>(y);
+        const cv::Vec3b* cy = colour.ptr<cv::Vec3b>(y);
+        for (int x = std::max(0, u - hb); x <= std::min(W - 1, u + hb); ++x) {
+          if (!my[x]) continue;
+          ++n, s0 += cy[x][0], s1 += cy[x][1], s2 += cy[x][2];
+        }
+      }
+      const float inv = 1.0f / static_cast<float>(n);
+      f[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(static_cast<float>(s0) * inv),
+                       cv::saturate_cast<uint8_t>(static_cast<float>(s1) * inv),
+                       cv::saturate_cast<uint8_t>(static_cast<float>(s2) * inv));
     }
-    cv::boxFilter(colour_sum_, colour_sum_, CV_32F, cv::Size(box, box), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
   }
 
   // 2. Optional sharpening, 3. Canny on the 3-channel image (OpenCV takes the strongest channel).
-  const cv::Mat3b* src = &colour;
-  if (any_invalid) {
-    for (int v = 0; v < H; ++v) {
-      cv::Vec3b* f = filled_.ptr<cv::Vec3b>(v);
-      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
-      const cv::Vec3f* cs = colour_sum_.ptr<cv::Vec3f>(v);
-      const float* vs = valid_sum_.ptr<float>(v);
-      for (int u = 0; u < W; ++u) {
-        if (m[u] || vs[u] < 0.5f) continue;
-        const float inv = 1.0f / vs[u];
-        f[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(cs[u][0] * inv), cv::saturate_cast<uint8_t>(cs[u][1] * inv),
-                         cv::saturate_cast<uint8_t>(cs[u][2] * inv));
-      }
-    }
-    src = &filled_;
-  }
+  const cv::Mat3b* src = &filled_;
   if (params_.sharpen) {
     const cv::Matx33f k(0, -1, 0, -1, 5, -1, 0, -1, 0);
     cv::filter2D(*src, sharpened_, -1, k, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
     src = &sharpened_;
   }
-  cv::Canny(*src, edges_, params_.thresh1, params_.thresh2);
-  if (any_invalid) {
-    for (int v = 0; v < H; ++v) {
-      uint8_t* e = edges_.ptr<uint8_t>(v);
-      const float* vs = valid_sum_.ptr<float>(v);
-      for (int u = 0; u < W; ++u) {
-        if (vs[u] < 0.5f) e[u] = 255;
-      }
-    }
-  }
+  canny_.apply(*src, params_.thresh1, params_.thresh2, edges_);  // = cv::Canny(*src, edges_, thresh1, thresh2)
+  for (const cv::Point& q : holes_) edges_(q) = 255;
 
   // 4. Closing joins broken edges; 5. the frame closes regions at the image border.
   const int k = closingKernelFor(colour.size());

@@ -8,18 +8,7 @@
 
 #include "polygmap/core/error.hpp"
 
-// Function multi-versioning: the diffusion kernel is compiled for the x86-64 baseline and for
-// x86-64-v3 (AVX2 + FMA); the loader picks the best the CPU has. Other compilers/arches: baseline.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(POLYGMAP_NO_CLONES)
-#define POLYGMAP_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define POLYGMAP_KERNEL_CLONES
-#endif
-#if defined(__GNUC__)
-#define POLYGMAP_INLINE inline __attribute__((always_inline))
-#else
-#define POLYGMAP_INLINE inline
-#endif
+#include "simd.hpp"
 
 namespace polygmap::perception {
 
@@ -40,6 +29,44 @@ int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat
   return n;
 }
 
+namespace {
+constexpr float kBig = 1e30f;
+// m ? a : b for m = all ones or zero, on the bits.
+inline float selectBits(int32_t m, float a, float b) {
+  return std::bit_cast<float>((std::bit_cast<int32_t>(a) & m) | (std::bit_cast<int32_t>(b) & ~m));
+}
+inline float minBits(float a, float b) { return selectBits(-static_cast<int32_t>(b < a), b, a); }
+// One output row of the 2x2 block mean (see downsampleValid). Returns the valid input pixels.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES int downsampleRow2(const float* __restrict r0, const float* __restrict r1, int W,
+                                                          float lo, float hi, int need, float max_spread,
+                                                          float* __restrict o, uint8_t* __restrict ov) {
+  // Branch-free so the compiler vectorises it: float selects as integer bit masks (GCC does
+  // not if-convert float selects without -ffinite-math-only; NaN input must stay harmless).
+  int row_valid = 0;
+  for (int u = 0; u < W; ++u) {
+    const float a = r0[2 * u], b = r0[2 * u + 1], c = r1[2 * u], d = r1[2 * u + 1];
+    const int32_t ma = -static_cast<int32_t>((a >= lo) & (a <= hi)), mb = -static_cast<int32_t>((b >= lo) & (b <= hi));
+    const int32_t mc = -static_cast<int32_t>((c >= lo) & (c <= hi)), md = -static_cast<int32_t>((d >= lo) & (d <= hi));
+    const int count = -(ma + mb + mc + md);
+    row_valid += count;
+    // Invalid values (NaN, 0, out of range) replaced by `big` before taking the minimum.
+    const float ca = selectBits(ma, a, kBig), cb = selectBits(mb, b, kBig), cc = selectBits(mc, c, kBig),
+                cd = selectBits(md, d, kBig);
+    const float zmin = minBits(minBits(ca, cb), minBits(cc, cd));
+    const float lim = zmin + max_spread;
+    const int32_t ua = -static_cast<int32_t>(ca <= lim), ub = -static_cast<int32_t>(cb <= lim);
+    const int32_t uc = -static_cast<int32_t>(cc <= lim), ud = -static_cast<int32_t>(cd <= lim);
+    // finite: at most 4e30
+    const float sum = selectBits(ua, ca, 0.0f) + selectBits(ub, cb, 0.0f) + selectBits(uc, cc, 0.0f) + selectBits(ud, cd, 0.0f);
+    const float nu = static_cast<float>(-(ua + ub + uc + ud));
+    const int32_t ok = -static_cast<int32_t>(count >= need);
+    o[u] = selectBits(ok, sum / (nu + static_cast<float>(nu == 0.0f)), 0.0f);
+    ov[u] = static_cast<uint8_t>(ok & 255);
+  }
+  return row_valid;
+}
+}  // namespace
+
 int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, float max_spread, cv::Mat1f& out,
                     cv::Mat1b& out_valid) {
   const int W = depth.cols / f;
@@ -56,24 +83,7 @@ int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, floa
     if (f == 2) {  // the default: 2x2 blocks
       const float* r0 = depth.ptr<float>(2 * v);
       const float* r1 = depth.ptr<float>(2 * v + 1);
-      for (int u = 0; u < W; ++u) {
-        const float a = r0[2 * u], b = r0[2 * u + 1], c = r1[2 * u], d = r1[2 * u + 1];
-        const bool oa = a >= lo && a <= hi, ob = b >= lo && b <= hi, oc = c >= lo && c <= hi, od = d >= lo && d <= hi;
-        const int count = oa + ob + oc + od;
-        n_valid_in += count;
-        if (count < need) {
-          o[u] = 0.0f;
-          ov[u] = 0;
-          continue;
-        }
-        const float big = 1e30f;
-        const float zmin = std::min(std::min(oa ? a : big, ob ? b : big), std::min(oc ? c : big, od ? d : big));
-        const float lim = zmin + max_spread;
-        const bool ua = oa && a <= lim, ub = ob && b <= lim, uc = oc && c <= lim, ud = od && d <= lim;
-        const float sum = (ua ? a : 0.0f) + (ub ? b : 0.0f) + (uc ? c : 0.0f) + (ud ? d : 0.0f);
-        o[u] = sum / static_cast<float>(ua + ub + uc + ud);
-        ov[u] = 255;
-      }
+      n_valid_in += downsampleRow2(r0, r1, W, lo, hi, need, max_spread, o, ov);
       continue;
     }
     for (int u = 0; u < W; ++u) {

@@ -68,48 +68,88 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
   const double s = 1.0 / factor_;
   iterations_ = static_cast<int>(std::lround(params_.diffusion.num_iter * s * s));
   if (params_.diffusion.num_iter > 0) iterations_ = std::max(iterations_, 1);
+  ray_x_.resize(K_.width);
+  ray_y_.resize(K_.height);
+  for (int u = 0; u < K_.width; ++u) ray_x_[u] = static_cast<float>((u - K_.cx) / K_.fx);
+  for (int v = 0; v < K_.height; ++v) ray_y_[v] = static_cast<float>((v - K_.cy) / K_.fy);
+  open_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+}
+
+void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px,
+                                  const cv::Mat1f& depth, std::vector<Eigen::Vector3f>& out) const {
+  out.clear();
+  // An even grid at full resolution: stride point_stride, grown until about max_points remain
+  // (deterministic: the grid is anchored at the region's bounding box).
+  const double full_px = static_cast<double>(region_px) * factor_ * factor_;
+  int s = std::max(1, params_.ransac.point_stride);
+  while (full_px / (static_cast<double>(s) * s) > params_.ransac.max_points) ++s;
+  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
+  const int v0 = roi.y * factor_ + s / 2, v1 = std::min(K_.height, (roi.y + roi.height) * factor_);
+  const int u0 = roi.x * factor_ + s / 2, u1 = std::min(K_.width, (roi.x + roi.width) * factor_);
+  for (int v = v0; v < v1; v += s) {
+    const int vp = v / factor_;
+    if (vp >= Kp_.height) break;
+    const uint8_t* m = mask.ptr<uint8_t>(vp);
+    const float* z = depth.ptr<float>(v);
+    const float ry = ray_y_[v];
+    for (int u = u0; u < u1; u += s) {
+      const int up = u / factor_;
+      if (up >= Kp_.width) break;
+      const float zu = z[u];
+      if (m[up] != value || !(zu >= zlo && zu <= zhi)) continue;  // in the region, a valid measurement
+      out.emplace_back(ray_x_[u] * zu, ry * zu, zu);
+    }
+  }
 }
 
 const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageRegion& out) {
   if (!fit.has_plane) return "no plane";
   // Pixels of the region (processing scale) within the residual threshold of the plane, from
-  // the filtered depth.
+  // the filtered depth; everything happens inside the region's bounding box (+ 2 px margin).
   split_mask_.create(Kp_.height, Kp_.width);
+  split_mask_.setTo(0);
+  const cv::Rect roi = (cv::boundingRect(regions_[index].contour) + cv::Size(4, 4) - cv::Point(2, 2)) &
+                       cv::Rect(0, 0, Kp_.width, Kp_.height);
   const float thr = static_cast<float>(params_.ransac.residual_threshold);
   const Eigen::Vector3f n = fit.normal.cast<float>();
   const float d = static_cast<float>(fit.d);
   const float ifx = static_cast<float>(1.0 / Kp_.fx), ify = static_cast<float>(1.0 / Kp_.fy);
   const float cx = static_cast<float>(Kp_.cx), cy = static_cast<float>(Kp_.cy);
   const uint8_t L = static_cast<uint8_t>(index + 1);
-  for (int v = 0; v < Kp_.height; ++v) {
+  int count = 0;
+  for (int v = roi.y; v < roi.y + roi.height; ++v) {
     const uint8_t* lab = labels_.ptr<uint8_t>(v);
     const uint8_t* m = pvalid_.ptr<uint8_t>(v);
     const float* z = filtered_.ptr<float>(v);
     uint8_t* o = split_mask_.ptr<uint8_t>(v);
     const float ry = (static_cast<float>(v) - cy) * ify;
-    for (int u = 0; u < Kp_.width; ++u) {
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
       const float r = n.x() * (static_cast<float>(u) - cx) * ifx * z[u] + n.y() * ry * z[u] + n.z() * z[u] - d;
-      o[u] = lab[u] == L && m[u] && std::abs(r) < thr ? 255 : 0;
+      const bool on = lab[u] == L && m[u] && std::abs(r) < thr;
+      o[u] = on ? 255 : 0;
+      count += on;
     }
   }
+  const double min_area = contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height));
+  if (count < min_area) return "no part of the region on its plane is large enough";
   // Cut thin bridges, then the largest connected part.
-  cv::morphologyEx(split_mask_, split_mask_, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
-  const int nc = cv::connectedComponentsWithStats(split_mask_, split_cc_, split_stats_, split_centroids_, 8, CV_32S);
+  cv::Mat1b sub = split_mask_(roi);
+  cv::morphologyEx(sub, sub, cv::MORPH_OPEN, open_kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const int nc = cv::connectedComponentsWithStats(sub, split_cc_, split_stats_, split_centroids_, 8, CV_32S);
   int best = -1, best_area = 0;
   for (int c = 1; c < nc; ++c) {
     const int a = split_stats_.at<int>(c, cv::CC_STAT_AREA);
     if (a > best_area) best_area = a, best = c;
   }
-  const double min_area = contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height));
   if (best < 0 || best_area < min_area) return "no part of the region on its plane is large enough";
-  cv::compare(split_cc_, best, split_mask_, cv::CMP_EQ);
-  std::vector<std::vector<cv::Point>> cs;
-  cv::findContours(split_mask_, cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  if (cs.empty()) return "no contour";
+  cv::compare(split_cc_, best, sub, cv::CMP_EQ);
+  split_contours_.clear();
+  cv::findContours(sub, split_contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, roi.tl());
+  if (split_contours_.empty()) return "no contour";
   size_t k = 0;
-  for (size_t j = 1; j < cs.size(); ++j)
-    if (cs[j].size() > cs[k].size()) k = j;
-  out.contour = cs[k];
+  for (size_t j = 1; j < split_contours_.size(); ++j)
+    if (split_contours_[j].size() > split_contours_[k].size()) k = j;
+  out.contour = split_contours_[k];
   out.area_px = cv::contourArea(out.contour);
   if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";
   cv::approxPolyDP(out.contour, out.polygon, params_.contours.approx_epsilon * cv::arcLength(out.contour, true), true);
@@ -121,26 +161,17 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
     out.refined.assign(out.polygon.begin(), out.polygon.end());
   }
   // Full-resolution measurements inside the part.
-  split_points_.clear();
-  const int stride = std::max(1, params_.ransac.point_stride);
-  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
-  const float fifx = static_cast<float>(1.0 / K_.fx), fify = static_cast<float>(1.0 / K_.fy);
-  const float fcx = static_cast<float>(K_.cx), fcy = static_cast<float>(K_.cy);
-  (void)fit;
-  for (int v = stride / 2; v < K_.height; v += stride) {
-    const int vp = v / factor_;
-    if (vp >= Kp_.height) break;
-    const uint8_t* m = split_mask_.ptr<uint8_t>(vp);
-    const float* z = last_depth_->ptr<float>(v);
-    const float ry = (static_cast<float>(v) - fcy) * fify;
-    for (int u = stride / 2; u < K_.width; u += stride) {
-      const int up = u / factor_;
-      if (up >= Kp_.width) break;
-      if (!m[up] || !(z[u] >= zlo && z[u] <= zhi)) continue;
-      split_points_.emplace_back((static_cast<float>(u) - fcx) * fifx * z[u], ry * z[u], z[u]);
-    }
-  }
+  gatherPoints(split_mask_, 255, roi, best_area, *last_depth_, split_points_);
   return nullptr;
+}
+
+const cv::Mat3f& PlaneExtractor::normals() const {
+  if (normals_stale_ && !filtered_.empty()) {
+    cv::Mat1b nv;
+    NormalMap::compute(filtered_, pvalid_, Kp_, normals_, nv);
+  }
+  normals_stale_ = false;
+  return normals_;
 }
 
 void PlaneExtractor::useThreadCpuClock(bool on) { g_thread_cpu_clock = on; }
@@ -202,8 +233,8 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
 
   // 3. Normal map and its 8-bit image.
   t0 = Clock::now();
-  NormalMap::compute(filtered_, pvalid_, Kp_, normals_, nvalid_);
-  NormalMap::toColour(normals_, colour_);
+  NormalMap::computeColour(filtered_, pvalid_, Kp_, colour_, nvalid_);
+  normals_stale_ = true;  // the float normals are computed on demand (normals())
   out.timings.normals = msSince(t0);
 
   // 4. Edges, closing, contours, polygons.
@@ -232,25 +263,9 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     }
   }
   if (points_.size() < regions_.size()) points_.resize(regions_.size());
-  for (size_t i = 0; i < regions_.size(); ++i) points_[i].clear();
-  const int stride = std::max(1, params_.ransac.point_stride);
-  const float ifx = static_cast<float>(1.0 / K_.fx), ify = static_cast<float>(1.0 / K_.fy);
-  const float cx = static_cast<float>(K_.cx), cy = static_cast<float>(K_.cy);
-  const int off = stride / 2;
-  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);  // sample the middle of each stride cell
-  for (int v = off; v < K_.height; v += stride) {
-    const int vp = v / factor_;
-    if (vp >= Kp_.height) break;
-    const uint8_t* lab = labels_.ptr<uint8_t>(vp);
-    const float* z = frame.depth.ptr<float>(v);
-    const float ry = (static_cast<float>(v) - cy) * ify;
-    for (int u = off; u < K_.width; u += stride) {
-      const int up = u / factor_;
-      if (up >= Kp_.width) break;
-      const int L = lab[up];
-      if (L == 0 || !(z[u] >= zlo && z[u] <= zhi)) continue;  // labelled and a valid measurement
-      points_[L - 1].emplace_back((static_cast<float>(u) - cx) * ifx * z[u], ry * z[u], z[u]);
-    }
+  for (size_t i = 0; i < regions_.size(); ++i) {
+    gatherPoints(labels_, static_cast<uint8_t>(i + 1), cv::boundingRect(regions_[i].contour), region_px_[i], frame.depth,
+                 points_[i]);
   }
 
   const Eigen::Matrix3d R = T.R();
@@ -343,8 +358,10 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       size_t kept = 0;
       for (size_t j = 0; j < remaining.size(); ++j) {
         const Eigen::Vector3f& q = remaining[j];
-        const int up = std::clamp(static_cast<int>(std::lround((K_.fx * q.x() / q.z() + K_.cx - half) / factor_)), 0, Kp_.width - 1);
-        const int vp = std::clamp(static_cast<int>(std::lround((K_.fy * q.y() / q.z() + K_.cy - half) / factor_)), 0, Kp_.height - 1);
+        // Nearest processing pixel (the argument is > -1 inside the image: +0.5 and truncation round it).
+        const double iz = 1.0 / q.z();
+        const int up = std::clamp(static_cast<int>((K_.fx * q.x() * iz + K_.cx - half) / factor_ + 0.5), 0, Kp_.width - 1);
+        const int vp = std::clamp(static_cast<int>((K_.fy * q.y() * iz + K_.cy - half) / factor_ + 0.5), 0, Kp_.height - 1);
         if (!split_mask_(vp, up)) remaining[kept++] = q;
       }
       remaining.resize(kept);

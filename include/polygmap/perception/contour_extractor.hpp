@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include "polygmap/perception/canny.hpp"
 #include "polygmap/perception/perception_params.hpp"
 
 namespace polygmap::perception {
@@ -56,8 +57,9 @@ class ContourExtractor {
  private:
   ContourParams params_;
   cv::Mat3b filled_, sharpened_;
-  cv::Mat3f colour_sum_;
-  cv::Mat1f valid_f_, valid_sum_;
+  cv::Mat1i valid_integral_;
+  CannyEdges canny_;
+  std::vector<cv::Point> holes_;  // invalid pixels with no valid normal in their 5x5 window
   cv::Mat1b edges_, closed_;
   cv::Mat kernel_;
   int kernel_size_ = -1;

@@ -19,6 +19,11 @@ class NormalMap {
   static int compute(const cv::Mat1f& depth, const cv::Mat1b& valid, const CameraIntrinsics& K, cv::Mat3f& normals,
                      cv::Mat1b& normal_valid);
 
+  /// compute() followed by toColour() in one pass, without the float normal image: the same
+  /// colour and validity, bit for bit (the 8-bit image is what the contour stage needs).
+  static int computeColour(const cv::Mat1f& depth, const cv::Mat1b& valid, const CameraIntrinsics& K,
+                           cv::Mat3b& colour, cv::Mat1b& normal_valid);
+
   /// The normal map as an 8-bit 3-channel image, channel k = (n_k + 1) / 2 * 255 (truncated, as
   /// the reference); invalid normals (0, 0, 0) map to 127 grey.
   static void toColour(const cv::Mat3f& normals, cv::Mat3b& colour);

@@ -61,6 +61,10 @@ struct RansacParams {
   double max_outlier_ratio = 0.05;  ///< reject the polygon when more of its pixels are outliers
   int point_stride = 2;             ///< use every k-th pixel in u and v inside the polygon
   int max_hypothesis_points = 1024; ///< hypotheses are scored on at most this many of the points
+  /// At most about this many points per polygon: the stride in u and v grows (an even,
+  /// deterministic grid over the polygon) until the sample fits. Bounds the plane stage's cost
+  /// per polygon; the fitted height and normal barely move (see docs/perception.md).
+  int max_points = 3000;
   int min_points = 50;              ///< fewer valid pixels inside the polygon: no fit
   int seed = 7;                     ///< random seed (the fit is deterministic per frame)
 };
@@ -133,6 +137,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
     r.add("max_outlier_ratio", &p.ransac.max_outlier_ratio, 0.0, 1.0, "polygons with a larger outlier fraction are dropped");
     r.add("point_stride", &p.ransac.point_stride, 1, 16, "use every k-th pixel (u and v) inside the polygon");
     r.add("max_hypothesis_points", &p.ransac.max_hypothesis_points, 16, 10000000, "points used to score each hypothesis");
+    r.add("max_points", &p.ransac.max_points, 16, 100000000,
+          "at most about this many points per polygon (the stride grows: an even grid subsample)");
     r.add("min_points", &p.ransac.min_points, 3, 10000000, "fewest valid pixels for a fit");
     r.add("seed", &p.ransac.seed, 0, 2147483647, "random seed of the hypotheses");
   }

@@ -77,7 +77,9 @@ class PlaneExtractor {
   /// Intermediate images of the last frame (processing resolution), for overlays and tests.
   const cv::Mat1f& filteredDepth() const { return filtered_; }
   const cv::Mat1b& processingValid() const { return pvalid_; }
-  const cv::Mat3f& normals() const { return normals_; }
+  /// Float normals of the last frame (computed on first use: the frame itself only needs the
+  /// 8-bit normal image).
+  const cv::Mat3f& normals() const;
   const cv::Mat3b& normalColour() const { return colour_; }
   const cv::Mat1b& edges() const { return contours_.edges(); }
   /// Diffusion iterations actually run at the processing scale (num_iter * scale^2, rounded).
@@ -93,7 +95,8 @@ class PlaneExtractor {
   RansacPlaneFitter fitter_;
   cv::Mat1f filtered_;  // processing resolution
   cv::Mat1b pvalid_;
-  cv::Mat3f normals_;
+  mutable cv::Mat3f normals_;
+  mutable bool normals_stale_ = false;
   cv::Mat1b nvalid_;
   cv::Mat3b colour_;
   cv::Mat1b labels_;
@@ -102,6 +105,12 @@ class PlaneExtractor {
   std::vector<int> region_px_;
   // Region splitting (a region whose edges did not close around one plane).
   const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
+  // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi.
+  void gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px, const cv::Mat1f& depth,
+                    std::vector<Eigen::Vector3f>& out) const;
+  std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx and (v - cy) / fy at full resolution
+  cv::Mat open_kernel_;
+  std::vector<std::vector<cv::Point>> split_contours_;
   const cv::Mat1f* last_depth_ = nullptr;
   cv::Mat1b split_mask_;
   cv::Mat split_cc_, split_stats_, split_centroids_;

@@ -1,0 +1,136 @@
+#include "polygmap/perception/canny.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+
+#include "simd.hpp"
+
+namespace polygmap::perception {
+
+namespace {
+// Sobel of the three channels of one row (rows a, b, c = above, this, below, border replicated)
+// and the strongest channel's gradient and L1 magnitude.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void gradientRow(const uint8_t* __restrict a, const uint8_t* __restrict b,
+                                                          const uint8_t* __restrict c, int W, int16_t* __restrict rdx,
+                                                          int16_t* __restrict rdy, int16_t* __restrict gx,
+                                                          int16_t* __restrict gy, int16_t* __restrict mag) {
+  const int n = 3 * W;
+  // Interior samples (x in [1, W-2]): neighbours at -3 / +3 in the interleaved row.
+  for (int i = 3; i < n - 3; ++i) {
+    const int l = i - 3, r = i + 3;
+    rdx[i] = static_cast<int16_t>((a[r] - a[l]) + 2 * (b[r] - b[l]) + (c[r] - c[l]));
+    rdy[i] = static_cast<int16_t>((c[l] + 2 * c[i] + c[r]) - (a[l] + 2 * a[i] + a[r]));
+  }
+  // The first and last pixel: the missing neighbour replicated.
+  for (int k = 0; k < 3; ++k) {
+    for (const int x : {0, W - 1}) {
+      const int i = 3 * x + k;
+      const int l = 3 * std::max(x - 1, 0) + k, r = 3 * std::min(x + 1, W - 1) + k;
+      rdx[i] = static_cast<int16_t>((a[r] - a[l]) + 2 * (b[r] - b[l]) + (c[r] - c[l]));
+      rdy[i] = static_cast<int16_t>((c[l] + 2 * c[i] + c[r]) - (a[l] + 2 * a[i] + a[r]));
+    }
+  }
+  for (int x = 0; x < W; ++x) {
+    const int16_t* dx = rdx + 3 * x;
+    const int16_t* dy = rdy + 3 * x;
+    const int m0 = std::abs(dx[0]) + std::abs(dy[0]);
+    const int m1 = std::abs(dx[1]) + std::abs(dy[1]);
+    const int m2 = std::abs(dx[2]) + std::abs(dy[2]);
+    // The first channel with the largest magnitude.
+    const int k = m1 > m0 ? (m2 > m1 ? 2 : 1) : (m2 > m0 ? 2 : 0);
+    const int m = std::max(m0, std::max(m1, m2));
+    gx[x] = dx[k];
+    gy[x] = dy[k];
+    mag[x] = static_cast<int16_t>(m);
+  }
+}
+}  // namespace
+
+void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv::Mat1b& dst) {
+  const int W = src.cols, H = src.rows;
+  dst.create(H, W);
+  if (W == 0 || H == 0) return;
+  if (thresh1 > thresh2) std::swap(thresh1, thresh2);
+  const int low = static_cast<int>(std::floor(thresh1));
+  const int high = static_cast<int>(std::floor(thresh2));
+  const int ms = W + 2;  // row step of mag_ and map_
+  // The frame of mag_ stays 0 (only the interior is written).
+  if (mag_.size() != static_cast<size_t>(ms) * (H + 2)) mag_.assign(static_cast<size_t>(ms) * (H + 2), 0);
+  dx_.resize(static_cast<size_t>(W) * H);
+  dy_.resize(static_cast<size_t>(W) * H);
+  rdx_.resize(3 * static_cast<size_t>(W));
+  rdy_.resize(3 * static_cast<size_t>(W));
+  map_.resize(static_cast<size_t>(ms) * (H + 2));
+
+  // 1. Gradients.
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* a = src.ptr<uint8_t>(std::max(y - 1, 0));
+    const uint8_t* b = src.ptr<uint8_t>(y);
+    const uint8_t* c = src.ptr<uint8_t>(std::min(y + 1, H - 1));
+    gradientRow(a, b, c, W, rdx_.data(), rdy_.data(), dx_.data() + static_cast<size_t>(y) * W,
+                dy_.data() + static_cast<size_t>(y) * W, mag_.data() + static_cast<size_t>(y + 1) * ms + 1);
+  }
+
+  // 2. Non-maximum suppression; strong survivors are the seeds of 3.
+  constexpr int kShift = 15;
+  const int tg22 = static_cast<int>(0.4142135623730950488 * (1 << kShift) + 0.5);  // tan(22.5 deg)
+  std::fill(map_.begin(), map_.begin() + ms, uint8_t(1));
+  std::fill(map_.end() - ms, map_.end(), uint8_t(1));
+  stack_.clear();
+  for (int y = 0; y < H; ++y) {
+    const int16_t* m = mag_.data() + static_cast<size_t>(y + 1) * ms + 1;
+    const int16_t* gx = dx_.data() + static_cast<size_t>(y) * W;
+    const int16_t* gy = dy_.data() + static_cast<size_t>(y) * W;
+    uint8_t* map = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
+    map[-1] = map[W] = 1;
+    for (int x = 0; x < W; ++x) {
+      const int mv = m[x];
+      uint8_t out = 1;
+      if (mv > low) {
+        const int xs = gx[x], ys = gy[x];
+        const int ax = std::abs(xs), ay = std::abs(ys) << kShift;
+        const int t22 = ax * tg22;
+        bool max;
+        if (ay < t22) {  // horizontal gradient: compare left and right
+          max = mv > m[x - 1] && mv >= m[x + 1];
+        } else if (ay > t22 + (ax << (kShift + 1))) {  // vertical: above and below
+          max = mv > m[x - ms] && mv >= m[x + ms];
+        } else {  // diagonal: the two neighbours along the gradient's diagonal
+          const int s = (xs ^ ys) < 0 ? -1 : 1;
+          max = mv > m[x - ms - s] && mv > m[x + ms + s];
+        }
+        if (max) {
+          out = 0;
+          if (mv > high) {
+            out = 2;
+            stack_.push_back(static_cast<int32_t>((y + 1) * ms + x + 1));
+          }
+        }
+      }
+      map[x] = out;
+    }
+  }
+
+  // 3. Hysteresis: grow the edges through 8-connected survivors.
+  uint8_t* map = map_.data();
+  const int nb[8] = {-1, 1, -ms - 1, -ms, -ms + 1, ms - 1, ms, ms + 1};
+  while (!stack_.empty()) {
+    const int32_t i = stack_.back();
+    stack_.pop_back();
+    for (const int d : nb) {
+      if (map[i + d] == 0) {
+        map[i + d] = 2;
+        stack_.push_back(i + d);
+      }
+    }
+  }
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* mp = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
+    uint8_t* o = dst.ptr<uint8_t>(y);
+    for (int x = 0; x < W; ++x) o[x] = mp[x] == 2 ? 255 : 0;
+  }
+}
+
+}  // namespace polygmap::perception

@@ -93,6 +93,8 @@ if(POLYGMAP_HAVE_ROS)
   target_link_libraries(polygmap PRIVATE polygmap_ros)
   target_compile_definitions(polygmap PRIVATE POLYGMAP_HAVE_ROS=1)  # apps/cmd_ros.cpp: replay, export
 endif()
+# The web run report (report/: npm + esbuild bundle; skipped without node/npm).
+add_subdirectory(report)
 
 if(POLYGMAP_BUILD_TESTS)
   enable_testing()

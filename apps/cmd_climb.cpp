@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/report.hpp"
 #include "io/plan_json.hpp"
 #include "polygmap/core/error.hpp"
 #include "sim/closed_loop.hpp"
@@ -35,6 +36,7 @@ struct ClimbCmd {
   std::string out;
   std::vector<std::string> config_files;
   bool quiet = false;
+  bool report = false;  // also write OUT/report.html
 };
 
 Config loadClimbConfig(const sim::Scenario& sc, const std::vector<std::string>& files) {
@@ -113,6 +115,8 @@ int climb(const ClimbCmd& o) {
   Config cfg = loadClimbConfig(sc, o.config_files);
   const std::string gait = o.gait.empty() ? cfg.planning.gait : o.gait;
   if (gait != "DS" && gait != "SS") throw InputError("--gait: must be DS or SS, not '" + gait + "'");
+  if (o.report && o.out.empty()) throw InputError("--report: needs --out DIR (the report is DIR/report.html)");
+  if (o.report) checkReportTemplate();  // refuse before the climb, not after it
   cfg.planning.gait = gait;
   const sim::Scene scene = sim::buildScene(sc);
   sim::ClimbOptions opt;
@@ -135,7 +139,13 @@ int climb(const ClimbCmd& o) {
   std::printf("%s: %s (simulated %.1f s in %.1f s wall, %.2fx real time; perception %.0f FPS wall)\n",
               r.success ? "SUCCESS" : "FAILURE", r.reason.c_str(), r.sim_time, r.wall_time,
               r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.perception_fps);
-  if (!o.out.empty()) writeOutputs(o.out, r, sc, cfg, gait);
+  if (!o.out.empty()) {
+    writeOutputs(o.out, r, sc, cfg, gait);
+    // For the run report (apps/report.hpp): the true scene and the eroded foothold regions.
+    writeSceneJson(o.out, scene, cfg);
+    writeFootholdsJson(o.out, r, cfg);
+    if (o.report) std::printf("report: %s\n", writeReport(o.out).c_str());
+  }
   return r.success ? 0 : 1;
 }
 
@@ -147,6 +157,7 @@ struct SuiteCmd {
   int jobs = 0;
   std::string out;
   std::vector<std::string> config_files;
+  bool report = false;  // also write OUT/report.html
 };
 
 struct SuiteCase {
@@ -198,6 +209,7 @@ SuiteCase makeCase(int base_seed, int i) {
 
 int suite(const SuiteCmd& o) {
   if (o.n < 1) throw InputError("--n: must be >= 1");
+  if (o.report) checkReportTemplate();
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   const std::string dir = o.out.empty() ? (fs::temp_directory_path() / ("polygmap_suite_" + std::to_string(::getpid()))).string() : o.out;
   fs::create_directories(dir);
@@ -266,16 +278,20 @@ int suite(const SuiteCmd& o) {
                          "]: " + j["reason"].get<std::string>() + "  (rerun: " + cdir + "/scenario.yaml)");
     }
   }
-  auto pct = [](std::vector<double> v, double p) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
-  };
+  const auto pct = &suitePercentile;  // the rule suite.json uses too
   std::printf("suite: %d/%d succeeded (%.1f%%), seed %d, %d jobs, results in %s\n", ok, o.n, 100.0 * ok / o.n, o.seed, jobs,
               dir.c_str());
   std::printf("e_m (mm): p50 %.1f  p90 %.1f  p99 %.1f  max %.1f;  perception (frames per sim s): p50 %.1f  min %.1f\n",
               pct(em, 0.5), pct(em, 0.9), pct(em, 0.99), pct(em, 1.0), pct(fps, 0.5), pct(fps, 0.0));
   for (const auto& f : failures) std::printf("FAIL %s\n", f.c_str());
+  // suite.json (and the suite report) from the cases' run.json files.
+  std::vector<SuiteCaseInfo> infos;
+  for (const auto& c : cases) {
+    const std::string cdir = dir + "/case_" + std::to_string(c.index);
+    infos.push_back({c.index, c.seed, c.gait, c.desc, cdir, cdir + "/scenario.yaml"});
+  }
+  writeSuiteJson(dir, o.n, o.seed, jobs, infos);
+  if (o.report) std::printf("report: %s\n", writeReport(dir).c_str());
   return ok == o.n ? 0 : 1;
 }
 
@@ -290,6 +306,7 @@ void addClimbCommands(CLI::App& app) {
     cmd->add_option("--out", o->out, "folder for run.json, steps.csv, trajectories.csv, map.json");
     cmd->add_option("--config", o->config_files, "YAML file(s) overriding config/default.yaml and the scenario, in order");
     cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+    cmd->add_flag("--report", o->report, "also write OUT/report.html (one self-contained web page, see `polygmap report`)");
     cmd->callback([o] {
       const int rc = climb(*o);
       if (rc != 0) std::exit(rc);
@@ -303,6 +320,7 @@ void addClimbCommands(CLI::App& app) {
     cmd->add_option("--jobs", o->jobs, "parallel runs (default: all cores)");
     cmd->add_option("--out", o->out, "folder for the cases (default: a temporary folder)");
     cmd->add_option("--config", o->config_files, "YAML file(s) passed to every run");
+    cmd->add_flag("--report", o->report, "also write OUT/report.html (success rate, e_m percentiles, failures with seeds)");
     cmd->callback([o] {
       const int rc = suite(*o);
       if (rc != 0) std::exit(rc);

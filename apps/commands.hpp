@@ -32,6 +32,8 @@ void addEstimateCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 /// `polygmap map --dataset DIR --out OUT`: perception + polygon map + footholds over a dataset.
 void addMapCommand(CLI::App& app);
+/// `polygmap report RUN_DIR [--out FILE]`: RUN_DIR/report.html, one self-contained page (apps/report.hpp).
+void addReportCommand(CLI::App& app);
 #ifdef POLYGMAP_HAVE_ROS
 /// `polygmap replay BAG [--out plan.json]` and `polygmap export --dataset DIR --bag OUT.bag` (apps/cmd_ros.cpp).
 void addRosCommands(CLI::App& app);

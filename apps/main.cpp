@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   apps::addEstimateCommand(app);
   apps::addPlanCommand(app);
   apps::addMapCommand(app);
+  apps::addReportCommand(app);
 #ifdef POLYGMAP_HAVE_ROS
   apps::addRosCommands(app);
 #endif

@@ -7,7 +7,7 @@ foreach(src ${POLYGMAP_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
   get_filename_component(area ${rel} DIRECTORY)
-  if(area MATCHES "^sim" AND NOT POLYGMAP_BUILD_SIM)
+  if(area MATCHES "^(sim|report)" AND NOT POLYGMAP_BUILD_SIM)
     continue()
   endif()
   if(area MATCHES "^ros" AND NOT POLYGMAP_HAVE_ROS)
@@ -30,8 +30,11 @@ foreach(src ${POLYGMAP_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     POLYGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     POLYGMAP_BINARY="$<TARGET_FILE:polygmap>")
-  if(area STREQUAL "apps")
+  if(area STREQUAL "apps" OR area STREQUAL "report")
     add_dependencies(${name} polygmap)
+  endif()
+  if(area STREQUAL "report" AND TARGET report_bundle)
+    add_dependencies(${name} report_bundle)  # the page template and playwright-core
   endif()
   if(area STREQUAL "ros")
     add_dependencies(${name} polygmap polygmap_node polygmap_sim_bridge)  # the tests run them

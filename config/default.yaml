@@ -84,6 +84,22 @@ sim:
     rate_hz: 500
     # joint angle noise sigma, rad [0, 0.05]
     noise: 0.0001
+    # per-joint constant calibration offset sigma, drawn once per seed, rad (0 = off) [0, 0.1]
+    calibration_sigma: 0.005
+    # reducer backlash, full play width, rad (0 = off) [0, 0.05]
+    backlash: 0.002
+    # mean foot slip at touchdown along the sole's x, m [-0.05, 0.05]
+    touchdown_slip_forward: 0.001
+    # foot slip at touchdown sigma per horizontal axis, m (0 with forward 0 = off) [0, 0.05]
+    touchdown_slip_sigma: 0.002
+    # duration of the slide after touchdown, s [0.001, 0.5]
+    touchdown_slip_time: 0.05
+    # joint compliance under the stance load, Nm/rad (0 = rigid) [0, 10000000]
+    joint_stiffness: 20000
+    # mass carried by the legs (stance load), kg [1, 500]
+    robot_mass: 45
+    # weight transfer to the landing foot in double support, s [0.001, 5]
+    load_transfer_time: 0.3
   lio:
     # LIO output rate, Hz (Point-LIO: 10-50) [1, 100]
     rate_hz: 20

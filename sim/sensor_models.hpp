@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "polygmap/core/humanoid_kinematics.hpp"
 #include "polygmap/core/sensor_data.hpp"
 #include "sim/scripted_walk.hpp"
 #include "sim/sim_params.hpp"
@@ -55,16 +56,72 @@ class ImuModel {
   Timestamp t_last_ = -1.0;
 };
 
-/// Joint encoders: q + N(0, noise²) per joint; rates dq + N(0, (√2 · noise · rate_hz)²), the
-/// noise a finite difference of consecutive noisy angles would have.
+/// Joint encoders of a real leg, read on the ground-truth robot state, with the error sources
+/// that make real leg odometry drift (parameters: `EncoderParams`):
+///  - foot slip at touchdown: the ground truth plants each foot exactly where planned; the model
+///    lets the landing sole skid horizontally by a displacement d (drawn per touchdown, in the
+///    sole's heading frame) over the first touchdown_slip_time s of the stance (smoothstep), hold
+///    it for the rest of the stance and return to the planned swing path within 0.15 s after
+///    lift-off. The leg joints are those of the slipped configuration: the sole's pose in the
+///    base moved by ᴮR_ᵂ d(t) at the same orientation (Newton on the sole Jacobian from the
+///    ground-truth angles), with rates including the slide. The base still moves exactly as the
+///    ground truth says, so the base pose remains the truth to compare against;
+///  - joint compliance: the output deflects under the stance load by τ/k (τ = −Jᵀ F, F the
+///    foot's share w of the weight, w from the contact sequence), unseen by the motor-side
+///    encoder: the motor angle is q − Jᵀ F / k (rates unaffected);
+///  - backlash: the motor-side reading m follows the output angle q through a play operator,
+///    m ← clamp(m, q − b/2, q + b/2) (b = backlash); its rate is q̇ while the play is engaged
+///    and 0 while the motor crosses the gap;
+///  - calibration: a constant per-joint offset δ_i ~ N(0, calibration_sigma²) drawn once from its
+///    own random stream;
+///  - white noise: angle + N(0, noise²); rate + N(0, (√2 · noise · rate_hz)²), the noise a finite
+///    difference of consecutive noisy angles would have.
+/// Reading = m + δ + noise. Each source has its own random stream, so switching one on or off
+/// leaves the others' sequences unchanged. Samples must come in time order (equal times allowed).
 class EncoderModel {
  public:
-  EncoderModel(const EncoderParams& params, uint64_t seed);
+  /// `dims`: the robot whose legs the slip moves (its sole Jacobian; the ground truth's robot).
+  EncoderModel(const EncoderParams& params, uint64_t seed, const HumanoidDimensions& dims = HumanoidDimensions());
+  /// The reading for a state at or after the previous call's. Throws InputError for a
+  /// non-finite state or a time going backwards.
   JointSample sample(const RobotState& state);
+  /// The calibration offsets δ added to every angle reading, rad (zero when calibration_sigma = 0).
+  const LegJointVector& calibrationOffsets() const { return offsets_; }
+  /// The current slip of a sole away from the ground truth's sole, world, m.
+  Eigen::Vector3d soleSlip(Side side) const { return feet_[static_cast<int>(side)].slip; }
+  /// Touchdowns seen so far (each drew one slip when slip is on).
+  int touchdowns() const { return touchdowns_; }
+  /// The true joint angles and rates of the slipped robot at the last sample (before compliance,
+  /// backlash, calibration and noise).
+  const JointSample& slippedJoints() const { return slipped_; }
+  /// The share of the weight each foot carried at the last sample [left, right].
+  const std::array<double, 2>& loadShare() const { return load_; }
 
  private:
+  struct FootSlip {
+    bool in_contact = true;
+    Timestamp t_event = 0.0;  ///< last touchdown or lift-off
+    bool sliding_in = false;  ///< in stance (towards `to`) or returning in swing (towards 0)
+    Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
+    Eigen::Vector3d slip = Eigen::Vector3d::Zero(), slip_rate = Eigen::Vector3d::Zero();
+  };
+  void updateSlip(const RobotState& s);
+  void slipJoints(const RobotState& s, LegJointVector& q, LegJointVector& dq) const;
+  void updateLoad(const RobotState& s);
+
   EncoderParams p_;
-  GaussianStream rng_;
+  HumanoidKinematics kin_;
+  GaussianStream rng_, slip_rng_;
+  LegJointVector offsets_ = LegJointVector::Zero();
+  LegJointVector motor_ = LegJointVector::Zero();  ///< backlash play state (motor-side angle)
+  std::array<FootSlip, 2> feet_{};
+  std::array<double, 2> load_{0.5, 0.5};
+  int last_touchdown_ = -1;          ///< side that touched down last (-1: none yet)
+  Timestamp t_touchdown_ = 0.0;
+  int touchdowns_ = 0;
+  bool started_ = false;
+  Timestamp t_last_ = -1.0;
+  JointSample slipped_;
 };
 
 /// LiDAR-inertial odometry: the LiDAR's pose ᵂT_lidar = ᵂT_base · ᴮT_lidar, corrupted by
@@ -103,6 +160,8 @@ struct SensorStreams {
 
 /// Samples `source` on [0, duration] at each sensor's rate (t_k = k / rate) with the models
 /// above, seeded from params.seed. Deterministic for a seed.
-SensorStreams simulateSensors(const RobotStateSource& source, Timestamp duration, const SimParams& params);
+/// `dims`: the robot of the ground truth (the encoder model's foot slip moves its legs).
+SensorStreams simulateSensors(const RobotStateSource& source, Timestamp duration, const SimParams& params,
+                              const HumanoidDimensions& dims = HumanoidDimensions());
 
 }  // namespace polygmap::sim

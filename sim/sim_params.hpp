@@ -58,14 +58,57 @@ struct ImuParams {
   double gyro_bias_walk = 1e-5;   ///< gyro bias random walk, rad/s per sqrt(s)
 };
 
-/// Joint encoders.
+/// Joint encoders and the leg-odometry error sources they carry (see `EncoderModel`). The
+/// defaults are meant for a KUAVO-class electric humanoid (motor-side encoders behind a
+/// reducer, rubber soles on hard stair treads), not fitted to any estimator test.
 struct EncoderParams {
   double rate_hz = 500.0;
   double noise = 1e-4;  ///< angle noise sigma, rad
+  /// Per-joint constant calibration (zero-position) offset sigma, rad: drawn once per run (per
+  /// seed) and added to every reading. Forward kinematics are then wrong by a
+  /// configuration-dependent amount, so the base displacement integrated over each stance is
+  /// biased and the error accumulates step after step. 0.005 rad (~0.3 deg): joint zeros set by
+  /// hand or with a jig are good to a few tenths of a degree (why legged robots run kinematic
+  /// calibration at all). 0 = off.
+  double calibration_sigma = 0.005;
+  /// Reducer backlash (lost motion), full play width, rad: the encoder sits on the motor side, and
+  /// its reading differs from the output angle by up to ±backlash/2, the side taken up by the
+  /// direction the joint last moved (play operator, continuous). 0.002 rad (~7 arcmin): a precision planetary reducer's lost motion
+  /// (harmonic drives: ~1 arcmin = 0.0003 rad). 0 = off.
+  double backlash = 0.002;
+  /// Foot slip at touchdown: while the load builds up (the first touchdown_slip_time s of each
+  /// stance) the sole skids horizontally by a per-touchdown displacement drawn in the sole's
+  /// heading frame, mean touchdown_slip_forward along the toes (the landing foot's residual
+  /// forward momentum) and sigma touchdown_slip_sigma per horizontal axis, then sticks for the
+  /// rest of the stance. The encoders read the joints of that slipped configuration (the base
+  /// moves as the ground truth says). Millimetre slips per step are what rubber soles on
+  /// hard treads show; 0 and 0 = off.
+  double touchdown_slip_forward = 0.001;  ///< mean slip along the sole's x, m
+  double touchdown_slip_sigma = 0.002;    ///< slip sigma per horizontal axis, m
+  double touchdown_slip_time = 0.05;      ///< duration of the slide after touchdown, s
+  /// Joint compliance under the stance load, Nm/rad (0 = rigid): the reducer and structure
+  /// deflect by τ/k, which the motor-side encoder does not see; τ = −Jᵀ F for the foot's share
+  /// of the weight F = (0, 0, w · robot_mass · g). This is why kinematic odometry is sensitive to
+  /// the vertical ground reaction force: each new stance adds the loaded leg's sag. 2e4 Nm/rad:
+  /// a size-25 harmonic drive is 3-6e4, a planetary actuator 1-3e4, before link and bearing
+  /// compliance.
+  double joint_stiffness = 2e4;
+  double robot_mass = 45.0;          ///< mass carried by the legs, kg (KUAVO 4Pro: ~45 kg)
+  /// After a touchdown in double support, the landing foot's share w of the weight rises from 0
+  /// to 1 (smoothstep) over this time, the other foot carrying the rest; one foot in contact
+  /// carries it all; standing on both at the start: half each. s
+  double load_transfer_time = 0.3;
 };
 
 /// LiDAR-inertial odometry (Point-LIO-like): the LiDAR's pose with high-frequency oscillation
 /// (larger along y, as the paper observed), slow drift and latency.
+/// Plausibility of the defaults (FAST-LIO / Point-LIO class on a walking humanoid): the drift
+/// random walk gives an expected final error of sqrt((2² + 2² + 1²) mm²/s · T) ≈ 1.7 cm after the
+/// T ≈ 35 s stair walks (~3.8 m of base travel, ~0.45 %; the LIO benchmarks on handheld and
+/// aerial data report end-to-end drifts of 0.1-0.5 % of the distance, a humanoid's impacts make
+/// it worse, not better), 2-3 times below the leg odometry's (1-1.5 % of the distance with
+/// the encoder model's error sources); the white oscillation, 4/12/4 mm per 20 Hz sample, is the
+/// centimetre-level high-frequency y oscillation of the paper's Fig. 4.
 struct LioParams {
   double rate_hz = 20.0;                                ///< output rate, Hz (10-50)
   double latency = 0.05;                                ///< delay from measurement to arrival, s
@@ -144,6 +187,18 @@ inline void registerParams(const ParamRegistry::Scope& s, SimParams& p) {
     const auto e = s.scope("encoders");
     e.add("rate_hz", &p.encoders.rate_hz, 10.0, 2000.0, "joint encoder rate, Hz");
     e.add("noise", &p.encoders.noise, 0.0, 0.05, "joint angle noise sigma, rad");
+    e.add("calibration_sigma", &p.encoders.calibration_sigma, 0.0, 0.1,
+          "per-joint constant calibration offset sigma, drawn once per seed, rad (0 = off)");
+    e.add("backlash", &p.encoders.backlash, 0.0, 0.05, "reducer backlash, full play width, rad (0 = off)");
+    e.add("touchdown_slip_forward", &p.encoders.touchdown_slip_forward, -0.05, 0.05,
+          "mean foot slip at touchdown along the sole's x, m");
+    e.add("touchdown_slip_sigma", &p.encoders.touchdown_slip_sigma, 0.0, 0.05,
+          "foot slip at touchdown sigma per horizontal axis, m (0 with forward 0 = off)");
+    e.add("touchdown_slip_time", &p.encoders.touchdown_slip_time, 0.001, 0.5, "duration of the slide after touchdown, s");
+    e.add("joint_stiffness", &p.encoders.joint_stiffness, 0.0, 1e7, "joint compliance under the stance load, Nm/rad (0 = rigid)");
+    e.add("robot_mass", &p.encoders.robot_mass, 1.0, 500.0, "mass carried by the legs (stance load), kg");
+    e.add("load_transfer_time", &p.encoders.load_transfer_time, 0.001, 5.0,
+          "weight transfer to the landing foot in double support, s");
   }
   {
     const auto l = s.scope("lio");

@@ -2,11 +2,13 @@
 // accuracy checks on stairs_10 and up_and_down, 3 seeds each.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <tuple>
 #include <memory>
 
+#include "polygmap/estimation/lio_fusion.hpp"
 #include "polygmap/estimation/replay.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scripted_walk.hpp"
@@ -42,6 +44,10 @@ TreadHeightProvider groundTruthTreads(const std::vector<Surface>& surfaces) {
 struct SimRun {
   OdometryEvaluation ev;
   double max_base_height_error = 0.0;  ///< fused base z error over the whole walk
+  /// RMS of the LIO's base-position error low-passed by the complementary filter's own
+  /// first-order filter (α = τ/(τ+Δt) per LIO sample): the low-frequency error that a fusion
+  /// taking LIO as its low-frequency reference inherits whatever the leg odometry does.
+  double lio_lowpass_rmse = 0.0;
   EstimatorStats stats;
 };
 
@@ -53,7 +59,7 @@ SimRun simulate(const std::string& scenario, int seed_offset, bool tread_map) {
   const sim::ScriptedWalk walk(scene.surfaces, scene.route, Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw),
                                cfg.sim.walk, cfg.robot);
   const sim::SensorStreams streams =
-      sim::simulateSensors([&](Timestamp t) { return walk.at(t); }, walk.duration(), cfg.sim);
+      sim::simulateSensors([&](Timestamp t) { return walk.at(t); }, walk.duration(), cfg.sim, cfg.robot);
 
   EstimationParams p = cfg.estimation;
   p.fusion.lidar_in_base = cfg.sim.lio.lidar_in_base;
@@ -70,9 +76,20 @@ SimRun simulate(const std::string& scenario, int seed_offset, bool tread_map) {
   r.ev = evaluate(out, streams.lio, est.lidarInBase(), truth);
   for (const auto& o : out) r.max_base_height_error = std::max(r.max_base_height_error, std::abs(o.odom_fused.translation.z() - walk.at(o.t).T_world_base.translation.z()));
   r.stats = est.stats();
-  std::printf("%-12s seed+%d map=%d  base: drift %.4f rmse %.4f | lidar: rmse %.4f jitter %.4f | fused: rmse %.4f jitter %.5f maxz %.4f | gated %ld limited %ld\n",
+  {
+    Eigen::Vector3d y = Eigen::Vector3d::Zero();
+    double ss = 0.0, t_prev = -1.0;
+    for (const auto& l : streams.lio) {
+      const Eigen::Vector3d e = lidarToBase(l.T_world_lidar, est.lidarInBase()).translation - walk.at(l.t).T_world_base.translation;
+      y = t_prev < 0 ? e : Eigen::Vector3d(y + (1.0 - complementaryAlpha(p.fusion.tau, l.t - t_prev)) * (e - y));
+      t_prev = l.t;
+      ss += y.squaredNorm();
+    }
+    r.lio_lowpass_rmse = std::sqrt(ss / streams.lio.size());
+  }
+  std::printf("%-12s seed+%d map=%d  base: drift %.4f rmse %.4f | lidar: rmse %.4f jitter %.4f lowpass %.4f | fused: rmse %.4f jitter %.5f maxz %.4f | gated %ld limited %ld\n",
               scenario.c_str(), seed_offset, tread_map, r.ev.base.final_drift, r.ev.base.rmse, r.ev.lidar.rmse, r.ev.lidar.jitter,
-              r.ev.fused.rmse, r.ev.fused.jitter, r.max_base_height_error, r.stats.lio_gated, r.stats.lio_limited);
+              r.lio_lowpass_rmse, r.ev.fused.rmse, r.ev.fused.jitter, r.max_base_height_error, r.stats.lio_gated, r.stats.lio_limited);
   return r;
 }
 
@@ -109,20 +126,34 @@ TEST_P(EstimationAccuracy, FusedBeatsLioInRmseAndJitterAndHoldsBaseHeight) {
   }
 }
 
-// The "fused RMSE <= 1/3 of odom_base's final drift" presumes a drifting leg odometry
-// (the paper's odom_base drifts by decimetres). The simulator's proprioception has no drift
-// source beyond white noise (no foot slip, exact kinematic model), so odom_base ends within
-// ~5-8 mm while the fused pose follows the LIO's own random-walk drift (~1 cm): the criterion
-// is checked when its premise holds and reported as skipped otherwise.
+// The "fused RMSE <= 1/3 of odom_base's final drift". The leg odometry drifts through the
+// encoder model's error sources (calibration offsets, backlash, joint compliance under load,
+// touchdown slip: 3-5 cm over these ~35 s walks). The complementary filter takes the LIO as its
+// low-frequency reference (the paper's design: the fused pose keeps LIO's global accuracy), so
+// the fused RMSE is bounded below by the LIO's own low-passed error; the filter is checked to
+// reach that bound (the correction fed back keeps it on the LIO, nothing of the leg drift
+// leaks through), and the criterion is asserted on every run where that bound allows it. A run
+// whose LIO random walk alone exceeds a third of the leg drift cannot meet it with any tau (the
+// fused RMSE is flat in tau, 0.2-5 s); such runs are reported, with the numbers, as a skip.
 TEST_P(EstimationAccuracy, FusedWithinAThirdOfLegOdometryDrift) {
+  std::string unattainable;
   for (int seed = 0; seed < 3; ++seed) {
     const SimRun& r = cachedRun(GetParam(), seed, true);
-    if (r.ev.base.final_drift < 3.0 * r.ev.lidar.rmse) {
-      GTEST_SKIP() << GetParam() << " seed+" << seed << ": odom_base drift " << r.ev.base.final_drift
-                   << " m is below 3x the LIO RMSE " << r.ev.lidar.rmse
-                   << " m: the simulated leg odometry does not drift (no slip/model error), premise unmet";
+    SCOPED_TRACE(GetParam() + " seed+" + std::to_string(seed));
+    EXPECT_GE(r.ev.base.final_drift, 0.02);  // the leg odometry does drift (premise)
+    EXPECT_LE(r.ev.fused.rmse, r.lio_lowpass_rmse + 0.001);  // the fusion reaches its LIO bound
+    if (r.lio_lowpass_rmse <= r.ev.base.final_drift / 3.0) {
+      EXPECT_LE(r.ev.fused.rmse, r.ev.base.final_drift / 3.0);
+    } else {
+      char line[256];
+      std::snprintf(line, sizeof line, " [seed+%d: drift/3 %.4f m < LIO low-passed RMSE %.4f m (fused %.4f, LIO %.4f)]", seed,
+                    r.ev.base.final_drift / 3.0, r.lio_lowpass_rmse, r.ev.fused.rmse, r.ev.lidar.rmse);
+      unattainable += line;
     }
-    EXPECT_LE(r.ev.fused.rmse, r.ev.base.final_drift / 3.0);
+  }
+  if (!unattainable.empty()) {
+    GTEST_SKIP() << GetParam() << ": criterion unattainable where the LIO's own low-frequency error exceeds a third "
+                 << "of the leg drift:" << unattainable;
   }
 }
 

@@ -43,6 +43,14 @@ LioParams quietLio() {
   return p;
 }
 
+/// Encoders with every leg-odometry error source off (white noise as given).
+EncoderParams plainEncoders(double noise) {
+  EncoderParams p;
+  p.noise = noise;
+  p.calibration_sigma = p.backlash = p.touchdown_slip_forward = p.touchdown_slip_sigma = p.joint_stiffness = 0.0;
+  return p;
+}
+
 const ScriptedWalk& stairsWalk() {
   static const ScriptedWalk walk = [] {
     StairSpec spec;
@@ -142,8 +150,7 @@ TEST(ImuModel, RejectsBadInput) {
 
 TEST(EncoderModel, NoiseSigmaWithin10PercentAndExactWhenOff) {
   const ScriptedWalk& walk = stairsWalk();
-  EncoderParams p;
-  p.noise = 0.002;
+  EncoderParams p = plainEncoders(0.002);
   EncoderModel enc(p, 5);
   std::vector<double> dqn, dqr;
   for (int k = 0; k < 2000; ++k) {
@@ -163,6 +170,208 @@ TEST(EncoderModel, NoiseSigmaWithin10PercentAndExactWhenOff) {
   const JointSample j = exact.sample(s);
   EXPECT_EQ(j.q, s.q);
   EXPECT_EQ(j.dq, s.dq);
+}
+
+TEST(EncoderModel, CalibrationOffsetsSigmaWithin10PercentConstantAndDeterministic) {
+  const ScriptedWalk& walk = stairsWalk();
+  EncoderParams p = plainEncoders(0.0);
+  p.calibration_sigma = 0.01;
+  std::vector<double> offsets;
+  for (uint64_t seed = 0; seed < 400; ++seed) {  // 400 seeds x 12 joints
+    EncoderModel enc(p, seed);
+    for (int i = 0; i < kNumLegJoints; ++i) offsets.push_back(enc.calibrationOffsets()[i]);
+  }
+  double mean = 0;
+  for (double x : offsets) mean += x;
+  mean /= offsets.size();
+  EXPECT_NEAR(stddev(offsets), 0.01, 0.001);
+  EXPECT_NEAR(mean, 0.0, 4.0 * 0.01 / std::sqrt(offsets.size()));
+  // Constant over the run: every reading is truth + the same offset (noise off).
+  EncoderModel enc(p, 7), again(p, 7), other(p, 8);
+  EXPECT_EQ(enc.calibrationOffsets(), again.calibrationOffsets());
+  EXPECT_NE(enc.calibrationOffsets(), other.calibrationOffsets());
+  for (double t : {1.0, 4.5, 9.25}) {
+    const RobotState s = walk.at(t);
+    const JointSample j = enc.sample(s);
+    EXPECT_LT((j.q - s.q - enc.calibrationOffsets()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(j.dq, s.dq);
+  }
+  // Off: exactly zero, and the white-noise sequence is the same as with offsets on.
+  EncoderParams off = p, on = p;
+  off.calibration_sigma = 0.0;
+  off.noise = on.noise = 0.001;
+  EncoderModel a(off, 3), b(on, 3);
+  EXPECT_EQ(a.calibrationOffsets(), LegJointVector::Zero());
+  const RobotState s = walk.at(2.0);
+  const JointSample ja = a.sample(s), jb = b.sample(s);
+  EXPECT_LT((jb.q - ja.q - b.calibrationOffsets()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(ja.dq, jb.dq);
+  // Time going backwards is refused (the model has state); the same time again is fine.
+  EXPECT_NO_THROW(b.sample(s));
+  EXPECT_THROW(b.sample(walk.at(1.0)), InputError);
+}
+
+TEST(EncoderModel, BacklashIsAPlayOperatorOfTheGivenWidth) {
+  EncoderParams p = plainEncoders(0.0);
+  p.backlash = 0.01;
+  EncoderModel enc(p, 1);
+  RobotState s = still(0.0);
+  auto at = [&](double t, double q, double dq) {
+    s.t = t;
+    s.q.setConstant(q);
+    s.dq.setConstant(dq);
+    return enc.sample(s);
+  };
+  EXPECT_NEAR(at(0.0, 0.0, 0.0).q[3], 0.0, 1e-15);  // starts centred
+  // Rising by less than half the play: the reading stays (the gap is being crossed), rate 0.
+  JointSample j = at(0.01, 0.004, 1.0);
+  EXPECT_NEAR(j.q[3], 0.0, 1e-15);
+  EXPECT_EQ(j.dq[3], 0.0);
+  // Rising further: the reading follows half the play behind, at the joint's rate.
+  for (int k = 2; k <= 10; ++k) {
+    j = at(0.01 * k, 0.004 * k, 1.0);
+    EXPECT_NEAR(j.q[3], 0.004 * k - 0.005, 1e-12);
+    EXPECT_EQ(j.dq[3], 1.0);
+  }
+  // Reversal at q = 0.04: the reading holds at 0.035 until q has fallen by the full play, 0.01.
+  j = at(0.11, 0.032, -1.0);
+  EXPECT_NEAR(j.q[3], 0.035, 1e-12);
+  EXPECT_EQ(j.dq[3], 0.0);
+  j = at(0.12, 0.026, -1.0);
+  EXPECT_NEAR(j.q[3], 0.031, 1e-12);
+  EXPECT_EQ(j.dq[3], -1.0);
+}
+
+TEST(EncoderModel, TouchdownSlipMovesTheStanceSoleInTheReadJointsOnly) {
+  const ScriptedWalk& walk = stairsWalk();
+  const HumanoidKinematics kin;
+  EncoderParams p = plainEncoders(0.0);
+  p.touchdown_slip_forward = 0.004;  // deterministic: forward 4 mm per touchdown
+  EncoderModel enc(p, 2);
+  int checked_stance = 0, checked_return = 0;
+  std::array<bool, 2> prev{true, true};
+  std::array<double, 2> t_down{-1.0, -1.0}, t_up{-1.0, -1.0};
+  for (double t = 0.0; t <= 12.0; t += 0.002) {
+    const RobotState s = walk.at(t);
+    const JointSample j = enc.sample(s);
+    for (int side = 0; side < 2; ++side) {
+      if (s.in_contact[side] && !prev[side]) t_down[side] = t;
+      if (!s.in_contact[side] && prev[side]) t_up[side] = t;
+      prev[side] = s.in_contact[side];
+      const Side sd = static_cast<Side>(side);
+      const Eigen::Vector3d slip = enc.soleSlip(sd);
+      // The read joints put the sole at the ground truth's sole + slip (base frame), same attitude.
+      const Pose read = kin.soleInBase(sd, j.q.segment<6>(6 * side));
+      const Pose truth = kin.soleInBase(sd, s.q.segment<6>(6 * side));
+      ASSERT_LT((read.translation - truth.translation - s.T_world_base.R().transpose() * slip).norm(), 1e-9) << t;
+      ASSERT_LT(so3Log(read.R() * truth.R().transpose()).norm(), 1e-9) << t;
+      if (s.in_contact[side] && t_down[side] >= 0 && t - t_down[side] > p.touchdown_slip_time) {
+        // Stance after the slide: 4 mm along the sole's heading, horizontal.
+        Eigen::Vector3d x = s.T_world_sole[side].R().col(0);
+        x.z() = 0;
+        EXPECT_NEAR(slip.dot(x.normalized()), 0.004, 1e-12);
+        EXPECT_NEAR(slip.norm(), 0.004, 1e-12);
+        ++checked_stance;
+      }
+      if (!s.in_contact[side] && t_up[side] >= 0 && t - t_up[side] > 0.15) {
+        EXPECT_EQ(slip, Eigen::Vector3d::Zero());  // back on the planned swing path
+        ++checked_return;
+      }
+    }
+  }
+  EXPECT_GT(enc.touchdowns(), 4);
+  EXPECT_GT(checked_stance, 1000);
+  EXPECT_GT(checked_return, 100);
+}
+
+TEST(EncoderModel, TouchdownSlipStatisticsInTheSoleHeadingFrame) {
+  const RobotState base = stairsWalk().at(0.5);  // standing
+  EncoderParams p = plainEncoders(0.0);
+  p.touchdown_slip_forward = 0.001;
+  p.touchdown_slip_sigma = 0.002;
+  EncoderModel enc(p, 11);
+  Eigen::Vector3d x = base.T_world_sole[0].R().col(0);
+  x.z() = 0;
+  x.normalize();
+  const Eigen::Vector3d y(-x.y(), x.x(), 0.0);
+  std::vector<double> fx, fy;
+  // The left foot lifts and lands every 0.4 s (the slip returns in between).
+  for (int k = 0; k < 3000; ++k) {
+    RobotState s = base;
+    const double t0 = 0.4 * k;
+    s.t = t0;
+    s.in_contact = {true, true};
+    enc.sample(s);
+    s.t = t0 + 0.1;
+    const Eigen::Vector3d before = enc.soleSlip(Side::Left);
+    enc.sample(s);
+    const Eigen::Vector3d d = enc.soleSlip(Side::Left) - before;
+    if (k > 0) {
+      fx.push_back(d.dot(x));
+      fy.push_back(d.dot(y));
+      EXPECT_NEAR(d.z(), 0.0, 1e-15);
+    }
+    s.t = t0 + 0.2;
+    s.in_contact = {false, true};
+    enc.sample(s);
+    s.t = t0 + 0.39;
+    enc.sample(s);
+    EXPECT_EQ(enc.soleSlip(Side::Left), Eigen::Vector3d::Zero());
+  }
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < fx.size(); ++i) mx += fx[i] / fx.size(), my += fy[i] / fy.size();
+  EXPECT_NEAR(mx, 0.001, 4 * 0.002 / std::sqrt(fx.size()));
+  EXPECT_NEAR(my, 0.0, 4 * 0.002 / std::sqrt(fy.size()));
+  EXPECT_NEAR(stddev(fx), 0.002, 0.0002);
+  EXPECT_NEAR(stddev(fy), 0.002, 0.0002);
+  EXPECT_EQ(enc.soleSlip(Side::Right), Eigen::Vector3d::Zero());  // never lifted
+}
+
+TEST(EncoderModel, ComplianceReadsTheLoadedDeflectionOfTheStanceLegs) {
+  const ScriptedWalk& walk = stairsWalk();
+  const HumanoidKinematics kin;
+  EncoderParams p = plainEncoders(0.0);
+  EncoderModel rigid(p, 3);
+  const double k = p.joint_stiffness = 2e4, m = p.robot_mass;
+  EncoderModel soft(p, 3);
+  auto expected = [&](const RobotState& s, Side sd, double w) {
+    Eigen::Matrix<double, 6, 1> wrench = Eigen::Matrix<double, 6, 1>::Zero();
+    wrench.head<3>() = s.T_world_base.R().transpose() * Eigen::Vector3d(0, 0, w * m * kGravity);
+    const int o = 6 * static_cast<int>(sd);
+    return LegAngles(s.q.segment<6>(o) - kin.soleJacobian(sd, s.q.segment<6>(o)).transpose() * wrench / k);
+  };
+  // Standing on both feet: half the weight each.
+  const RobotState s0 = walk.at(0.5);
+  JointSample j = soft.sample(s0);
+  EXPECT_EQ(soft.loadShare()[0], 0.5);
+  for (Side sd : {Side::Left, Side::Right})
+    EXPECT_LT((j.q.segment<6>(6 * static_cast<int>(sd)) - expected(s0, sd, 0.5)).norm(), 1e-12);
+  // The loaded leg reads straighter than it is: its sole appears lower in the base (the sag the
+  // encoders miss), by about a millimetre for this robot.
+  const double sag = kin.soleInBase(Side::Left, s0.q.head<6>()).translation.z() - kin.soleInBase(Side::Left, j.q.head<6>()).translation.z();
+  EXPECT_GT(sag, 1e-4);
+  EXPECT_LT(sag, 5e-3);
+  // Through the walk: single support carries all, the landing foot takes over smoothly, and the
+  // readings always equal the model with the current shares.
+  bool saw_single = false, saw_transfer = false;
+  for (double t = 0.502; t <= 8.0; t += 0.002) {
+    const RobotState s = walk.at(t);
+    j = soft.sample(s);
+    const auto w = soft.loadShare();
+    EXPECT_NEAR(w[0] + w[1], 1.0, 1e-12);
+    if (s.in_contact[0] != s.in_contact[1]) {
+      EXPECT_EQ(w[s.in_contact[0] ? 0 : 1], 1.0);
+      saw_single = true;
+    } else if (w[0] > 0.05 && w[0] < 0.95) {
+      saw_transfer = true;
+    }
+    for (Side sd : {Side::Left, Side::Right})
+      ASSERT_LT((j.q.segment<6>(6 * static_cast<int>(sd)) - expected(s, sd, w[static_cast<int>(sd)])).norm(), 1e-12) << t;
+  }
+  EXPECT_TRUE(saw_single);
+  EXPECT_TRUE(saw_transfer);
+  // Rigid: exact readings.
+  EXPECT_EQ(rigid.sample(s0).q, s0.q);
 }
 
 TEST(LioModel, NoiseOffGivesBasePoseTimesExtrinsic) {

@@ -38,6 +38,7 @@ foreach(src ${POLYGMAP_TEST_SOURCES})
   endif()
   if(area STREQUAL "ros")
     add_dependencies(${name} polygmap polygmap_node polygmap_sim_bridge)  # the tests run them
+    set_target_properties(${name} PROPERTIES CXX_STANDARD 17)  # ROS 1 message headers (cmake/PolygmapRos.cmake)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
 endforeach()

@@ -38,11 +38,16 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void gradientRow(const uint8_t* __restr
     const int m0 = std::abs(dx[0]) + std::abs(dy[0]);
     const int m1 = std::abs(dx[1]) + std::abs(dy[1]);
     const int m2 = std::abs(dx[2]) + std::abs(dy[2]);
-    // The first channel with the largest magnitude.
-    const int k = m1 > m0 ? (m2 > m1 ? 2 : 1) : (m2 > m0 ? 2 : 0);
-    const int m = std::max(m0, std::max(m1, m2));
-    gx[x] = dx[k];
-    gy[x] = dy[k];
+    // The first channel with the largest magnitude (selects, no indexing: vectorises).
+    const bool t1 = m1 > m0;
+    int m = t1 ? m1 : m0;
+    int bx = t1 ? dx[1] : dx[0], by = t1 ? dy[1] : dy[0];
+    const bool t2 = m2 > m;
+    m = t2 ? m2 : m;
+    bx = t2 ? dx[2] : bx;
+    by = t2 ? dy[2] : by;
+    gx[x] = static_cast<int16_t>(bx);
+    gy[x] = static_cast<int16_t>(by);
     mag[x] = static_cast<int16_t>(m);
   }
 }

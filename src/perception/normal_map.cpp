@@ -60,9 +60,28 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void normalsOfRow(const float* z0, cons
   }
 }
 
+// (n + 1) / 2 * 255 truncated and clamped to [0, 255] (as the reference). Truncating first and
+// clamping the integer gives the same byte as clamping the float first, and integer min/max
+// vectorise (float selects do not without -ffinite-math-only). |n| <= 1 here, so c is small.
 inline uint8_t toByte(float n) {
-  const float c = (n + 1.0f) * 127.5f;  // (n + 1) / 2 * 255, in [0, 255] for |n_k| <= 1
-  return static_cast<uint8_t>(c < 0.0f ? 0.0f : (c > 255.0f ? 255.0f : c));
+  const int c = static_cast<int>((n + 1.0f) * 127.5f);
+  return static_cast<uint8_t>(std::min(255, std::max(0, c)));
+}
+
+// Planar float normals -> interleaved 8-bit colour (see toColour).
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void coloursOfChunk(const float* __restrict x, const float* __restrict y,
+                                                             const float* __restrict z, int n, uint8_t* __restrict out) {
+  alignas(64) uint8_t bx[128], by[128], bz[128];
+  for (int i = 0; i < n; ++i) {
+    bx[i] = toByte(x[i]);
+    by[i] = toByte(y[i]);
+    bz[i] = toByte(z[i]);
+  }
+  for (int i = 0; i < n; ++i) {
+    out[3 * i] = bx[i];
+    out[3 * i + 1] = by[i];
+    out[3 * i + 2] = bz[i];
+  }
 }
 
 // Runs the row kernel over the image in chunks and hands each chunk to `store`.
@@ -123,8 +142,7 @@ int NormalMap::computeColour(const cv::Mat1f& depth, const cv::Mat1b& valid, con
   colour.create(depth.rows, depth.cols);
   return forEachNormalChunk(depth, valid, K, normal_valid,
                             [&](int v, int u0, int n, const float* x, const float* y, const float* z) {
-                              uint8_t* o = colour.ptr<uint8_t>(v) + 3 * u0;
-                              for (int i = 0; i < n; ++i) o[3 * i] = toByte(x[i]), o[3 * i + 1] = toByte(y[i]), o[3 * i + 2] = toByte(z[i]);
+                              coloursOfChunk(x, y, z, n, colour.ptr<uint8_t>(v) + 3 * u0);
                             });
 }
 

@@ -4,6 +4,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "simd.hpp"
+
 namespace polygmap::perception {
 
 namespace {
@@ -18,6 +20,15 @@ struct SplitMix {
   }
   int below(int n) { return static_cast<int>((next() >> 33) % static_cast<uint64_t>(n)); }
 };
+
+// Points of (x, y, z)[0, n) within thr of the plane n . p = d (vectorised: SoA, integer count).
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES int countWithin(const float* __restrict x, const float* __restrict y,
+                                                         const float* __restrict z, int n, float nx, float ny, float nz,
+                                                         float d, float thr) {
+  int c = 0;
+  for (int i = 0; i < n; ++i) c += std::abs(nx * x[i] + ny * y[i] + nz * z[i] - d) < thr ? 1 : 0;
+  return c;
+}
 }  // namespace
 
 PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_t seed) const {
@@ -33,6 +44,10 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
   SplitMix rng{seed * 0x2545F4914F6CDD1Dull + 1};
 
   // 1. Hypotheses from 3 random points, scored on the subset.
+  // The scoring subset (every step-th point) in structure-of-arrays form.
+  const int M = (N + step - 1) / step;
+  sx_.resize(M), sy_.resize(M), sz_.resize(M);
+  for (int i = 0, j = 0; i < N; i += step, ++j) sx_[j] = pts[i].x(), sy_[j] = pts[i].y(), sz_[j] = pts[i].z();
   int best_score = -1;
   Eigen::Vector3f best_n = Eigen::Vector3f::UnitZ();
   float best_d = 0.0f;
@@ -45,8 +60,7 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
     if (!(len > 1e-9f)) continue;  // repeated or collinear sample
     n /= len;
     const float d = n.dot(a);
-    int score = 0;
-    for (int i = 0; i < N; i += step) score += std::abs(n.dot(pts[i]) - d) < thr;
+    const int score = countWithin(sx_.data(), sy_.data(), sz_.data(), M, n.x(), n.y(), n.z(), d, thr);
     if (score > best_score) {
       best_score = score;
       best_n = n;

@@ -34,10 +34,12 @@ struct PlaneFit {
 class RansacPlaneFitter {
  public:
   explicit RansacPlaneFitter(const RansacParams& params) : params_(params) {}
+  /// Not safe to call concurrently on one fitter (it reuses a scratch buffer).
   PlaneFit fit(const std::vector<Eigen::Vector3f>& points, uint32_t seed) const;
 
  private:
   RansacParams params_;
+  mutable std::vector<float> sx_, sy_, sz_;  // the scoring subset, structure of arrays (reused)
 };
 
 }  // namespace polygmap::perception

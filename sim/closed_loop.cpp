@@ -571,7 +571,9 @@ ClimbResult ClimbRun::run() {
     if (opt_.gait == "DS") {
       plans.push_back(std::make_unique<planning::Plan>(pipe_.plan("DS", 2)));
     } else {
-      for (int n : {8, 6, 4, 3, 2, 1}) {
+      // SS plans online: at every touchdown, from the current (staggered) feet, the longest plan
+      // the map allows; only its first step is executed before the next replan.
+      for (int n : {8, 4, 2, 1}) {
         plans.push_back(std::make_unique<planning::Plan>(pipe_.plan("SS", n)));
         if (plans.back()->ok) break;
       }
@@ -598,8 +600,9 @@ ClimbResult ClimbRun::run() {
     plan_ = &plan;
     plan_t0_ = t0;
     // DS: the first pair (lead + trail, ending in the stable stance), then replan.
-    // SS: the whole plan (its feet end squared; see ClimbOptions), walking without stops.
-    size_t n = opt_.gait == "DS" ? std::min<size_t>(2, plan.steps.size()) : plan.steps.size();
+    // SS: the first step, then replan at its touchdown (after the weight transfer) from the
+    // estimated soles (Pipeline::plan), walking without stops.
+    size_t n = opt_.gait == "DS" ? std::min<size_t>(2, plan.steps.size()) : 1;
     bool failed = false;
     for (size_t i = 0; i < n; ++i) {
       StepRecord rec;
@@ -607,7 +610,7 @@ ClimbResult ClimbRun::run() {
       rec.plan = plans_ - 1;
       const bool ok = executeStep(plan.steps[i], t0, corr, rec);
       records_.push_back(rec);
-      report(static_cast<int>(records_.size() + (n - i - 1)));
+      report(static_cast<int>(records_.size() + (plan.steps.size() - i - 1)));
       if (!ok) {
         end(false, false, "step " + std::to_string(rec.index + 1) + " failed: " + rec.failure);
         failed = true;

@@ -4,6 +4,7 @@
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/core/polygon.hpp"
+#include "polygmap/planning/torso_path.hpp"
 
 namespace polygmap::pipeline {
 
@@ -172,52 +173,79 @@ foothold::FootholdResult Pipeline::footholds() const {
 }
 
 std::optional<Polygon3> Pipeline::stanceSupport() const {
+  std::vector<Polygon3> v = stanceSupports();
+  if (v.empty()) return std::nullopt;
+  return v.front();
+}
+
+std::vector<Polygon3> Pipeline::stanceSupports() const {
+  std::vector<Polygon3> out;
   const auto soles = solePoses();
-  if (!soles) return std::nullopt;
+  if (!soles) return out;
   const FootGeometry& foot = params_.robot.foot;
-  bool covered = true;
-  for (const Pose& S : *soles) {
-    const Eigen::Vector3d c = S * Eigen::Vector3d(foot.ankle_to_toe - 0.5 * foot.length, 0, 0);
-    if (!treadHeight(c)) covered = false;
+  const double level = params_.planning.level_tolerance;
+  // The soles the map does not cover (the camera cannot see under the robot, e.g. at the start,
+  // or the floor under the trailing foot of a staggered SS stance).
+  std::vector<int> uncovered;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector3d c = (*soles)[i] * Eigen::Vector3d(foot.ankle_to_toe - 0.5 * foot.length, 0, 0);
+    if (!treadHeight(c)) uncovered.push_back(i);
   }
-  if (covered) return std::nullopt;
-  // The ground the feet stand on is walkable even where the camera cannot see it (under and
-  // just ahead of the robot): a level rectangle at the soles' height, in the heading frame,
-  // from behind the heels to ahead of the toes until the first map surface (at most
-  // stance_reach), as wide as the feet plus a margin.
+  if (uncovered.empty()) return out;
+  // One group per stance height: two uncovered soles at one level share a rectangle; soles at
+  // different heights (one a tread above the other) get one each, at their own height.
+  std::vector<std::vector<int>> groups;
+  if (uncovered.size() == 2 && std::abs((*soles)[0].translation.z() - (*soles)[1].translation.z()) <= level) {
+    groups.push_back(uncovered);
+  } else {
+    for (int i : uncovered) groups.push_back({i});
+  }
+  // The ground a foot stands on is walkable where the camera cannot see it (under and just ahead
+  // of the robot): a level rectangle at the soles' height, in the heading frame, from behind the
+  // heels to ahead of the toes until the first map surface (at most stance_reach), as wide as the
+  // feet plus a margin and always covering the torso's centre line (the planner's path).
   const double yaw = odom_->odom_fused.yaw();
   const Eigen::Vector3d o = odom_->odom_fused.translation;
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
-  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9, z = 0.0;
-  for (const Pose& S : *soles) {
-    for (const Eigen::Vector3d& c : foot.corners()) {
-      const Eigen::Vector3d w = S * c;
-      const Eigen::Vector2d b = R.transpose() * (w - o).head<2>();
-      x0 = std::min(x0, b.x()), x1 = std::max(x1, b.x()), y0 = std::min(y0, b.y()), y1 = std::max(y1, b.y());
+  for (const auto& g : groups) {
+    double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9, z = 0.0;
+    for (int i : g) {
+      const Pose& S = (*soles)[i];
+      for (const Eigen::Vector3d& c : foot.corners()) {
+        const Eigen::Vector2d b = R.transpose() * ((S * c) - o).head<2>();
+        x0 = std::min(x0, b.x()), x1 = std::max(x1, b.x()), y0 = std::min(y0, b.y()), y1 = std::max(y1, b.y());
+      }
+      z += S.translation.z() / static_cast<double>(g.size());
     }
-    z += 0.5 * S.translation.z();
-  }
-  double reach = 0.0;
-  for (; reach < params_.stance_reach; reach += 0.01) {
-    const Eigen::Vector2d xy = o.head<2>() + R * Eigen::Vector2d(x1 + reach, 0.5 * (y0 + y1));
-    if (treadHeight(Eigen::Vector3d(xy.x(), xy.y(), 0.0))) {
-      reach += 0.02;  // overlap the map surface so the two join
-      break;
+    const double y_probe = 0.5 * (y0 + y1);  // ahead of the group's soles
+    y0 = std::min(y0, 0.0), y1 = std::max(y1, 0.0);
+    double reach = 0.0;
+    for (; reach < params_.stance_reach; reach += 0.01) {
+      const Eigen::Vector2d xy = o.head<2>() + R * Eigen::Vector2d(x1 + reach, y_probe);
+      if (const std::optional<double> zm = treadHeight(Eigen::Vector3d(xy.x(), xy.y(), 0.0))) {
+        // The map surface the stance continues onto at the same level is the same ground: take
+        // its height, so the two do not form a spurious millimetre step (the sole's estimated
+        // height and the map's differ by the estimation error).
+        if (std::abs(*zm - z) <= level) z = *zm;
+        reach += 0.02;  // overlap the map surface so the two join
+        break;
+      }
     }
+    x0 -= 0.03, x1 += reach, y0 -= 0.05, y1 += 0.05;
+    Polygon3 poly;
+    for (const Eigen::Vector2d& b : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1), Eigen::Vector2d(x0, y1)}) {
+      const Eigen::Vector2d w = o.head<2>() + R * b;
+      poly.vertices.emplace_back(w.x(), w.y(), z);
+    }
+    poly.normal = Eigen::Vector3d::UnitZ();
+    poly.offset = z;
+    poly.area = (x1 - x0) * (y1 - y0);
+    poly.inlier_ratio = 1.0;
+    poly.stamp = odom_->t;
+    poly.id = 0;  // not a map polygon
+    out.push_back(poly);
   }
-  x0 -= 0.03, x1 += reach, y0 -= 0.05, y1 += 0.05;
-  Polygon3 poly;
-  for (const Eigen::Vector2d& b : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1), Eigen::Vector2d(x0, y1)}) {
-    const Eigen::Vector2d w = o.head<2>() + R * b;
-    poly.vertices.emplace_back(w.x(), w.y(), z);
-  }
-  poly.normal = Eigen::Vector3d::UnitZ();
-  poly.offset = z;
-  poly.area = (x1 - x0) * (y1 - y0);
-  poly.inlier_ratio = 1.0;
-  poly.stamp = odom_->t;
-  poly.id = 0;  // not a map polygon
-  return poly;
+  return out;
 }
 
 planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
@@ -240,8 +268,17 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   // The candidates guide the plan when the generator found p*; without one (the top of the
   // stairs, a landing) the planner works on the map alone.
   std::vector<Polygon3> polygons = map_.polygons();
-  if (std::optional<Polygon3> support = stanceSupport()) polygons.push_back(*support);
-  p = planner.plan(polygons, start, {}, max_steps, f.found() ? &f : nullptr);
+  for (const Polygon3& support : stanceSupports()) polygons.push_back(support);
+  // Start from the estimated soles, not feet derived side by side from the torso: after a
+  // truncated SS plan the feet are staggered (one a tread ahead).
+  std::optional<planning::StartFeet> feet;
+  if (const auto soles = solePoses()) {
+    feet = planning::StartFeet{(*soles)[0].translation, (*soles)[1].translation, (*soles)[0].yaw(), (*soles)[1].yaw()};
+  }
+  // A turning staircase (spiral): the torso path follows the map's treads; straight stairs keep
+  // the planner's straight path (stairTorsoPath returns none).
+  const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, pp);
+  p = planner.plan(polygons, start, path, max_steps, f.found() ? &f : nullptr, feet ? &*feet : nullptr);
   if (!p.ok) ++stats_.plans_failed;
   return p;
 }

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "polygmap/foothold/foothold_generator.hpp"
+#include "polygmap/planning/visible_tops.hpp"
 
 namespace polygmap::planning {
 
@@ -89,7 +90,7 @@ double meanYaw(double a, double b) { return std::atan2(std::sin(a) + std::sin(b)
 FootstepPlanner::FootstepPlanner(const PlanningParams& params, const HumanoidDimensions& robot) : params_(params), robot_(robot) {}
 
 Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPose& start, const std::vector<TorsoPose>& path_in,
-                           int max_steps, const foothold::FootholdResult* footholds) const {
+                           int max_steps, const foothold::FootholdResult* footholds, const StartFeet* start_feet) const {
   const PlanningParams& P = params_;
   const FootGeometry& foot = robot_.foot;
   Plan plan;
@@ -108,9 +109,49 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   for (const auto& p : path_in) {
     if (!p.position.allFinite() || !std::isfinite(p.yaw)) return fail("torso path has a non-finite pose");
   }
+  if (start_feet && (!start_feet->left.allFinite() || !start_feet->right.allFinite() || !std::isfinite(start_feet->left_yaw) ||
+                     !std::isfinite(start_feet->right_yaw))) {
+    return fail("start feet are not finite");
+  }
   if (polygons.empty()) return fail("empty map (no polygons)");
   if (footholds && !footholds->found()) return fail("no foothold: " + footholds->reason);
-  const StairTerrain terrain(polygons);
+  // The start soles: the given ones, or p_f = p_t + R_z(phi) b_f (side by side).
+  Eigen::Vector3d start_pos[2];
+  double start_yaw[2];
+  for (Side side : {Side::Left, Side::Right}) {
+    const int i = static_cast<int>(side);
+    start_pos[i] = footFromTorso(start, side, P.y_b, P.torso_height);
+    start_yaw[i] = start.yaw;
+    if (start_feet) {
+      start_pos[i] = side == Side::Left ? start_feet->left : start_feet->right;
+      start_yaw[i] = side == Side::Left ? start_feet->left_yaw : start_feet->right_yaw;
+    }
+  }
+  // The map as seen from above and consistent with the soles (visible_tops.hpp): overlapping
+  // outlines of treads a step apart resolved in favour of the higher one, and nothing mapped
+  // above a stance sole inside its footprint (the sole's height: the measured one when the feet
+  // are given, else the map's under it).
+  std::vector<Polygon3> tops;
+  {
+    const StairTerrain t0(polygons);
+    std::vector<StanceContact> contacts;
+    for (int i = 0; i < 2; ++i) {
+      const RotatingRectangle r = footprint(foot, start_pos[i].head<2>(), start_yaw[i]);
+      const int k = t0.surfaceAt(r.centre);
+      if (start_feet) {
+        contacts.push_back({r, start_pos[i].z()});
+      } else if (k >= 0) {
+        // Side-by-side feet from the torso: the lowest surface under the sole is the one it is on.
+        double z = t0.height(k, r.centre);
+        for (int j = 0; j < static_cast<int>(t0.surfaces().size()); ++j) {
+          if (pointInPolygon(t0.surfaces()[j].ring, r.centre)) z = std::min(z, t0.height(j, r.centre));
+        }
+        contacts.push_back({r, z});
+      }
+    }
+    tops = visibleTops(polygons, contacts);
+  }
+  const StairTerrain terrain(tops);
   if (terrain.surfaces().empty()) return fail("no valid walkable polygon in the map");
 
   // Torso path.
@@ -128,19 +169,38 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     path.s.push_back(path.s.back() + (path.pts[i].position - path.pts[i - 1].position).head<2>().norm());
   }
 
-  // Start feet: p_f = p_t + R_z(phi) b_f, heights from the map.
+  // Start feet: the given soles, or p_f = p_t + R_z(phi) b_f (side by side); heights from the map.
   FootState feet[2];
   for (Side side : {Side::Left, Side::Right}) {
-    const Eigen::Vector3d p = footFromTorso(start, side, P.y_b, P.torso_height);
-    const RotatingRectangle r = footprint(foot, p.head<2>(), start.yaw);
+    const Eigen::Vector3d p = start_pos[static_cast<int>(side)];
+    const double yaw = start_yaw[static_cast<int>(side)];
+    const RotatingRectangle r = footprint(foot, p.head<2>(), yaw);
     const int k = terrain.surfaceAt(r.centre);
     if (k < 0) return fail(std::string("no map surface under the start ") + toString(side) + " foot");
     feet[static_cast<int>(side)].pos = Eigen::Vector3d(p.x(), p.y(), terrain.height(k, r.centre));
-    feet[static_cast<int>(side)].yaw = start.yaw;
+    feet[static_cast<int>(side)].yaw = yaw;
   }
   plan.start_left = feet[0].pos;
   plan.start_right = feet[1].pos;
   plan.start_yaw = start.yaw;
+  plan.start_left_yaw = feet[0].yaw;
+  plan.start_right_yaw = feet[1].yaw;
+  // Staggered start feet (a truncated SS plan): the trailing foot swings first, past the leading
+  // one. lead_s: the leading ankle along the start heading, relative to the torso.
+  std::optional<Side> trailing;
+  double lead_s = 0.0;
+  int lead_surface = -1;
+  {
+    const Eigen::Vector2d h(std::cos(start.yaw), std::sin(start.yaw));
+    const double sl = h.dot(feet[0].pos.head<2>() - start.position.head<2>());
+    const double sr = h.dot(feet[1].pos.head<2>() - start.position.head<2>());
+    if (start_feet && std::abs(sl - sr) > stagger_tolerance) {
+      trailing = sl < sr ? Side::Left : Side::Right;
+      const FootState& lead = feet[static_cast<int>(other(*trailing))];
+      lead_s = std::max(sl, sr);
+      lead_surface = terrain.surfaceAt(footprint(foot, lead.pos.head<2>(), lead.yaw).centre);
+    }
+  }
 
   // Runs of surfaces along the path centre line (5 mm samples; runs < 5 cm are noise).
   std::vector<Run> runs;
@@ -255,6 +315,15 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       if (!used && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
     }
   }
+  if (trailing) {
+    // The stations the leading foot already stands on (its tread) or has passed are done.
+    size_t skip = 0;
+    while (skip < stations.size() && ((stations[skip].kind == StationKind::Tread && runs[stations[skip].run].surface == lead_surface) ||
+                                      stations[skip].s <= lead_s + 0.02)) {
+      ++skip;
+    }
+    stations.erase(stations.begin(), stations.begin() + static_cast<long>(skip));
+  }
   if (stations.empty()) return fail("no foothold along the torso path");
 
   // Footsteps.
@@ -297,14 +366,29 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       } else {
         return fmt("surface too short for the foot (%.3f m < %.3f m)", b - a, foot.length + 2 * P.tread_margin);
       }
+    } else if (ta - heel < a || ta + toe > b) {
+      // A fixed station (walkway entry/stop, a foothold) sits on the path's centre line; the
+      // surface's edge under the sole's own edges differs from the centre line's (an outline
+      // not square to the path, a station shifted sideways for overlap, the map's edge error).
+      // Slide the sole along its heading back onto the surface, keeping up to approach_margin
+      // to both edges, when the surface is long enough for the sole.
+      if (b - a >= foot.length) {
+        const double m = std::min(P.approach_margin, 0.5 * (b - a - foot.length));
+        ta = std::clamp(ta, a + heel + m, b - toe - m);
+      }
     }
     ps.toe_overhang = std::max(0.0, ta + toe - b);
     ps.heel_overhang = std::max(0.0, a - (ta - heel));
-    if (ps.heel_overhang > (st.kind == StationKind::Tread && st.slope > 0 ? P.max_heel_overhang : 1e-3) + 1e-9) {
-      return fmt("tread too short: heel overhang %.3f m > %.3f m", ps.heel_overhang, st.slope > 0 ? P.max_heel_overhang : 0.0);
+    // The limit that applies: the overhang allowance on a short tread, ~0 (1 mm) elsewhere
+    // (a walkway station, or the edge the slope does not allow to overhang).
+    const double heel_limit = st.kind == StationKind::Tread && st.slope > 0 ? P.max_heel_overhang : 1e-3;
+    const double toe_limit = st.kind == StationKind::Tread && st.slope < 0 ? P.max_toe_overhang : 1e-3;
+    const char* where = st.kind == StationKind::Tread ? "tread" : "walkway";
+    if (ps.heel_overhang > heel_limit + 1e-9) {
+      return std::string(where) + fmt(" too short: heel overhang %.3f m > %.3f m", ps.heel_overhang, heel_limit);
     }
-    if (ps.toe_overhang > (st.kind == StationKind::Tread && st.slope < 0 ? P.max_toe_overhang : 1e-3) + 1e-9) {
-      return fmt("tread too short: toe overhang %.3f m > %.3f m", ps.toe_overhang, st.slope < 0 ? P.max_toe_overhang : 0.0);
+    if (ps.toe_overhang > toe_limit + 1e-9) {
+      return std::string(where) + fmt(" too short: toe overhang %.3f m > %.3f m", ps.toe_overhang, toe_limit);
     }
     const Eigen::Vector2d ankle = q + ta * d;
     const RotatingRectangle rect = footprint(foot, ankle, yaw);
@@ -330,7 +414,10 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       if (!why.empty()) return why;
       const RotatingRectangle a = footprint(foot, target.pos.head<2>(), target.yaw);
       const RotatingRectangle b = footprint(foot, stance.pos.head<2>(), stance.yaw);
-      if (!rectanglesOverlap(a, b)) {
+      // The same sideways adjustment widens a step that comes out narrower than
+      // min_step_width in the stance foot's frame (the inner foot of a turn, a staggered stance).
+      const double width = std::abs((rotZ(stance.yaw).transpose() * (target.pos - stance.pos)).y());
+      if (!rectanglesOverlap(a, b) && (width >= P.min_step_width - 1e-9 || shift + 0.01 > P.max_overlap_shift + 1e-9)) {
         ps = trial;
         ps.lateral_shift = shift;
         placed = true;
@@ -402,7 +489,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     const Station& st = stations[j];
     const TorsoPose tp = path.at(st.s);
     if (P.gait == "DS") {
-      const Side lead = swingLeg(station_prev, tp);
+      const Side lead = first && trailing ? *trailing : swingLeg(station_prev, tp);
       std::string why = stepOrFail(st, lead);
       if (!why.empty()) return fail(why);
       if (static_cast<int>(plan.steps.size()) < max_steps) {
@@ -412,7 +499,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         t += t_stance;
       }
     } else {
-      const Side side = first ? swingLeg(station_prev, tp) : other(last_side);
+      const Side side = first ? (trailing ? *trailing : swingLeg(station_prev, tp)) : other(last_side);
       const std::string why = stepOrFail(st, side);
       if (!why.empty()) return fail(why);
       last_side = side;
@@ -434,8 +521,8 @@ std::vector<TrajectorySample> sampleTrajectory(const Plan& plan, double dt) {
   std::vector<TrajectorySample> out;
   if (!(dt > 0)) return out;
   FootState feet[2];
-  feet[0] = {plan.start_left, plan.start_yaw};
-  feet[1] = {plan.start_right, plan.start_yaw};
+  feet[0] = {plan.start_left, plan.start_left_yaw};
+  feet[1] = {plan.start_right, plan.start_right_yaw};
   TorsoPose torso = plan.start_torso;
   const long N = std::lround(plan.duration / dt);
   out.reserve(N + 1);

@@ -127,6 +127,47 @@ TEST(Pipeline, FramePoseIsInterpolatedAtTheFrameStampAndOutOfOrderInputsAreRefus
   EXPECT_EQ(p.stats().refused_out_of_order, before + 3);
 }
 
+TEST(Pipeline, AStaggeredStanceGetsOneSupportPerSoleHeightNeverTheirMean) {
+  // An SS stance on stairs: the left sole 0.28 m ahead and 0.13 m up (a tread above), the right
+  // on the floor; nothing mapped yet (the camera cannot see under the robot).
+  const auto P = smallParams();
+  pipeline::Pipeline p(P);
+  const double h = 0.72;
+  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
+  HumanoidKinematics k(P.robot);
+  LegJointVector q = LegJointVector::Zero();
+  for (Side s : {Side::Left, Side::Right}) {
+    LegAngles qs = LegAngles::Zero();
+    const Eigen::Vector3d hip = P.robot.hipInBase(s);
+    const Pose sole = s == Side::Left ? Pose::fromXYZYaw(hip.x() + 0.14, hip.y(), -h + 0.13, 0.0)
+                                      : Pose::fromXYZYaw(hip.x() - 0.14, hip.y(), -h, 0.0);
+    ASSERT_TRUE(k.inverse(s, sole, qs));
+    q.segment<6>(6 * static_cast<int>(s)) = qs;
+  }
+  Feeder f{p, q, 0.0};
+  f.until(0.2);
+  const auto soles = p.solePoses();
+  ASSERT_TRUE(soles);
+  const double zl = (*soles)[0].translation.z(), zr = (*soles)[1].translation.z();
+  ASSERT_NEAR(zl - zr, 0.13, 1e-3);
+  const std::vector<Polygon3> sup = p.stanceSupports();
+  ASSERT_EQ(sup.size(), 2u);
+  // Each rectangle at its own sole's height, under that sole, and covering the torso's centre line.
+  for (int i = 0; i < 2; ++i) {
+    const Pose& S = (*soles)[i];
+    const Polygon3& r = sup[i];
+    for (const auto& v : r.vertices) EXPECT_NEAR(v.z(), S.translation.z(), 1e-9) << i;
+    std::vector<Eigen::Vector2d> ring;
+    for (const auto& v : r.vertices) ring.emplace_back(v.x(), v.y());
+    for (const auto& c : P.robot.foot.corners()) EXPECT_TRUE(pointInPolygon(ring, (S * c).head<2>())) << i;
+    const Eigen::Vector2d on_centre_line(S.translation.x(), p.odometry()->odom_fused.translation.y());
+    EXPECT_TRUE(pointInPolygon(ring, on_centre_line)) << i;
+  }
+  // stanceSupport() (the first) is kept for existing callers.
+  ASSERT_TRUE(p.stanceSupport());
+  EXPECT_NEAR(p.stanceSupport()->vertices[0].z(), sup[0].vertices[0].z(), 1e-12);
+}
+
 TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
   const auto P = smallParams();
   pipeline::Pipeline p(P);

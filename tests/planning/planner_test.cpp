@@ -303,3 +303,55 @@ TEST(Planner, TurningLeftLeadsWithTheLeftLeg) {
   EXPECT_EQ(p.steps[0].footstep.side, Side::Left);
   EXPECT_GT(p.steps[0].footstep.yaw, 0.0);
 }
+
+TEST(Planner, SsContinuesFromStaggeredFeetWithTheTrailingFootFirst) {
+  test::Stairs s;  // 4 x 0.13 x 0.28
+  const auto polys = test::stairPolygons(s);
+  PlanningParams pp;
+  pp.gait = "SS";
+  const FootstepPlanner planner(pp, HumanoidDimensions());
+  // A truncated SS plan: right on tread 1 (id 2), left on tread 2 (id 3), feet a tread apart.
+  const Plan first = planner.plan(polys, startAt(-0.17), {}, 2);
+  ASSERT_TRUE(first.ok) << first.message();
+  ASSERT_EQ(first.steps.size(), 2u);
+  ASSERT_EQ(first.steps[0].footstep.side, Side::Right);
+  ASSERT_EQ(first.steps[1].footstep.tread_id, 3);
+  StartFeet feet;
+  feet.right = first.steps[0].footstep.position;
+  feet.right_yaw = first.steps[0].footstep.yaw;
+  feet.left = first.steps[1].footstep.position;
+  feet.left_yaw = first.steps[1].footstep.yaw;
+  ASSERT_NEAR(feet.left.x() - feet.right.x(), s.run, 0.03);  // staggered by one tread
+
+  const Plan next = planner.plan(polys, first.steps.back().torso, {}, -1, nullptr, &feet);
+  ASSERT_TRUE(next.ok) << next.message();
+  EXPECT_EQ(next.start_left, feet.left);
+  EXPECT_EQ(next.start_right, feet.right);
+  // The trailing (right) foot swings first, past the leading one, then alternating; feet squared
+  // on the top tread: right on 3 (id 4), left on 4 (id 5), right on 4.
+  ASSERT_EQ(next.steps.size(), 3u);
+  const int ids[] = {4, 5, 5};
+  const Side sides[] = {Side::Right, Side::Left, Side::Right};
+  for (size_t i = 0; i < next.steps.size(); ++i) {
+    EXPECT_EQ(next.steps[i].footstep.side, sides[i]) << i;
+    EXPECT_EQ(next.steps[i].footstep.tread_id, ids[i]) << i;
+  }
+  // The first swing starts where the trailing foot stands.
+  EXPECT_LT((next.steps[0].start - feet.right).norm(), 1e-9);
+  EXPECT_NEAR(next.steps[0].step_length, s.run, 0.05);  // one tread past the stance (leading) foot
+  expectContinuousAndBounded(next);
+  expectFeetOnTreads(next, polys);
+  // The same staggered feet, given in the DS gait: the trailing foot leads the first pair.
+  pp.gait = "DS";
+  const Plan ds = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, first.steps.back().torso, {}, 2, nullptr, &feet);
+  ASSERT_TRUE(ds.ok) << ds.message();
+  ASSERT_EQ(ds.steps.size(), 2u);
+  EXPECT_EQ(ds.steps[0].footstep.side, Side::Right);
+  EXPECT_EQ(ds.steps[0].footstep.tread_id, 4);
+  // Non-finite start feet: an explicit no plan.
+  StartFeet bad = feet;
+  bad.left.x() = std::nan("");
+  const Plan nan = planner.plan(polys, first.steps.back().torso, {}, -1, nullptr, &bad);
+  EXPECT_FALSE(nan.ok);
+  EXPECT_NE(nan.reason.find("start feet"), std::string::npos) << nan.reason;
+}

@@ -106,6 +106,12 @@ class Pipeline {
   /// e.g. at the start): a level rectangle under both soles, extended forward to the first map
   /// surface (at most stance_reach); nullopt when the map covers both feet. plan() adds it.
   std::optional<Polygon3> stanceSupport() const;
+  /// All stance supports: one level rectangle per uncovered stance height (two soles at one
+  /// level share one; a staggered stance with the uncovered foot a tread lower gets its own, at
+  /// its own height, never a mean of the two). Each covers the torso's centre line and, when it
+  /// continues onto a map surface at the same level (within planning.level_tolerance), takes that
+  /// surface's height. stanceSupport() returns the first. plan() adds them all.
+  std::vector<Polygon3> stanceSupports() const;
   /// Time of the odometry the last plan started from.
   Timestamp planStamp() const { return plan_stamp_; }
 

@@ -84,12 +84,22 @@ struct Plan {
   std::string gait;
   TorsoPose start_torso;
   Eigen::Vector3d start_left = Eigen::Vector3d::Zero(), start_right = Eigen::Vector3d::Zero();
-  double start_yaw = 0.0;
+  double start_yaw = 0.0;         ///< the start torso heading
+  double start_left_yaw = 0.0, start_right_yaw = 0.0;  ///< start sole yaws (world)
   std::vector<PlannedStep> steps;
   std::vector<TrajectorySample> trajectory;  ///< t_0 = 0, then t_i = i dt to the end
   double duration = 0.0;
   double dt = 0.01;
   std::string message() const { return ok ? "ok" : "no plan: " + reason; }
+};
+
+/// The current sole poses (world frame: sole origin, yaw) the plan starts from. Without it the
+/// planner derives the start feet side by side from the torso pose (p_f = p_t + R_z(phi) b_f),
+/// which only holds after a DS pair or a squared SS plan; after a truncated SS plan the feet are
+/// staggered and must be given. Heights are taken from the map under each sole.
+struct StartFeet {
+  Eigen::Vector3d left = Eigen::Vector3d::Zero(), right = Eigen::Vector3d::Zero();
+  double left_yaw = 0.0, right_yaw = 0.0;
 };
 
 /// The footstep planner. Stateless apart from its parameters.
@@ -99,9 +109,16 @@ class FootstepPlanner {
 
   /// Plans from the torso pose `start` along `path` (torso poses after the start; empty: straight
   /// ahead along start.yaw for path_length). `max_steps` < 0: params.max_steps. `footholds`
-  /// (optional): the foothold generator's result at the start; must have found p*.
+  /// (optional): the foothold generator's result at the start; must have found p*. `start_feet`
+  /// (optional): the current soles; when they are staggered along the heading (more than
+  /// stagger_tolerance apart) the trailing foot swings first and the stations up to the
+  /// leading foot are skipped, so the plan continues a truncated SS plan.
   Plan plan(const std::vector<Polygon3>& polygons, const TorsoPose& start, const std::vector<TorsoPose>& path = {},
-            int max_steps = -1, const foothold::FootholdResult* footholds = nullptr) const;
+            int max_steps = -1, const foothold::FootholdResult* footholds = nullptr,
+            const StartFeet* start_feet = nullptr) const;
+
+  /// Feet closer than this along the heading count as side by side (old first-leg rule), m.
+  static constexpr double stagger_tolerance = 0.05;
 
   const PlanningParams& params() const { return params_; }
 

@@ -227,6 +227,17 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     runs.swap(clean);
   }
   if (runs.front().surface < 0) return fail("the torso path starts off the map");
+  // A drop deeper than the legs reach down (the far edge of a stair's top, a platform) ends the
+  // walkable path like the map's end: the plan stops, feet squared, before it. (A step up out
+  // of reach stays an explicit "step too high": it is an obstacle on the path.)
+  for (size_t i = 1, last = 0; i < runs.size(); ++i) {
+    if (runs[i].surface < 0) continue;
+    if (runs[last].z - runs[i].z > P.max_step_down + P.level_tolerance) {
+      runs.resize(i);
+      break;
+    }
+    last = i;
+  }
 
   // Stations.
   const double toe = foot.ankle_to_toe, heel = foot.ankleToHeel(), off = 0.5 * (toe - heel);
@@ -315,12 +326,19 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       if (!used && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
     }
   }
+  bool squaring_only = false;
   if (trailing) {
     // The stations the leading foot already stands on (its tread) or has passed are done.
     size_t skip = 0;
     while (skip < stations.size() && ((stations[skip].kind == StationKind::Tread && runs[stations[skip].run].surface == lead_surface) ||
                                       stations[skip].s <= lead_s + 0.02)) {
       ++skip;
+    }
+    if (skip == stations.size() && skip > 0) {
+      // The leading foot is on the last station (the top of the stairs): the trailing foot
+      // squares up beside it, and that is the whole plan.
+      squaring_only = true;
+      --skip;
     }
     stations.erase(stations.begin(), stations.begin() + static_cast<long>(skip));
   }
@@ -492,7 +510,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       const Side lead = first && trailing ? *trailing : swingLeg(station_prev, tp);
       std::string why = stepOrFail(st, lead);
       if (!why.empty()) return fail(why);
-      if (static_cast<int>(plan.steps.size()) < max_steps) {
+      if (static_cast<int>(plan.steps.size()) < max_steps && !squaring_only) {
         why = stepOrFail(st, other(lead));
         if (!why.empty()) return fail(why);
         plan.steps.back().t_transfer += t_stance;
@@ -503,7 +521,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       const std::string why = stepOrFail(st, side);
       if (!why.empty()) return fail(why);
       last_side = side;
-      if (j + 1 == stations.size() && static_cast<int>(plan.steps.size()) < max_steps) {
+      if (j + 1 == stations.size() && static_cast<int>(plan.steps.size()) < max_steps && !squaring_only) {
         const std::string why2 = stepOrFail(st, other(side));  // square the feet at the end
         if (!why2.empty()) return fail(why2);
       }

@@ -355,3 +355,38 @@ TEST(Planner, SsContinuesFromStaggeredFeetWithTheTrailingFootFirst) {
   EXPECT_FALSE(nan.ok);
   EXPECT_NE(nan.reason.find("start feet"), std::string::npos) << nan.reason;
 }
+
+TEST(Planner, TheFloorFarBelowTheTopEndsThePlanAndATrailingFootSquaresUp) {
+  // stairs_4 with the floor behind the stairs mapped too (seen from above), 0.52 m below the top.
+  test::Stairs s;
+  auto polys = test::stairPolygons(s);
+  polys.push_back(test::rect(4 * s.run, 4 * s.run + 2.0, -1.5, 1.5, 0.0, 9));
+  PlanningParams pp;
+  pp.gait = "SS";
+  const FootstepPlanner planner(pp, HumanoidDimensions());
+  const Plan full = planner.plan(polys, startAt(-0.17));
+  ASSERT_TRUE(full.ok) << full.message();
+  ASSERT_GE(full.steps.size(), 2u);
+  // The plan ends squared on the top tread (id 5): nothing steps down to the far floor.
+  EXPECT_EQ(full.steps.back().footstep.tread_id, 5);
+  EXPECT_EQ(full.steps[full.steps.size() - 2].footstep.tread_id, 5);
+  for (const auto& st : full.steps) EXPECT_NE(st.footstep.tread_id, 9) << st.index;
+  // Staggered: the left sole on the top tread, the right one a tread lower; the one step of the
+  // plan brings the right foot beside the left.
+  const PlannedStep& top = full.steps[full.steps.size() - 2];
+  StartFeet feet;
+  const Side top_side = top.footstep.side;
+  Eigen::Vector3d lead = top.footstep.position, trail = lead - Eigen::Vector3d(s.run, 0, s.rise);
+  trail.y() = -lead.y();
+  (top_side == Side::Left ? feet.left : feet.right) = lead;
+  (top_side == Side::Left ? feet.right : feet.left) = trail;
+  TorsoPose t = startAt(0.5 * (lead.x() + trail.x()));
+  t.position.z() = trail.z() + pp.torso_height;
+  const Plan sq = planner.plan(polys, t, {}, -1, nullptr, &feet);
+  ASSERT_TRUE(sq.ok) << sq.message();
+  ASSERT_EQ(sq.steps.size(), 1u);
+  EXPECT_EQ(sq.steps[0].footstep.side, other(top_side));
+  EXPECT_EQ(sq.steps[0].footstep.tread_id, 5);
+  EXPECT_NEAR(sq.steps[0].footstep.position.x(), lead.x(), 0.02);
+  EXPECT_NEAR(std::abs(sq.steps[0].footstep.position.y() - lead.y()), 2 * pp.y_b, 0.02);
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -12,6 +13,8 @@
 #include "io/dataset.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/core/humanoid_kinematics.hpp"
+#include "polygmap/estimation/leg_kinematics.hpp"
+#include "polygmap/estimation/replay.hpp"
 #include "polygmap/foothold/foothold_generator.hpp"
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
@@ -72,18 +75,115 @@ std::pair<int, double> footMargin(const std::vector<Surface>& surfaces, const fo
   return {best_id, best};
 }
 
+// Where outlines end relative to the true tread edges: every outline is sampled every 5 mm, each
+// sample is assigned to its nearest true edge (3 cm clear of the edge's ends, and within 5 cm of
+// it, so a view cut by the image border is not counted) and its signed distance along that edge's
+// outward normal is taken (+ = past the true edge). Per (polygon, edge) the mean; edges classed by
+// their outward normal against the robot heading: "front" faces the robot (a tread's nose as it
+// is approached), "back" faces away, "side" otherwise.
+struct EdgeBias {
+  std::vector<double> cls[3];  // front, back, side
+  static constexpr const char* kNames[3] = {"front", "back", "side"};
+
+  void add(const std::vector<Surface>& surfaces, const mapping::Ring2& ring, double z, double heading) {
+    if (ring.size() < 3) return;
+    const Surface* best = nullptr;
+    double best_ov = 0.0;
+    for (const Surface& s : surfaces) {
+      if (std::abs(s.height - z) > 0.03) continue;
+      mapping::Ring2 t = mapping::projectXY(s.polygon);
+      if (signedArea(t) < 0) std::reverse(t.begin(), t.end());
+      const double ov = mapping::intersectXY(ring, t).area;
+      if (ov > best_ov) {
+        best_ov = ov;
+        best = &s;
+      }
+    }
+    if (!best || best_ov < 0.5 * std::abs(signedArea(ring))) return;
+    mapping::Ring2 t = mapping::projectXY(best->polygon);
+    if (signedArea(t) < 0) std::reverse(t.begin(), t.end());
+    const size_t ne = t.size();
+    std::vector<double> sum(ne, 0.0);
+    std::vector<int> cnt(ne, 0);
+    for (size_t i = 0; i < ring.size(); ++i) {
+      const Eigen::Vector2d a = ring[i], b = ring[(i + 1) % ring.size()];
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.005)));
+      for (int k = 0; k < steps; ++k) {
+        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / steps);
+        int e_best = -1;
+        double d_best = 1e300, off = 0.0;
+        for (size_t e = 0; e < ne; ++e) {
+          const Eigen::Vector2d ea = t[e], eb = t[(e + 1) % ne], ab = eb - ea;
+          const double len = ab.norm();
+          if (len < 0.07) continue;
+          const double s = (p - ea).dot(ab) / len;
+          const double sc = std::clamp(s, 0.0, len);
+          const double d = (ea + ab * (sc / len) - p).norm();
+          if (d < d_best) {
+            d_best = d;
+            e_best = (s >= 0.03 && s <= len - 0.03) ? static_cast<int>(e) : -1;
+            const Eigen::Vector2d nrm(ab.y() / len, -ab.x() / len);  // outward for a CCW ring
+            off = (p - ea).dot(nrm);
+          }
+        }
+        if (e_best < 0 || std::abs(off) > 0.05) continue;
+        sum[e_best] += off;
+        ++cnt[e_best];
+      }
+    }
+    const Eigen::Vector2d h(std::cos(heading), std::sin(heading));
+    for (size_t e = 0; e < ne; ++e) {
+      if (cnt[e] < 3) continue;
+      const Eigen::Vector2d ab = t[(e + 1) % ne] - t[e];
+      const Eigen::Vector2d nrm = Eigen::Vector2d(ab.y(), -ab.x()).normalized();
+      const double c = nrm.dot(h);
+      cls[c < -0.7 ? 0 : (c > 0.7 ? 1 : 2)].push_back(sum[e] / cnt[e]);
+    }
+  }
+
+  void print(const char* what) const {
+    std::printf("%s (mm past the true edge, + = bleeds out; per polygon edge):", what);
+    for (int k = 0; k < 3; ++k) {
+      std::vector<double> v = cls[k];
+      if (v.empty()) {
+        std::printf("  %s -", kNames[k]);
+        continue;
+      }
+      std::sort(v.begin(), v.end());
+      auto q = [&](double f) { return 1000 * v[std::min(v.size() - 1, static_cast<size_t>(f * (v.size() - 1) + 0.5))]; };
+      std::printf("  %s n=%zu median %+.1f p10 %+.1f p90 %+.1f max %+.1f", kNames[k], v.size(), q(0.5), q(0.1), q(0.9), 1000 * v.back());
+    }
+    std::printf("\n");
+  }
+};
+
 int runMap(const MapOptions& o) {
   const Config cfg = o.config.load();
   const io::Dataset ds = io::readDataset(o.dataset);
-  if (o.poses != "groundtruth" && o.poses != "lio") {
-    throw InputError("--poses " + o.poses + ": only groundtruth and lio are available (fused needs the estimation replay)");
+  if (o.poses != "groundtruth" && o.poses != "lio" && o.poses != "fused") {
+    throw InputError("--poses " + o.poses + ": expected groundtruth, lio or fused");
+  }
+  if (o.poses == "fused" && (ds.imu.empty() || ds.joints.empty() || !ds.camera.T_base_camera)) {
+    throw InputError(o.dataset + ": --poses fused needs imu.csv, joints.csv and camera_in_base in camera.yaml");
   }
   if (o.poses == "groundtruth" && ds.camera_groundtruth.empty()) throw InputError(o.dataset + ": no groundtruth.txt for --poses groundtruth");
   if (o.poses == "lio" && (ds.lio.empty() || !ds.camera.T_base_lidar || !ds.camera.T_base_camera)) {
     throw InputError(o.dataset + ": --poses lio needs lio.csv and camera_in_base/lidar_in_base in camera.yaml");
   }
-  std::vector<StampedPose> lio_world_base;
-  for (const auto& s : ds.lio) lio_world_base.push_back({s.t, s.T_world_lidar * ds.camera.T_base_lidar->inverse()});
+  std::vector<StampedPose> est_world_base;  // lio or fused base poses
+  if (o.poses == "lio") {
+    for (const auto& s : ds.lio) est_world_base.push_back({s.t, s.T_world_lidar * ds.camera.T_base_lidar->inverse()});
+  } else if (o.poses == "fused") {
+    // The state estimator over the recorded IMU, joints, contacts and LIO (as `polygmap estimate`,
+    // analytic leg kinematics as in the Pipeline; no initial pose: the first LIO sample aligns it,
+    // no ground truth is used). Offline, the map's tread heights cannot feed back into it.
+    estimation::StateEstimator est(cfg.estimation, std::make_shared<estimation::AnalyticLegKinematics>(cfg.robot));
+    if (ds.camera.T_base_lidar) est.setLidarInBase(*ds.camera.T_base_lidar);
+    const estimation::SensorLog log{ds.imu, ds.joints, ds.contacts, ds.lio};
+    for (const auto& x : estimation::replay(est, log)) est_world_base.push_back({x.t, x.odom_fused});
+    std::printf("polygmap map: fused poses from the state estimator: %zu outputs (%ld IMU, %ld LIO samples accepted)\n",
+                est_world_base.size(), est.stats().imu, est.stats().lio);
+  }
 
   perception::PlaneExtractor extractor(cfg.perception, ds.camera.intrinsics);
   mapping::PolygonMap map(cfg.mapping);
@@ -95,6 +195,8 @@ int runMap(const MapOptions& o) {
   int fh_checked[2] = {0, 0}, fh_unsafe[2] = {0, 0};
   double fh_min_margin[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   size_t joint_i = 0;
+  EdgeBias frame_bias, map_bias;
+  double last_yaw = 0.0;
   for (size_t i = 0; i < ds.frames.size(); i += static_cast<size_t>(std::max(1, o.every))) {
     const Timestamp t = ds.frames[i].t;
     std::optional<Pose> T_wc, T_wb;
@@ -102,7 +204,7 @@ int runMap(const MapOptions& o) {
       T_wc = poseAtTime(ds.camera_groundtruth, t);
       T_wb = poseAtTime(ds.base_groundtruth, t);
     } else {
-      T_wb = poseAtTime(lio_world_base, t);
+      T_wb = poseAtTime(est_world_base, t);
       if (T_wb) T_wc = *T_wb * *ds.camera.T_base_camera;
     }
     if (!T_wc) continue;
@@ -114,6 +216,17 @@ int runMap(const MapOptions& o) {
     const DepthImage depth = ds.depth(i);
     const auto pr = extractor.extract(depth, *T_wc);
     perceived += static_cast<int>(pr.polygons.size());
+    if (!ds.surfaces.empty() && T_wb) {
+      for (const auto& p : pr.polygons) {
+        const mapping::Ring2 ring = mapping::projectXY(p);
+        if (ring.size() < 3) continue;
+        mapping::Ring2 r = ring;
+        if (signedArea(r) < 0) std::reverse(r.begin(), r.end());
+        const Eigen::Vector2d c = mapping::ringCentroid(r);
+        frame_bias.add(ds.surfaces, r, p.heightAt(c.x(), c.y()) - o.drift * (t >= o.drift_after), T_wb->yaw());
+      }
+      last_yaw = T_wb->yaw();
+    }
     mapping::MapFrame f;
     f.stamp = t;
     f.polygons = pr.polygons;
@@ -174,6 +287,17 @@ int runMap(const MapOptions& o) {
     for (const auto& v : m.polygon.vertices) pj["vertices"].push_back(toJson(v));
     mj["polygons"].push_back(pj);
   }
+  if (const char* dump = std::getenv("POLYGMAP_VOTE_DUMP")) {  // debugging aid: the vote rasters
+    std::ofstream vd(dump);
+    for (const auto& [id, m] : map.entries()) {
+      const auto& R = m.votes;
+      vd << "polygon " << id << " x0 " << R.x0 << " y0 " << R.y0 << " w " << R.width << " h " << R.height << "\n";
+      for (int j = 0; j < R.height; ++j) {
+        for (int i = 0; i < R.width; ++i) vd << R.inside[j * R.width + i] << "/" << R.seen[j * R.width + i] << " ";
+        vd << "\n";
+      }
+    }
+  }
   const auto& tot = map.totals();
   mj["totals"] = {{"input", tot.input}, {"rejected", tot.rejected}, {"merged", tot.merged}, {"created", tot.created},
                   {"removed_unconfirmed", tot.removed_unconfirmed}, {"removed_seen_through", tot.removed_seen_through},
@@ -224,6 +348,12 @@ int runMap(const MapOptions& o) {
       std::printf("%-12s %6.3f %8d %10.1f %6.3f\n", s.name.c_str(), s.height, count, 1000 * best_dz, best_iou);
       ev.push_back({{"surface", s.id}, {"name", s.name}, {"matches", count}, {"height_error", best_dz}, {"iou", best_iou}});
     }
+    for (const auto* m : confirmed) {
+      const Eigen::Vector2d c = mapping::ringCentroid(m->outline);
+      map_bias.add(ds.surfaces, m->outline, m->polygon.heightAt(c.x(), c.y()), last_yaw);
+    }
+    frame_bias.print("perception outlines, every frame");
+    map_bias.print("map outlines, final");
     int spurious = 0;
     for (size_t k = 0; k < confirmed.size(); ++k) spurious += !used[k];
     std::printf("missed %d, duplicated %d, spurious %d; treads seen: worst |dz| %.1f mm, worst IoU %.3f\n", missed, duplicated,
@@ -249,7 +379,7 @@ void addMapCommand(CLI::App& app) {
   o->config.addTo(*cmd);
   cmd->add_option("--dataset", o->dataset, "dataset folder (TUM-style, see io/dataset.hpp)")->required();
   cmd->add_option("--out", o->out, "output folder for map.json and footholds.json")->required();
-  cmd->add_option("--poses", o->poses, "camera poses: groundtruth | lio (fused: not yet)");
+  cmd->add_option("--poses", o->poses, "camera poses: groundtruth | lio | fused (the state estimator over imu/joints/contacts/lio)");
   cmd->add_option("--every", o->every, "use every n-th depth frame");
   cmd->add_option("--foothold-every", o->foothold_every, "generate footholds every n-th used frame");
   cmd->add_option("--inject-drift", o->drift, "add this height drift (m) to the poses from --drift-after on");

@@ -270,8 +270,21 @@ mapping:
   min_overlap_ratio: 0.05
   # largest angle between associated planes' normals, deg [0, 90]
   max_normal_angle_deg: 10
-  # merged outline: true polygon union, or the reference's convex hull {union, convex_hull}
-  merge_shape: union
+  # merged outline: vote (consensus of the frames), true polygon union (their maximum), or the reference's convex hull {vote, union, convex_hull}
+  merge_shape: vote
+  vote:
+    # vote raster cell size, m [0.002, 0.1]
+    res: 0.01
+    # a cell is in the outline when inside in >= this fraction of the frames that voted on it [0.01, 1]
+    threshold: 0.5
+    # a frame votes outside on cells in view up to this beyond its polygon, m [0, 1]
+    margin: 0.05
+    # measured depth farther than a cell's plane point by more than this sees through it (outside vote), m [0.001, 0.5]
+    depth_margin: 0.012
+    # measured depth nearer than a cell's plane point by more than this hides it (outside vote for the frame's own polygon), m [0.001, 0.5]
+    occlusion_margin: 0.006
+    # vote rasters larger than this fall back to the union [100, 100000000]
+    max_cells: 1000000
   # merged outline: vertices this close to a straight line are dropped, m [0, 0.05]
   simplify_distance: 0.003
   # published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m [0, 0.1]

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
+#include "polygon_map_internal.hpp"
 
 namespace polygmap::mapping {
 
@@ -21,16 +22,6 @@ bool boxesMeet(const Eigen::Vector2d& alo, const Eigen::Vector2d& ahi, const Eig
   return alo.x() <= bhi.x() && blo.x() <= ahi.x() && alo.y() <= bhi.y() && blo.y() <= ahi.y();
 }
 }  // namespace
-
-// A validated frame polygon (plane normalised, outline CCW).
-struct PolygonMap::Obs {
-  Ring2 ring;
-  Eigen::Vector3d n;
-  double d = 0.0;
-  double area = 0.0;
-  Eigen::Vector2d lo, hi;
-  const Polygon3* src = nullptr;
-};
 
 struct PolygonMap::Pair {
   int map_id = -1;
@@ -149,7 +140,12 @@ int PolygonMap::create(const Obs& o, Timestamp stamp) {
   m.weight = o.area;
   m.last_frame = frame_;
   m.confirmed = params_.confirm_observations <= 1;
-  setOutline(m, params_.merge_shape == "convex_hull" ? convexHull(o.ring) : o.ring);
+  Ring2 outline;
+  bool overflow = false;
+  if (params_.merge_shape == "vote") outline = vote(m, o, overflow);
+  if (overflow) m.votes = {};  // raster too large: this polygon keeps the union
+  if (outline.size() < 3) outline = params_.merge_shape == "convex_hull" ? convexHull(o.ring) : o.ring;
+  setOutline(m, std::move(outline));
   auto& ref = polys_.emplace(m.id, std::move(m)).first->second;
   indexInsert(ref);
   if (!ref.confirmed) tentative_.emplace_back(ref.id, stamp);
@@ -164,11 +160,21 @@ void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp sta
   std::vector<const Ring2*> rings{&o.ring};
   for (int id : targets) rings.push_back(&polys_.at(id).outline);
   Ring2 outline;
-  if (params_.merge_shape == "convex_hull") {
+  // Voted outline: every target must carry votes (a polygon that fell back to the union keeps it).
+  bool voted = params_.merge_shape == "vote";
+  for (int id : targets) voted = voted && !polys_.at(id).votes.empty();
+  if (voted) {
+    for (size_t k = 1; k < targets.size(); ++k) addVotes(t.votes, polys_.at(targets[k]).votes);
+    bool overflow = false;
+    outline = vote(t, o, overflow);
+    if (overflow) voted = false;  // raster too large: the union from now on
+    else if (outline.size() < 3) outline = unionXY(rings, params_.simplify_distance);  // no consensus yet
+  }
+  if (!voted && params_.merge_shape == "convex_hull") {
     std::vector<Eigen::Vector2d> pts;
     for (const Ring2* r : rings) pts.insert(pts.end(), r->begin(), r->end());
     outline = convexHull(std::move(pts));
-  } else {
+  } else if (!voted) {
     outline = unionXY(rings, params_.simplify_distance);
   }
   if (outline.size() < 3) return;  // numerically empty union: keep the map as it is
@@ -211,6 +217,7 @@ void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp sta
   t.contradictions = 0;
   t.last_frame = frame_;
   t.confirmed = t.confirmed || t.observations >= params_.confirm_observations;
+  if (!voted) t.votes = {};
   setOutline(t, std::move(outline));
   indexInsert(t);
 }
@@ -311,6 +318,8 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     }
   }
 
+  frame_view_ = frame.view ? &*frame.view : nullptr;
+  frame_drift_ = s.drift;
   // 4. Merge or create, one frame polygon at a time (a polygon can join several map polygons,
   //    which are then fused; polygons created earlier in this frame are candidates too).
   const int first_new_id = next_id_;
@@ -336,6 +345,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     }
   }
 
+  frame_view_ = nullptr;
   // 5. Pruning: see-through contradictions, unconfirmed timeout, far behind the robot.
   if (frame.view && frame.view->depth && !frame.view->depth->empty()) seeThrough(*frame.view, s);
   while (!tentative_.empty() && tentative_.front().second + params_.confirm_timeout < frame.stamp) {

@@ -132,7 +132,7 @@ TEST(PolygonMap, DriftCorrectionCanBeSwitchedOff) {
   EXPECT_NEAR(only(map)->polygon.heightAt(0.45, 0), 0.115, 1e-6);
 }
 
-TEST(PolygonMap, UnionKeepsLShapeAndWedge) {
+TEST(PolygonMap, UnionAndVoteKeepLShapeAndWedge) {
   // An L-shaped landing seen in two halves, and a spiral step's wedge seen in two overlapping
   // angular pieces: the union keeps both shapes; the reference's convex hull does not.
   const Ring2 arm1 = rect(0, 0, 1.2, 0.5), arm2 = rect(0, 0, 0.5, 1.2);
@@ -151,7 +151,7 @@ TEST(PolygonMap, UnionKeepsLShapeAndWedge) {
   };
   const Ring2 W = wedge(0.0, 0.5, 0.3, 1.2);
   double union_wedge_iou = 0.0;
-  for (const std::string shape : {"union", "convex_hull"}) {
+  for (const std::string shape : {"union", "vote", "convex_hull"}) {
     MapParams p;
     p.merge_shape = shape;
     PolygonMap landing(p), step(p);
@@ -172,6 +172,12 @@ TEST(PolygonMap, UnionKeepsLShapeAndWedge) {
       EXPECT_GT(iou_l, 0.99);
       EXPECT_GT(iou_w, 0.98);
       union_wedge_iou = iou_w;
+    } else if (shape == "vote") {
+      // Each half is seen in half the frames; where one half's frames vote "outside" (within
+      // vote_margin of their own polygon) the other half's frames vote "inside": 2 of 4 = the
+      // threshold, kept. Raster-sized error on the curved and slanted edges.
+      EXPECT_GT(iou_l, 0.98) << shape;
+      EXPECT_GT(iou_w, 0.97) << shape;
     } else {
       EXPECT_LT(iou_l, 0.85);  // the hull fills the L's notch
       // A 0.5 rad wedge is nearly convex (only its inner arc's sagitta is lost): both fit it.
@@ -356,4 +362,193 @@ TEST(PolygonMap, PublishedOutlinesCanBeShrunk) {
   ASSERT_EQ(out.size(), 1u);  // the sliver is narrower than twice the shrink
   EXPECT_NEAR(out[0].area, 0.28 * 0.98, 1e-6);
   EXPECT_NEAR(map.entries().begin()->second.polygon.area, 0.3, 1e-6);  // the map keeps the union
+}
+
+namespace {
+double minX(const Ring2& r) {
+  double m = 1e300;
+  for (const auto& v : r) m = std::min(m, v.x());
+  return m;
+}
+double maxX(const Ring2& r) {
+  double m = -1e300;
+  for (const auto& v : r) m = std::max(m, v.x());
+  return m;
+}
+double minY(const Ring2& r) {
+  double m = 1e300;
+  for (const auto& v : r) m = std::min(m, v.y());
+  return m;
+}
+double maxY(const Ring2& r) {
+  double m = -1e300;
+  for (const auto& v : r) m = std::max(m, v.y());
+  return m;
+}
+}  // namespace
+
+TEST(PolygonMap, VotedOutlineIgnoresOccasionalBleed) {
+  // 20 frames of tread 2 ([0.6, 0.9] x [-0.5, 0.5]); 4 of them bleed 4 cm past its front edge.
+  // The union keeps the bleed; the vote (threshold 0.5) drops it.
+  for (const std::string shape : {"vote", "union"}) {
+    MapParams p;
+    p.merge_shape = shape;
+    PolygonMap map(p);
+    std::mt19937 rng(11);
+    for (int f = 0; f < 20; ++f) {
+      MapFrame frame;
+      frame.stamp = 0.1 * f;
+      const Ring2 r = f % 5 == 2 ? rect(0.56, -0.5, 0.9, 0.5) : tread(2);
+      frame.polygons.push_back(observe(r, treadZ(2), rng, 0.001, 0.001));
+      map.addFrame(frame);
+    }
+    const MapPolygon* m = only(map);
+    ASSERT_NE(m, nullptr) << shape;
+    if (shape == "vote") {
+      EXPECT_NEAR(minX(m->outline), 0.6, 0.003);
+      EXPECT_NEAR(maxX(m->outline), 0.9, 0.003);
+      EXPECT_GT(iouXY(m->outline, tread(2)), 0.98);
+      EXPECT_EQ(m->votes.seen.size(), m->votes.inside.size());
+      EXPECT_FALSE(m->votes.empty());
+    } else {
+      EXPECT_LT(minX(m->outline), 0.565);
+      EXPECT_TRUE(m->votes.empty());
+    }
+  }
+}
+
+TEST(PolygonMap, VotedOutlineIsTheConsensusOfNoisyEdges) {
+  // Every frame moves each edge of the tread independently by U(-1, 1) cm: the union ends near
+  // the extreme (1 cm out), the voted outline near the median (the true edge).
+  for (const std::string shape : {"vote", "union"}) {
+    MapParams p;
+    p.merge_shape = shape;
+    PolygonMap map(p);
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(-0.01, 0.01);
+    for (int f = 0; f < 40; ++f) {
+      MapFrame frame;
+      frame.stamp = 0.05 * f;
+      frame.polygons.push_back(horizontal(rect(0.6 + u(rng), -0.5 + u(rng), 0.9 + u(rng), 0.5 + u(rng)), treadZ(2)));
+      map.addFrame(frame);
+    }
+    const MapPolygon* m = only(map);
+    ASSERT_NE(m, nullptr) << shape;
+    const double err = std::max({std::abs(minX(m->outline) - 0.6), std::abs(maxX(m->outline) - 0.9),
+                                 std::abs(minY(m->outline) + 0.5), std::abs(maxY(m->outline) - 0.5)});
+    if (shape == "vote") {
+      EXPECT_LT(err, 0.004);
+    } else {
+      EXPECT_GT(err, 0.008);
+    }
+  }
+}
+
+namespace {
+// A camera at (-0.5, 0, 1.0) pitched 45 deg down, looking along +x at a 0.15 m step whose top
+// is x in [0, 0.3] (front riser at x = 0), on a floor at z = 0; depth rendered analytically.
+struct StepView {
+  CameraIntrinsics K;
+  Pose T_world_cam;
+  DepthImage depth;
+  StepView() {
+    K.width = 320;
+    K.height = 240;
+    K.fx = K.fy = 230;
+    K.cx = 159.5;
+    K.cy = 119.5;
+    const double c = std::sqrt(0.5);
+    Eigen::Matrix3d R;
+    R.col(0) = Eigen::Vector3d(0, -1, 0);  // optical x: right
+    R.col(2) = Eigen::Vector3d(c, 0, -c);  // optical z: forward, 45 deg down
+    R.col(1) = R.col(2).cross(R.col(0));   // optical y: down
+    T_world_cam = Pose(R, Eigen::Vector3d(-0.5, 0, 1.0));
+    depth.depth = cv::Mat1f(K.height, K.width, 0.0f);
+    const Eigen::Vector3d o = T_world_cam.translation;
+    for (int v = 0; v < K.height; ++v) {
+      for (int u = 0; u < K.width; ++u) {
+        const Eigen::Vector3d rc = K.ray(u, v);  // optical z = 1
+        const Eigen::Vector3d d = R * rc;
+        double t = std::numeric_limits<double>::infinity();
+        auto hit = [&](double tt, const Eigen::Vector3d& p, bool ok) {
+          if (ok && tt > 0 && tt < t) t = tt;
+          (void)p;
+        };
+        // Top face z = 0.15, x in [0, 0.3]; riser x = 0, z in [0, 0.15]; floor z = 0.
+        if (d.z() < 0) {
+          const double tt = (0.15 - o.z()) / d.z();
+          const Eigen::Vector3d p = o + tt * d;
+          hit(tt, p, p.x() >= 0 && p.x() <= 0.3);
+          const double tf = -o.z() / d.z();
+          const Eigen::Vector3d q = o + tf * d;
+          hit(tf, q, q.x() < 0 || q.x() > 0.3);
+        }
+        if (d.x() > 0) {
+          const double tt = -o.x() / d.x();
+          const Eigen::Vector3d p = o + tt * d;
+          hit(tt, p, p.z() >= 0 && p.z() <= 0.15);
+        }
+        if (std::isfinite(t)) depth.depth(v, u) = static_cast<float>(t);  // t along rc: optical z
+      }
+    }
+  }
+  DepthView view() const {
+    DepthView v;
+    v.T_world_cam = T_world_cam;
+    v.intrinsics = K;
+    v.depth = &depth;
+    return v;
+  }
+};
+}  // namespace
+
+TEST(PolygonMap, VotedOutlineClipsABiasedFrontEdgeThroughTheDepth) {
+  // Perception reports the step top 3 cm past its front edge in every frame (a consistent bias,
+  // which no vote over the polygons alone can remove). Beyond the edge the depth image sees the
+  // riser and floor, farther than the tread plane: those cells are voted out.
+  const StepView sv;
+  for (bool with_view : {true, false}) {
+    PolygonMap map;
+    for (int f = 0; f < 6; ++f) {
+      MapFrame frame;
+      frame.stamp = 0.1 * f;
+      frame.polygons.push_back(horizontal(rect(-0.03, -0.3, 0.3, 0.3), 0.15));
+      if (with_view) frame.view = sv.view();
+      map.addFrame(frame);
+    }
+    const MapPolygon* m = only(map);
+    ASSERT_NE(m, nullptr);
+    if (with_view) {
+      // A cell e beyond the edge is seen through when e / cos(45 deg) > 1.2 cm: e > 8.5 mm.
+      EXPECT_GT(minX(m->outline), -0.012);
+      EXPECT_LT(minX(m->outline), 0.003);
+      // The back edge is hidden by nothing here and the sides are in view: unchanged.
+      EXPECT_NEAR(maxX(m->outline), 0.3, 0.006);
+      EXPECT_NEAR(maxY(m->outline) - minY(m->outline), 0.6, 0.012);
+    } else {
+      EXPECT_NEAR(minX(m->outline), -0.03, 0.003);
+    }
+  }
+}
+
+TEST(PolygonMap, VotedOutlineKeepsPartsOutOfView) {
+  // The step top seen whole, then only its right half (world y < 0): the image's other half has
+  // no data (out of view), so those cells get no votes from the later frames and stay.
+  const StepView sv;
+  StepView half = sv;
+  half.depth.depth = sv.depth.depth.clone();
+  half.depth.depth.colRange(0, 170).setTo(0.0f);  // optical x = -world y: u < cx is world y > 0
+  const Ring2 top = rect(0, -0.3, 0.3, 0.3);
+  PolygonMap map;
+  for (int f = 0; f < 10; ++f) {
+    MapFrame frame;
+    frame.stamp = 0.1 * f;
+    frame.polygons.push_back(horizontal(f < 3 ? top : rect(0, -0.3, 0.3, -0.01), 0.15));
+    frame.view = f < 3 ? sv.view() : half.view();
+    map.addFrame(frame);
+  }
+  const MapPolygon* m = only(map);
+  ASSERT_NE(m, nullptr);
+  EXPECT_NEAR(maxY(m->outline), 0.3, 0.006);
+  EXPECT_GT(iouXY(m->outline, top), 0.95);
 }

@@ -18,7 +18,28 @@ struct MapParams {
   double min_overlap_area = 0.002;   ///< smallest XY overlap that associates, m^2
   double min_overlap_ratio = 0.05;   ///< ... and at least this fraction of the smaller polygon
   double max_normal_angle_deg = 10;  ///< largest angle between the two planes' normals, deg
-  std::string merge_shape = "union"; ///< "union" (true polygon union) or "convex_hull" (reference)
+  /// Merged outline: "vote" (consensus of the observations, see below), "union" (true polygon
+  /// union: the largest extent of all frames) or "convex_hull" (the reference implementation).
+  std::string merge_shape = "vote";
+  // --- voted outline ("vote"): per map polygon an occupancy raster at vote_res. Every frame
+  // that observes the polygon votes "inside" on the cells its polygon covers (unless the depth
+  // image sees through the plane there), "outside" on cells in view that are seen through or lie
+  // within vote_margin of its polygon (src/mapping/polygon_map_vote.cpp has the exact rule). The
+  // outline is the region of cells inside in at least vote_threshold of their votes, contoured.
+  double vote_res = 0.01;            ///< cell size of the vote raster, m
+  double vote_threshold = 0.5;       ///< a cell is in the outline when inside in >= this fraction of its votes
+  double vote_margin = 0.05;         ///< a frame votes "outside" on cells up to this beyond its polygon, m
+  /// A cell's plane point whose measured depth is farther than expected by more than this is
+  /// seen through (no surface there), m: ~3 sigma of the depth noise at 1.5 m (3.7 mm) plus
+  /// pose jitter. Nearer by more than this: occluded, no vote.
+  double vote_depth_margin = 0.012;
+  /// A cell inside a frame's polygon whose measured depth is nearer than its plane point by more
+  /// than this is hidden (outside vote), m: perception's outline reaches past a tread's back edge
+  /// (riser pixels near the corner fit the tread plane); smaller than vote_depth_margin since a
+  /// point 5 mm behind the riser is only ~7 mm behind it along the ray. Depth noise on a visible
+  /// tread costs votes (1.6 sigma at 1 m), not the outline.
+  double vote_occlusion_margin = 0.006;
+  int vote_max_cells = 1000000;      ///< larger rasters fall back to the union (memory bound)
   double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
   int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
   /// Published outlines are shrunk by this, m: the union of many noisy outlines is biased
@@ -50,8 +71,17 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("min_overlap_area", &p.min_overlap_area, 0.0, 1.0, "smallest XY overlap that associates, m^2");
   s.add("min_overlap_ratio", &p.min_overlap_ratio, 0.0, 1.0, "smallest XY overlap as a fraction of the smaller polygon");
   s.add("max_normal_angle_deg", &p.max_normal_angle_deg, 0.0, 90.0, "largest angle between associated planes' normals, deg");
-  s.add("merge_shape", &p.merge_shape, {"union", "convex_hull"},
-        "merged outline: true polygon union, or the reference's convex hull");
+  s.add("merge_shape", &p.merge_shape, {"vote", "union", "convex_hull"},
+        "merged outline: vote (consensus of the frames), true polygon union (their maximum), or the reference's convex hull");
+  const auto vo = s.scope("vote");
+  vo.add("res", &p.vote_res, 0.002, 0.1, "vote raster cell size, m");
+  vo.add("threshold", &p.vote_threshold, 0.01, 1.0, "a cell is in the outline when inside in >= this fraction of the frames that voted on it");
+  vo.add("margin", &p.vote_margin, 0.0, 1.0, "a frame votes outside on cells in view up to this beyond its polygon, m");
+  vo.add("depth_margin", &p.vote_depth_margin, 0.001, 0.5,
+         "measured depth farther than a cell's plane point by more than this sees through it (outside vote), m");
+  vo.add("occlusion_margin", &p.vote_occlusion_margin, 0.001, 0.5,
+         "measured depth nearer than a cell's plane point by more than this hides it (outside vote for the frame's own polygon), m");
+  vo.add("max_cells", &p.vote_max_cells, 100, 100000000, "vote rasters larger than this fall back to the union");
   s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
   s.add("publish_shrink", &p.publish_shrink, 0.0, 0.1,
         "published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m");

@@ -23,6 +23,16 @@
 namespace polygmap::mapping {
 
 
+/// Per-cell votes of the frames that observed a map polygon (merge_shape "vote"): a raster of
+/// vote_res cells aligned to the world XY grid, cell (i, j) = [(x0 + i) res, (x0 + i + 1) res) x
+/// [(y0 + j) res, ...). `inside` counts frames whose polygon covered the cell (and whose depth
+/// agreed), `seen` every frame that voted on it; row-major, `height` rows of `width`.
+struct VoteRaster {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+  std::vector<uint16_t> inside, seen;
+  bool empty() const { return width <= 0 || height <= 0; }
+};
+
 /// One fused surface of the map, in the world frame.
 struct MapPolygon {
   int id = -1;
@@ -36,6 +46,7 @@ struct MapPolygon {
   double weight = 0.0;        ///< accumulated observed area (plane-averaging weight), m^2
   int contradictions = 0;     ///< consecutive frames that saw through it
   bool confirmed = false;     ///< seen in >= confirm_observations frames
+  VoteRaster votes;           ///< merge_shape "vote": the frames' votes (empty otherwise)
 
   // Book-keeping (spatial index cells, frame it was last touched in, query mark).
   Eigen::Vector2d bb_min = Eigen::Vector2d::Zero(), bb_max = Eigen::Vector2d::Zero();
@@ -106,6 +117,10 @@ class PolygonMap {
   void mergeInto(const Obs& o, std::vector<int> targets, Timestamp stamp);
   int create(const Obs& o, Timestamp stamp);
   void setOutline(MapPolygon& m, Ring2 outline);
+  // merge_shape "vote": grow m's raster to the frame polygon's box, vote, contour. Empty ring:
+  // no cell passes, or (`overflow`, votes untouched) the raster would exceed vote_max_cells.
+  Ring2 vote(MapPolygon& m, const Obs& o, bool& overflow);
+  static void addVotes(VoteRaster& dst, const VoteRaster& src);
   void erase(int id);
   void seeThrough(const DepthView& v, MapUpdateStats& s);
   void sweepFar(const Pose& T_world_base, MapUpdateStats& s);
@@ -121,6 +136,9 @@ class PolygonMap {
   mutable uint64_t query_mark_ = 0;
   int sweep_cursor_ = 0;
   Timestamp last_stamp_ = -1.0;
+  // The frame being added (for the votes' visibility test): its depth view, and its removed drift.
+  const DepthView* frame_view_ = nullptr;
+  double frame_drift_ = 0.0;
 };
 
 }  // namespace polygmap::mapping

@@ -1,0 +1,232 @@
+// The voted outline (merge_shape "vote"): a map polygon's shape is the consensus of the frames
+// that observed it, not their maximum. The union of noisy outlines grows by the extreme of the
+// boundary noise (and keeps every frame's bleed past an edge); a per-cell vote keeps a cell when
+// it was inside the observed polygon in at least vote_threshold of the frames that could see it.
+//
+// Each frame that observes the polygon votes per cell (cells whose centre lies in the frame
+// polygon are "in it"; "near" = within vote_margin of those):
+//   inside   in it, and the depth image agrees with the plane there: the measured depth is at
+//            most vote_depth_margin farther and vote_occlusion_margin nearer than the plane point;
+//   outside  in it but seen through (farther) or hidden (nearer: perception's outline reaches
+//            behind the next riser, where the ray meets the riser before the plane — the riser
+//            pixels next to a tread's back edge fit its plane and project past the edge); or not
+//            in it, in view (projects into the image within range, valid depth, not nearer by
+//            more than vote_depth_margin) and either seen through or near (the frame's edge
+//            says the surface ends there);
+//   none     otherwise: occluded, out of view, or far from this frame's polygon (another part of
+//            an L-shaped landing seen separately) — so a tread leaving the image keeps its shape.
+// Without a depth view every cell counts as in view and nothing is seen through: cells near the
+// polygon vote, the others do not. With one, the whole raster is voted on, so a frame's bleed
+// seen through later is voted out wherever it lies.
+// The depth test bounds a perception outline's bleed past a convex edge (a tread's nose): beyond
+// the edge the ray runs on to the riser or the tread below, farther than the plane point by
+// e / cos(depression) for a cell e beyond the edge.
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "polygmap/mapping/polygon_map.hpp"
+#include "polygon_map_internal.hpp"
+
+namespace polygmap::mapping {
+
+namespace {
+
+// Grows `r` (keeping its counts) to cover cells [x0, x1] x [y0, y1].
+void grow(VoteRaster& r, int x0, int y0, int x1, int y1) {
+  if (!r.empty()) {
+    x0 = std::min(x0, r.x0);
+    y0 = std::min(y0, r.y0);
+    x1 = std::max(x1, r.x0 + r.width - 1);
+    y1 = std::max(y1, r.y0 + r.height - 1);
+    if (x0 == r.x0 && y0 == r.y0 && x1 == r.x0 + r.width - 1 && y1 == r.y0 + r.height - 1) return;
+  }
+  VoteRaster g;
+  g.x0 = x0;
+  g.y0 = y0;
+  g.width = x1 - x0 + 1;
+  g.height = y1 - y0 + 1;
+  g.inside.assign(static_cast<size_t>(g.width) * g.height, 0);
+  g.seen.assign(g.inside.size(), 0);
+  for (int j = 0; j < r.height; ++j) {
+    const size_t src = static_cast<size_t>(j) * r.width;
+    const size_t dst = static_cast<size_t>(j + r.y0 - g.y0) * g.width + (r.x0 - g.x0);
+    std::copy_n(r.inside.begin() + src, r.width, g.inside.begin() + dst);
+    std::copy_n(r.seen.begin() + src, r.width, g.seen.begin() + dst);
+  }
+  r = std::move(g);
+}
+
+// Halves every count (keeping the fractions) before a uint16 could overflow.
+void rescale(VoteRaster& r) {
+  for (size_t k = 0; k < r.seen.size(); ++k) {
+    r.inside[k] = static_cast<uint16_t>(r.inside[k] / 2);
+    r.seen[k] = static_cast<uint16_t>(r.seen[k] / 2);
+  }
+}
+
+constexpr uint16_t kMaxCount = 60000;
+
+}  // namespace
+
+void PolygonMap::addVotes(VoteRaster& dst, const VoteRaster& src) {
+  if (src.empty()) return;
+  grow(dst, src.x0, src.y0, src.x0 + src.width - 1, src.y0 + src.height - 1);
+  for (int j = 0; j < src.height; ++j) {
+    for (int i = 0; i < src.width; ++i) {
+      const size_t s = static_cast<size_t>(j) * src.width + i;
+      const size_t d = static_cast<size_t>(j + src.y0 - dst.y0) * dst.width + (i + src.x0 - dst.x0);
+      const uint32_t seen = uint32_t(dst.seen[d]) + src.seen[s];
+      const uint32_t in = uint32_t(dst.inside[d]) + src.inside[s];
+      dst.seen[d] = static_cast<uint16_t>(std::min<uint32_t>(seen, 65535));
+      dst.inside[d] = static_cast<uint16_t>(std::min<uint32_t>(in, dst.seen[d]));
+    }
+  }
+}
+
+Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
+  overflow = false;
+  const double res = params_.vote_res, margin = params_.vote_margin;
+  const int bx0 = static_cast<int>(std::floor((o.lo.x() - margin) / res));
+  const int by0 = static_cast<int>(std::floor((o.lo.y() - margin) / res));
+  const int bx1 = static_cast<int>(std::floor((o.hi.x() + margin) / res));
+  const int by1 = static_cast<int>(std::floor((o.hi.y() + margin) / res));
+  VoteRaster& R = m.votes;
+  {
+    const long gx0 = R.empty() ? bx0 : std::min(R.x0, bx0), gy0 = R.empty() ? by0 : std::min(R.y0, by0);
+    const long gx1 = R.empty() ? bx1 : std::max(R.x0 + R.width - 1, bx1), gy1 = R.empty() ? by1 : std::max(R.y0 + R.height - 1, by1);
+    if ((gx1 - gx0 + 1) * (gy1 - gy0 + 1) > params_.vote_max_cells) {
+      overflow = true;
+      return {};
+    }
+  }
+  grow(R, bx0, by0, bx1, by1);
+  // The cells voted on: with a depth view the whole raster (a cell seen through is voted out
+  // wherever it is), without one the polygon's box plus the margin.
+  const DepthView* v = frame_view_;
+  const bool have_view = v && v->depth && !v->depth->empty() && v->depth->width() == v->intrinsics.width &&
+                         v->depth->height() == v->intrinsics.height;
+  const int rx0 = have_view ? R.x0 : bx0, ry0 = have_view ? R.y0 : by0;
+  const int bw = have_view ? R.width : bx1 - bx0 + 1, bh = have_view ? R.height : by1 - by0 + 1;
+
+  // The frame polygon's cells: those whose centre lies inside it (even-odd scanline at the row
+  // centres; OpenCV's fillPoly also fills the pixels its edges touch, a cell too many). `near`:
+  // cells within vote_margin of them, where the frame's edge is evidence of where the surface ends.
+  cv::Mat1b in_poly(bh, bw, uchar(0)), near;
+  {
+    std::vector<double> xs;
+    const size_t n = o.ring.size();
+    for (int j = 0; j < bh; ++j) {
+      const double y = (ry0 + j + 0.5) * res;
+      xs.clear();
+      for (size_t k = 0; k < n; ++k) {
+        const Eigen::Vector2d& p = o.ring[k];
+        const Eigen::Vector2d& q = o.ring[(k + 1) % n];
+        if ((p.y() > y) != (q.y() > y)) xs.push_back(p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x()));
+      }
+      std::sort(xs.begin(), xs.end());
+      uchar* row = in_poly[j];
+      for (size_t k = 0; k + 1 < xs.size(); k += 2) {
+        // cells i with xs[k] <= (rx0 + i + 0.5) res < xs[k + 1]
+        const int i0 = std::max(0, static_cast<int>(std::ceil(xs[k] / res - 0.5 - rx0)));
+        const int i1 = std::min(bw - 1, static_cast<int>(std::ceil(xs[k + 1] / res - 0.5 - rx0)) - 1);
+        for (int i = i0; i <= i1; ++i) row[i] = 255;
+      }
+    }
+    const int k = static_cast<int>(std::round(margin / res));
+    if (k > 0) cv::dilate(in_poly, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * k + 1, 2 * k + 1)));
+    else near = in_poly;
+  }
+
+  // Visibility from the frame's depth view, in the map's (drift-corrected) frame: the frame's
+  // polygons were shifted by -drift in z, so is its camera. The plane point of cell (i, j) and
+  // its camera coordinates are affine in (i, j).
+  Eigen::Vector3d pc00 = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  if (have_view) {
+    Pose T_wc = v->T_world_cam;
+    T_wc.translation.z() -= frame_drift_;
+    const Pose T_cw = T_wc.inverse();
+    const Eigen::Matrix3d Rcw = T_cw.rotation.toRotationMatrix();
+    const double x = (rx0 + 0.5) * res, y = (ry0 + 0.5) * res;
+    pc00 = T_cw * Eigen::Vector3d(x, y, (o.d - o.n.x() * x - o.n.y() * y) / o.n.z());
+    a = Rcw * Eigen::Vector3d(res, 0.0, -o.n.x() / o.n.z() * res);
+    b = Rcw * Eigen::Vector3d(0.0, res, -o.n.y() / o.n.z() * res);
+  }
+  const float dm = static_cast<float>(params_.vote_depth_margin);
+  const float dh = static_cast<float>(params_.vote_occlusion_margin);
+  bool saturated = false;
+  for (int j = 0; j < bh; ++j) {
+    const uchar* inr = in_poly[j];
+    const uchar* nr = near[j];
+    const size_t row = static_cast<size_t>(j + ry0 - R.y0) * R.width + (rx0 - R.x0);
+    uint16_t* ins = R.inside.data() + row;
+    uint16_t* seen = R.seen.data() + row;
+    for (int i = 0; i < bw; ++i) {
+      // 0: no vote, 1: outside, 2: inside
+      int verdict = inr[i] ? 2 : (nr[i] ? 1 : 0);
+      if (have_view) {
+        const Eigen::Vector3d pc = pc00 + i * a + j * b;
+        bool in_view = false, through = false, occluded = false, hidden = false;
+        if (pc.z() >= v->min_range && pc.z() <= v->max_range) {
+          const int u = static_cast<int>(std::lround(v->intrinsics.fx * pc.x() / pc.z() + v->intrinsics.cx));
+          const int w = static_cast<int>(std::lround(v->intrinsics.fy * pc.y() / pc.z() + v->intrinsics.cy));
+          if (u >= 0 && w >= 0 && u < v->intrinsics.width && w < v->intrinsics.height) {
+            const float z = v->depth->depth(w, u);
+            if (DepthImage::isValid(z, v->min_range, v->max_range)) {
+              const float e = z - static_cast<float>(pc.z());
+              occluded = e < -dm;
+              in_view = !occluded;
+              through = e > dm;
+              hidden = e < -dh;
+            }
+          }
+        }
+        if (inr[i]) verdict = (through || hidden) ? 1 : 2;
+        else if (!in_view) verdict = 0;
+        else if (through) verdict = 1;
+      }
+      if (verdict == 0) continue;
+      ++seen[i];
+      if (verdict == 2) ++ins[i];
+      saturated = saturated || seen[i] >= kMaxCount;
+    }
+  }
+  if (saturated) rescale(R);
+
+  // Consensus: cells inside in >= threshold of their votes; the largest 8-connected region,
+  // traced through its boundary cells' centres, simplified, then grown by half a cell to the
+  // cells' outer edges.
+  cv::Mat1b keep(R.height, R.width, uchar(0));
+  const float thr = static_cast<float>(params_.vote_threshold);
+  for (int j = 0; j < R.height; ++j) {
+    uchar* k = keep[j];
+    const size_t row = static_cast<size_t>(j) * R.width;
+    for (int i = 0; i < R.width; ++i) {
+      const uint16_t in = R.inside[row + i], sn = R.seen[row + i];
+      k[i] = (in > 0 && in >= thr * sn) ? 255 : 0;
+    }
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(keep, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  int best = -1;
+  double best_area = 0.0;
+  for (size_t k = 0; k < contours.size(); ++k) {
+    const double ar = cv::contourArea(contours[k]);
+    if (ar > best_area) {
+      best_area = ar;
+      best = static_cast<int>(k);
+    }
+  }
+  if (best < 0) return {};
+  std::vector<cv::Point> simple;
+  cv::approxPolyDP(contours[best], simple, std::max(0.75, params_.simplify_distance / res), true);
+  if (simple.size() < 3) return {};
+  Ring2 ring;
+  ring.reserve(simple.size());
+  for (const auto& q : simple) ring.emplace_back((R.x0 + q.x + 0.5) * res, (R.y0 + q.y + 0.5) * res);
+  if (signedArea(ring) < 0.0) std::reverse(ring.begin(), ring.end());
+  return offsetXY(ring, 0.5 * res);
+}
+
+}  // namespace polygmap::mapping

@@ -161,8 +161,11 @@ void segmentOne(const SegmentOptions& o) {
   }
 }
 
-// Accuracy of one frame against treads.json: each polygon is matched to the surface with the
-// nearest height whose xy polygon contains its centroid.
+// Accuracy of one frame against treads.json. Each polygon's area is sampled on a 1 cm grid; a
+// sample is on surface k when k's xy polygon contains it and the planes agree within 5 mm there
+// (a floor split into pieces is still one walkable plane). The polygon is on a walkable surface
+// when >= 75% of its samples are (its outline may overhang by up to the 2 cm boundary tolerance);
+// its height error is the mean over its samples on the surface most of them are on.
 struct Accuracy {
   int polygons = 0, matched = 0, false_pos = 0;
   std::vector<double> height_err, normal_err_deg;
@@ -171,28 +174,42 @@ struct Accuracy {
 
 Accuracy evaluate(const std::vector<Surface>& surfaces, const std::vector<Polygon3>& polys) {
   Accuracy a;
+  std::vector<std::vector<Eigen::Vector2d>> sxy(surfaces.size());
+  for (size_t k = 0; k < surfaces.size(); ++k)
+    for (const auto& v : surfaces[k].polygon.vertices) sxy[k].push_back(v.head<2>());
   for (const auto& P : polys) {
     ++a.polygons;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& v : P.vertices) c += v;
-    c /= static_cast<double>(P.vertices.size());
-    const Surface* best = nullptr;
-    double best_err = 1e9;
-    for (const auto& s : surfaces) {
-      std::vector<Eigen::Vector2d> xy;
-      for (const auto& v : s.polygon.vertices) xy.push_back(v.head<2>());
-      if (!pointInPolygon(xy, c.head<2>())) continue;
-      const double e = std::abs(P.heightAt(c.x(), c.y()) - s.height);
-      if (e < best_err) best_err = e, best = &s;
+    std::vector<Eigen::Vector2d> pxy;
+    double x1 = 1e18, x2 = -1e18, y1 = 1e18, y2 = -1e18;
+    for (const auto& v : P.vertices) {
+      pxy.push_back(v.head<2>());
+      x1 = std::min(x1, v.x()), x2 = std::max(x2, v.x()), y1 = std::min(y1, v.y()), y2 = std::max(y2, v.y());
     }
-    if (!best || best_err > 0.005) {
+    const double step = std::max(0.01, std::sqrt((x2 - x1) * (y2 - y1) / 20000.0));  // <= ~20000 samples
+    std::vector<int> on(surfaces.size(), 0);
+    std::vector<double> err(surfaces.size(), 0.0);
+    int n = 0, on_any = 0;
+    for (double x = x1 + 0.5 * step; x < x2; x += step) {
+      for (double y = y1 + 0.5 * step; y < y2; y += step) {
+        if (!pointInPolygon(pxy, {x, y})) continue;
+        ++n;
+        bool any = false;
+        for (size_t k = 0; k < surfaces.size(); ++k) {
+          const double e = std::abs(P.heightAt(x, y) - surfaces[k].height);
+          if (e <= 0.005 && pointInPolygon(sxy[k], {x, y})) ++on[k], err[k] += e, any = true;
+        }
+        on_any += any;
+      }
+    }
+    const size_t best = static_cast<size_t>(std::max_element(on.begin(), on.end()) - on.begin());
+    if (n == 0 || surfaces.empty() || on_any < 0.75 * n) {
       ++a.false_pos;
       continue;
     }
     ++a.matched;
-    a.height_err.push_back(best_err);
+    a.height_err.push_back(err[best] / on[best]);
     a.normal_err_deg.push_back(std::acos(std::clamp(P.normal.z(), -1.0, 1.0)) * 180.0 / M_PI);
-    a.detected_ids.push_back(best->id);
+    a.detected_ids.push_back(surfaces[best].id);
   }
   return a;
 }

@@ -135,7 +135,8 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
       }
     }
     const int k = static_cast<int>(std::round(margin / res));
-    if (k > 0) cv::dilate(in_poly, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * k + 1, 2 * k + 1)));
+    // A square (Chebyshev distance): OpenCV dilates by a rectangle separably, in O(1) per cell.
+    if (k > 0) cv::dilate(in_poly, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * k + 1, 2 * k + 1)));
     else near = in_poly;
   }
 
@@ -155,17 +156,26 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   }
   const float dm = static_cast<float>(params_.vote_depth_margin);
   const float dh = static_cast<float>(params_.vote_occlusion_margin);
-  bool saturated = false;
+  uint16_t top = 0;
   for (int j = 0; j < bh; ++j) {
     const uchar* inr = in_poly[j];
     const uchar* nr = near[j];
     const size_t row = static_cast<size_t>(j + ry0 - R.y0) * R.width + (rx0 - R.x0);
     uint16_t* ins = R.inside.data() + row;
     uint16_t* seen = R.seen.data() + row;
+    if (!have_view) {
+      // Polygon votes only (branch-free, vectorised): inside where in it, seen where near it.
+      for (int i = 0; i < bw; ++i) {
+        ins[i] = static_cast<uint16_t>(ins[i] + (inr[i] >> 7));
+        seen[i] = static_cast<uint16_t>(seen[i] + (nr[i] >> 7));
+        top = std::max(top, seen[i]);
+      }
+      continue;
+    }
     for (int i = 0; i < bw; ++i) {
       // 0: no vote, 1: outside, 2: inside
       int verdict = inr[i] ? 2 : (nr[i] ? 1 : 0);
-      if (have_view) {
+      {
         const Eigen::Vector3d pc = pc00 + i * a + j * b;
         bool in_view = false, through = false, occluded = false, hidden = false;
         if (pc.z() >= v->min_range && pc.z() <= v->max_range) {
@@ -189,22 +199,25 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
       if (verdict == 0) continue;
       ++seen[i];
       if (verdict == 2) ++ins[i];
-      saturated = saturated || seen[i] >= kMaxCount;
+      top = std::max(top, seen[i]);
     }
   }
+  const bool saturated = top >= kMaxCount;
   if (saturated) rescale(R);
 
   // Consensus: cells inside in >= threshold of their votes; the largest 8-connected region,
   // traced through its boundary cells' centres, simplified, then grown by half a cell to the
   // cells' outer edges.
   cv::Mat1b keep(R.height, R.width, uchar(0));
-  const float thr = static_cast<float>(params_.vote_threshold);
+  // in >= threshold * seen in fixed point (threshold in 1/1024), vectorisable.
+  const uint32_t thr = static_cast<uint32_t>(std::lround(params_.vote_threshold * 1024.0));
   for (int j = 0; j < R.height; ++j) {
     uchar* k = keep[j];
     const size_t row = static_cast<size_t>(j) * R.width;
+    const uint16_t* in = R.inside.data() + row;
+    const uint16_t* sn = R.seen.data() + row;
     for (int i = 0; i < R.width; ++i) {
-      const uint16_t in = R.inside[row + i], sn = R.seen[row + i];
-      k[i] = (in > 0 && in >= thr * sn) ? 255 : 0;
+      k[i] = (in[i] > 0 && uint32_t(in[i]) * 1024u >= thr * sn[i]) ? 255 : 0;
     }
   }
   std::vector<std::vector<cv::Point>> contours;

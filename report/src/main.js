@@ -49,11 +49,12 @@ function renderRun(app, data) {
     h('h1', {}, 'polygmap climb: ', h('span', { 'data-key': 'scenario' }, r.scenario), ' · gait ',
       h('span', { 'data-key': 'gait' }, r.gait)),
     h('p', { class: r.success ? 'ok' : 'fail' },
-      h('strong', { 'data-key': 'success' }, String(r.success)), ' — ', h('span', { 'data-key': 'reason' }, r.reason))));
+      h('strong', {}, r.success ? 'SUCCESS' : r.safe_stop ? 'FAILURE (safe stop)' : 'FAILURE'), ' — ',
+      h('span', { 'data-key': 'reason' }, r.reason))));
 
   app.append(section('Table I (this run)',
-    table(['scenario', 'gait', 'T (s)', 'steps', 'perception FPS', 'e_m (mm)'], [[
-      r.scenario, r.gait, cell(r, 'table1.T_s', 1), cell(r, 'table1.steps', 0), cell(r, 'table1.perception_fps', 1),
+    table(['scenario', 'gait', 'success', 'T (s)', 'steps', 'perception FPS', 'e_m (mm)'], [[
+      r.scenario, r.gait, cell(r, 'success'), cell(r, 'table1.T_s', 1), cell(r, 'table1.steps', 0), cell(r, 'table1.perception_fps', 1),
       cell(r, 'table1.e_m_mm', 1)]], 'table1'),
     h('details', {}, h('summary', {}, 'all metrics'),
       table(['metric', 'value'], Object.keys(r.metrics || {}).map((k) => {
@@ -72,6 +73,11 @@ function renderRun(app, data) {
     note('Drag to orbit, wheel to zoom, right-drag to pan. Stairs, executed steps and true foot/base paths are in the true world; ' +
       'map polygons, footholds, planned steps and odom_fused in the odometry frame the robot planned in.'), miss));
   const view = createView(canvasHost, layersHost, m);
+  const legend = h('div', { class: 'legend' });
+  for (const item of view.legend) {
+    legend.append(h('span', {}, h('i', { style: `background:${item.colour}` }), ' ' + item.label));
+  }
+  canvasHost.after(legend);
   const [t0, t1] = view.tRange;
   slider.min = t0; slider.max = t1; slider.value = t1;
   const setT = (t) => { tLabel.textContent = `t = ${t.toFixed(2)} s`; view.setTime(t); };

@@ -10,7 +10,7 @@ const PALETTE = ['#222222', '#2ca02c', '#ff7f0e', '#9467bd', '#1f77b4', '#d62728
 function widthOf(el) { return Math.max(320, (el.clientWidth || 900) - 8); }
 
 /** A line plot: xs and series [{label, values, colour?, dash?}] in `host`, titled. */
-export function linePlot(host, title, xs, series, { xLabel = 't (s)', yLabel = '', height = 220, bars = false } = {}) {
+export function linePlot(host, title, xs, series, { xLabel = 't (s)', yLabel = '', height = 220, bars = false, integerX = bars } = {}) {
   const el = document.createElement('div');
   el.className = 'plot';
   host.appendChild(el);
@@ -20,7 +20,7 @@ export function linePlot(host, title, xs, series, { xLabel = 't (s)', yLabel = '
     height,
     cursor: { sync: { key: SYNC.key } },
     scales: { x: { time: false } },
-    axes: [{ label: xLabel }, { label: yLabel }],
+    axes: [{ label: xLabel, incrs: integerX ? [1, 2, 5, 10, 20, 50, 100] : undefined }, { label: yLabel }],
     series: [{ label: xLabel }, ...series.map((s, i) => ({
       label: s.label,
       stroke: s.colour || PALETTE[i % PALETTE.length],

@@ -237,15 +237,23 @@ export function createView(canvasHost, layersHost, model) {
 
   // --- camera, controls ------------------------------------------------------------------------
   const box = new THREE.Box3();
-  // Frame the stairs and the paths (the map's floor polygon can reach far to the sides).
-  for (const g of [stairs, trajGroup]) box.expandByObject(g);
+  // Frame the paths and the surfaces above the floor (the floor box and the map's floor
+  // polygon reach far to the sides).
+  box.expandByObject(trajGroup);
+  if (sc) {
+    for (const s of sc.surfaces) {
+      if (s.id === route[0]) continue;
+      for (const [x, y] of s.polygon) box.expandByPoint(new THREE.Vector3(x, y, s.height));
+    }
+  }
   if (box.isEmpty()) box.expandByObject(mapGroup);
+  box.expandByScalar(0.15);
   if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, 0), new THREE.Vector3(1, 1, 1));
   const centre = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3()).length();
   const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100 * size);
   camera.up.set(0, 0, 1);
-  camera.position.copy(centre).add(new THREE.Vector3(-0.45, -0.75, 0.5).multiplyScalar(size));
+  camera.position.copy(centre).add(new THREE.Vector3(-0.3, -0.5, 0.38).multiplyScalar(size * 0.75));
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.copy(centre);
   controls.update();
@@ -297,6 +305,15 @@ export function createView(canvasHost, layersHost, model) {
     label.append(cb, ' ' + l.label);
     layersHost.appendChild(label);
   }
+  const legend = [
+    { colour: '#1f77b4', label: 'left foot' }, { colour: '#d62728', label: 'right foot' },
+    { colour: '#ff00ff', label: 'failed step' }, { colour: '#2ca02c', label: 'eroded foothold region (step at t)' },
+    { colour: '#222222', label: 'true base path' }, { colour: '#9467bd', label: 'odom_fused base path (dashed)' },
+  ];
+  for (const id of new Set(route)) {
+    const s = surfaces.find((q) => q.id === id);
+    if (s) legend.push({ colour: '#' + surfaceColour(id).getHexString(), label: s.name });
+  }
   resize();
-  return { setTime, layers, renderer, render, resize, tRange: ts.length ? [ts[0], ts[ts.length - 1]] : [0, 0] };
+  return { setTime, legend, layers, renderer, render, resize, tRange: ts.length ? [ts[0], ts[ts.length - 1]] : [0, 0] };
 }

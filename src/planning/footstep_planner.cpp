@@ -50,6 +50,7 @@ struct Station {
   StationKind kind = StationKind::Fixed;
   int slope = 0;  // +1 ascending onto it, -1 descending, 0 level
   double yaw_offset = 0.0;
+  bool on_tread = false;  // a tread's station (kept when a foothold candidate takes it over)
 };
 
 /// Interval [a, b] (params along o + t d) of the line inside the ring that contains t_ref.
@@ -289,7 +290,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       }
     }
     if (len < foot.length + P.step_length) {
-      stations.push_back({0.5 * (r.s0 + r.s1) - off, static_cast<int>(ri), StationKind::Tread, slope, 0.0});
+      stations.push_back({0.5 * (r.s0 + r.s1) - off, static_cast<int>(ri), StationKind::Tread, slope, 0.0, true});
     } else {
       const double entry = r.s0 + P.approach_margin + heel;
       stations.push_back({entry, static_cast<int>(ri), StationKind::Fixed, slope, 0.0});
@@ -330,7 +331,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   if (trailing) {
     // The stations the leading foot already stands on (its tread) or has passed are done.
     size_t skip = 0;
-    while (skip < stations.size() && ((stations[skip].kind == StationKind::Tread && runs[stations[skip].run].surface == lead_surface) ||
+    while (skip < stations.size() && ((stations[skip].on_tread && runs[stations[skip].run].surface == lead_surface) ||
                                       stations[skip].s <= lead_s + 0.02)) {
       ++skip;
     }
@@ -384,6 +385,20 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       } else {
         return fmt("surface too short for the foot (%.3f m < %.3f m)", b - a, foot.length + 2 * P.tread_margin);
       }
+    } else if (st.on_tread) {
+      // A tread's station taken over by a foothold candidate (p*, p**): the candidate's place,
+      // but kept tread_margin inside the tread's edges along both sole edges (the candidate was
+      // found on the raw map; the visible top may be shorter), else the short-tread rule.
+      const double m = P.tread_margin;
+      if (b - a >= foot.length + 2 * m) {
+        ta = std::clamp(ta, a + heel + m, b - toe - m);
+      } else if (st.slope > 0) {
+        ta = b - m - toe;
+      } else if (st.slope < 0) {
+        ta = a + m + heel;
+      } else {
+        ta = 0.5 * (a + b) - off;
+      }
     } else if (ta - heel < a || ta + toe > b) {
       // A fixed station (walkway entry/stop, a foothold) sits on the path's centre line; the
       // surface's edge under the sole's own edges differs from the centre line's (an outline
@@ -399,9 +414,10 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     ps.heel_overhang = std::max(0.0, a - (ta - heel));
     // The limit that applies: the overhang allowance on a short tread, ~0 (1 mm) elsewhere
     // (a walkway station, or the edge the slope does not allow to overhang).
-    const double heel_limit = st.kind == StationKind::Tread && st.slope > 0 ? P.max_heel_overhang : 1e-3;
-    const double toe_limit = st.kind == StationKind::Tread && st.slope < 0 ? P.max_toe_overhang : 1e-3;
-    const char* where = st.kind == StationKind::Tread ? "tread" : "walkway";
+    // (A tread's station taken over by a foothold candidate is still a tread: its limits hold.)
+    const double heel_limit = st.on_tread && st.slope > 0 ? P.max_heel_overhang : 1e-3;
+    const double toe_limit = st.on_tread && st.slope < 0 ? P.max_toe_overhang : 1e-3;
+    const char* where = st.on_tread ? "tread" : "walkway";
     if (ps.heel_overhang > heel_limit + 1e-9) {
       return std::string(where) + fmt(" too short: heel overhang %.3f m > %.3f m", ps.heel_overhang, heel_limit);
     }

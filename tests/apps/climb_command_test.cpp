@@ -45,6 +45,36 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   EXPECT_TRUE(j["config"].get<std::string>().find("loop.landing_sigma") != std::string::npos);
 }
 
+TEST(ClimbCommand, Stairs4SingleStepReplansAtEveryTouchdown) {
+  // SS: one foot per tread, replanned online from the current (staggered) soles at every
+  // touchdown: every executed step comes from its own plan.
+  const std::string dir = ::testing::TempDir() + "/climb_stairs4_ss";
+  std::filesystem::remove_all(dir);
+  std::string out;
+  ASSERT_EQ(run("climb --scenario stairs_4 --gait SS --quiet --out " + dir, &out), 0) << out;
+  EXPECT_NE(out.find("SUCCESS"), std::string::npos) << out;
+  std::ifstream in(dir + "/run.json");
+  ASSERT_TRUE(in);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["success"].get<bool>());
+  const int steps = j["metrics"]["steps"].get<int>();
+  EXPECT_GE(steps, 5);  // 4 treads, one foot each, then the feet squared on the top
+  EXPECT_GE(j["metrics"]["plans"].get<int>(), steps);
+  EXPECT_LE(j["metrics"]["e_m_mm"].get<double>(), 5.0);
+  EXPECT_GE(j["metrics"]["min_support"].get<double>(), 0.75);
+  EXPECT_GE(j["metrics"]["perception_hz_sim"].get<double>(), 29.0);
+  // Alternating feet (single step): no foot swings twice in a row.
+  std::ifstream st(dir + "/steps.csv");
+  std::string line, prev;
+  std::getline(st, line);  // header
+  while (std::getline(st, line)) {
+    const size_t a = line.find(',', line.find(',') + 1) + 1;
+    const std::string side = line.substr(a, line.find(',', a) - a);
+    EXPECT_NE(side, prev) << line;
+    prev = side;
+  }
+}
+
 TEST(ClimbCommand, BadInputExitsTwo) {
   std::string out;
   EXPECT_EQ(run("climb --scenario no_such_scenario --quiet", &out), 2) << out;

@@ -25,13 +25,14 @@ function get(obj, path) {
 function cell(root, path, d = 1) {
   const v = get(root, path);
   const text = typeof v === 'number' ? fmt(v, d) : v === undefined ? '–' : String(v);
-  return h('td', { 'data-key': path }, text);
+  return h('td', { 'data-key': path, class: typeof v === 'string' ? 't' : '' }, text);
 }
 
 function table(headers, rows, cls = '') {
   return h('table', { class: cls },
     h('thead', {}, h('tr', {}, ...headers.map((x) => h('th', {}, x)))),
-    h('tbody', {}, ...rows.map((r) => h('tr', {}, ...r.map((c) => (c instanceof HTMLElement ? c : h('td', {}, String(c))))))));
+    h('tbody', {}, ...rows.map((r) => h('tr', {}, ...r.map((c) => (c instanceof HTMLElement ? c
+      : h('td', { class: Number.isNaN(Number(c)) ? 't' : '' }, String(c))))))));
 }
 
 function section(title, ...children) {

@@ -19,7 +19,9 @@ export function linePlot(host, title, xs, series, { xLabel = 't (s)', yLabel = '
     width: widthOf(host),
     height,
     cursor: { sync: { key: SYNC.key } },
-    scales: { x: { time: false } },
+    scales: bars
+      ? { x: { time: false, range: (u, lo, hi) => [lo - 0.6, hi + 0.6] }, y: { range: (u, lo, hi) => [0, hi > 0 ? hi * 1.1 : 1] } }
+      : { x: { time: false } },
     axes: [{ label: xLabel, incrs: integerX ? [1, 2, 5, 10, 20, 50, 100] : undefined }, { label: yLabel }],
     series: [{ label: xLabel }, ...series.map((s, i) => ({
       label: s.label,

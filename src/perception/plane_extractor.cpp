@@ -135,20 +135,25 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   // Cut thin bridges, then the largest connected part.
   cv::Mat1b sub = split_mask_(roi);
   cv::morphologyEx(sub, sub, cv::MORPH_OPEN, open_kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  const int nc = cv::connectedComponentsWithStats(sub, split_cc_, split_stats_, split_centroids_, 8, CV_32S);
-  int best = -1, best_area = 0;
-  for (int c = 1; c < nc; ++c) {
-    const int a = split_stats_.at<int>(c, cv::CC_STAT_AREA);
-    if (a > best_area) best_area = a, best = c;
-  }
-  if (best < 0 || best_area < min_area) return "no part of the region on its plane is large enough";
-  cv::compare(split_cc_, best, sub, cv::CMP_EQ);
+  // The largest connected part: the external contour enclosing the largest area (cheaper than
+  // labelling every component), and the on-plane pixels inside it.
   split_contours_.clear();
   cv::findContours(sub, split_contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, roi.tl());
-  if (split_contours_.empty()) return "no contour";
+  if (split_contours_.empty()) return "no part of the region on its plane is large enough";
   size_t k = 0;
-  for (size_t j = 1; j < split_contours_.size(); ++j)
-    if (split_contours_[j].size() > split_contours_[k].size()) k = j;
+  double k_area = -1.0;
+  for (size_t j = 0; j < split_contours_.size(); ++j) {
+    const double a = std::abs(cv::contourArea(split_contours_[j]));
+    if (a > k_area) k_area = a, k = j;
+  }
+  split_part_.create(roi.height, roi.width);
+  split_part_.setTo(0);
+  const cv::Point* pts = split_contours_[k].data();
+  const int npts = static_cast<int>(split_contours_[k].size());
+  cv::fillPoly(split_part_, &pts, &npts, 1, cv::Scalar(255), cv::LINE_8, 0, -roi.tl());
+  cv::bitwise_and(sub, split_part_, sub);
+  const int best_area = cv::countNonZero(sub);
+  if (best_area < min_area) return "no part of the region on its plane is large enough";
   out.contour = split_contours_[k];
   out.area_px = cv::contourArea(out.contour);
   if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";

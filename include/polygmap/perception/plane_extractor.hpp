@@ -113,7 +113,7 @@ class PlaneExtractor {
   std::vector<std::vector<cv::Point>> split_contours_;
   const cv::Mat1f* last_depth_ = nullptr;
   cv::Mat1b split_mask_;
-  cv::Mat split_cc_, split_stats_, split_centroids_;
+  cv::Mat1b split_part_;
   ImageRegion split_region_;
   std::vector<Eigen::Vector3f> split_points_;
 };

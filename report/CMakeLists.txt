@@ -9,7 +9,7 @@ target_compile_definitions(polygmap PRIVATE POLYGMAP_REPORT_TEMPLATE="${POLYGMAP
 
 find_program(POLYGMAP_NODE node)
 find_program(POLYGMAP_NPM npm)
-if(NOT POLYGMAP_NODE OR NOT POLYGMAP_NPM)
+if(NOT EXISTS "${POLYGMAP_NODE}" OR NOT EXISTS "${POLYGMAP_NPM}")
   message(STATUS "polygmap: node or npm not found: the web report bundle (report_bundle) is skipped; "
                  "`polygmap report` and `climb --report` will refuse with exit code 2")
   return()

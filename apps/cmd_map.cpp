@@ -180,7 +180,12 @@ int runMap(const MapOptions& o) {
     estimation::StateEstimator est(cfg.estimation, std::make_shared<estimation::AnalyticLegKinematics>(cfg.robot));
     if (ds.camera.T_base_lidar) est.setLidarInBase(*ds.camera.T_base_lidar);
     const estimation::SensorLog log{ds.imu, ds.joints, ds.contacts, ds.lio};
-    for (const auto& x : estimation::replay(est, log)) est_world_base.push_back({x.t, x.odom_fused});
+    // Before the first LIO sample the estimator has no world alignment (it starts at the
+    // identity): those poses would map the first frames ~0.8 m too low, so they are not used.
+    const double aligned = ds.lio.empty() ? -1e300 : ds.lio.front().t_arrival;
+    for (const auto& x : estimation::replay(est, log)) {
+      if (x.t >= aligned) est_world_base.push_back({x.t, x.odom_fused});
+    }
     std::printf("polygmap map: fused poses from the state estimator: %zu outputs (%ld IMU, %ld LIO samples accepted)\n",
                 est_world_base.size(), est.stats().imu, est.stats().lio);
   }

@@ -150,7 +150,9 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         contacts.push_back({r, z});
       }
     }
-    tops = visibleTops(polygons, contacts);
+    VisibleTopsOptions vo;
+    vo.step_tolerance = vo.contact_tolerance = P.level_tolerance;
+    tops = visibleTops(polygons, contacts, vo);
   }
   const StairTerrain terrain(tops);
   if (terrain.surfaces().empty()) return fail("no valid walkable polygon in the map");
@@ -227,6 +229,12 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     }
     runs.swap(clean);
   }
+  if (runs.size() > 1 && runs.front().surface < 0 && runs.front().s1 - runs.front().s0 < 0.05 && runs[1].surface >= 0) {
+    // The torso above the seam between two mapped treads (an SS stance with the feet a tread
+    // apart; the outlines leave a centimetre between them): the path starts on the next one.
+    runs[1].s0 = runs.front().s0;
+    runs.erase(runs.begin());
+  }
   if (runs.front().surface < 0) return fail("the torso path starts off the map");
   // A drop deeper than the legs reach down (the far edge of a stair's top, a platform) ends the
   // walkable path like the map's end: the plan stops, feet squared, before it. (A step up out
@@ -266,6 +274,17 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     const bool last = next < 0;
     const double far = last ? std::min(r.s1 - P.approach_margin - toe, path.length()) : r.s1 - P.approach_margin - toe;
     if (ri == 0) {
+      // Standing on a tread (shorter than foot + step): no further station on it.
+      double len0 = r.s1 - r.s0;
+      const TorsoPose tm = path.at(0.5 * (r.s0 + r.s1));
+      double a0, b0;
+      if (lineRun(terrain.surfaces()[r.surface].ring, tm.position.head<2>(), Eigen::Vector2d(std::cos(tm.yaw), std::sin(tm.yaw)), 0.0, a0, b0)) {
+        len0 = b0 - a0;
+      }
+      if (!last && len0 < foot.length + P.step_length) {
+        s_prev = 0.0;
+        continue;
+      }
       walk(static_cast<int>(ri), 0.0, far, 0);
       s_prev = stations.empty() ? 0.0 : stations.back().s;
       continue;
@@ -308,6 +327,12 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       bool used = false;
       for (Station& st : stations) {
         if (runs[st.run].surface != k || k < 0) continue;
+        if (!st.on_tread) {
+          // A walkway (floor, landing): its stations keep their spacing (a candidate centred
+          // in a 1 m landing is out of reach from the tread below); candidates place treads.
+          used = true;
+          break;
+        }
         // Project the candidate's ankle point onto the path (nearest sample).
         const Eigen::Vector2d ankle = cand->position.head<2>() - off * Eigen::Vector2d(std::cos(cand->yaw), std::sin(cand->yaw));
         double best = 1e300, sb = st.s;

@@ -71,6 +71,11 @@ TEST(VisibleTops, NothingHigherInsideAStanceSole) {
   ASSERT_NE(b, nullptr);
   EXPECT_NEAR(xMin(*b), 0.25, 1e-4);
   EXPECT_NEAR(xMax(*b), 0.56, 1e-4);
+  // The ground under a sole mapped 5 mm above its estimated height is that ground: kept whole.
+  const std::vector<Polygon3> floor{test::rect(-1, 1, -1, 1, 0.005, 1)};
+  const auto ground = visibleTops(floor, {{footprint(foot, Eigen::Vector2d(0.9 - foot.ankle_to_toe, 0.0), 0.0), 0.0}});
+  ASSERT_EQ(ground.size(), 1u);
+  EXPECT_EQ(ground[0].vertices.size(), 4u);
   // A sole deep inside a higher surface (a gross inconsistency) leaves it unchanged: no hole.
   const std::vector<Polygon3> big{test::rect(-1, 1, -1, 1, 0.5, 7)};
   const auto kept = visibleTops(big, {{footprint(foot, Eigen::Vector2d::Zero(), 0.0), 0.0}});

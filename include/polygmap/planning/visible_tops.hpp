@@ -30,7 +30,9 @@ struct StanceContact {
 /// Tolerances of visibleTops().
 struct VisibleTopsOptions {
   double step_tolerance = 0.02;      ///< overlaps of surfaces closer in height than this are left, m
-  double contact_tolerance = 0.002;  ///< a surface this much above a sole counts as above it, m
+  /// A surface this much above a sole counts as above it, m. Within it, the surface is the
+  /// ground the sole stands on, mapped and estimated a few millimetres apart (not a conflict).
+  double contact_tolerance = 0.02;
   double contact_margin = 0.003;     ///< the footprint removed is inflated by this, m
   double min_area = 1e-3;            ///< pieces smaller than this are dropped, m^2
 };

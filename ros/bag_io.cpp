@@ -15,6 +15,9 @@ namespace {
 
 std::string bare(const std::string& t) { return !t.empty() && t[0] == '/' ? t.substr(1) : t; }
 
+/// A bag record time: rosbag refuses times below ros::TIME_MIN (1 ns), so t = 0 becomes 1 ns.
+::ros::Time recordTime(Timestamp t) { return toRosTime(std::max(t, 1e-9)); }
+
 }  // namespace
 
 BagInputs readBag(const std::string& path, const NodeSettings& s) {
@@ -85,8 +88,18 @@ BagInputs readBag(const std::string& path, const NodeSettings& s) {
   return in;
 }
 
+static void writeBag(const io::Dataset& d, const std::string& bag_path, const NodeSettings& s, const std::string& camera_frame);
+
 void exportDatasetBag(const io::Dataset& d, const std::string& bag_path, const NodeSettings& s,
                       const std::string& camera_frame) {
+  try {
+    writeBag(d, bag_path, s, camera_frame);
+  } catch (const rosbag::BagException& e) {
+    throw InputError(bag_path + ": " + e.what());
+  }
+}
+
+static void writeBag(const io::Dataset& d, const std::string& bag_path, const NodeSettings& s, const std::string& camera_frame) {
   if (d.frames.empty()) throw InputError(d.dir + ": the dataset has no depth frames");
   rosbag::Bag bag;
   try {
@@ -95,7 +108,7 @@ void exportDatasetBag(const io::Dataset& d, const std::string& bag_path, const N
     throw InputError(bag_path + ": cannot write (" + e.what() + ")");
   }
   const Timestamp t0 = d.frames.front().t;
-  const ::ros::Time start = toRosTime(std::max(0.0, t0));
+  const ::ros::Time start = recordTime(t0);
   {
     tf2_msgs::TFMessage tf;
     auto mount = [&](const Pose& T, const std::string& child) {
@@ -119,18 +132,18 @@ void exportDatasetBag(const io::Dataset& d, const std::string& bag_path, const N
     bag.write("/" + bare(s.initial_pose_topic), start, p);
   }
   // Record times = when the robot would have delivered each message (LIO: its arrival).
-  for (const auto& x : d.imu) bag.write("/" + bare(s.imu_topic), toRosTime(x.t), toMsg(x, s.base_frame));
-  if (!s.joints_topic.empty()) for (const auto& x : d.joints) bag.write("/" + bare(s.joints_topic), toRosTime(x.t), toMsg(x));
-  if (!s.contacts_topic.empty()) for (const auto& x : d.contacts) bag.write("/" + bare(s.contacts_topic), toRosTime(x.t), toMsg(x));
+  for (const auto& x : d.imu) bag.write("/" + bare(s.imu_topic), recordTime(x.t), toMsg(x, s.base_frame));
+  if (!s.joints_topic.empty()) for (const auto& x : d.joints) bag.write("/" + bare(s.joints_topic), recordTime(x.t), toMsg(x));
+  if (!s.contacts_topic.empty()) for (const auto& x : d.contacts) bag.write("/" + bare(s.contacts_topic), recordTime(x.t), toMsg(x));
   if (!s.lio_topic.empty()) {
-    for (const auto& x : d.lio) bag.write("/" + bare(s.lio_topic), toRosTime(x.t_arrival), lioToMsg(x, "lio_world", "lidar"));
+    for (const auto& x : d.lio) bag.write("/" + bare(s.lio_topic), recordTime(x.t_arrival), lioToMsg(x, "lio_world", "lidar"));
   }
   for (size_t i = 0; i < d.frames.size(); ++i) {
     const DepthImage depth = d.depth(i);
     // Re-quantise to millimetres (exact for a 1000-per-metre dataset, whose PNGs already are).
     sensor_msgs::Image img = depthRawToMsg(depth.toRaw16(0.001), d.frames[i].t, camera_frame);
-    bag.write("/" + bare(s.depth_topic), toRosTime(d.frames[i].t), img);
-    bag.write("/" + bare(s.camera_info_topic), toRosTime(d.frames[i].t),
+    bag.write("/" + bare(s.depth_topic), recordTime(d.frames[i].t), img);
+    bag.write("/" + bare(s.camera_info_topic), recordTime(d.frames[i].t),
               toCameraInfoMsg(d.camera.intrinsics, d.frames[i].t, camera_frame));
   }
   bag.close();

@@ -71,7 +71,8 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
                   {"max_penetration_mm", r.max_penetration * 1e3},
                   {"goal_surface", r.goal_surface},
                   {"refused_out_of_order", r.pipeline_stats.refused_out_of_order},
-                  {"frames_no_pose", r.pipeline_stats.frames_no_pose}};
+                  {"frames_no_pose", r.pipeline_stats.frames_no_pose},
+                  {"frame_records_missed", r.frame_records_missed}};
   j["settings"] = {{"seed", cfg.sim.seed},
                    {"camera", {{"width", cfg.sim.camera.intrinsics.width}, {"height", cfg.sim.camera.intrinsics.height}, {"rate_hz", cfg.sim.camera.rate_hz}}},
                    {"landing_sigma", cfg.loop.landing_sigma},
@@ -96,7 +97,7 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
                         "odom_lidar", "odom_fused"}) {
     tr << "," << n << "_x," << n << "_y," << n << "_z," << n << "_yaw";
   }
-  tr << "\n";
+  tr << ",has_lidar\n";  // 0: no LIO sample yet (the odom_lidar columns are then meaningless)
   for (const auto& row : r.trajectory) {
     tr << row.t;
     for (const Pose* p : {&row.true_base, &row.planned_base, &row.true_sole[0], &row.true_sole[1], &row.planned_sole[0],
@@ -105,7 +106,17 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
       std::snprintf(b, sizeof b, ",%.5f,%.5f,%.5f,%.5f", p->translation.x(), p->translation.y(), p->translation.z(), p->yaw());
       tr << b;
     }
-    tr << "\n";
+    tr << "," << (row.has_lidar ? 1 : 0) << "\n";
+  }
+  // Per processed depth frame: perception's stage wall times (ms) and its polygon count.
+  std::ofstream fr(dir + "/frames.csv");
+  fr << "t,validity_ms,diffusion_ms,normals_ms,contours_ms,planes_ms,world_ms,total_ms,polygons\n";
+  for (const auto& f : r.frame_records) {
+    const auto& tm = f.timings;
+    char b[256];
+    std::snprintf(b, sizeof b, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d\n", f.stamp, tm.validity, tm.diffusion, tm.normals,
+                  tm.contours, tm.planes, tm.world, tm.total, f.polygons);
+    fr << b;
   }
   writePolygonsJson(r.final_map, dir + "/map.json");
 }

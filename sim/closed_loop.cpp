@@ -264,6 +264,8 @@ class ClimbRun {
   /// Runs every sensor and the camera over (now, t_end].
   void advance(Timestamp t_end);
   void frame(Timestamp t);
+  /// After an input that may have processed frames (depth, IMU): records them.
+  void recordFrames();
   bool atGoal(Timestamp t) const;
   /// Executes planned step `ps` of `plan` (times relative to t0); fills rec; false on failure.
   bool executeStep(const planning::PlannedStep& ps, Timestamp t0, const Pose& corr, StepRecord& rec);
@@ -302,7 +304,27 @@ class ClimbRun {
   int plans_ = 0;
   DepthImage depth_;
   cv::Mat1i labels_;
+  std::vector<FrameRecord> frame_records_;
+  long frames_seen_ = 0;  // frames_processed + frames_failed at the last recordFrames()
+  long frame_records_missed_ = 0;
 };
+
+void ClimbRun::recordFrames() {
+  const auto& st = pipe_.stats();
+  const long seen = st.frames_processed + st.frames_failed;
+  if (seen == frames_seen_) return;
+  // lastFrame() describes only the newest of the frames processed since the last call.
+  const long n = seen - frames_seen_;
+  frames_seen_ = seen;
+  const pipeline::FrameReport& f = pipe_.lastFrame();
+  frame_records_missed_ += n - 1;
+  if (!f.reason.empty()) return;  // perception refused it: not a processed frame
+  FrameRecord rec;
+  rec.stamp = f.stamp;
+  rec.timings = pipe_.lastPerception().timings;
+  rec.polygons = f.polygons;
+  frame_records_.push_back(rec);
+}
 
 void ClimbRun::frame(Timestamp t) {
   bool ok = true;
@@ -322,6 +344,7 @@ void ClimbRun::frame(Timestamp t) {
     writer_->addCameraPose({t, T_world_cam});
   }
   pipe_.onDepth(mm);
+  recordFrames();
 }
 
 void ClimbRun::advance(Timestamp t_end) {
@@ -346,6 +369,7 @@ void ClimbRun::advance(Timestamp t_end) {
         const ImuSample s = imu_.sample(motion_.at(t));
         if (writer_) writer_->addImu(s);
         pipe_.onImu(s);
+        recordFrames();
         ++n_imu_;
         break;
       }
@@ -628,6 +652,8 @@ ClimbResult ClimbRun::run() {
   r.wall_time = wall();
   const auto& st = pipe_.stats();
   r.pipeline_stats = st;
+  r.frame_records = std::move(frame_records_);
+  r.frame_records_missed = frame_records_missed_;
   r.frames = st.frames_received;
   r.frames_processed = st.frames_processed;
   r.perception_hz = now_ > 0 ? st.frames_processed / now_ : 0.0;

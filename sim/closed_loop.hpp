@@ -82,6 +82,14 @@ struct TrajectoryRow {
   bool has_lidar = false;
 };
 
+/// One depth frame perception processed (the pipeline's frames_processed: not refused, no
+/// perception failure), for the report's per-frame timing plot.
+struct FrameRecord {
+  Timestamp stamp = 0.0;               ///< the frame's capture time (simulated), s
+  perception::StageTimings timings;    ///< wall time of each perception stage, ms
+  int polygons = 0;                    ///< walkable polygons perception extracted
+};
+
 /// Live progress for the command line.
 struct ClimbProgress {
   int step = 0, steps_planned = 0;  ///< executed so far / executed + still planned
@@ -120,6 +128,10 @@ struct ClimbResult {
   planning::Plan first_plan;
   Timestamp first_plan_stamp = 0.0;
   pipeline::PipelineStats pipeline_stats;
+  /// One per processed frame in stamp order: size frames_processed, unless one input made the
+  /// pipeline process several waiting frames (only the newest is visible then).
+  std::vector<FrameRecord> frame_records;
+  long frame_records_missed = 0;  ///< frames perception ran on that have no record (0 normally)
 };
 
 /// The pipeline's parameters from the config (camera mount and intrinsics from sim.camera).

@@ -120,7 +120,7 @@ function renderRun(app, data) {
   app.append(section('Footstep error per step', stepHost));
   if (m.steps && m.steps.length) stepErrorPlot(stepHost, m.steps); else stepHost.append(note('no executed steps'));
 
-  const percHost = h('div', { class: 'plots' });
+  const percHost = h('div', { class: 'plots', id: 'perception-plots' });
   app.append(section('Perception time per frame, by stage', percHost));
   const mean = r.metrics && r.metrics.perception_fps_wall > 0 ? 1000 / r.metrics.perception_fps_wall : NaN;
   if (m.frames && m.frames.length) perceptionPlot(percHost, m.frames);

@@ -38,9 +38,16 @@ export function linePlot(host, title, xs, series, { xLabel = 't (s)', yLabel = '
   return u;
 }
 
-// trajectories.csv has no has_lidar column: a LIO pose of exact zeros is "no LIO sample yet" (a gap).
+// The LIO columns where a LIO sample exists, null (a gap) elsewhere: from the has_lidar column
+// (0/1) when trajectories.csv has it; older files have none, and there a LIO pose of exact zeros
+// is "no LIO sample yet".
 function lidarValues(traj, axis) {
-  const x = traj.num('odom_lidar_x'), y = traj.num('odom_lidar_y'), z = traj.num('odom_lidar_z'), v = traj.num(`odom_lidar_${axis}`);
+  const v = traj.num(`odom_lidar_${axis}`);
+  if (traj.has('has_lidar')) {
+    const has = traj.num('has_lidar');
+    return v.map((q, i) => (has[i] === 1 ? q : null));
+  }
+  const x = traj.num('odom_lidar_x'), y = traj.num('odom_lidar_y'), z = traj.num('odom_lidar_z');
   return v.map((q, i) => (x[i] === 0 && y[i] === 0 && z[i] === 0 ? null : q));
 }
 

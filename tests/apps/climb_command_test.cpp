@@ -6,12 +6,43 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
 namespace {
+
+/// A CSV file as its header and rows of fields (no quoted fields).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i) if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  std::string x;
+  while (std::getline(ss, x, ',')) f.push_back(x);
+  if (!line.empty() && line.back() == ',') f.emplace_back();
+  return f;
+}
+
+Csv readCsv(const std::string& path) {
+  Csv c;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return c;
+  c.header = splitCsvLine(line);
+  while (std::getline(in, line)) if (!line.empty()) c.rows.push_back(splitCsvLine(line));
+  return c;
+}
 
 int run(const std::string& args, std::string* out = nullptr) {
   const std::string log = ::testing::TempDir() + "/climb_cmd_log.txt";
@@ -43,6 +74,62 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   EXPECT_EQ(j["metrics"]["refused_out_of_order"].get<long>(), 0);
   for (const char* f : {"/steps.csv", "/trajectories.csv", "/map.json"}) EXPECT_TRUE(std::filesystem::exists(dir + f)) << f;
   EXPECT_TRUE(j["config"].get<std::string>().find("loop.landing_sigma") != std::string::npos);
+
+  // frames.csv: one row per processed depth frame, in stamp order, with the stage times (ms) of
+  // perception: non-negative, the stages summing to at most the frame's total.
+  const Csv fr = readCsv(dir + "/frames.csv");
+  const std::vector<std::string> stages = {"validity_ms", "diffusion_ms", "normals_ms", "contours_ms", "planes_ms", "world_ms"};
+  for (const auto& c : stages) ASSERT_GE(fr.col(c), 0) << c;
+  const int ct = fr.col("t"), ctot = fr.col("total_ms"), cpoly = fr.col("polygons");
+  ASSERT_GE(ct, 0);
+  ASSERT_GE(ctot, 0);
+  ASSERT_GE(cpoly, 0);
+  EXPECT_EQ(static_cast<long>(fr.rows.size()), j["metrics"]["frames_processed"].get<long>());
+  EXPECT_EQ(j["metrics"]["frame_records_missed"].get<long>(), 0);
+  ASSERT_FALSE(fr.rows.empty());
+  double prev_t = -1.0, sum_total = 0.0;
+  std::vector<double> stage_sum(stages.size(), 0.0);
+  int with_polygons = 0;
+  for (const auto& row : fr.rows) {
+    ASSERT_EQ(row.size(), fr.header.size());
+    const double t = std::stod(row[ct]), total = std::stod(row[ctot]);
+    EXPECT_GT(t, prev_t);
+    prev_t = t;
+    EXPECT_GT(total, 0.0);
+    EXPECT_LT(total, 10000.0);  // a frame never takes 10 s
+    double sum = 0.0;
+    for (size_t k = 0; k < stages.size(); ++k) {
+      const double v = std::stod(row[fr.col(stages[k])]);
+      EXPECT_GE(v, 0.0) << stages[k];
+      sum += v;
+      stage_sum[k] += v;
+    }
+    EXPECT_LE(sum, total + 1e-5) << "t " << t;  // + the 6-decimal rounding of 7 values
+    sum_total += total;
+    if (std::stoi(row[cpoly]) > 0) ++with_polygons;
+  }
+  // Every stage does measurable work over the run; most of the total is in the stages.
+  for (size_t k = 0; k < stages.size(); ++k) EXPECT_GT(stage_sum[k], 0.0) << stages[k];
+  double stages_total = 0.0;
+  for (double v : stage_sum) stages_total += v;
+  EXPECT_GT(stages_total, 0.5 * sum_total);
+  EXPECT_GT(with_polygons, static_cast<int>(fr.rows.size()) / 2);  // the stairs are in view
+  // Frames at the camera rate (30 Hz): consecutive stamps about 1/30 s apart on average.
+  EXPECT_NEAR((prev_t - std::stod(fr.rows.front()[ct])) / (fr.rows.size() - 1), 1.0 / 30.0, 0.005);
+
+  // trajectories.csv: has_lidar is 0/1, 0 only before the first LIO sample.
+  const Csv tr = readCsv(dir + "/trajectories.csv");
+  const int ch = tr.col("has_lidar");
+  ASSERT_GE(ch, 0);
+  ASSERT_FALSE(tr.rows.empty());
+  bool seen = false;
+  for (const auto& row : tr.rows) {
+    const int h = std::stoi(row[ch]);
+    ASSERT_TRUE(h == 0 || h == 1) << row[ch];
+    if (seen) EXPECT_EQ(h, 1) << "t " << row[0];
+    seen = seen || h == 1;
+  }
+  EXPECT_TRUE(seen);
 }
 
 TEST(ClimbCommand, Stairs4SingleStepReplansAtEveryTouchdown) {

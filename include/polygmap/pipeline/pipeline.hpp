@@ -118,6 +118,8 @@ class Pipeline {
   const PipelineStats& stats() const { return stats_; }
   const estimation::EstimatorStats& estimatorStats() const { return estimator_.stats(); }
   const FrameReport& lastFrame() const { return last_frame_; }
+  /// Perception's full result for the last frame given to it (stage timings, regions).
+  const perception::PerceptionResult& lastPerception() const { return perception_; }
   const PipelineParams& params() const { return params_; }
 
  private:

@@ -37,6 +37,10 @@ struct Path {
   }
 };
 
+/// The widest gap between surfaces along the path a stride spans (wider: the map ends), m.
+/// Narrower than the sole (0.26 m), so nothing in such a gap can carry a foot.
+constexpr double kMaxGap = 0.15;
+
 struct Run {
   int surface = -1;  // terrain surface index, -1 = gap
   double s0 = 0, s1 = 0, z = 0;
@@ -236,6 +240,42 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     runs.erase(runs.begin());
   }
   if (runs.front().surface < 0) return fail("the torso path starts off the map");
+  // A crack between two surfaces (the unmapped strip between a landing's far edge and the
+  // first tread down, where the nosing hides the tread's back from the camera): through it the
+  // map shows what lies below (the floor mapped under the flight), a short run lower than the
+  // walkable runs on both sides. No sole fits on it (shorter than kMaxGap < the sole), so it is
+  // a gap the stride spans like an unmapped one, not a drop ending the path: the soles still
+  // go wholly on the surfaces either side (place() keeps every sole on its polygon).
+  for (size_t i = 1; i + 1 < runs.size(); ++i) {
+    Run& r = runs[i];
+    if (r.surface < 0 || r.s1 - r.s0 > kMaxGap) continue;
+    int before = -1, after = -1;
+    for (int j = static_cast<int>(i) - 1; j >= 0; --j) {
+      if (runs[j].surface >= 0) {
+        before = j;
+        break;
+      }
+    }
+    for (size_t j = i + 1; j < runs.size(); ++j) {
+      if (runs[j].surface >= 0) {
+        after = static_cast<int>(j);
+        break;
+      }
+    }
+    if (before < 0 || after < 0 || runs[after].s0 - runs[before].s1 > kMaxGap) continue;
+    if (r.z < runs[before].z - P.level_tolerance && r.z < runs[after].z - P.level_tolerance) r.surface = -1;
+  }
+  {
+    std::vector<Run> merged;
+    for (const Run& r : runs) {
+      if (!merged.empty() && merged.back().surface < 0 && r.surface < 0) {
+        merged.back().s1 = r.s1;
+      } else {
+        merged.push_back(r);
+      }
+    }
+    runs.swap(merged);
+  }
   // A drop deeper than the legs reach down (the far edge of a stair's top, a platform) ends the
   // walkable path like the map's end: the plan stops, feet squared, before it. (A step up out
   // of reach stays an explicit "step too high": it is an obstacle on the path.)
@@ -260,7 +300,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   for (size_t ri = 0; ri < runs.size(); ++ri) {
     const Run& r = runs[ri];
     if (r.surface < 0) {
-      if (r.s1 - r.s0 > 0.15) break;  // end of the map along the path
+      if (r.s1 - r.s0 > kMaxGap) break;  // end of the map along the path
       continue;
     }
     int next = -1;
@@ -269,7 +309,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         next = static_cast<int>(j);
         break;
       }
-      if (runs[j].s1 - runs[j].s0 > 0.15) break;
+      if (runs[j].s1 - runs[j].s0 > kMaxGap) break;
     }
     const bool last = next < 0;
     const double far = last ? std::min(r.s1 - P.approach_margin - toe, path.length()) : r.s1 - P.approach_margin - toe;
@@ -323,6 +363,9 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   if (footholds) {
     for (const auto* cand : {footholds->primary ? &*footholds->primary : nullptr, footholds->secondary ? &*footholds->secondary : nullptr}) {
       if (!cand) continue;
+      // A candidate behind the torso (the generator searches all around it within g_range: on
+      // the way down, the landing just left is the nearest higher surface) is not on the way.
+      if (Eigen::Vector2d(std::cos(start.yaw), std::sin(start.yaw)).dot(cand->position.head<2>() - start.position.head<2>()) < 0) continue;
       const int k = terrain.surfaceAt(cand->position.head<2>());
       bool used = false;
       for (Station& st : stations) {
@@ -400,13 +443,50 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     }
     const double a = std::max(a1, a2), b = std::min(b1, b2);
     double ta = 0.0;  // ankle along d from q
+    // The unmapped crack behind the tread along the path (0: none): the strip under the edge of
+    // the higher surface before it, where a descending tread's back is hidden by that edge.
+    // Measured along both sole edges from the tread's back edge: unmapped or lower ground (the
+    // floor seen through it) up to a surface higher than the tread, within kMaxGap.
+    double crack = 0.0;
+    if (st.slope < 0) {
+      const double zt = terrain.height(k, q + 0.5 * (a + b) * d);
+      double edge = -1e300;  // the higher surface's edge along d, the nearer of the two lines
+      for (const auto& [o, ai] : {std::pair{Eigen::Vector2d(q + 0.5 * foot.width * n), a1}, std::pair{Eigen::Vector2d(q - 0.5 * foot.width * n), a2}}) {
+        double e = std::numeric_limits<double>::quiet_NaN();
+        for (double c = 0.002; c <= kMaxGap + 1e-9; c += 0.002) {
+          const Eigen::Vector2d x = o + (ai - c) * d;
+          const int k2 = terrain.surfaceAt(x);
+          if (k2 < 0 || terrain.height(k2, x) < zt - P.level_tolerance) continue;  // the crack
+          if (terrain.height(k2, x) > zt + P.level_tolerance) e = ai - c;  // the higher surface
+          break;
+        }
+        edge = std::isnan(e) || std::isnan(edge) ? std::numeric_limits<double>::quiet_NaN() : std::max(edge, e);
+      }
+      if (!std::isnan(edge)) crack = std::max(0.0, a - edge);
+    }
+    // Stepping down onto a tread shorter than the sole (+ margins): the heel tread_margin inside
+    // the tread's back edge, the toe over its front edge. Where that overhangs the toe beyond
+    // max_toe_overhang and a crack lies behind the tread, the sole moves back by the excess: into
+    // the heel's margin, then with the heel over the crack (at most max_heel_overhang, the heel
+    // edge tread_margin short of the higher surface's edge). Without a crack the heel keeps its
+    // margin to the riser. Beyond that the toe limit refuses the tread.
+    auto descentAnkle = [&](double a0, double b0) {
+      double t0 = a0 + P.tread_margin + heel;
+      const double excess = t0 + toe - b0 - P.max_toe_overhang;
+      if (excess > 0 && crack > 0) {
+        // The heel edge stays tread_margin from the higher surface's edge (crack is measured
+        // in 2 mm samples: up to 2 mm long).
+        t0 -= std::clamp(std::min({excess, crack - 0.002, P.tread_margin + P.max_heel_overhang}), 0.0, 1.0);
+      }
+      return t0;
+    };
     if (st.kind == StationKind::Tread) {
       if (b - a >= foot.length + 2 * P.tread_margin) {
         ta = 0.5 * (a + b) - off;
       } else if (st.slope > 0) {
         ta = b - P.tread_margin - toe;
       } else if (st.slope < 0) {
-        ta = a + P.tread_margin + heel;
+        ta = descentAnkle(a, b);
       } else {
         return fmt("surface too short for the foot (%.3f m < %.3f m)", b - a, foot.length + 2 * P.tread_margin);
       }
@@ -420,7 +500,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       } else if (st.slope > 0) {
         ta = b - m - toe;
       } else if (st.slope < 0) {
-        ta = a + m + heel;
+        ta = descentAnkle(a, b);
       } else {
         ta = 0.5 * (a + b) - off;
       }
@@ -440,7 +520,9 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     // The limit that applies: the overhang allowance on a short tread, ~0 (1 mm) elsewhere
     // (a walkway station, or the edge the slope does not allow to overhang).
     // (A tread's station taken over by a foothold candidate is still a tread: its limits hold.)
-    const double heel_limit = st.on_tread && st.slope > 0 ? P.max_heel_overhang : 1e-3;
+    const double heel_limit =
+        st.on_tread && (st.slope > 0 || crack > 0) ? (st.slope > 0 ? P.max_heel_overhang : std::clamp(crack - P.tread_margin, 1e-3, P.max_heel_overhang))
+                                                   : 1e-3;
     const double toe_limit = st.on_tread && st.slope < 0 ? P.max_toe_overhang : 1e-3;
     const char* where = st.on_tread ? "tread" : "walkway";
     if (ps.heel_overhang > heel_limit + 1e-9) {

@@ -390,3 +390,72 @@ TEST(Planner, TheFloorFarBelowTheTopEndsThePlanAndATrailingFootSquaresUp) {
   EXPECT_NEAR(sq.steps[0].footstep.position.x(), lead.x(), 0.02);
   EXPECT_NEAR(std::abs(sq.steps[0].footstep.position.y() - lead.y()), 2 * pp.y_b, 0.02);
 }
+
+TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
+  // The up_and_down map as the robot saw it from the landing's far end (a run's map.json): the
+  // floor (id 1) mapped as one polygon under the whole flight, a 5.8 cm unmapped strip between
+  // the landing's far edge (x 1.83) and the first tread down (mapped 1.888-2.122, true
+  // 1.84-2.12: its back is hidden under the landing's edge), then cracks of 4.8 and 7.6 cm
+  // before the next treads. Through each crack the map shows the floor, 0.26-0.52 m below both
+  // sides: a gap the stride spans, not a drop deeper than max_step_down ending the path. (The
+  // last tread is given 0.255 m: from the landing it was seen 0.205 m deep, and is remapped
+  // before the robot gets there.)
+  using test::rect;
+  const std::vector<Polygon3> polys = {rect(-0.44, 3.85, -2.0, 2.0, 0.0, 1),   rect(0.01, 0.28, -0.49, 0.5, 0.13, 2),
+                                       rect(0.28, 0.56, -0.49, 0.5, 0.26, 3),   rect(0.56, 0.84, -0.49, 0.5, 0.39, 4),
+                                       rect(0.85, 1.83, -0.49, 0.5, 0.52, 5),   rect(1.888, 2.122, -0.49, 0.5, 0.39, 6),
+                                       rect(2.17, 2.401, -0.49, 0.5, 0.26, 7),  rect(2.477, 2.732, -0.49, 0.5, 0.13, 8)};
+  const FootGeometry foot;
+  for (const char* gait : {"DS", "SS"}) {
+    PlanningParams pp;
+    pp.gait = gait;
+    TorsoPose start = startAt(1.659);
+    start.position.z() = 0.52 + pp.torso_height;
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 200);
+    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
+    expectContinuousAndBounded(p);
+    std::vector<int> seen;
+    for (const auto& st : p.steps) {
+      if (seen.empty() || seen.back() != st.footstep.tread_id) seen.push_back(st.footstep.tread_id);
+      // Every sole on its tread, at its height: the heel corners inside it, the toe over the
+      // front edge by at most max_toe_overhang (the down treads are shorter than the sole).
+      const Polygon3* t = byId(polys, st.footstep.tread_id);
+      ASSERT_NE(t, nullptr);
+      EXPECT_NEAR(st.footstep.position.z(), t->vertices[0].z(), 1e-9);
+      const auto c = footprint(foot, st.footstep.position.head<2>(), st.footstep.yaw).corners();
+      for (const auto& v : c) {
+        if (v.x() < st.footstep.position.x()) {
+          EXPECT_TRUE(insideRing(*t, v, 1e-9)) << gait << " step " << st.index;
+        }
+      }
+      EXPECT_LE(st.toe_overhang, pp.max_toe_overhang + 1e-9) << gait << " step " << st.index;
+      EXPECT_EQ(st.heel_overhang, 0.0) << gait << " step " << st.index;
+    }
+    EXPECT_EQ(seen, (std::vector<int>{6, 7, 8, 1})) << gait;
+    for (const auto& st : p.steps) {
+      EXPECT_GE(st.swing.min_clearance, pp.swing_clearance - 1e-9) << gait << " step " << st.index;
+      const double heel_x = st.footstep.position.x() - foot.ankleToHeel();
+      if (st.footstep.tread_id == 6) {
+        // The short tread (0.234 m < sole + margins): the heel tread_margin inside its mapped
+        // back edge (never over the crack), the toe over the front by 0.27 - 0.234 = 0.036 m.
+        EXPECT_NEAR(heel_x, 1.888 + pp.tread_margin, 1e-6) << gait << " step " << st.index;
+        EXPECT_NEAR(st.toe_overhang, 0.036, 1e-6) << gait << " step " << st.index;
+        EXPECT_LE(st.toe_overhang, pp.max_toe_overhang);
+        EXPECT_TRUE(st.descending || st.footstep.position.z() == st.start.z());
+      }
+      if (st.footstep.tread_id == 1) {
+        EXPECT_GE(heel_x, 2.732 - 1e-9) << gait << " step " << st.index;  // on the floor beyond the flight
+      }
+    }
+  }
+  // A gap wider than a stride spans (the landing's far edge 0.20 m from the next tread) still
+  // ends the walkable path: the plan stops on the landing.
+  std::vector<Polygon3> wide = polys;
+  wide[5] = rect(2.03, 2.122 + 0.15, -0.49, 0.5, 0.39, 6);
+  PlanningParams pp;
+  TorsoPose start = startAt(1.3);
+  start.position.z() = 0.52 + pp.torso_height;
+  const Plan q = FootstepPlanner(pp, HumanoidDimensions()).plan(wide, start, {}, 200);
+  ASSERT_TRUE(q.ok) << q.message();
+  for (const auto& st : q.steps) EXPECT_EQ(st.footstep.tread_id, 5) << st.index;
+}

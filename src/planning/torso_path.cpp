@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "polygmap/planning/swing_clearance.hpp"
+#include "polygmap/planning/visible_tops.hpp"
 
 namespace polygmap::planning {
 
@@ -51,7 +52,146 @@ double ringDistance(const std::vector<Eigen::Vector2d>& A, const std::vector<Eig
   return d;
 }
 
+
+/// Interval [a, b] (params along o + t d) of the line inside the ring that contains t = 0.
+bool runThrough(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double& a, double& b) {
+  std::vector<double> ts;
+  const size_t n = ring.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = ring[i], q = ring[(i + 1) % n];
+    const Eigen::Vector2d e = q - p;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) continue;
+    const Eigen::Vector2d w = p - o;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (u >= 0.0 && u < 1.0) ts.push_back(t);
+  }
+  std::sort(ts.begin(), ts.end());
+  for (size_t i = 0; i + 1 < ts.size(); i += 2) {
+    if (ts[i] <= 1e-9 && ts[i + 1] >= -1e-9) {
+      a = ts[i];
+      b = ts[i + 1];
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Does the sole inflated by c on every side (length L + 2c, width w + 2c), heading d, fit in
+/// the ring somewhere along its centre line o + t d (on the runs of the outline through t = 0)? Tested on
+/// its two long edges and its centre line (exact for a convex outline).
+bool soleFits(const std::vector<Eigen::Vector2d>& ring, const FootGeometry& foot, const Eigen::Vector2d& o, const Eigen::Vector2d& d,
+              double c) {
+  const Eigen::Vector2d n(-d.y(), d.x());
+  const double half = 0.5 * foot.width + c;
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  for (double e : {-half, 0.0, half}) {
+    double a, b;
+    if (!runThrough(ring, o + e * n, d, a, b)) return false;
+    lo = std::max(lo, a);
+    hi = std::min(hi, b);
+  }
+  return hi - lo >= foot.length + 2.0 * c;
+}
+
+/// The sole's clearance on the ring: the largest c in [c_min, c_max] for which soleFits
+/// (bisection; the fit is monotone in c on a convex outline), or -inf when not even the sole
+/// shrunk by |c_min| fits.
+double soleClearance(const std::vector<Eigen::Vector2d>& ring, const FootGeometry& foot, const Eigen::Vector2d& o,
+                     const Eigen::Vector2d& d) {
+  double lo = -0.45 * foot.width, hi = 0.3;
+  if (!soleFits(ring, foot, o, d, lo)) return -std::numeric_limits<double>::infinity();
+  if (soleFits(ring, foot, o, d, hi)) return hi;
+  while (hi - lo > 5e-4) {
+    const double m = 0.5 * (lo + hi);
+    (soleFits(ring, foot, o, d, m) ? lo : hi) = m;
+  }
+  return lo;
+}
+
+
+/// Along the heading, the left sole's place minus the right sole's when each is centred on its
+/// own run of the ring (the run along both of its long edges, as the planner centres a sole on
+/// a tread); false when a sole's edge leaves the ring.
+bool pairStagger(const std::vector<Eigen::Vector2d>& ring, const FootGeometry& foot, const Eigen::Vector2d& q, double yaw, double y_b,
+                 double& stagger, double* mean = nullptr) {
+  const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw)), n(-d.y(), d.x());
+  double mid[2];
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::Vector2d o = q + (s == 0 ? y_b : -y_b) * n;
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    for (double e : {-0.5 * foot.width, 0.5 * foot.width}) {
+      double a, b;
+      if (!runThrough(ring, o + e * n, d, a, b)) return false;
+      lo = std::max(lo, a);
+      hi = std::min(hi, b);
+    }
+    mid[s] = 0.5 * (lo + hi);
+  }
+  stagger = mid[0] - mid[1];
+  if (mean) *mean = 0.5 * (mid[0] + mid[1]);
+  return true;
+}
+
+/// The heading within +-window of yaw0 at which the pair's soles, each centred on its run, are
+/// side by side (stagger 0; on a wedge: square to the radial bisector), or yaw0 when none is
+/// found. A staggered pair from a heading not square to the tread stretches the legs.
+double squareYaw(const std::vector<Eigen::Vector2d>& ring, const FootGeometry& foot, const Eigen::Vector2d& q, double yaw0, double y_b,
+                 double window) {
+  const int n = 24;
+  double best = yaw0, best_abs = std::numeric_limits<double>::infinity();
+  double prev_y = 0.0, prev_s = 0.0;
+  bool have_prev = false;
+  for (int i = 0; i <= n; ++i) {
+    const double y = yaw0 - window + 2.0 * window * i / n;
+    double st;
+    if (!pairStagger(ring, foot, q, y, y_b, st)) {
+      have_prev = false;
+      continue;
+    }
+    if (std::abs(st) < best_abs) {
+      best_abs = std::abs(st);
+      best = y;
+    }
+    if (have_prev && (prev_s < 0) != (st < 0)) {
+      // Bracketed root: bisection.
+      double a = prev_y, b = y, sa = prev_s;
+      for (int k = 0; k < 30; ++k) {
+        const double m = 0.5 * (a + b);
+        double sm;
+        if (!pairStagger(ring, foot, q, m, y_b, sm)) break;
+        if ((sm < 0) == (sa < 0)) {
+          a = m;
+          sa = sm;
+        } else {
+          b = m;
+        }
+      }
+      const double r = 0.5 * (a + b);
+      double sr;
+      if (pairStagger(ring, foot, q, r, y_b, sr) && std::abs(sr) <= best_abs + 1e-12 &&
+          (best_abs > 1e-4 || std::abs(r - yaw0) < std::abs(best - yaw0))) {
+        best_abs = std::abs(sr);
+        best = r;
+      }
+    }
+    prev_y = y;
+    prev_s = st;
+    have_prev = true;
+  }
+  return best;
+}
+
 }  // namespace
+
+double stancePairClearance(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& torso, double yaw, double y_b,
+                           const FootGeometry& foot) {
+  if (ring.size() < 3 || !torso.allFinite() || !std::isfinite(yaw)) return -std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw)), n(-d.y(), d.x());
+  // Centre line of each sole: p_f = p_t + R_z b_f, b_f = [0, +-y_b]; along it the sole centre is free.
+  return std::min(soleClearance(ring, foot, torso + y_b * n, d), soleClearance(ring, foot, torso - y_b * n, d));
+}
 
 std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, const TorsoPose& start, const PlanningParams& P,
                                       const StairPathOptions& o, std::string* why) {
@@ -106,17 +246,99 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // Poses at the centroids, heading along the chain (central differences).
   std::vector<Eigen::Vector2d> pts{start.position.head<2>()};
   for (int k : chain) pts.push_back(c[k]);
+  auto headings = [&pts] {
+    std::vector<double> yaw;
+    for (size_t i = 1; i < pts.size(); ++i) {
+      const Eigen::Vector2d d = i + 1 < pts.size() ? pts[i + 1] - pts[i - 1] : pts[i] - pts[i - 1];
+      yaw.push_back(std::atan2(d.y(), d.x()));
+    }
+    return yaw;
+  };
+  std::vector<double> yaw = headings();
+  // The first chained surface's heading is the reference (the approach may be at an angle).
+  // Standing on a tread (its centroid near the torso; a floor's can be anywhere), the heading
+  // from it to the next tread counts too: on a spiral with one tread mapped ahead, the turn is
+  // between the tread under the robot and that one.
+  double turn_on_stairs = std::abs(std::remainder(yaw.back() - yaw.front(), 2 * M_PI));
+  const int start_surface = terrain.surfaceAt(start.position.head<2>());
+  if ((c[start_surface] - start.position.head<2>()).norm() < o.start_tread_radius) {
+    const Eigen::Vector2d d0 = c[chain[0]] - c[start_surface];
+    const double y0 = std::atan2(d0.y(), d0.x());
+    turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(yaw.back() - y0, 2 * M_PI)));
+  }
+  if (turn_on_stairs < o.min_turn) return none("the staircase does not turn: the straight path is kept");
+
+  // Across the heading, move each pose from the centroid to where both soles of a stance pair
+  // (p_f = p_t + R_z b_f, b_f = [0, +-y_b]) have room: on a wedge the depth along the heading
+  // grows with the radius, so the inner sole at the centroid can be shorter of tread than the
+  // sole itself. The clearance is measured on the visible tops (what the planner places on).
+  if (o.foot_clearance > 0.0 && o.max_offset > 0.0) {
+    const std::vector<Polygon3> tops = visibleTops(polygons);
+    const StairTerrain top_terrain(tops);
+    std::vector<const std::vector<Eigen::Vector2d>*> ring(chain.size());
+    for (size_t i = 0; i < chain.size(); ++i) {
+      ring[i] = &S[chain[i]].ring;
+      const int kt = top_terrain.surfaceAt(c[chain[i]]);
+      if (kt >= 0 && top_terrain.surfaces()[kt].id == S[chain[i]].id) ring[i] = &top_terrain.surfaces()[kt].ring;
+    }
+    const double step = std::max(1e-3, o.offset_step);
+    const int n_off = static_cast<int>(std::floor(o.max_offset / step + 1e-9));
+    // Two passes: the offsets change the central-difference headings they were found for.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (size_t i = 0; i < chain.size(); ++i) {
+        const Eigen::Vector2d n(-std::sin(yaw[i]), std::cos(yaw[i]));
+        const Eigen::Vector2d c0 = c[chain[i]];
+        const double z0 = z[chain[i]];
+        double best_t = 0.0, best_c = -std::numeric_limits<double>::infinity();
+        bool reached = false;
+        for (int j = 0; j <= n_off && !reached; ++j) {
+          // Nearest offsets first; at equal distance the side with more room.
+          for (double sgn : {1.0, -1.0}) {
+            if (j == 0 && sgn < 0) continue;
+            const Eigen::Vector2d q = c0 + sgn * j * step * n;
+            // Stay on this step surface (same height): the torso is above its own tread.
+            const int kq = terrain.surfaceAt(q);
+            if (kq < 0 || std::abs(terrain.height(kq, q) - z0) > P.level_tolerance) continue;
+            const double cl = stancePairClearance(*ring[i], q, yaw[i], P.y_b, o.foot);
+            if (cl > best_c + 5e-4 || (cl >= o.foot_clearance && best_c < o.foot_clearance)) {
+              best_c = cl;
+              best_t = sgn * j * step;
+            }
+            if (cl >= o.foot_clearance) reached = true;
+          }
+        }
+        if (std::isfinite(best_c)) pts[i + 1] = c0 + best_t * n;
+      }
+      yaw = headings();
+    }
+  }
+  // Headings square to each tread (the pair side by side when each sole is centred on its run):
+  // central differences are on a regular spiral's interior treads, not at its first and last.
+  if (o.max_yaw_adjust > 0.0) {
+    const std::vector<Polygon3> tops = visibleTops(polygons);
+    const StairTerrain top_terrain(tops);
+    for (size_t i = 0; i < chain.size(); ++i) {
+      const std::vector<Eigen::Vector2d>* ring = &S[chain[i]].ring;
+      const int kt = top_terrain.surfaceAt(pts[i + 1]);
+      if (kt >= 0 && top_terrain.surfaces()[kt].id == S[chain[i]].id) ring = &top_terrain.surfaces()[kt].ring;
+      yaw[i] = squareYaw(*ring, o.foot, pts[i + 1], yaw[i], P.y_b, o.max_yaw_adjust);
+      // And along it, the torso between the soles so placed (on a wedge: on its bisector).
+      double st, mean;
+      if (pairStagger(*ring, o.foot, pts[i + 1], yaw[i], P.y_b, st, &mean)) {
+        const Eigen::Vector2d q = pts[i + 1] + mean * Eigen::Vector2d(std::cos(yaw[i]), std::sin(yaw[i]));
+        const int kq = terrain.surfaceAt(q);
+        if (kq >= 0 && std::abs(terrain.height(kq, q) - z[chain[i]]) <= P.level_tolerance) pts[i + 1] = q;
+      }
+    }
+  }
+
   std::vector<TorsoPose> path;
   for (size_t i = 1; i < pts.size(); ++i) {
-    const Eigen::Vector2d d = i + 1 < pts.size() ? pts[i + 1] - pts[i - 1] : pts[i] - pts[i - 1];
     TorsoPose t;
-    t.position = Eigen::Vector3d(pts[i].x(), pts[i].y(), z[chain[i - 1]] + P.torso_height);
-    t.yaw = std::atan2(d.y(), d.x());
+    t.position = Eigen::Vector3d(pts[i].x(), pts[i].y(), terrain.height(chain[i - 1], pts[i]) + P.torso_height);
+    t.yaw = yaw[i - 1];
     path.push_back(t);
   }
-  // The first chained surface's heading is the reference (the approach may be at an angle).
-  const double turn_on_stairs = std::abs(std::remainder(path.back().yaw - path.front().yaw, 2 * M_PI));
-  if (turn_on_stairs < o.min_turn) return none("the staircase does not turn: the straight path is kept");
   if (o.tail > 0.0) {
     TorsoPose end = path.back();
     end.position += o.tail * Eigen::Vector3d(std::cos(end.yaw), std::sin(end.yaw), 0.0);

@@ -1,7 +1,10 @@
-// The torso path along a turning staircase (stairTorsoPath) on hand-built maps: a left spiral of
-// wedge treads gets a path through the tread centroids turning by the wedge angle per tread, and
-// the planner walks it with every foot on a tread; straight stairs keep the straight path.
+// The torso path along a turning staircase (stairTorsoPath) on hand-built maps: the stance-pair
+// clearance against rectangle and wedge geometry; a left spiral of wedge treads gets a path on
+// the tread bisectors, at the radius where both soles of a pair fit (analytic), turning by the
+// wedge angle per tread, and the planner walks it with every whole sole on its tread; straight
+// stairs keep the straight path.
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -48,31 +51,133 @@ TorsoPose startAt(double x, double y = 0.0, double yaw = 0.0) {
   return t;
 }
 
+/// Analytic clearance of a sole inflated by c on a wedge of angle a (apex at the centre), sole
+/// centre line perpendicular to the bisector at radius rho_line, the wedge unbounded outside:
+/// the inflated sole's inner edge, at rho = rho_line - w/2 - c, has the run 2 rho tan(a/2)
+/// between the radial edges; it must be L + 2c.
+double wedgeInnerClearance(double rho_line, double a, const FootGeometry& f) {
+  const double t = std::tan(a / 2);
+  return (2.0 * (rho_line - 0.5 * f.width) * t - f.length) / (2.0 + 2.0 * t);
+}
+
+/// Analytic clearance of a sole inflated by c at the outer arc R_out of a wide wedge (the radial
+/// edges far): the inflated outer edge, at rho = rho_line + w/2 + c, has the chord
+/// 2 sqrt(R_out^2 - rho^2); it must be L + 2c (bisection on c).
+double arcOuterClearance(double rho_line, double r_out, const FootGeometry& f) {
+  double lo = -0.04, hi = 0.3;
+  for (int i = 0; i < 60; ++i) {
+    const double c = 0.5 * (lo + hi), rho = rho_line + 0.5 * f.width + c;
+    const bool fits = rho < r_out && 2.0 * std::sqrt(r_out * r_out - rho * rho) >= f.length + 2.0 * c;
+    (fits ? lo : hi) = c;
+  }
+  return lo;
+}
+
+std::vector<Eigen::Vector2d> ringOf(const Polygon3& p) {
+  std::vector<Eigen::Vector2d> r;
+  for (const auto& v : p.vertices) r.push_back(v.head<2>());
+  return r;
+}
+
 }  // namespace
 
-TEST(TorsoPath, FollowsASpiralThroughTheTreadCentroids) {
+TEST(TorsoPath, StancePairClearanceMatchesTheGeometry) {
+  const FootGeometry f;
+  // A 0.40 x 0.60 m rectangular tread, the pair centred, heading +x: the sole has (0.40 - L) / 2
+  // ahead and behind, and 0.30 - y_b - w/2 to the side edges.
+  const std::vector<Eigen::Vector2d> rect{{0.0, -0.3}, {0.4, -0.3}, {0.4, 0.3}, {0.0, 0.3}};
+  EXPECT_NEAR(stancePairClearance(rect, {0.2, 0.0}, 0.0, 0.10, f), std::min(0.5 * (0.40 - f.length), 0.30 - 0.10 - 0.5 * f.width), 1e-3);
+  // Shifted 0.1 m to the left: the left sole is 0.3 - 0.2 - w/2 = 0.052 from the left edge.
+  EXPECT_NEAR(stancePairClearance(rect, {0.2, 0.1}, 0.0, 0.10, f), 0.30 - 0.20 - 0.5 * f.width, 1e-3);
+  // Too short for the sole: negative (only a shrunk sole fits), still exact.
+  const std::vector<Eigen::Vector2d> shortr{{0.0, -0.3}, {0.22, -0.3}, {0.22, 0.3}, {0.0, 0.3}};
+  EXPECT_NEAR(stancePairClearance(shortr, {0.11, 0.0}, 0.0, 0.10, f), 0.5 * (0.22 - f.length), 1e-3);
+  // A 22 deg wedge reaching far out (r 0.25 .. 5 m), the pair across the bisector at radius R:
+  // the inner sole (centre line at R - y_b) sets the clearance; R = 0.79 (the centroid of the
+  // 0.25..1.15 m tread) leaves it shorter of tread than the sole.
+  const double a = 22.0 * M_PI / 180.0;
+  const auto wedge = ringOf(spiralPolygons(1, 22.0, 0.15, 0.25, 4.75)[1]);
+  const Eigen::Vector2d centre(0.0, 0.25 + 0.5 * 4.75);
+  const double bis = -M_PI / 2 + a / 2;
+  for (double R : {0.79, 0.90, 1.20}) {
+    const Eigen::Vector2d q = centre + R * Eigen::Vector2d(std::cos(bis), std::sin(bis));
+    EXPECT_NEAR(stancePairClearance(wedge, q, bis + M_PI / 2, 0.10, f), wedgeInnerClearance(R - 0.10, a, f), 1e-3) << R;
+  }
+  EXPECT_LT(wedgeInnerClearance(0.79 - 0.10, a, f), 0.0);
+  // Off the tread, or bad input: -inf.
+  EXPECT_EQ(stancePairClearance(rect, {2.0, 0.0}, 0.0, 0.10, f), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(stancePairClearance(rect, {0.2, std::nan("")}, 0.0, 0.10, f), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(stancePairClearance({}, {0.2, 0.0}, 0.0, 0.10, f), -std::numeric_limits<double>::infinity());
+}
+
+TEST(TorsoPath, FollowsASpiralOnTheWalkingLineWhereBothSolesFit) {
   const auto polys = spiralPolygons(8, 22.0, 0.15, 0.25, 0.9);
   const PlanningParams pp;
+  const FootGeometry f;
   std::string why;
   const auto path = stairTorsoPath(polys, startAt(-0.8), pp, {}, &why);
-  ASSERT_EQ(path.size(), 8u) << why;  // the 8 centroids (no tail by default)
+  ASSERT_EQ(path.size(), 8u) << why;  // one pose per tread (no tail by default)
   const Eigen::Vector2d centre(0.0, 0.7);
-  // Wedge centroid radius: (2/3) (R^3 - r^3) / (R^2 - r^2) sin(a/2) / (a/2).
   const double a = 22.0 * M_PI / 180.0;
+  // On these wedges (r 0.25..1.15 m) no radius gives both soles the wanted 3 cm, so the poses go
+  // where the smaller clearance is largest: the inner sole's room between the risers equals the
+  // outer sole's room to the outer arc. Analytic, by bisection on the radius.
+  double lo = 0.6, hi = 1.1;
+  for (int i = 0; i < 60; ++i) {
+    const double R = 0.5 * (lo + hi);
+    (wedgeInnerClearance(R - pp.y_b, a, f) < arcOuterClearance(R + pp.y_b, 1.15, f) ? lo : hi) = R;
+  }
+  const double R_star = 0.5 * (lo + hi), c_star = wedgeInnerClearance(R_star - pp.y_b, a, f);
+  EXPECT_GT(c_star, pp.tread_margin);    // the sole fits with the planner's margin ...
+  EXPECT_LT(c_star, 0.03);               // ... but not with the wanted clearance
+  // The centroid radius, where the inner sole is short of tread (the old path).
   const double rc = 2.0 / 3.0 * (std::pow(1.15, 3) - std::pow(0.25, 3)) / (1.15 * 1.15 - 0.25 * 0.25) * std::sin(a / 2) / (a / 2);
-  for (int k = 0; k < 8; ++k) {
+  EXPECT_LT(wedgeInnerClearance(rc - pp.y_b, a, f), 0.0);
+  // Interior poses (the first one's heading comes from the start, the last one's from a chord):
+  // on the tread's bisector at R*, heading tangent to the circle, turning a per tread. R* within
+  // the 5 mm search step and the polygonal outer arc (1.3 mm inside the circle).
+  for (int k = 1; k + 1 < 8; ++k) {
     const Eigen::Vector2d q = path[k].position.head<2>() - centre;
-    EXPECT_NEAR(q.norm(), rc, 2e-3) << k;
-    const double ang = std::atan2(q.y(), q.x());
-    EXPECT_NEAR(std::remainder(ang - (-M_PI / 2 + (k + 0.5) * a), 2 * M_PI), 0.0, 1e-3) << k;
+    EXPECT_NEAR(q.norm(), R_star, 6e-3) << k;
+    EXPECT_NEAR(std::remainder(std::atan2(q.y(), q.x()) - (-M_PI / 2 + (k + 0.5) * a), 2 * M_PI), 0.0, 2e-3) << k;
+    EXPECT_NEAR(std::remainder(path[k].yaw - (std::atan2(q.y(), q.x()) + M_PI / 2), 2 * M_PI), 0.0, 2e-3) << k;
+    if (k >= 2) {
+      EXPECT_NEAR(std::remainder(path[k].yaw - path[k - 1].yaw, 2 * M_PI), a, 2e-3) << k;
+    }
+  }
+  // Every pose: both soles of the pair fit their tread with more than the planner's margin.
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_GT(stancePairClearance(ringOf(polys[k + 1]), path[k].position.head<2>(), path[k].yaw, pp.y_b, f), pp.tread_margin) << k;
     EXPECT_NEAR(path[k].position.z(), (k + 1) * 0.15 + pp.torso_height, 1e-9) << k;
   }
-  // Interior headings are tangent to the circle (central differences of centroids on one
-  // circle; the first pose's neighbour is the start, off the circle): the turn per tread is a.
-  for (int k = 2; k + 1 < 8; ++k) {
-    EXPECT_NEAR(std::remainder(path[k].yaw - path[k - 1].yaw, 2 * M_PI), a, 1e-3) << k;
-    const Eigen::Vector2d q = path[k].position.head<2>() - centre;
-    EXPECT_NEAR(std::remainder(path[k].yaw - (std::atan2(q.y(), q.x()) + M_PI / 2), 2 * M_PI), 0.0, 1e-3) << k;
+  // foot_clearance 0: the poses stay at the centroids.
+  StairPathOptions o0;
+  o0.foot_clearance = 0.0;
+  const auto at_centroids = stairTorsoPath(polys, startAt(-0.8), pp, o0);
+  ASSERT_EQ(at_centroids.size(), 8u);
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR((at_centroids[k].position.head<2>() - centre).norm(), rc, 2e-3) << k;
+  // A wide spiral (r 0.25..2.25 m): the centroids already give the clearance; they are kept.
+  const auto wide = spiralPolygons(8, 22.0, 0.15, 0.25, 2.0);
+  const auto wpath = stairTorsoPath(wide, startAt(-0.8), pp);
+  ASSERT_EQ(wpath.size(), 8u);
+  const auto wide_centroids = stairTorsoPath(wide, startAt(-0.8), pp, o0);
+  ASSERT_EQ(wide_centroids.size(), 8u);
+  for (int k = 0; k < 8; ++k) EXPECT_LT((wpath[k].position - wide_centroids[k].position).norm(), 1e-9) << k;
+  // A medium one (r 0.25..1.35 m): at the centroids (r 0.92 m) the inner sole has 1.7 cm; the
+  // poses move out to the nearest radius giving 3 cm (within the 5 mm step).
+  const auto mid = spiralPolygons(8, 22.0, 0.15, 0.25, 1.1);
+  const Eigen::Vector2d mc(0.0, 0.25 + 0.55);
+  const auto mpath = stairTorsoPath(mid, startAt(-0.8), pp);
+  ASSERT_EQ(mpath.size(), 8u);
+  lo = 0.6, hi = 1.3;
+  for (int i = 0; i < 60; ++i) {
+    const double R = 0.5 * (lo + hi);
+    (wedgeInnerClearance(R - pp.y_b, a, f) < 0.03 ? lo : hi) = R;
+  }
+  for (int k = 1; k + 1 < 8; ++k) {
+    const double R = (mpath[k].position.head<2>() - mc).norm();
+    EXPECT_GE(R, hi - 1e-3) << k;  // at least the clearance ...
+    EXPECT_LE(R, hi + 6e-3) << k;  // ... at the first 5 mm step from the centroid giving it
   }
   // With a tail, the path continues straight along the last heading.
   StairPathOptions o;
@@ -81,6 +186,39 @@ TEST(TorsoPath, FollowsASpiralThroughTheTreadCentroids) {
   ASSERT_EQ(tailed.size(), 9u);
   EXPECT_NEAR((tailed[8].position - tailed[7].position).head<2>().norm(), 0.5, 1e-9);
   EXPECT_DOUBLE_EQ(tailed[8].yaw, tailed[7].yaw);
+}
+
+TEST(TorsoPath, OnATreadWithOneTreadMappedAheadTheTurnIsSeen) {
+  // The map of a spiral up to tread 4, the robot on tread 3's walking line: one tread ahead,
+  // whose heading alone does not turn; with the tread under the robot, it turns by a.
+  const auto polys = spiralPolygons(4, 22.0, 0.15, 0.25, 0.9);
+  const double a = 22.0 * M_PI / 180.0, bis = -M_PI / 2 + 2.5 * a;
+  TorsoPose st = startAt(0.0);
+  st.position.head<2>() = Eigen::Vector2d(0.0, 0.7) + 0.95 * Eigen::Vector2d(std::cos(bis), std::sin(bis));
+  st.position.z() = 3 * 0.15 + 0.72;
+  st.yaw = bis + M_PI / 2;
+  std::string why;
+  const auto path = stairTorsoPath(polys, st, PlanningParams(), {}, &why);
+  ASSERT_EQ(path.size(), 1u) << why;
+  EXPECT_NEAR(path[0].position.z(), 4 * 0.15 + 0.72, 1e-9);
+  // Straight stairs, the robot on a tread: still straight.
+  test::Stairs s;
+  const auto sp = test::stairPolygons(s);
+  TorsoPose on = startAt(0.0);
+  const StairTerrain terrain(sp);
+  bool found = false;
+  for (const auto& surf : terrain.surfaces()) {
+    if (surf.polygon->vertices[0].z() > 0.05 && !found) {
+      Eigen::Vector2d c = Eigen::Vector2d::Zero();
+      for (const auto& v : surf.ring) c += v;
+      on.position.head<2>() = c / surf.ring.size();
+      on.position.z() = surf.polygon->vertices[0].z() + 0.72;
+      found = true;
+    }
+  }
+  ASSERT_TRUE(found);
+  EXPECT_TRUE(stairTorsoPath(sp, on, PlanningParams(), {}, &why).empty());
+  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
 }
 
 TEST(TorsoPath, StraightStairsKeepTheStraightPath) {
@@ -116,6 +254,11 @@ TEST(TorsoPath, ThePlannerClimbsTheSpiralAlongItWithEveryFootOnItsTread) {
       const int k = terrain.surfaceAt(r.centre);
       ASSERT_GE(k, 0);
       EXPECT_EQ(terrain.surfaces()[k].id, s.footstep.tread_id) << gait << " step " << s.index;
+      // The whole sole on its tread, the inner one too (at the centroids the inner sole had
+      // 0.25 m of tread along the heading, less than its 0.26 m: the heel overhung).
+      EXPECT_EQ(s.heel_overhang, 0.0) << gait << " step " << s.index;
+      EXPECT_EQ(s.toe_overhang, 0.0) << gait << " step " << s.index;
+      for (const auto& corner : r.corners()) EXPECT_TRUE(pointInPolygon(terrain.surfaces()[k].ring, corner)) << gait << " step " << s.index;
     }
     EXPECT_EQ(last_id, 9) << gait;
   }

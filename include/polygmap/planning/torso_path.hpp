@@ -5,14 +5,29 @@
 /// heading, which leaves a spiral staircase after two or three treads. stairTorsoPath() reads the
 /// turn from the map: starting on the surface under the torso it chains the next step surface
 /// (a polygon adjacent to the current one, one step up or down, ahead of the current heading,
-/// the nearest such) and puts a torso pose at each chained surface's centroid, heading along the
-/// chain (central difference of the neighbouring centroids), and ends there (or `tail` past it). When the chain does not turn (heading change below `min_turn`), it returns an
-/// empty path: the planner's default straight path (the paper's) is kept for straight stairs.
+/// the nearest such, by centroid), heading along the chain (central difference of the
+/// neighbouring poses), and ends at the last one (or `tail` past it). When the chain does not
+/// turn (heading change below `min_turn`), it returns an empty path: the planner's default
+/// straight path (the paper's) is kept for straight stairs.
+///
+/// Where on each surface: the planner puts a stance pair at p_f = p_t + R_z(phi_t) b_f,
+/// b_f = [0, +-y_b, -z_t], each sole free to slide along the heading only. On a wedge tread the
+/// depth along the heading grows with the radius (2 rho tan(a/2) at radius rho for a wedge of
+/// angle a), so at the centroid the inner sole can have less tread than its own length (22 deg
+/// wedges of 0.25..1.15 m: 0.25 m at the inner sole edge, for a 0.26 m sole). Each pose is
+/// therefore moved from the centroid across its heading (for a wedge: along its radial
+/// bisector) to the nearest point where both soles of the pair keep `foot_clearance` to the
+/// surface's visible outline on every side (stancePairClearance()); when no point within
+/// `max_offset` does, to the point that maximises the smaller of the two clearances. Then each
+/// heading is turned (within `max_yaw_adjust`) to be square to its tread: the two soles, each
+/// centred on its run of the tread as the planner places them, side by side (a staggered pair,
+/// from the first tread's heading towards the start, over-stretches a leg).
 
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "polygmap/core/foot.hpp"
 #include "polygmap/core/polygon.hpp"
 #include "polygmap/planning/planning_params.hpp"
 #include "polygmap/planning/swing.hpp"
@@ -24,15 +39,37 @@ struct StairPathOptions {
   double adjacency = 0.10;         ///< two surfaces are adjacent when their outlines come this close, m
   double max_ahead_angle = 1.2;    ///< the next surface's centroid within this of the heading, rad
   double min_turn = 10.0 * M_PI / 180.0;  ///< smaller total heading changes keep the straight path, rad
+  /// The surface under the torso is a tread when its centroid is this close (then the heading
+  /// from it to the first chained one counts in the turn), m.
+  double start_tread_radius = 0.4;
   /// The path continues this far past the last centroid, m. 0: it ends there, so the plan ends
   /// on the last step surface the map shows (beyond a spiral's top tread lies the floor, far below).
   double tail = 0.0;
   int max_surfaces = 60;           ///< chained surfaces at most
+  /// Clearance wanted for both soles of a stance pair to their tread's outline, m (the planner
+  /// centres a sole with tread_margin; the rest absorbs landing and map errors). 0: the poses
+  /// stay at the centroids.
+  double foot_clearance = 0.03;
+  double max_offset = 0.35;        ///< a pose moves at most this far from the centroid, m
+  double offset_step = 0.005;      ///< resolution of that move, m
+  /// Each pose's heading is turned by at most this from the chain's to the one square to its
+  /// tread (the pair's soles, each centred on its run, side by side), rad. 0: chain headings.
+  double max_yaw_adjust = 0.35;
+  FootGeometry foot;               ///< the sole (its length, width and ankle position)
 };
+
+/// Clearance of the stance pair at torso point `torso` (xy, world) with heading `yaw` on a
+/// tread outline `ring` (xy, CCW): for each sole on its centre line torso +- y_b n (n the left
+/// normal of the heading), the largest c such that the sole inflated by c on every side fits in
+/// the ring at some place along that line through it; the smaller of the two soles' values
+/// (negative: only a sole shrunk by |c| fits; -inf: not even that, or bad input). Exact for a
+/// convex outline.
+double stancePairClearance(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& torso, double yaw, double y_b,
+                           const FootGeometry& foot);
 
 /// The torso path along the staircase from `start` (torso poses after the start, world frame),
 /// or empty when the stairs do not turn or no step surface is found (then `why`, if given, says
-/// which). Heights: each surface's height at its centroid + params.torso_height.
+/// which). Heights: each surface's plane at the pose + params.torso_height.
 std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, const TorsoPose& start, const PlanningParams& params,
                                       const StairPathOptions& options = {}, std::string* why = nullptr);
 

@@ -363,9 +363,11 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   if (footholds) {
     for (const auto* cand : {footholds->primary ? &*footholds->primary : nullptr, footholds->secondary ? &*footholds->secondary : nullptr}) {
       if (!cand) continue;
-      // A candidate behind the torso (the generator searches all around it within g_range: on
-      // the way down, the landing just left is the nearest higher surface) is not on the way.
-      if (Eigen::Vector2d(std::cos(start.yaw), std::sin(start.yaw)).dot(cand->position.head<2>() - start.position.head<2>()) < 0) continue;
+      // A candidate behind the torso and on no surface along the path is not on the way (the
+      // generator searches all around within g_range: on the way down, the landing just left
+      // is the nearest higher surface): it is left unused rather than failing the plan.
+      const bool behind =
+          Eigen::Vector2d(std::cos(start.yaw), std::sin(start.yaw)).dot(cand->position.head<2>() - start.position.head<2>()) < 0;
       const int k = terrain.surfaceAt(cand->position.head<2>());
       bool used = false;
       for (Station& st : stations) {
@@ -392,7 +394,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         used = true;
         break;
       }
-      if (!used && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
+      if (!used && !behind && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
     }
   }
   bool squaring_only = false;

@@ -203,7 +203,23 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   const StairTerrain terrain(polygons);
   const auto& S = terrain.surfaces();
   int cur = terrain.surfaceAt(start.position.head<2>());
+  if (cur < 0) {
+    // The torso above the seam of two mapped treads (an SS stance, the feet a tread apart; the
+    // outlines leave a few centimetres between them): the nearest surface within `adjacency`.
+    double best = o.adjacency;
+    for (size_t k = 0; k < S.size(); ++k) {
+      const auto& r = S[k].ring;
+      for (size_t i = 0; i < r.size(); ++i) {
+        const double d = pointSegment(start.position.head<2>(), r[i], r[(i + 1) % r.size()]);
+        if (d < best) {
+          best = d;
+          cur = static_cast<int>(k);
+        }
+      }
+    }
+  }
   if (cur < 0) return none("no surface under the torso");
+  const int start_surface = cur;
   std::vector<Eigen::Vector2d> c(S.size());
   std::vector<double> z(S.size());
   for (size_t k = 0; k < S.size(); ++k) {
@@ -260,11 +276,12 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // from it to the next tread counts too: on a spiral with one tread mapped ahead, the turn is
   // between the tread under the robot and that one.
   double turn_on_stairs = std::abs(std::remainder(yaw.back() - yaw.front(), 2 * M_PI));
-  const int start_surface = terrain.surfaceAt(start.position.head<2>());
   if ((c[start_surface] - start.position.head<2>()).norm() < o.start_tread_radius) {
     const Eigen::Vector2d d0 = c[chain[0]] - c[start_surface];
     const double y0 = std::atan2(d0.y(), d0.x());
     turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(yaw.back() - y0, 2 * M_PI)));
+    // ... and so does the robot's own heading there (it stands square to the tread it is on).
+    turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(yaw.back() - start.yaw, 2 * M_PI)));
   }
   if (turn_on_stairs < o.min_turn) return none("the staircase does not turn: the straight path is kept");
 

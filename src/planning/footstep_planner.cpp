@@ -363,11 +363,13 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   if (footholds) {
     for (const auto* cand : {footholds->primary ? &*footholds->primary : nullptr, footholds->secondary ? &*footholds->secondary : nullptr}) {
       if (!cand) continue;
-      // A candidate behind the torso and on no surface along the path is not on the way (the
-      // generator searches all around within g_range: on the way down, the landing just left
-      // is the nearest higher surface): it is left unused rather than failing the plan.
-      const bool behind =
-          Eigen::Vector2d(std::cos(start.yaw), std::sin(start.yaw)).dot(cand->position.head<2>() - start.position.head<2>()) < 0;
+      // A candidate behind the torso and above the lower start sole is the surface just
+      // stepped down from (the generator searches all around within g_range for a higher
+      // surface: on the way down that is the landing or tread behind): not on the way, unused.
+      if (Eigen::Vector2d(std::cos(start.yaw), std::sin(start.yaw)).dot(cand->position.head<2>() - start.position.head<2>()) < 0 &&
+          cand->position.z() > std::min(feet[0].pos.z(), feet[1].pos.z()) + P.level_tolerance) {
+        continue;
+      }
       const int k = terrain.surfaceAt(cand->position.head<2>());
       bool used = false;
       for (Station& st : stations) {
@@ -394,7 +396,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         used = true;
         break;
       }
-      if (!used && !behind && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
+      if (!used && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
     }
   }
   bool squaring_only = false;

@@ -2,6 +2,8 @@
 // dataset, replayed by the command; the table and the CSV.
 #include <gtest/gtest.h>
 
+#include "../command_runner.hpp"
+
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -17,23 +19,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using polygmap::test_util::slurp;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result runCli(const std::string& args, const fs::path& dir) {
-  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
-  const int st = std::system((std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'").c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), slurp(out), slurp(err)};
-}
+using Result = test_util::CommandResult;
+Result runCli(const std::string& args, const fs::path& dir) { return test_util::runPolygmap(args, dir); }
 
 }  // namespace
 

@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+
+#include "../command_runner.hpp"
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -34,22 +36,11 @@ struct Tmp {
   std::string operator/(const std::string& s) const { return (dir / s).string(); }
 };
 
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using polygmap::test_util::slurp;
 
-struct CmdResult {
-  int code = -1;
-  std::string out, err;
-};
-
+using CmdResult = polygmap::test_util::CommandResult;
 CmdResult runCmd(const std::string& args, const Tmp& tmp) {
-  const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
-  const int st = std::system((std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'").c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), slurp(out), slurp(err)};
+  return polygmap::test_util::runPolygmap(args, tmp.dir);
 }
 
 void writeCamera(const std::string& path, const CameraIntrinsics& K) {

@@ -1,6 +1,8 @@
 // End-to-end tests of `polygmap sim mjcf|record` and bad input, through the built binary.
 #include <gtest/gtest.h>
 
+#include "../command_runner.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -40,31 +42,14 @@ class TempDir {
   fs::path path_;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using polygmap::test_util::slurp;
 
 void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
+using RunResult = polygmap::test_util::CommandResult;
 
-/// Runs `polygmap <args>` (args already shell-quoted) with stdout/stderr captured to files.
-RunResult run(const std::string& args, const TempDir& tmp) {
-  const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
-  const std::string cmd = std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+/// Runs `polygmap <args>` (args already shell-quoted) with stdout/stderr captured in `tmp`.
+RunResult run(const std::string& args, const TempDir& tmp) { return polygmap::test_util::runPolygmap(args, fs::path(tmp / "")); }
 
 /// The last non-empty line of a text, and how many non-empty lines it has.
 size_t nonEmptyLines(const std::string& s) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "../command_runner.hpp"
+
 #include <fstream>
 #include <sstream>
 
@@ -9,12 +11,7 @@
 using namespace polygmap;
 
 namespace {
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using polygmap::test_util::slurp;
 
 std::string errorOf(const std::string& yaml) {
   Config c;

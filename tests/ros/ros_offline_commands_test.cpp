@@ -3,6 +3,8 @@
 // depth frame processed, the same plan on every replay), and bad input (exit 2, one line).
 #include <gtest/gtest.h>
 
+#include "../command_runner.hpp"
+
 #include <unistd.h>
 
 #include <cstdlib>
@@ -17,17 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using polygmap::test_util::slurp;
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
+using RunResult = polygmap::test_util::CommandResult;
 
 int lineCount(const std::string& s) {
   int n = 0;
@@ -39,16 +33,7 @@ class RosOfflineCommands : public ::testing::Test {
  protected:
   static fs::path dir() { return fs::temp_directory_path() / ("polygmap_roscmd_" + std::to_string(::getpid())); }
 
-  static RunResult run(const std::string& args) {
-    const std::string out = (dir() / "stdout.txt").string(), err = (dir() / "stderr.txt").string();
-    const std::string cmd = std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'";
-    const int st = std::system(cmd.c_str());
-    RunResult r;
-    r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  static RunResult run(const std::string& args) { return polygmap::test_util::runPolygmap(args, dir()); }
 
   // One recording shared by the tests: the first 5 s of stairs_4 (standing, then walking to the
   // first riser), depth at 10 Hz.

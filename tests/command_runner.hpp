@@ -1,0 +1,38 @@
+// Shared by the end-to-end command tests: runs the built `polygmap` binary (POLYGMAP_BINARY)
+// with shell-quoted arguments and captures its exit code, stdout and stderr through files in a
+// scratch folder, so a test can check what a user would see.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace polygmap::test_util {
+
+/// A whole text file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// What one command run gave: the exit code (128 + signal when killed), stdout and stderr.
+struct CommandResult {
+  int code = -1;
+  std::string out, err;
+};
+
+/// Runs `polygmap <args>` (args already shell-quoted); stdout/stderr go through files in `dir`.
+inline CommandResult runPolygmap(const std::string& args, const std::filesystem::path& dir) {
+  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
+  const std::string cmd = std::string("'") + POLYGMAP_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out), slurp(err)};
+}
+
+}  // namespace polygmap::test_util

@@ -275,13 +275,23 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // Standing on a tread (its centroid near the torso; a floor's can be anywhere), the heading
   // from it to the next tread counts too: on a spiral with one tread mapped ahead, the turn is
   // between the tread under the robot and that one.
-  double turn_on_stairs = std::abs(std::remainder(yaw.back() - yaw.front(), 2 * M_PI));
-  if ((c[start_surface] - start.position.head<2>()).norm() < o.start_tread_radius) {
-    const Eigen::Vector2d d0 = c[chain[0]] - c[start_surface];
-    const double y0 = std::atan2(d0.y(), d0.x());
-    turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(yaw.back() - y0, 2 * M_PI)));
-    // ... and so does the robot's own heading there (it stands square to the tread it is on).
-    turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(yaw.back() - start.yaw, 2 * M_PI)));
+  // Only treads count (a floor's or a large landing's centroid can be anywhere).
+  auto isTread = [&](int k) { return std::abs(signedArea(S[k].ring)) <= o.max_tread_area; };
+  std::vector<double> tread_yaw;
+  for (size_t i = 0; i < chain.size(); ++i)
+    if (isTread(chain[i])) tread_yaw.push_back(yaw[i]);
+  double turn_on_stairs = 0.0;
+  if (!tread_yaw.empty()) {
+    turn_on_stairs = std::abs(std::remainder(tread_yaw.back() - tread_yaw.front(), 2 * M_PI));
+    if ((c[start_surface] - start.position.head<2>()).norm() < o.start_tread_radius && isTread(start_surface)) {
+      if (isTread(chain[0])) {
+        const Eigen::Vector2d d0 = c[chain[0]] - c[start_surface];
+        const double y0 = std::atan2(d0.y(), d0.x());
+        turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(tread_yaw.back() - y0, 2 * M_PI)));
+      }
+      // ... and so does the robot's own heading there (it stands square to the tread it is on).
+      turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(tread_yaw.back() - start.yaw, 2 * M_PI)));
+    }
   }
   if (turn_on_stairs < o.min_turn) return none("the staircase does not turn: the straight path is kept");
 

@@ -221,6 +221,22 @@ TEST(TorsoPath, OnATreadWithOneTreadMappedAheadTheTurnIsSeen) {
   EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
 }
 
+TEST(TorsoPath, SteppingOffTheLastTreadOntoAFloorWhoseCentroidIsAsideIsNoTurn) {
+  // Straight stairs going down: the robot on the last tread (x 0..0.3, z 0.15), ahead the floor,
+  // a 3 m x 4 m polygon whose centroid lies 1.5 m to the side. The heading towards that centroid
+  // is 78 deg off the robot's, but the stairs do not turn: the straight path is kept.
+  const std::vector<Polygon3> polys{test::rect(0.0, 0.3, -0.5, 0.5, 0.15, 2), test::rect(0.3, 3.3, -0.5, 3.5, 0.0, 1)};
+  TorsoPose on = startAt(0.15);
+  on.position.z() = 0.15 + 0.72;
+  std::string why;
+  EXPECT_TRUE(stairTorsoPath(polys, on, PlanningParams(), {}, &why).empty()) << why;
+  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+  // With every surface counted as a tread (the previous rule), the floor's centroid made a turn.
+  StairPathOptions all;
+  all.max_tread_area = 1e9;
+  EXPECT_FALSE(stairTorsoPath(polys, on, PlanningParams(), all, &why).empty());
+}
+
 TEST(TorsoPath, StraightStairsKeepTheStraightPath) {
   test::Stairs s;
   std::string why;

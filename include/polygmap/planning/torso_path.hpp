@@ -42,6 +42,10 @@ struct StairPathOptions {
   /// The surface under the torso is a tread when its centroid is this close (then the heading
   /// from it to the first chained one counts in the turn), m.
   double start_tread_radius = 0.4;
+  /// Only surfaces up to this area count as treads in the turn test, m^2: a floor's or a large
+  /// landing's centroid can lie anywhere (beside or under the flight), so the heading towards it
+  /// says nothing about the stairs turning (going down the last tread onto the floor is not a turn).
+  double max_tread_area = 1.0;
   /// The path continues this far past the last centroid, m. 0: it ends there, so the plan ends
   /// on the last step surface the map shows (beyond a spiral's top tread lies the floor, far below).
   double tail = 0.0;

@@ -214,7 +214,9 @@ int run() {
   emitUpTo(duration + 2.0 / sp.imu.rate_hz);
   const double wall = (::ros::WallTime::now() - wall0).toSec();
   ROS_INFO("polygmap_sim_bridge: published %zu frames in %.1f s wall (%.1f frames/s)", n_frames, wall, n_frames / wall);
-  ::ros::WallDuration(1.0).sleep();  // let the subscribers drain the queues before disconnecting
+  // Let the subscribers drain the publisher queues before disconnecting (messages still queued
+  // when the process exits are lost; a loaded machine needs more than a second).
+  ::ros::WallDuration(3.0).sleep();
   return 0;
 }
 

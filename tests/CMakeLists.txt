@@ -43,7 +43,13 @@ foreach(src ${POLYGMAP_TEST_SOURCES})
     add_dependencies(${name} polygmap polygmap_node polygmap_sim_bridge)  # the tests run them
     set_target_properties(${name} PROPERTIES CXX_STANDARD 17)  # ROS 1 message headers (cmake/PolygmapRos.cmake)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  if(area STREQUAL "ros")
+    # Alone: the integration test runs roscore, the bridge and the node in real time; sharing the
+    # two cores with a climb and a browser test starved the node (82 of 91 frames in one CI run).
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area} RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  endif()
 endforeach()
 
 # The perception libFuzzer target (clang, ASan + UBSan), run briefly: off by default because it

@@ -4,6 +4,7 @@
 // camera, with the sensor noise model; replaced by a simulated frame when the simulator lands.
 #include <algorithm>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -26,23 +27,41 @@ const DepthImage& frame10() {
   return img;
 }
 
+// The same frame with 60% of the pixels dropped at random (the dark_treads scenario's
+// dropouts, here over the whole image: the dropout fill's worst case).
+const DepthImage& frame10Dropouts() {
+  static const DepthImage img = [] {
+    DepthImage d = frame10();
+    d.depth = d.depth.clone();
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    for (int v = 0; v < d.depth.rows; ++v)
+      for (int u = 0; u < d.depth.cols; ++u)
+        if (U(rng) < 0.6) d.depth(v, u) = 0.0f;
+    return d;
+  }();
+  return img;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
 
-void runFrame(benchmark::State& st, double scale, const char* conductance) {
+void runFrame(benchmark::State& st, double scale, const char* conductance, bool fill = true,
+              const DepthImage& (*frame)() = frame10) {
   PerceptionParams p;
   p.processing_scale = scale;
   p.diffusion.conductance = conductance;
+  p.fill.enabled = fill;
   PlaneExtractor ex(p, CameraIntrinsics{});
   const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
   PerceptionResult r;
-  ex.extract(frame10(), T, r);  // warm up the buffers
+  ex.extract(frame(), T, r);  // warm up the buffers
   std::vector<double> tv, td, tn, tc, tp, tw;
   for (auto _ : st) {
-    ex.extract(frame10(), T, r);
+    ex.extract(frame(), T, r);
     benchmark::DoNotOptimize(r.polygons.data());
     tv.push_back(r.timings.validity), td.push_back(r.timings.diffusion), tn.push_back(r.timings.normals);
     tc.push_back(r.timings.contours), tp.push_back(r.timings.planes), tw.push_back(r.timings.world);
@@ -60,7 +79,12 @@ void runFrame(benchmark::State& st, double scale, const char* conductance) {
 static void BM_Frame_Scale050_Exp(benchmark::State& st) { runFrame(st, 0.5, "exp"); }
 static void BM_Frame_Scale050_Rational(benchmark::State& st) { runFrame(st, 0.5, "rational"); }
 static void BM_Frame_Scale100_Exp(benchmark::State& st) { runFrame(st, 1.0, "exp"); }
+// The dropout fill's cost: off on the plain frame, on with 60% dropouts.
+static void BM_Frame_Scale050_Exp_NoFill(benchmark::State& st) { runFrame(st, 0.5, "exp", false); }
+static void BM_Frame_Scale050_Exp_Dropouts60(benchmark::State& st) { runFrame(st, 0.5, "exp", true, frame10Dropouts); }
 BENCHMARK(BM_Frame_Scale050_Exp)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_Scale050_Exp_NoFill)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_Scale050_Exp_Dropouts60)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Frame_Scale050_Rational)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Frame_Scale100_Exp)->Unit(benchmark::kMillisecond);
 int main(int argc, char** argv) {

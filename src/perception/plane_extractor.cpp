@@ -58,6 +58,7 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
     : params_(checked(params, K)),
       K_(K),
       factor_(factorFor(params.processing_scale)),
+      fill_(params.fill),
       diffusion_(params.diffusion),
       contours_(params.contours),
       fitter_(params.ransac) {
@@ -214,7 +215,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   }
 
   last_depth_ = &frame.depth;
-  // 1. Validity (+ block mean to the processing scale).
+  // 1. Validity (+ block mean to the processing scale, + dropout fill).
   auto t0 = Clock::now();
   const float kappa_m = static_cast<float>(params_.diffusion.kappaMetres());
   if (factor_ == 1) {
@@ -229,6 +230,8 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     out.timings.validity = msSince(t0);
     return finish();
   }
+  // Isolated dropouts (dark, glossy treads) filled from their surroundings' plane.
+  fill_.apply(filtered_, pvalid_);
   out.timings.validity = msSince(t0);
 
   // 2. Anisotropic diffusion (invalid pixels untouched and unused).

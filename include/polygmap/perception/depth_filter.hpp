@@ -24,6 +24,37 @@ int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat
 int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int factor, float max_spread, cv::Mat1f& out,
                     cv::Mat1b& out_valid);
 
+/// Fills isolated dropouts: the pixels a dark (absorptive) or glossy surface returns no depth
+/// for, scattered at random over it (the L515 and D4xx drop 30-70 % of the returns on black
+/// treads). Without it the normal map, which needs three valid pixels, is almost empty there and
+/// no tread region closes.
+///
+/// An invalid pixel is filled when the (2r+1)^2 window around it holds at least `min_neighbours`
+/// valid pixels, with valid pixels in each of its four quarter-windows (so the border or corner
+/// of a large hole, which has valid pixels on one side only, does not creep inwards), and the
+/// least-squares plane through them fits with an RMS residual <= `max_rms` (so a gap between two
+/// surfaces at different depths, an edge, is never bridged). The plane is fitted in inverse
+/// depth, 1/z = a + b du + c dv, which is exactly affine in the pixel coordinates for a plane in
+/// space; the pixel takes z = 1/a. Each pass reads the previous pass's image (the result does not depend on the
+/// scan order). The plane fits downstream (RANSAC) use the unfilled full-resolution depth.
+class DropoutFiller {
+ public:
+  /// Throws InputError for a radius < 1, passes < 1 or min_neighbours < 3.
+  explicit DropoutFiller(const DropoutFillParams& params);
+
+  /// Fills `depth` (metres) and sets `valid` to 255 at the filled pixels. Sizes must match (else
+  /// InputError). Returns the number of pixels filled; does nothing when disabled.
+  int apply(cv::Mat1f& depth, cv::Mat1b& valid);
+
+  const DropoutFillParams& params() const { return params_; }
+
+ private:
+  DropoutFillParams params_;
+  cv::Mat1f inv_depth_;  // 1/z of the pass's input (0 where invalid)
+  cv::Mat1b valid_in_;
+  cv::Mat1i count_;  // integral image of the validity (counts per window in 4 reads)
+};
+
 /// Perona-Malik anisotropic diffusion of a depth image in metres, in the paper's explicit form
 /// over the 4 neighbours: I <- I + lambda (c_N dN + c_S dS + c_E dE + c_W dW), dX = I(X) - I,
 /// c = exp(-(d/kappa)^2) or 1/(1+(d/kappa)^2). All four differences are taken from the same

@@ -23,6 +23,18 @@ struct ValidityParams {
   double max_range = 4.0;   ///< farthest valid depth, m
 };
 
+/// Filling of isolated dropouts (absorptive or specular surfaces return no depth on a random
+/// fraction of their pixels) before the diffusion: an invalid pixel surrounded by valid ones on
+/// one plane takes that plane's depth. Holes larger than the window, and gaps across a depth
+/// discontinuity, stay invalid (see DropoutFiller).
+struct DropoutFillParams {
+  bool enabled = true;       ///< run the fill
+  int radius = 2;            ///< window half-size, px at the processing resolution (5x5 at 2)
+  int passes = 2;            ///< fill passes; a pass may use pixels the previous one filled
+  int min_neighbours = 6;    ///< fewest valid pixels in the window (besides the centre)
+  double max_rms = 0.01;     ///< largest RMS residual of the window's plane fit, m
+};
+
 /// Perona-Malik anisotropic diffusion, I <- I + lambda sum_i c_i grad I_i over the 4 neighbours.
 struct DiffusionParams {
   int num_iter = 60;                ///< iterations t (reference: 60), counted at full resolution
@@ -72,6 +84,7 @@ struct RansacParams {
 /// The whole perception stage.
 struct PerceptionParams {
   ValidityParams validity;
+  DropoutFillParams fill;
   DiffusionParams diffusion;
   ContourParams contours;
   RansacParams ransac;
@@ -92,6 +105,14 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
       return p.validity.min_range < p.validity.max_range ? std::string()
                                                          : std::string("perception.validity.min_range must be < max_range");
     });
+  }
+  {
+    const auto f = s.scope("fill");
+    f.add("enabled", &p.fill.enabled, "fill isolated depth dropouts (dark/glossy surfaces) before the diffusion");
+    f.add("radius", &p.fill.radius, 1, 8, "dropout-fill window half-size, px at the processing resolution");
+    f.add("passes", &p.fill.passes, 1, 8, "dropout-fill passes");
+    f.add("min_neighbours", &p.fill.min_neighbours, 3, 288, "fewest valid pixels in the window to fill its centre");
+    f.add("max_rms", &p.fill.max_rms, 0.0, 1.0, "largest RMS residual of the window's local plane, m (else: an edge, left unfilled)");
   }
   {
     const auto d = s.scope("diffusion");

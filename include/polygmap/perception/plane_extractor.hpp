@@ -1,5 +1,5 @@
 #pragma once
-/// @file The whole perception stage for one depth frame: validity mask -> anisotropic diffusion
+/// @file The whole perception stage for one depth frame: validity mask -> dropout fill -> anisotropic diffusion
 /// -> normal map -> edges and contours -> RANSAC plane per polygon -> world-frame polygons
 /// (paper, "Polygon Map").
 
@@ -23,7 +23,7 @@ namespace polygmap::perception {
 
 /// Wall time of each stage of one frame, ms.
 struct StageTimings {
-  double validity = 0.0;   ///< validity mask (+ downsampling to the processing scale)
+  double validity = 0.0;   ///< validity mask (+ downsampling to the processing scale, + dropout fill)
   double diffusion = 0.0;  ///< anisotropic diffusion
   double normals = 0.0;    ///< normal map and its 8-bit image
   double contours = 0.0;   ///< Canny, closing, contours, approxPolyDP
@@ -90,6 +90,7 @@ class PlaneExtractor {
   CameraIntrinsics K_, Kp_;
   int factor_ = 1;
   int iterations_ = 0;
+  DropoutFiller fill_;
   AnisotropicDiffusion diffusion_;
   ContourExtractor contours_;
   RansacPlaneFitter fitter_;

@@ -1,0 +1,158 @@
+// DropoutFiller against analytic depth: random dropouts on a tilted plane are filled with the
+// plane's depth; a large hole, a gap across a depth step and the image's holes when disabled
+// stay as they are; bad parameters and sizes are errors.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "polygmap/core/error.hpp"
+#include "polygmap/perception/depth_filter.hpp"
+
+namespace polygmap::perception {
+namespace {
+
+constexpr double kF = 230.0, kCx = 160.0, kCy = 120.0;  // 320x240 pinhole (the processing image)
+
+// Depth of the plane n . X = d along the ray of pixel (u, v).
+float planeDepth(int u, int v, const double n[3], double d) {
+  const double x = (u - kCx) / kF, y = (v - kCy) / kF;
+  return static_cast<float>(d / (n[0] * x + n[1] * y + n[2]));
+}
+
+struct Image {
+  cv::Mat1f depth;
+  cv::Mat1b valid;
+};
+
+// A plane tilted 50 deg about the camera's x axis (a tread seen obliquely), 1-2 m away.
+Image tiltedPlane(int W = 320, int H = 240) {
+  const double a = 50.0 * M_PI / 180.0;
+  const double n[3] = {0.0, -std::sin(a), std::cos(a)};
+  Image im{cv::Mat1f(H, W), cv::Mat1b(H, W, uint8_t(255))};
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) im.depth(v, u) = planeDepth(u, v, n, 1.0);
+  return im;
+}
+
+void dropAtRandom(Image& im, double p, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int v = 0; v < im.depth.rows; ++v)
+    for (int u = 0; u < im.depth.cols; ++u)
+      if (U(rng) < p) im.depth(v, u) = 0.0f, im.valid(v, u) = 0;
+}
+
+TEST(DropoutFill, SixtyPercentDropoutsOnAPlaneAreFilledWithThePlanesDepth) {
+  const Image truth = tiltedPlane();
+  Image im{truth.depth.clone(), truth.valid.clone()};
+  dropAtRandom(im, 0.6, 3);
+  const int before = cv::countNonZero(im.valid);
+  DropoutFiller fill(DropoutFillParams{});
+  const int filled = fill.apply(im.depth, im.valid);
+  EXPECT_EQ(cv::countNonZero(im.valid), before + filled);
+  int inner = 0, inner_valid = 0;
+  double worst = 0.0;
+  for (int v = 0; v < im.depth.rows; ++v)
+    for (int u = 0; u < im.depth.cols; ++u) {
+      if (!im.valid(v, u)) continue;
+      worst = std::max(worst, static_cast<double>(std::abs(im.depth(v, u) - truth.depth(v, u))));
+    }
+  for (int v = 4; v < im.depth.rows - 4; ++v)
+    for (int u = 4; u < im.depth.cols - 4; ++u) ++inner, inner_valid += im.valid(v, u) != 0;
+  EXPECT_GT(static_cast<double>(inner_valid) / inner, 0.98);  // 40 % valid -> > 98 % valid in 2 passes
+  // 1/z is exactly affine in (u, v) over a plane: only float rounding is left.
+  EXPECT_LT(worst, 2e-5);
+}
+
+TEST(DropoutFill, NoisyDropoutsAreFilledWithinTheNoise) {
+  const Image truth = tiltedPlane();
+  Image im{truth.depth.clone(), truth.valid.clone()};
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  for (int v = 0; v < im.depth.rows; ++v)
+    for (int u = 0; u < im.depth.cols; ++u) im.depth(v, u) += noise(rng);
+  dropAtRandom(im, 0.6, 4);
+  const cv::Mat1b measured = im.valid.clone();
+  DropoutFiller fill(DropoutFillParams{});
+  ASSERT_GT(fill.apply(im.depth, im.valid), 0);
+  double s2 = 0.0;
+  int n = 0;
+  for (int v = 0; v < im.depth.rows; ++v)
+    for (int u = 0; u < im.depth.cols; ++u)
+      if (im.valid(v, u) && !measured(v, u)) s2 += std::pow(im.depth(v, u) - truth.depth(v, u), 2), ++n;
+  ASSERT_GT(n, 0.5 * im.depth.total());
+  // A fill averages ~10 noisy neighbours: well below the 3 mm noise of one measurement.
+  EXPECT_LT(std::sqrt(s2 / n), 0.0015);
+}
+
+TEST(DropoutFill, ALargeHoleStaysAHole) {
+  Image im = tiltedPlane(80, 60);
+  const cv::Rect hole(30, 20, 20, 15);
+  im.depth(hole).setTo(0.0f);
+  im.valid(hole).setTo(0);
+  DropoutFiller fill(DropoutFillParams{});
+  EXPECT_EQ(fill.apply(im.depth, im.valid), 0);  // its border has valid pixels on one side only
+  EXPECT_EQ(cv::countNonZero(im.valid(hole)), 0);
+}
+
+TEST(DropoutFill, AGapAcrossADepthStepIsNotBridged) {
+  // Near surface at 1.0 m (u < 40), far one at 1.13 m (a 13 cm riser), a column of dropouts at
+  // the step and scattered dropouts on both sides.
+  cv::Mat1f d(60, 80);
+  cv::Mat1b valid(60, 80, uint8_t(255));
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 80; ++u) d(v, u) = u < 40 ? 1.0f : 1.13f;
+  Image im{d, valid};
+  dropAtRandom(im, 0.3, 5);
+  im.depth.col(40).setTo(0.0f);
+  im.valid.col(40).setTo(0);
+  DropoutFiller fill(DropoutFillParams{});
+  fill.apply(im.depth, im.valid);
+  for (int v = 0; v < 60; ++v) {
+    EXPECT_EQ(im.valid(v, 40), 0) << v;
+    for (int u = 0; u < 80; ++u) {
+      if (!im.valid(v, u)) continue;
+      // No mixed depth anywhere: every value is one of the two surfaces'.
+      ASSERT_NEAR(im.depth(v, u), u < 40 ? 1.0f : 1.13f, 1e-4f) << u << "," << v;
+    }
+  }
+}
+
+TEST(DropoutFill, DisabledChangesNothing) {
+  Image im = tiltedPlane(40, 30);
+  dropAtRandom(im, 0.5, 6);
+  const cv::Mat1f d0 = im.depth.clone();
+  const cv::Mat1b v0 = im.valid.clone();
+  DropoutFillParams p;
+  p.enabled = false;
+  DropoutFiller fill(p);
+  EXPECT_EQ(fill.apply(im.depth, im.valid), 0);
+  EXPECT_EQ(cv::countNonZero(im.valid != v0), 0);
+  EXPECT_EQ(cv::countNonZero(im.depth != d0), 0);
+}
+
+TEST(DropoutFill, BadParametersAndSizesAreErrors) {
+  DropoutFillParams p;
+  p.radius = 0;
+  EXPECT_THROW(DropoutFiller{p}, InputError);
+  p = DropoutFillParams{};
+  p.min_neighbours = 2;
+  EXPECT_THROW(DropoutFiller{p}, InputError);
+  p = DropoutFillParams{};
+  p.passes = 0;
+  EXPECT_THROW(DropoutFiller{p}, InputError);
+  DropoutFiller fill(DropoutFillParams{});
+  cv::Mat1f d(10, 10, 1.0f);
+  cv::Mat1b v(10, 9, uint8_t(255));
+  try {
+    fill.apply(d, v);
+    FAIL() << "no error for mismatched sizes";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("10x10"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace polygmap::perception

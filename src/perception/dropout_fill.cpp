@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -8,6 +9,35 @@
 #include "polygmap/perception/depth_filter.hpp"
 
 namespace polygmap::perception {
+
+namespace {
+// The window sums of the fit, relative to the centre pixel: valid count, sum du, dv, du^2,
+// du dv, dv^2 over the valid pixels, and sum w, du w, dv w, w^2 of the inverse depth w (0 where
+// invalid, so its sums need no mask).
+struct WindowSums {
+  double S1, Su, Sv, Suu, Suv, Svv, Sw, Suw, Svw, Sww;
+};
+
+// The plane w = a + b du + c dv through the window (normal equations by Cramer's rule); the
+// depth 1/a when its RMS residual in depth (dz = -z^2 dw) is <= max_rms, else 0.
+float planeDepth(const WindowSums& s, double max_rss_per_point) {
+  const double det = s.S1 * (s.Suu * s.Svv - s.Suv * s.Suv) - s.Su * (s.Su * s.Svv - s.Suv * s.Sv) +
+                     s.Sv * (s.Su * s.Suv - s.Suu * s.Sv);
+  if (!(std::abs(det) > 1e-9)) return 0.0f;  // collinear neighbours
+  const double a = (s.Sw * (s.Suu * s.Svv - s.Suv * s.Suv) - s.Su * (s.Suw * s.Svv - s.Suv * s.Svw) +
+                    s.Sv * (s.Suw * s.Suv - s.Suu * s.Svw)) / det;
+  const double b = (s.S1 * (s.Suw * s.Svv - s.Suv * s.Svw) - s.Sw * (s.Su * s.Svv - s.Suv * s.Sv) +
+                    s.Sv * (s.Su * s.Svw - s.Suw * s.Sv)) / det;
+  const double c = (s.S1 * (s.Suu * s.Svw - s.Suw * s.Suv) - s.Su * (s.Su * s.Svw - s.Suw * s.Sv) +
+                    s.Sw * (s.Su * s.Suv - s.Suu * s.Sv)) / det;
+  if (!(a > 0.0) || !std::isfinite(a)) return 0.0f;
+  const double z0 = 1.0 / a;
+  // Residual sum of squares Sww - beta . (X^T w).
+  const double rss_w = std::max(0.0, s.Sww - (a * s.Sw + b * s.Suw + c * s.Svw));
+  if (!(rss_w * z0 * z0 * z0 * z0 <= max_rss_per_point * s.S1)) return 0.0f;
+  return static_cast<float>(z0);
+}
+}  // namespace
 
 DropoutFiller::DropoutFiller(const DropoutFillParams& params) : params_(params) {
   if (params_.radius < 1) throw InputError("perception.fill.radius: must be >= 1 (got " + std::to_string(params_.radius) + ")");
@@ -27,6 +57,12 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
   if (!params_.enabled || depth.empty()) return 0;
   const int H = depth.rows, W = depth.cols, r = params_.radius;
   const double max_rss_per_point = params_.max_rms * params_.max_rms;
+  // Valid pixels in the window [u0, u1] x [v0, v1] (clipped): four reads of the integral image.
+  auto count = [&](int u0, int u1, int v0, int v1) {
+    u0 = std::max(u0, 0), v0 = std::max(v0, 0), u1 = std::min(u1, W - 1), v1 = std::min(v1, H - 1);
+    if (u0 > u1 || v0 > v1) return 0;
+    return count_(v1 + 1, u1 + 1) - count_(v0, u1 + 1) - count_(v1 + 1, u0) + count_(v0, u0);
+  };
   int filled_total = 0;
   for (int pass = 0; pass < params_.passes; ++pass) {
     // Inverse depth: exactly affine in (u, v) over a plane (1/z = (n . K^-1 [u v 1]) / d).
@@ -36,53 +72,67 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
       const float* z = depth.ptr<float>(v);
       const uint8_t* m = valid_in_.ptr<uint8_t>(v);
       float* w = inv_depth_.ptr<float>(v);
-      for (int u = 0; u < W; ++u) w[u] = m[u] ? 1.0f / z[u] : 0.0f;
+      // Branch-free (vectorised): the division always by a finite, non-zero number.
+      for (int u = 0; u < W; ++u) {
+        const float k = static_cast<float>(m[u] != 0);
+        w[u] = k / (k * z[u] + (1.0f - k));
+      }
     }
-    cv::integral(valid_in_ / 255, count_, CV_32S);
-    int filled = 0;
+    cv::threshold(valid_in_, ones_, 0, 1, cv::THRESH_BINARY);
+    cv::integral(ones_, count_, CV_32S);
+    // Candidates: invalid, enough valid neighbours, a valid pixel in each quarter-window
+    // (half-open and rotating, so every pixel but the centre is in exactly one).
+    candidates_.clear();
     for (int v = 0; v < H; ++v) {
-      const int v0 = std::max(0, v - r), v1 = std::min(H - 1, v + r);
       const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
       for (int u = 0; u < W; ++u) {
-        if (vin[u]) continue;
-        const int u0 = std::max(0, u - r), u1 = std::min(W - 1, u + r);
-        // Valid pixels in the window (the centre is invalid): four reads of the integral image.
-        const int n = count_(v1 + 1, u1 + 1) - count_(v0, u1 + 1) - count_(v1 + 1, u0) + count_(v0, u0);
-        if (n < params_.min_neighbours) continue;
-        // Least squares w = a + b du + c dv over the window's valid pixels (normal equations in
-        // double: the sum of w^2 cancels to the residual). `quadrant` marks which of the four
-        // quarter-windows around the centre hold a valid pixel (half-open, rotating: each
-        // pixel but the centre is in exactly one).
-        double S1 = 0, Su = 0, Sv = 0, Suu = 0, Suv = 0, Svv = 0, Sw = 0, Suw = 0, Svw = 0, Sww = 0;
-        unsigned quadrant = 0;
-        for (int y = v0; y <= v1; ++y) {
+        if (vin[u] || count(u - r, u + r, v - r, v + r) < params_.min_neighbours) continue;
+        if (count(u + 1, u + r, v, v + r) == 0 || count(u - r, u, v + 1, v + r) == 0 ||
+            count(u - r, u - 1, v - r, v) == 0 || count(u, u + r, v - r, v - 1) == 0) {
+          continue;  // the border or corner of a larger hole
+        }
+        candidates_.emplace_back(u, v);
+      }
+    }
+    int filled = 0;
+    if (candidates_.size() > dense_fraction_ * W * H) {
+      // Many candidates (a dark surface): every window sum at once by separable filters
+      // (float, zero outside the image: the same clipped windows).
+      const int k = 2 * r + 1;
+      cv::Mat1f one(1, k), lin(1, k), sq(1, k);
+      for (int i = 0; i < k; ++i) one(0, i) = 1.0f, lin(0, i) = static_cast<float>(i - r), sq(0, i) = static_cast<float>((i - r) * (i - r));
+      valid_in_.convertTo(mask_, CV_32F, 1.0 / 255.0);
+      cv::multiply(inv_depth_, inv_depth_, inv_depth_sq_);
+      const std::array<std::tuple<const cv::Mat*, const cv::Mat1f*, const cv::Mat1f*>, 10> filters{{
+          {&mask_, &one, &one}, {&mask_, &lin, &one}, {&mask_, &one, &lin}, {&mask_, &sq, &one}, {&mask_, &lin, &lin},
+          {&mask_, &one, &sq}, {&inv_depth_, &one, &one}, {&inv_depth_, &lin, &one}, {&inv_depth_, &one, &lin},
+          {&inv_depth_sq_, &one, &one}}};
+      for (size_t i = 0; i < filters.size(); ++i) {
+        const auto& [src, kx, ky] = filters[i];
+        cv::sepFilter2D(*src, sums_[i], CV_32F, *kx, *ky, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+      }
+      for (const cv::Point& p : candidates_) {
+        auto at = [&](int i) { return static_cast<double>(sums_[i](p)); };
+        const WindowSums s{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9)};
+        const float z = planeDepth(s, max_rss_per_point);
+        if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
+      }
+    } else {
+      for (const cv::Point& p : candidates_) {
+        WindowSums s{};
+        for (int y = std::max(0, p.y - r); y <= std::min(H - 1, p.y + r); ++y) {
           const uint8_t* m = valid_in_.ptr<uint8_t>(y);
           const float* wy = inv_depth_.ptr<float>(y);
-          const int dv = y - v;
-          for (int x = u0; x <= u1; ++x) {
+          const double dv = y - p.y;
+          for (int x = std::max(0, p.x - r); x <= std::min(W - 1, p.x + r); ++x) {
             if (!m[x]) continue;
-            const int du = x - u;
-            quadrant |= (du > 0 && dv >= 0) ? 1u : (du <= 0 && dv > 0) ? 2u : (du < 0 && dv <= 0) ? 4u : 8u;
-            const double w = wy[x];
-            S1 += 1, Su += du, Sv += dv, Suu += du * du, Suv += du * dv, Svv += dv * dv;
-            Sw += w, Suw += du * w, Svw += dv * w, Sww += w * w;
+            const double du = x - p.x, w = wy[x];
+            s.S1 += 1, s.Su += du, s.Sv += dv, s.Suu += du * du, s.Suv += du * dv, s.Svv += dv * dv;
+            s.Sw += w, s.Suw += du * w, s.Svw += dv * w, s.Sww += w * w;
           }
         }
-        if (quadrant != 15u) continue;  // the border or corner of a larger hole
-        // Solve [S1 Su Sv; Su Suu Suv; Sv Suv Svv] [a b c]^T = [Sw Suw Svw]^T by Cramer's rule.
-        const double det = S1 * (Suu * Svv - Suv * Suv) - Su * (Su * Svv - Suv * Sv) + Sv * (Su * Suv - Suu * Sv);
-        if (!(std::abs(det) > 1e-9)) continue;  // collinear neighbours
-        const double a = (Sw * (Suu * Svv - Suv * Suv) - Su * (Suw * Svv - Suv * Svw) + Sv * (Suw * Suv - Suu * Svw)) / det;
-        const double b = (S1 * (Suw * Svv - Suv * Svw) - Sw * (Su * Svv - Suv * Sv) + Sv * (Su * Svw - Suw * Sv)) / det;
-        const double c = (S1 * (Suu * Svw - Suw * Suv) - Su * (Su * Svw - Suw * Sv) + Sw * (Su * Suv - Suu * Sv)) / det;
-        if (!(a > 0.0) || !std::isfinite(a)) continue;
-        const double z0 = 1.0 / a;
-        // Residual sum of squares Sww - beta . (X^T w), in depth units: dz = -z^2 dw.
-        const double rss_w = std::max(0.0, Sww - (a * Sw + b * Suw + c * Svw));
-        if (!(rss_w * z0 * z0 * z0 * z0 <= max_rss_per_point * S1)) continue;
-        depth(v, u) = static_cast<float>(z0);
-        valid(v, u) = 255;
-        ++filled;
+        const float z = planeDepth(s, max_rss_per_point);
+        if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
       }
     }
     filled_total += filled;

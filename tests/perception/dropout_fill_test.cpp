@@ -87,6 +87,35 @@ TEST(DropoutFill, NoisyDropoutsAreFilledWithinTheNoise) {
   EXPECT_LT(std::sqrt(s2 / n), 0.0015);
 }
 
+TEST(DropoutFill, DenseAndSparseWindowSumsGiveTheSameFills) {
+  // The dense path (separable filters, float) and the per-candidate sums (double), on noisy
+  // dropouts plus a depth step (rejections) and a large hole.
+  Image im = tiltedPlane();
+  std::mt19937 rng(21);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  for (int v = 0; v < im.depth.rows; ++v)
+    for (int u = 0; u < im.depth.cols; ++u) im.depth(v, u) += noise(rng) + (u >= 200 ? 0.13f : 0.0f);
+  dropAtRandom(im, 0.5, 22);
+  im.depth(cv::Rect(40, 40, 30, 30)).setTo(0.0f);
+  im.valid(cv::Rect(40, 40, 30, 30)).setTo(0);
+  Image dense{im.depth.clone(), im.valid.clone()}, sparse{im.depth.clone(), im.valid.clone()};
+  DropoutFiller a(DropoutFillParams{}), b(DropoutFillParams{});
+  a.setDenseFraction(0.0);
+  b.setDenseFraction(1.0);
+  const int na = a.apply(dense.depth, dense.valid), nb = b.apply(sparse.depth, sparse.valid);
+  ASSERT_GT(na, 10000);
+  // The RMS test may flip on a window exactly at the threshold (float vs double sums): a
+  // handful of pixels at most.
+  EXPECT_LE(std::abs(na - nb), 5);
+  EXPECT_LE(cv::countNonZero(dense.valid != sparse.valid), 10);
+  double worst = 0.0;
+  for (int v = 0; v < im.depth.rows; ++v)
+    for (int u = 0; u < im.depth.cols; ++u)
+      if (dense.valid(v, u) && sparse.valid(v, u)) worst = std::max(worst, static_cast<double>(std::abs(dense.depth(v, u) - sparse.depth(v, u))));
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_EQ(cv::countNonZero(dense.valid(cv::Rect(40, 40, 30, 30))), 0);
+}
+
 TEST(DropoutFill, ALargeHoleStaysAHole) {
   Image im = tiltedPlane(80, 60);
   const cv::Rect hole(30, 20, 20, 15);

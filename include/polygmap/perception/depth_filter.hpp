@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 
 #include "polygmap/perception/perception_params.hpp"
 
@@ -48,11 +49,21 @@ class DropoutFiller {
 
   const DropoutFillParams& params() const { return params_; }
 
+  /// Above this fraction of candidate pixels (a dark surface) a pass takes every window's sums
+  /// at once with separable filters (float) instead of summing each candidate's window
+  /// (double); both give the same fills. Exposed for the equivalence test (0: always dense,
+  /// 1: never).
+  void setDenseFraction(double fraction) { dense_fraction_ = fraction; }
+
  private:
   DropoutFillParams params_;
+  double dense_fraction_ = 0.02;
   cv::Mat1f inv_depth_;  // 1/z of the pass's input (0 where invalid)
-  cv::Mat1b valid_in_;
-  cv::Mat1i count_;  // integral image of the validity (counts per window in 4 reads)
+  cv::Mat1f inv_depth_sq_, mask_;
+  cv::Mat1f sums_[10];   // the dense path's window sums
+  cv::Mat1b valid_in_, ones_;  // the pass's validity as 255 / 1
+  cv::Mat1i count_;      // integral image of the validity (counts per window in 4 reads)
+  std::vector<cv::Point> candidates_;
 };
 
 /// Perona-Malik anisotropic diffusion of a depth image in metres, in the paper's explicit form

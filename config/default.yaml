@@ -137,6 +137,17 @@ perception:
     min_range: 0.25
     # farthest valid depth, m [0.01, 100]
     max_range: 4
+  fill:
+    # fill isolated depth dropouts (dark/glossy surfaces) before the diffusion true|false
+    enabled: true
+    # dropout-fill window half-size, px at the processing resolution [1, 8]
+    radius: 2
+    # dropout-fill passes [1, 8]
+    passes: 2
+    # fewest valid pixels in the window to fill its centre [3, 288]
+    min_neighbours: 6
+    # largest RMS residual of the window's local plane, m (else: an edge, left unfilled) [0, 1]
+    max_rms: 0.01
   diffusion:
     # anisotropic diffusion iterations at full resolution (reference: 60) [0, 1000]
     num_iter: 60
@@ -384,6 +395,8 @@ planning:
   approach_margin: 0.02
   # ascending a tread shorter than the sole: heel beyond its near edge, m [0, 0.15]
   max_heel_overhang: 0.03
+  # ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m [0, 0.15]
+  riser_toe_margin: 0.025
   # descending a tread shorter than the sole: toe beyond its front edge, m [0, 0.15]
   max_toe_overhang: 0.05
   # height differences below this are level ground, m [0, 0.1]

@@ -519,6 +519,13 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         ta = std::clamp(ta, a + heel + m, b - toe - m);
       }
     }
+    // Ascending a tread: the toe kept riser_toe_margin short of the far edge (the next riser),
+    // the sole moving back towards the near edge, its heel over that edge by at most
+    // max_heel_overhang (past that the toe keeps what is left).
+    if (st.slope > 0 && (st.kind == StationKind::Tread || st.on_tread)) {
+      const double toe_room = std::max(P.tread_margin, P.riser_toe_margin);
+      if (ta + toe > b - toe_room) ta = std::max(b - toe_room - toe, std::min(ta, a + heel - P.max_heel_overhang));
+    }
     ps.toe_overhang = std::max(0.0, ta + toe - b);
     ps.heel_overhang = std::max(0.0, a - (ta - heel));
     // The limit that applies: the overhang allowance on a short tread, ~0 (1 mm) elsewhere

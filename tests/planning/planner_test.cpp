@@ -44,15 +44,22 @@ const Polygon3* byId(const std::vector<Polygon3>& polys, int id) {
   return nullptr;
 }
 
-/// Every sole corner of every footstep on its tread polygon, at its height.
-void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys) {
+/// Every sole corner of every footstep on its tread polygon, at its height; on the way up the
+/// heel may overhang the tread's near edge by the step's reported heel_overhang (riser_toe_margin
+/// moves the sole back), at most `max_heel`, the toe never.
+void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, double max_heel = 0.03) {
   const FootGeometry foot;
   for (const auto& s : plan.steps) {
     const Polygon3* p = byId(polys, s.footstep.tread_id);
     ASSERT_NE(p, nullptr) << s.index;
     EXPECT_NEAR(s.footstep.position.z(), p->vertices[0].z(), 1e-9) << s.index;
-    for (const auto& c : footprint(foot, s.footstep.position.head<2>(), s.footstep.yaw).corners()) {
-      EXPECT_TRUE(insideRing(*p, c, 1e-9)) << "step " << s.index << " corner " << c.transpose() << " off tread " << p->id;
+    EXPECT_LE(s.heel_overhang, max_heel + 1e-9) << s.index;
+    const auto corners = footprint(foot, s.footstep.position.head<2>(), s.footstep.yaw).corners();
+    for (size_t i = 0; i < corners.size(); ++i) {
+      const Eigen::Vector2d d = corners[i] - s.footstep.position.head<2>();
+      const bool heel = d.dot(Eigen::Vector2d(std::cos(s.footstep.yaw), std::sin(s.footstep.yaw))) < 0;
+      const double tol = heel ? s.heel_overhang + 1e-9 : 1e-9;
+      EXPECT_TRUE(insideRing(*p, corners[i], tol)) << "step " << s.index << " corner " << corners[i].transpose() << " off tread " << p->id;
     }
   }
 }
@@ -194,6 +201,37 @@ TEST(Planner, DescendingShortTreadsOverhangTheToe) {
   EXPECT_EQ(q.message().rfind("no plan: tread too short: toe overhang 0.03", 0), 0u) << q.message();
 }
 
+TEST(Planner, AscendingKeepsTheToeOffTheNextRiser) {
+  // Treads of 0.36, 0.28 and 0.24 m under a 0.26 m sole (ankle 0.15 m behind the toe): a long
+  // tread centres the sole (5 cm each side); a 0.28 m tread moves it back so the toe keeps
+  // riser_toe_margin = 2.5 cm to the next riser, the heel 5 mm over the nose below; a 0.24 m
+  // tread overhangs the heel by max_heel_overhang = 3 cm and leaves the toe 1 cm.
+  struct Case {
+    double run, toe_room, heel_overhang;
+  };
+  for (const Case c : {Case{0.36, 0.05, 0.0}, Case{0.28, 0.025, 0.005}, Case{0.24, 0.01, 0.03}}) {
+    for (const char* gait : {"DS", "SS"}) {
+      test::Stairs s;
+      s.run = c.run;
+      const auto polys = test::stairPolygons(s);
+      PlanningParams pp;
+      pp.gait = gait;
+      const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
+      ASSERT_TRUE(p.ok) << c.run << " " << gait << ": " << p.message();
+      int up = 0;
+      for (const auto& st : p.steps) {
+        const int k = st.footstep.tread_id - 1;  // tread k spans x in [(k-1) run, k run]
+        if (k < 1 || k >= s.steps || st.footstep.position.z() <= st.start.z() + 0.05) continue;
+        ++up;
+        EXPECT_NEAR(k * c.run - (st.footstep.position.x() + 0.15), c.toe_room, 1e-6) << c.run << " " << gait << " step " << st.index;
+        EXPECT_NEAR(st.heel_overhang, c.heel_overhang, 1e-6) << c.run << " " << gait << " step " << st.index;
+      }
+      EXPECT_GE(up, 3) << c.run << " " << gait;
+      expectFeetOnTreads(p, polys);
+    }
+  }
+}
+
 TEST(Planner, StepTooHigh) {
   test::Stairs s;
   s.rise = 0.25;
@@ -235,7 +273,7 @@ TEST(Planner, BadInputGivesAnExplicitNoPlan) {
   PlanningParams pp;
   pp.max_step_length = 0.2;
   const Plan far = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17));
-  EXPECT_EQ(far.message().rfind("no plan: step too long (0.29 m > 0.20 m)", 0), 0u) << far.message();
+  EXPECT_EQ(far.message().rfind("no plan: step too long (0.28 m > 0.20 m)", 0), 0u) << far.message();
   // A tread shorter than the sole on the way up, beyond the heel overhang allowed.
   test::Stairs shortrun;
   shortrun.run = 0.20;
@@ -264,7 +302,10 @@ TEST(Planner, FeetOnTheFootholdCandidates) {
   for (int i = 0; i < 2; ++i) {
     const auto& c = *fh.primary;
     const auto r = footprint(foot, p.steps[i].footstep.position.head<2>(), p.steps[i].footstep.yaw);
-    EXPECT_NEAR(r.centre.x(), c.position.x(), 0.006) << i;  // along the heading: the candidate's centred position
+    // Along the heading: the candidate's centred position, moved back until the toe keeps
+    // riser_toe_margin to the next riser (x = 0.28).
+    const double toe_limited = 0.28 - PlanningParams().riser_toe_margin - 0.5 * foot.length;
+    EXPECT_NEAR(r.centre.x(), std::min(c.position.x(), toe_limited), 0.006) << i;
     EXPECT_NEAR(p.steps[i].footstep.position.z(), c.position.z(), 1e-6);
     EXPECT_NEAR(p.steps[i].footstep.yaw, fh.theta_rel, 1e-12);  // oriented along theta_rel
   }

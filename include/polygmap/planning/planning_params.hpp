@@ -28,6 +28,12 @@ struct PlanningParams {
   double tread_margin = 0.01;     ///< a sole that fits keeps at least this to the tread edges, m
   double approach_margin = 0.02;  ///< walkways: toe to the far edge / heel to the near edge, m
   double max_heel_overhang = 0.03;  ///< ascending a short tread: heel beyond its near edge, m
+  /// Ascending: the toe keeps at least this to the tread's far edge (the next riser, which a
+  /// toe landing long would hit), the sole moving back towards the near edge for it, its heel
+  /// over the edge by at most max_heel_overhang. A heel landing short only overhangs the nose
+  /// below; a toe landing long stands on the next riser's top edge. Covers the landing error
+  /// plus the map's drift between seeing a tread and stepping on it (~1.5 cm in the suite).
+  double riser_toe_margin = 0.025;
   double max_toe_overhang = 0.05;   ///< descending a short tread: toe beyond its front edge, m
   double level_tolerance = 0.02;  ///< height differences below this are level, m
   double max_overlap_shift = 0.08;  ///< largest sideways torso-path adjustment for overlap, m
@@ -60,6 +66,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("tread_margin", &p.tread_margin, 0.0, 0.1, "a sole that fits its tread keeps at least this to the tread edges, m");
   s.add("approach_margin", &p.approach_margin, 0.0, 0.2, "walkways: toe to the far edge and heel to the near edge, m");
   s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");
+  s.add("riser_toe_margin", &p.riser_toe_margin, 0.0, 0.15,
+        "ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m");
   s.add("max_toe_overhang", &p.max_toe_overhang, 0.0, 0.15, "descending a tread shorter than the sole: toe beyond its front edge, m");
   s.add("level_tolerance", &p.level_tolerance, 0.0, 0.1, "height differences below this are level ground, m");
   s.add("max_overlap_shift", &p.max_overlap_shift, 0.0, 0.3, "largest sideways torso-path adjustment resolving a foot overlap, m");

@@ -193,7 +193,18 @@ SuiteCase makeCase(int base_seed, int i) {
   auto R = [](double v, double q) { return std::round(v / q) * q; };
   const double rise = R(U(0.08, 0.18), 1e-4), run = R(U(0.24, 0.36), 1e-4), width = R(U(0.8, 2.0), 1e-3);
   const double nosing = U(0.0, 1.0) < 0.5 ? 0.0 : R(U(0.0, 0.04), 1e-4);
-  const double spiral = U(0.0, 1.0) < 0.7 ? 0.0 : R(U(1.0, 15.0), 0.01);  // the scene allows 0 or [1, 90] deg
+  double spiral = U(0.0, 1.0) < 0.7 ? 0.0 : R(U(1.0, 15.0), 0.01);  // the scene allows 0 or [1, 90] deg
+  // A spiral's treads are wedges about its axis: the run is their depth on the walking line
+  // (the middle of the width, where the robot starts), so the axis lies run / angle from it.
+  // (A fixed 0.25 m column made a 4 deg spiral of 1.6 m width 7 cm deep on the walking line.)
+  // The scene allows an inner radius of 0.25-10 m: a gentler turn is raised to fit, a sharper
+  // one keeps the 0.25 m column and a deeper tread.
+  double inner_radius = 0.0;
+  if (spiral > 0.0) {
+    const double half = 0.5 * width;
+    if (run / (spiral * M_PI / 180.0) - half > 10.0) spiral = std::ceil(run / (10.0 + half) * 180.0 / M_PI * 100.0) / 100.0;
+    inner_radius = std::clamp(R(run / (spiral * M_PI / 180.0) - half, 1e-3), 0.25, 10.0);
+  }
   const bool dark = U(0.0, 1.0) < 0.2;
   const bool updown = U(0.0, 1.0) < 0.3 && spiral == 0.0;
   const int steps = 3 + static_cast<int>(U(0.0, 4.0));
@@ -205,7 +216,8 @@ SuiteCase makeCase(int base_seed, int i) {
                 "  nosing: %.4f\n  spiral_angle_deg: %.2f\n%s%s%s"
                 "start: {x: -0.8, y: 0.0, yaw_deg: 0.0}\nseed: %d\nconfig:\n  sim:\n    depth_noise:\n      sigma_a: %.5f\n"
                 "      sigma_b: %.5f\n    lio:\n      drift_rate: [%.5f, %.5f, %.5f]\n",
-                i, i, steps, rise, run, width, nosing, spiral, spiral > 0 ? "  inner_radius: 0.25\n" : "",
+                i, i, steps, rise, run, width, nosing, spiral,
+                spiral > 0 ? ("  inner_radius: " + fmtNum(inner_radius) + "\n").c_str() : "",
                 dark ? "  tread_material: dark\n" : "",
                 updown ? (std::string("  landing_depth: 1.0\n  down_steps: ") + std::to_string(steps) + "\n  down_rise: " +
                           fmtNum(rise) + "\n  down_run: " + fmtNum(run) + "\n").c_str()

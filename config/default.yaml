@@ -394,13 +394,15 @@ planning:
   # walkways: toe to the far edge and heel to the near edge, m [0, 0.2]
   approach_margin: 0.02
   # ascending a tread shorter than the sole: heel beyond its near edge, m [0, 0.15]
-  max_heel_overhang: 0.03
+  max_heel_overhang: 0.04
   # ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m [0, 0.15]
   riser_toe_margin: 0.025
   # descending a tread shorter than the sole: toe beyond its front edge, m [0, 0.15]
   max_toe_overhang: 0.05
   # height differences below this are level ground, m [0, 0.1]
   level_tolerance: 0.02
+  # foothold candidates are used only when theta_rel is within this, deg (else the path's tread stations) [0, 180]
+  max_candidate_turn_deg: 30
   # largest sideways torso-path adjustment resolving a foot overlap, m [0, 0.3]
   max_overlap_shift: 0.08
   # hip-to-ankle distance at most thigh + shank - this, m [0, 0.2]

@@ -360,7 +360,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   (void)s_prev;
 
   // Footholds from the generator take over the stations of their treads.
-  if (footholds) {
+  if (footholds && std::abs(footholds->theta_rel) <= P.max_candidate_turn_deg * M_PI / 180.0 + 1e-12) {
     for (const auto* cand : {footholds->primary ? &*footholds->primary : nullptr, footholds->secondary ? &*footholds->secondary : nullptr}) {
       if (!cand) continue;
       // A candidate behind the torso and above the lower start sole is the surface just
@@ -370,14 +370,15 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
           cand->position.z() > std::min(feet[0].pos.z(), feet[1].pos.z()) + P.level_tolerance) {
         continue;
       }
+      // A candidate on no surface along the path (a turning stair: the generator's nearest
+      // point lies on a tread the path does not cross) is left unused: the path's own tread
+      // stations place the feet, as beyond max_candidate_turn_deg.
       const int k = terrain.surfaceAt(cand->position.head<2>());
-      bool used = false;
       for (Station& st : stations) {
         if (runs[st.run].surface != k || k < 0) continue;
         if (!st.on_tread) {
           // A walkway (floor, landing): its stations keep their spacing (a candidate centred
           // in a 1 m landing is out of reach from the tread below); candidates place treads.
-          used = true;
           break;
         }
         // Project the candidate's ankle point onto the path (nearest sample).
@@ -393,10 +394,8 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         st.s = sb;
         st.kind = StationKind::Fixed;
         st.yaw_offset = footholds->theta_rel;
-        used = true;
         break;
       }
-      if (!used && cand == &*footholds->primary) return fail("foothold p* is not on a surface along the torso path");
     }
   }
   bool squaring_only = false;
@@ -525,6 +524,8 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     if (st.slope > 0 && (st.kind == StationKind::Tread || st.on_tread)) {
       const double toe_room = std::max(P.tread_margin, P.riser_toe_margin);
       if (ta + toe > b - toe_room) ta = std::max(b - toe_room - toe, std::min(ta, a + heel - P.max_heel_overhang));
+      // Too short even so: the toe tread_margin inside, and the heel limit below says by how much.
+      if (ta + toe > b - P.tread_margin) ta = b - P.tread_margin - toe;
     }
     ps.toe_overhang = std::max(0.0, ta + toe - b);
     ps.heel_overhang = std::max(0.0, a - (ta - heel));

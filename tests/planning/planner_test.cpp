@@ -47,7 +47,7 @@ const Polygon3* byId(const std::vector<Polygon3>& polys, int id) {
 /// Every sole corner of every footstep on its tread polygon, at its height; on the way up the
 /// heel may overhang the tread's near edge by the step's reported heel_overhang (riser_toe_margin
 /// moves the sole back), at most `max_heel`, the toe never.
-void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, double max_heel = 0.03) {
+void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, double max_heel = 0.04) {
   const FootGeometry foot;
   for (const auto& s : plan.steps) {
     const Polygon3* p = byId(polys, s.footstep.tread_id);
@@ -205,11 +205,11 @@ TEST(Planner, AscendingKeepsTheToeOffTheNextRiser) {
   // Treads of 0.36, 0.28 and 0.24 m under a 0.26 m sole (ankle 0.15 m behind the toe): a long
   // tread centres the sole (5 cm each side); a 0.28 m tread moves it back so the toe keeps
   // riser_toe_margin = 2.5 cm to the next riser, the heel 5 mm over the nose below; a 0.24 m
-  // tread overhangs the heel by max_heel_overhang = 3 cm and leaves the toe 1 cm.
+  // tread overhangs the heel by max_heel_overhang = 4 cm and leaves the toe 2 cm.
   struct Case {
     double run, toe_room, heel_overhang;
   };
-  for (const Case c : {Case{0.36, 0.05, 0.0}, Case{0.28, 0.025, 0.005}, Case{0.24, 0.01, 0.03}}) {
+  for (const Case c : {Case{0.36, 0.05, 0.0}, Case{0.28, 0.025, 0.005}, Case{0.24, 0.02, 0.04}}) {
     for (const char* gait : {"DS", "SS"}) {
       test::Stairs s;
       s.run = c.run;
@@ -278,7 +278,7 @@ TEST(Planner, BadInputGivesAnExplicitNoPlan) {
   test::Stairs shortrun;
   shortrun.run = 0.20;
   const Plan sh = planner.plan(test::stairPolygons(shortrun), startAt(-0.17));
-  EXPECT_EQ(sh.message().rfind("no plan: tread too short: heel overhang 0.070 m > 0.030 m", 0), 0u) << sh.message();
+  EXPECT_EQ(sh.message().rfind("no plan: tread too short: heel overhang 0.070 m > 0.040 m", 0), 0u) << sh.message();
   // Never through a collision: with the lift capped below what the edges need, no plan.
   pp = PlanningParams();
   pp.min_lift = 0.0;
@@ -309,6 +309,47 @@ TEST(Planner, FeetOnTheFootholdCandidates) {
     EXPECT_NEAR(p.steps[i].footstep.position.z(), c.position.z(), 1e-6);
     EXPECT_NEAR(p.steps[i].footstep.yaw, fh.theta_rel, 1e-12);  // oriented along theta_rel
   }
+}
+
+TEST(Planner, AFootholdCandidateFarAsideIsNotUsed) {
+  // theta_rel beyond max_candidate_turn_deg (30): p* lies far off the walking line (a spiral
+  // wedge's deep outer end); the path's own tread stations place the feet, square to the path,
+  // exactly as without candidates; so with p* on no surface along the path (a turning stair).
+  // Within the limit the feet turn to theta_rel.
+  test::Stairs s;
+  const auto polys = test::stairPolygons(s);
+  const FootGeometry foot;
+  const foothold::FootholdGenerator gen(foothold::FootholdParams(), foot);
+  const TorsoPose start = startAt(-0.17);
+  auto fh = gen.generate(polys, Pose::fromXYZYaw(start.position.x(), 0, start.position.z(), 0), 0.0);
+  ASSERT_TRUE(fh.found()) << fh.reason;
+  const FootstepPlanner planner{PlanningParams(), HumanoidDimensions()};
+  const Plan plain = planner.plan(polys, start, {}, 2);
+  ASSERT_TRUE(plain.ok) << plain.message();
+  fh.theta_rel = 50.0 * M_PI / 180.0;
+  fh.primary->position.y() += 0.35;
+  const Plan aside = planner.plan(polys, start, {}, 2, &fh);
+  ASSERT_TRUE(aside.ok) << aside.message();
+  ASSERT_EQ(aside.steps.size(), plain.steps.size());
+  for (size_t i = 0; i < aside.steps.size(); ++i) {
+    EXPECT_LT((aside.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << i;
+    EXPECT_NEAR(aside.steps[i].footstep.yaw, 0.0, 1e-12) << i;
+  }
+  // A candidate on no surface along the path (within the turn limit): unused as well.
+  auto off_path = fh;
+  off_path.theta_rel = 0.0;
+  off_path.primary->position.y() = 5.0;
+  const Plan off = planner.plan(polys, start, {}, 2, &off_path);
+  ASSERT_TRUE(off.ok) << off.message();
+  ASSERT_EQ(off.steps.size(), plain.steps.size());
+  for (size_t i = 0; i < off.steps.size(); ++i) {
+    EXPECT_LT((off.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << i;
+  }
+  fh.theta_rel = 10.0 * M_PI / 180.0;
+  fh.primary->position.y() -= 0.35;
+  const Plan turned = planner.plan(polys, start, {}, 2, &fh);
+  ASSERT_TRUE(turned.ok) << turned.message();
+  EXPECT_NEAR(turned.steps[0].footstep.yaw, fh.theta_rel, 1e-12);
 }
 
 TEST(Planner, OverlappingFeetAdjustTheTorsoPath) {

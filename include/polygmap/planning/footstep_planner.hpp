@@ -15,9 +15,12 @@
 ///     equation), then moved along the heading to centre the sole in the tread's safe region
 ///     (the run of the tread along both sole edges), or, on a tread shorter than the sole, with
 ///     the heel overhanging the lower edge (ascending, <= max_heel_overhang) or the toe
-///     overhanging the tread's front edge (descending, <= max_toe_overhang). With a foothold
+///     overhanging the tread's front edge (descending, <= max_toe_overhang); ascending, the toe
+///     keeps riser_toe_margin to the next riser, the heel overhanging instead. With a foothold
 ///     result, the treads of p* and p** take the candidates' positions and the feet their
-///     heading + theta_rel. Height: the map polygon's plane at the foot.
+///     heading + theta_rel — unless |theta_rel| > max_candidate_turn_deg or the candidate is on
+///     no surface along the path (then the path's stations stand). Height: the map polygon's
+///     plane at the foot.
 ///  4. Foot overlap (the paper's rotating rectangles): when the swing foot's rectangle at
 ///     touchdown meets the stance foot's, the torso path is adjusted by shifting that station's
 ///     torso point sideways, away from the stance foot, in 1 cm steps up to max_overlap_shift.

@@ -27,7 +27,9 @@ struct PlanningParams {
   double max_step_down = 0.20;    ///< deepest step down, m
   double tread_margin = 0.01;     ///< a sole that fits keeps at least this to the tread edges, m
   double approach_margin = 0.02;  ///< walkways: toe to the far edge / heel to the near edge, m
-  double max_heel_overhang = 0.03;  ///< ascending a short tread: heel beyond its near edge, m
+  /// Ascending a short tread: heel beyond its near edge, m. 4 cm of the 26 cm sole (85% on the
+  /// tread, the ankle 7 cm inside the nose) lets a 0.24 m tread keep 2 cm at the toe.
+  double max_heel_overhang = 0.04;
   /// Ascending: the toe keeps at least this to the tread's far edge (the next riser, which a
   /// toe landing long would hit), the sole moving back towards the near edge for it, its heel
   /// over the edge by at most max_heel_overhang. A heel landing short only overhangs the nose
@@ -37,6 +39,11 @@ struct PlanningParams {
   double max_toe_overhang = 0.05;   ///< descending a short tread: toe beyond its front edge, m
   double level_tolerance = 0.02;  ///< height differences below this are level, m
   double max_overlap_shift = 0.08;  ///< largest sideways torso-path adjustment for overlap, m
+  /// Foothold candidates are used only when theta_rel (the turn towards p*) is at most this, deg:
+  /// on a tread too short for the eroded foot along the walking line, p* is where the tread is
+  /// deep enough (a spiral wedge's outer end, 50 deg aside), and turning the feet to it leaves
+  /// the torso path. Beyond it the path's own tread stations place the feet.
+  double max_candidate_turn_deg = 30.0;
   double reach_margin = 0.01;     ///< hip-to-ankle distance at most thigh + shank - this, m
   double path_length = 6.0;       ///< default torso path: straight ahead this far, m
   int max_steps = 40;             ///< footsteps planned at most
@@ -70,6 +77,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
         "ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m");
   s.add("max_toe_overhang", &p.max_toe_overhang, 0.0, 0.15, "descending a tread shorter than the sole: toe beyond its front edge, m");
   s.add("level_tolerance", &p.level_tolerance, 0.0, 0.1, "height differences below this are level ground, m");
+  s.add("max_candidate_turn_deg", &p.max_candidate_turn_deg, 0.0, 180.0,
+        "foothold candidates are used only when theta_rel is within this, deg (else the path's tread stations)");
   s.add("max_overlap_shift", &p.max_overlap_shift, 0.0, 0.3, "largest sideways torso-path adjustment resolving a foot overlap, m");
   s.add("reach_margin", &p.reach_margin, 0.0, 0.2, "hip-to-ankle distance at most thigh + shank - this, m");
   s.add("path_length", &p.path_length, 0.1, 100.0, "default torso path: straight ahead this far, m");

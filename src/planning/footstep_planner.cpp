@@ -233,9 +233,12 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     }
     runs.swap(clean);
   }
-  if (runs.size() > 1 && runs.front().surface < 0 && runs.front().s1 - runs.front().s0 < 0.05 && runs[1].surface >= 0) {
+  if (runs.size() > 1 && runs.front().surface < 0 && runs[1].surface >= 0 &&
+      (runs.front().s1 - runs.front().s0 < 0.05 || (runs[1].surface == lead_surface && runs.front().s1 - runs.front().s0 < kMaxGap))) {
     // The torso above the seam between two mapped treads (an SS stance with the feet a tread
-    // apart; the outlines leave a centimetre between them): the path starts on the next one.
+    // apart; the outlines leave a centimetre between them), or above the unmapped crack behind
+    // a tread the leading foot already stands on (a landing's far edge, on the way down): the
+    // path starts on the next surface.
     runs[1].s0 = runs.front().s0;
     runs.erase(runs.begin());
   }

@@ -540,4 +540,25 @@ TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
   const Plan q = FootstepPlanner(pp, HumanoidDimensions()).plan(wide, start, {}, 200);
   ASSERT_TRUE(q.ok) << q.message();
   for (const auto& st : q.steps) EXPECT_EQ(st.footstep.tread_id, 5) << st.index;
+  // SS continuing from a stance across the crack (the up_and_down run's step 11): right sole on
+  // the landing at x 1.655, left on the first tread down at 2.007; the torso between them
+  // (x 1.831) is over the unmapped strip, here 9 cm (that run's map: the tread's back edge
+  // ragged, 1.88-1.93). The path starts on the leading foot's tread.
+  {
+    std::vector<Polygon3> wide = polys;
+    wide[5] = rect(1.92, 2.122, -0.49, 0.5, 0.39, 6);
+    PlanningParams pp;
+    pp.gait = "SS";
+    StartFeet feet;
+    feet.right = {1.655, -0.09, 0.52};
+    feet.left = {2.007, 0.11, 0.39};
+    TorsoPose start = startAt(0.5 * (1.655 + 2.007), 0.01);
+    start.position.z() = 0.39 + pp.torso_height;
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(wide, start, {}, 200, nullptr, &feet);
+    ASSERT_TRUE(p.ok) << p.message();
+    ASSERT_FALSE(p.steps.empty());
+    EXPECT_EQ(p.steps.front().footstep.side, Side::Right);  // the trailing foot first
+    EXPECT_EQ(p.steps.back().footstep.tread_id, 1);          // down to the floor
+    expectContinuousAndBounded(p);
+  }
 }

@@ -271,10 +271,17 @@ TEST(TorsoPath, ThePlannerClimbsTheSpiralAlongItWithEveryFootOnItsTread) {
       ASSERT_GE(k, 0);
       EXPECT_EQ(terrain.surfaces()[k].id, s.footstep.tread_id) << gait << " step " << s.index;
       // The whole sole on its tread, the inner one too (at the centroids the inner sole had
-      // 0.25 m of tread along the heading, less than its 0.26 m: the heel overhung).
-      EXPECT_EQ(s.heel_overhang, 0.0) << gait << " step " << s.index;
+      // 0.25 m of tread along the heading, less than its 0.26 m: the heel overhung 1-2 cm) —
+      // except the heel's deliberate overhang for riser_toe_margin at the toe (<= 1 cm here,
+      // the planner reports it): the toe corners on the tread, the heel ones within it.
+      EXPECT_LE(s.heel_overhang, 0.01) << gait << " step " << s.index;
       EXPECT_EQ(s.toe_overhang, 0.0) << gait << " step " << s.index;
-      for (const auto& corner : r.corners()) EXPECT_TRUE(pointInPolygon(terrain.surfaces()[k].ring, corner)) << gait << " step " << s.index;
+      const Eigen::Vector2d heading(std::cos(s.footstep.yaw), std::sin(s.footstep.yaw));
+      for (const auto& corner : r.corners()) {
+        const bool heel = heading.dot(corner - s.footstep.position.head<2>()) < 0;
+        const Eigen::Vector2d probe = heel ? Eigen::Vector2d(corner + (s.heel_overhang + 1e-6) * heading) : corner;
+        EXPECT_TRUE(pointInPolygon(terrain.surfaces()[k].ring, probe)) << gait << " step " << s.index;
+      }
     }
     EXPECT_EQ(last_id, 9) << gait;
   }

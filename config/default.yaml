@@ -20,6 +20,13 @@ robot:
     ankle_to_toe: 0.15
     # ankle joint height above the sole, m (KUAVO: 0.06) [0, 0.2]
     sole_height: 0.06
+  body:
+    # thigh capsule radius (self-filter, simulator), m [0, 0.3]
+    thigh_radius: 0.055
+    # shank capsule radius (self-filter, simulator), m [0, 0.3]
+    shank_radius: 0.045
+    # the foot's top above the sole (self-filter, simulator), m [0, 0.3]
+    foot_top: 0.05
 
 sim:
   # random seed of every simulated noise source [0, 2147483647]
@@ -137,6 +144,11 @@ perception:
     min_range: 0.25
     # farthest valid depth, m [0.01, 100]
     max_range: 4
+  self_filter:
+    # cut the robot's legs and feet (joint encoders + robot.body) out of each frame true|false
+    enabled: true
+    # the body envelope grows by this before the cut, m [0, 0.3]
+    margin: 0.03
   fill:
     # fill isolated depth dropouts (dark/glossy surfaces) before the diffusion true|false
     enabled: true

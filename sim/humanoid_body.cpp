@@ -16,6 +16,8 @@ std::string num(double v) {
 
 std::string vec(double a, double b, double c) { return num(a) + " " + num(b) + " " + num(c); }
 
+// The foot box starts this far above the sole (no z-fighting with the tread it stands on).
+constexpr double kFootBottom = 0.002;
 constexpr const char* kRgba = "0.55 0.57 0.6 1";
 constexpr const char* kGeomFlags = "contype=\"0\" conaffinity=\"0\" group=\"1\"";
 
@@ -40,16 +42,16 @@ std::string HumanoidBody::mjcf() const {
     const std::string p = std::string("robot_") + s;
     os << "<body name=\"" << p << "_thigh\" mocap=\"true\">\n"
        << "  <geom name=\"" << p << "_thigh_geom\" type=\"capsule\" fromto=\"" << vec(0, 0, 0) << " "
-       << vec(0, 0, -dims_.thigh) << "\" size=\"0.055\" rgba=\"" << kRgba << "\" " << kGeomFlags << "/>\n"
+       << vec(0, 0, -dims_.thigh) << "\" size=\"" << num(dims_.body.thigh_radius) << "\" rgba=\"" << kRgba << "\" " << kGeomFlags << "/>\n"
        << "</body>\n"
        << "<body name=\"" << p << "_shank\" mocap=\"true\">\n"
        << "  <geom name=\"" << p << "_shank_geom\" type=\"capsule\" fromto=\"" << vec(0, 0, 0) << " "
-       << vec(0, 0, -dims_.shank) << "\" size=\"0.045\" rgba=\"" << kRgba << "\" " << kGeomFlags << "/>\n"
+       << vec(0, 0, -dims_.shank) << "\" size=\"" << num(dims_.body.shank_radius) << "\" rgba=\"" << kRgba << "\" " << kGeomFlags << "/>\n"
        << "</body>\n"
        << "<body name=\"" << p << "_foot\" mocap=\"true\">\n"
        << "  <geom name=\"" << p << "_foot_geom\" type=\"box\" pos=\""
-       << vec(0.5 * (f.ankle_to_toe - f.ankleToHeel()), 0.0, 0.026) << "\" size=\""
-       << vec(0.5 * f.length, 0.5 * f.width, 0.024) << "\" rgba=\"" << kRgba << "\" " << kGeomFlags << "/>\n"
+       << vec(0.5 * (f.ankle_to_toe - f.ankleToHeel()), 0.0, 0.5 * (kFootBottom + dims_.body.foot_top)) << "\" size=\""
+       << vec(0.5 * f.length, 0.5 * f.width, 0.5 * (dims_.body.foot_top - kFootBottom)) << "\" rgba=\"" << kRgba << "\" " << kGeomFlags << "/>\n"
        << "</body>\n";
   }
   return os.str();

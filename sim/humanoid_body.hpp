@@ -21,10 +21,10 @@ class MujocoWorld;
 ///  - `robot_pelvis`: the base frame. A pelvis box (0.16 × hip_spacing + 0.1 × 0.16 m) around the
 ///    base origin and a torso box above it (0.16 × 0.3 × 0.3 m, from 0.08 to 0.38 m above the
 ///    base; kept behind x = 0.08 so a torso camera at x >= 0.1 looking ahead/down is not blocked).
-///  - `robot_{l,r}_thigh`: hip point, R_h; capsule radius 0.055 from the hip to the knee.
-///  - `robot_{l,r}_shank`: knee point, R_h Ry(q3); capsule radius 0.045 from the knee to the ankle.
+///  - `robot_{l,r}_thigh`: hip point, R_h; capsule of radius `body.thigh_radius` from the hip to the knee.
+///  - `robot_{l,r}_shank`: knee point, R_h Ry(q3); capsule of radius `body.shank_radius` from the knee to the ankle.
 ///  - `robot_{l,r}_foot`: the sole frame; a box over the sole rectangle from 2 mm above the sole
-///    (no z-fighting with the tread) up to 0.05 m.
+///    (no z-fighting with the tread) up to `body.foot_top`.
 class HumanoidBody {
  public:
   explicit HumanoidBody(const HumanoidDimensions& dims = HumanoidDimensions());

@@ -1,5 +1,6 @@
 #include "polygmap/pipeline/pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
@@ -13,6 +14,7 @@ Pipeline::Pipeline(const PipelineParams& params)
       kinematics_(params.robot),
       estimator_(params.estimation, std::make_shared<estimation::AnalyticLegKinematics>(params.robot)),
       extractor_(params.perception, params.intrinsics),
+      self_filter_(params.intrinsics, params.min_range, params.max_range),
       map_(params.mapping),
       footholds_(params.foothold, params.robot.foot) {
   if (!params.T_base_camera.isFinite()) throw InputError("pipeline: camera extrinsic is not finite");
@@ -62,8 +64,22 @@ bool Pipeline::onJoints(const JointSample& s) {
   if (!estimator_.addJoints(s)) return ++stats_.refused_invalid, false;
   t_joints_ = s.t;
   joints_ = s;
+  joint_buffer_.push_back(s);
+  while (joint_buffer_.size() > 2 && s.t - joint_buffer_.front().t > params_.pose_buffer) joint_buffer_.pop_front();
   ++stats_.joints;
   return true;
+}
+
+std::optional<LegJointVector> Pipeline::jointsAt(Timestamp t) const {
+  if (joint_buffer_.empty()) return std::nullopt;
+  if (t <= joint_buffer_.front().t) return joint_buffer_.front().q;
+  if (t >= joint_buffer_.back().t) return joint_buffer_.back().q;
+  const auto it = std::lower_bound(joint_buffer_.begin(), joint_buffer_.end(), t,
+                                   [](const JointSample& j, Timestamp x) { return j.t < x; });
+  const JointSample& b = *it;
+  const JointSample& a = *(it - 1);
+  const double w = (t - a.t) / (b.t - a.t);
+  return ((1.0 - w) * a.q + w * b.q).eval();
 }
 
 bool Pipeline::onContacts(const ContactSample& s) {
@@ -134,7 +150,18 @@ void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
   r.stamp = frame.stamp;
   r.T_world_base = T_world_base;
   r.T_world_cam = T_world_base * params_.T_base_camera;
-  extractor_.extract(frame, r.T_world_cam, perception_);
+  // The robot's own legs and feet out of the frame first (perception and the map's view alike).
+  const DepthImage* seen = &frame;
+  const std::optional<LegJointVector> q = jointsAt(frame.stamp);
+  if (params_.perception.self_filter.enabled && q && frame.width() == params_.intrinsics.width &&
+      frame.height() == params_.intrinsics.height) {
+    cut_.stamp = frame.stamp;
+    frame.depth.copyTo(cut_.depth);
+    r.self_pixels = self_filter_.apply(
+        cut_.depth, perception::legShapeInCamera(kinematics_, *q, params_.T_base_camera, params_.perception.self_filter.margin));
+    seen = &cut_;
+  }
+  extractor_.extract(*seen, r.T_world_cam, perception_);
   r.perception_ms = perception_.timings.total;
   stats_.perception_ms_total += perception_.timings.total;
   if (!perception_.reason.empty()) {
@@ -148,7 +175,7 @@ void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
   mf.stamp = frame.stamp;
   mf.polygons = perception_.polygons;
   mf.T_world_base = T_world_base;
-  mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, &frame, params_.min_range, params_.max_range};
+  mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, seen, params_.min_range, params_.max_range};
   r.map = map_.addFrame(mf);
 }
 

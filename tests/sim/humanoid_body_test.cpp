@@ -2,11 +2,15 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdio>
+
 #include "polygmap/core/depth_image.hpp"
+#include "polygmap/perception/self_filter.hpp"
 #include "sim/depth_renderer.hpp"
 #include "sim/humanoid_body.hpp"
 #include "sim/mujoco_world.hpp"
 #include "sim/scripted_walk.hpp"
+#include "sim/sim_params.hpp"
 #include "sim/stair_scene.hpp"
 
 using namespace polygmap;
@@ -101,4 +105,58 @@ TEST(HumanoidBody, DepthCameraSeesTheFoot) {
   const int u = 80 + static_cast<int>(0.25 * 115 / 0.5);
   const float far = depth.depth(60, u);
   EXPECT_TRUE(far == 0.0f || far > 0.6f) << far;
+}
+
+TEST(HumanoidBody, TheSelfFilterCutsTheLegsTheCameraSeesAndLittleElse) {
+  // The robot's own camera (default mount and intrinsics) over a scripted climb: rendered with
+  // and without the body, the difference is the robot. The self-filter, posed from the true joint
+  // angles, must remove every robot pixel and few others (the tread right around the feet within
+  // the margin, seen past the legs).
+  Fixture f;
+  MjcfOptions bare;
+  bare.offwidth = 640;
+  bare.offheight = 480;
+  MujocoWorld no_body = MujocoWorld::fromXml(toMjcf(f.scene, bare));
+  MjcfOptions full = bare;
+  full.robot_bodies = f.body.mjcf();
+  MujocoWorld with_body = MujocoWorld::fromXml(toMjcf(f.scene, full));
+  const DepthCameraParams cam;
+  const Pose T_base_cam = cameraMountInBase(cam);
+  const HumanoidKinematics kin;
+  const perception::SelfFilter filter(cam.intrinsics, static_cast<float>(cam.min_range), static_cast<float>(cam.max_range));
+  DepthRenderer renderer;
+  DepthImage a, b;
+  long robot_px = 0, robot_kept = 0, other_px = 0, other_cut = 0;
+  for (double t = 0.5; t < f.walk.duration(); t += 0.7) {
+    const RobotState st = f.walk.at(t);
+    f.body.apply(with_body, st.T_world_base, st.q);
+    with_body.forward();
+    no_body.forward();
+    const Pose T_wc = st.T_world_base * T_base_cam;
+    renderer.render(with_body, T_wc, cam.intrinsics, static_cast<float>(cam.min_range), static_cast<float>(cam.max_range), a);
+    renderer.render(no_body, T_wc, cam.intrinsics, static_cast<float>(cam.min_range), static_cast<float>(cam.max_range), b);
+    cv::Mat1f cut = a.depth.clone();
+    filter.apply(cut, perception::legShapeInCamera(kin, st.q, T_base_cam, 0.03));
+    for (int v = 0; v < a.height(); ++v) {
+      for (int u = 0; u < a.width(); ++u) {
+        const float za = a.depth(v, u), zb = b.depth(v, u);
+        if (za <= 0.0f) continue;
+        const bool robot = zb <= 0.0f || za < zb - 0.002f;
+        if (robot) {
+          ++robot_px;
+          robot_kept += cut(v, u) > 0.0f;
+        } else {
+          ++other_px;
+          other_cut += cut(v, u) == 0.0f;
+        }
+      }
+    }
+  }
+  ASSERT_GT(robot_px, 10000) << "the camera should see the legs";
+  EXPECT_EQ(robot_kept, 0) << robot_kept << " of " << robot_px << " robot pixels kept";
+  EXPECT_LT(static_cast<double>(other_cut) / other_px, 0.02) << other_cut << " of " << other_px;
+  RecordProperty("robot_px", std::to_string(robot_px));
+  RecordProperty("other_cut", std::to_string(other_cut));
+  std::printf("robot pixels %ld (kept %ld), others %ld (cut %ld, %.2f%%)\n", robot_px, robot_kept, other_px, other_cut,
+              100.0 * other_cut / other_px);
 }

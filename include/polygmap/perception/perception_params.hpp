@@ -81,8 +81,18 @@ struct RansacParams {
   int seed = 7;                     ///< random seed (the fit is deterministic per frame)
 };
 
+/// The self-filter (SelfFilter): the robot's legs and feet, posed from the joint encoders, are
+/// cut out of each frame before perception (the pipeline applies it; PlaneExtractor does not).
+struct SelfFilterParams {
+  bool enabled = true;
+  /// The body envelope (robot.body) grows by this, m: the joint sample interpolated at the
+  /// frame's stamp, encoder and link-shape error, and the silhouette's mixed pixels.
+  double margin = 0.03;
+};
+
 /// The whole perception stage.
 struct PerceptionParams {
+  SelfFilterParams self_filter;
   ValidityParams validity;
   DropoutFillParams fill;
   DiffusionParams diffusion;
@@ -105,6 +115,11 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
       return p.validity.min_range < p.validity.max_range ? std::string()
                                                          : std::string("perception.validity.min_range must be < max_range");
     });
+  }
+  {
+    const auto f = s.scope("self_filter");
+    f.add("enabled", &p.self_filter.enabled, "cut the robot's legs and feet (joint encoders + robot.body) out of each frame");
+    f.add("margin", &p.self_filter.margin, 0.0, 0.3, "the body envelope grows by this before the cut, m");
   }
   {
     const auto f = s.scope("fill");

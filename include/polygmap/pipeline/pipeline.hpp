@@ -19,6 +19,7 @@
 #include "polygmap/foothold/foothold_generator.hpp"
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
+#include "polygmap/perception/self_filter.hpp"
 #include "polygmap/planning/footstep_planner.hpp"
 
 namespace polygmap::pipeline {
@@ -59,6 +60,7 @@ struct FrameReport {
   Pose T_world_base;  ///< fused base pose interpolated at the frame's stamp
   Pose T_world_cam;   ///< = T_world_base * T_base_camera, what perception used
   int polygons = 0;
+  int self_pixels = 0;  ///< pixels the self-filter removed (the robot's own legs and feet)
   std::string reason;  ///< perception's reason when the frame was not processed
   double perception_ms = 0.0;
   mapping::MapUpdateStats map;
@@ -73,6 +75,9 @@ struct FrameReport {
 /// at or after its stamp arrives. The camera pose is ᵂT_base(t) ᴮT_camera.
 /// Inputs not strictly after the previous one of the same stream are refused and counted.
 /// The map's tread heights are given to the estimator (TreadHeightProvider) when enabled.
+/// Before perception, the robot's legs (posed from the joint sample interpolated at the frame's
+/// stamp) are cut out of the frame (perception.self_filter); the map's visibility vote sees the
+/// same cut frame.
 class Pipeline {
  public:
   /// Throws InputError for invalid parameters (perception intrinsics, ...).
@@ -126,6 +131,8 @@ class Pipeline {
   void processFrame(const DepthImage& frame, const Pose& T_world_base);
   void processWaitingFrames();
   std::optional<double> treadHeight(const Eigen::Vector3d& p) const;
+  // Joint angles at time t, linear between the bracketing samples (the nearest end outside).
+  std::optional<LegJointVector> jointsAt(Timestamp t) const;
 
   PipelineParams params_;
   HumanoidKinematics kinematics_;
@@ -138,6 +145,9 @@ class Pipeline {
   std::deque<StampedPose> poses_;
   std::deque<DepthImage> waiting_;
   std::optional<JointSample> joints_;
+  std::deque<JointSample> joint_buffer_;  // for the legs' pose at a frame's stamp
+  perception::SelfFilter self_filter_;
+  DepthImage cut_;  // the frame with the robot's body removed (reused)
   Timestamp t_imu_ = -1e300, t_joints_ = -1e300, t_contacts_ = -1e300, t_lio_ = -1e300, t_frame_ = -1e300;
   Timestamp plan_stamp_ = 0.0;
   perception::PerceptionResult perception_;

@@ -1,12 +1,15 @@
 // `polygmap plan`: footsteps and swing trajectories on a saved polygon map (offline).
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include "apps/commands.hpp"
 #include "io/plan_json.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/planning/footstep_planner.hpp"
+#include "polygmap/planning/torso_path.hpp"
 
 namespace polygmap::apps {
 
@@ -14,21 +17,27 @@ namespace {
 
 struct PlanOptions {
   ConfigOptions config;
-  std::string map, from, gait, out;
+  std::string map, from, feet, gait, out;
   int steps = -1;
 };
 
-planning::TorsoPose parseFrom(const std::string& text) {
+// `n` finite numbers from `text` for option `name` (`form` names them).
+std::vector<double> parseNumbers(const std::string& text, size_t n, const char* name, const char* form) {
   std::istringstream in(text);
-  double v[4];
+  std::vector<double> v(n);
   for (double& x : v) {
-    if (!(in >> x)) throw InputError("--from: expected \"x y z yaw\" (m, m, m, rad), got '" + text + "'");
+    if (!(in >> x)) throw InputError(std::string(name) + ": expected \"" + form + "\", got '" + text + "'");
   }
   std::string rest;
-  if (in >> rest) throw InputError("--from: expected 4 numbers \"x y z yaw\", got '" + text + "'");
+  if (in >> rest) throw InputError(std::string(name) + ": expected " + std::to_string(n) + " numbers \"" + form + "\", got '" + text + "'");
   for (double x : v) {
-    if (!std::isfinite(x)) throw InputError("--from: non-finite value in '" + text + "'");
+    if (!std::isfinite(x)) throw InputError(std::string(name) + ": non-finite value in '" + text + "'");
   }
+  return v;
+}
+
+planning::TorsoPose parseFrom(const std::string& text) {
+  const std::vector<double> v = parseNumbers(text, 4, "--from", "x y z yaw");
   planning::TorsoPose t;
   t.position = {v[0], v[1], v[2]};
   t.yaw = v[3];
@@ -56,6 +65,8 @@ void addPlanCommand(CLI::App& app) {
   o->config.addTo(*cmd);
   cmd->add_option("--map", o->map, "map JSON: {\"polygons\": [{\"id\", \"vertices\": [[x, y, z], ...]}]} (polygmap map's map.json)")->required();
   cmd->add_option("--from", o->from, "start torso pose \"x y z yaw\" in the map frame (m, m, m, rad)")->required();
+  cmd->add_option("--feet", o->feet,
+                  "start soles \"lx ly lz lyaw rx ry rz ryaw\" (m, rad; default: side by side under the torso)");
   cmd->add_option("--gait", o->gait, "DS (double step) or SS (single step); default: planning.gait")->check(CLI::IsMember({"DS", "SS"}));
   cmd->add_option("--steps", o->steps, "footsteps at most; default: planning.max_steps")->check(CLI::Range(1, 1000));
   cmd->add_option("--out", o->out, "plan JSON: {\"kuavo\": foot-pose targets, \"steps\": per-step list}")->required();
@@ -64,8 +75,15 @@ void addPlanCommand(CLI::App& app) {
     if (!o->gait.empty()) cfg.planning.gait = o->gait;
     const planning::TorsoPose start = parseFrom(o->from);
     const std::vector<Polygon3> polygons = readPolygonsJson(o->map);
+    std::optional<planning::StartFeet> feet;
+    if (!o->feet.empty()) {
+      const std::vector<double> v = parseNumbers(o->feet, 8, "--feet", "lx ly lz lyaw rx ry rz ryaw");
+      feet = planning::StartFeet{{v[0], v[1], v[2]}, {v[4], v[5], v[6]}, v[3], v[7]};
+    }
     const planning::FootstepPlanner planner(cfg.planning, cfg.robot);
-    const planning::Plan plan = planner.plan(polygons, start, {}, o->steps);
+    // As the pipeline plans: a turning staircase's torso path follows the map's treads.
+    const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, cfg.planning);
+    const planning::Plan plan = planner.plan(polygons, start, path, o->steps, nullptr, feet ? &*feet : nullptr);
     writePlanJson(plan, o->out);
     std::printf("polygmap plan: %s gait, %zu polygons, from (%.3f, %.3f, %.3f, yaw %.3f)\n", cfg.planning.gait.c_str(),
                 polygons.size(), start.position.x(), start.position.y(), start.position.z(), start.yaw);

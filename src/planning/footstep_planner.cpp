@@ -362,8 +362,13 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   }
   (void)s_prev;
 
-  // Footholds from the generator take over the stations of their treads.
-  if (footholds && std::abs(footholds->theta_rel) <= P.max_candidate_turn_deg * M_PI / 180.0 + 1e-12) {
+  // Footholds from the generator take over the stations of their treads — on a straight path.
+  // A turning stair's path (path_in, stairTorsoPath) already puts each stance pair where both
+  // soles keep foot_clearance to the tread's outline, heading square to the tread; the
+  // candidate's theta_rel (towards the nearest safe point of a wedge) is not that heading (suite
+  // case 0, seed 100003: a 4 deg spiral's candidate turned the feet -17 deg against the path's
+  // +6, and the toe went under the next nosing).
+  if (footholds && path_in.empty() && std::abs(footholds->theta_rel) <= P.max_candidate_turn_deg * M_PI / 180.0 + 1e-12) {
     for (const auto* cand : {footholds->primary ? &*footholds->primary : nullptr, footholds->secondary ? &*footholds->secondary : nullptr}) {
       if (!cand) continue;
       // A candidate behind the torso and above the lower start sole is the surface just

@@ -93,3 +93,24 @@ TEST(PlanCommand, NoPlanAndBadInput) {
   const CmdResult gait = runCmd("plan --map '" + (tmp / "empty.json") + "' --from '0 0 0.72 0' --gait XX --out '" + (tmp / "p.json") + "'", tmp);
   EXPECT_EQ(gait.code, 2);
 }
+
+TEST(PlanCommand, FollowsATurningStaircaseFromTheGivenFeet) {
+  // A 22 deg spiral (as the pipeline plans: the torso path along the map's treads). The plan
+  // climbs all 6 treads, each footstep on a tread (a straight path leaves the spiral after 2-3),
+  // and starts from the staggered soles given with --feet (the right one 6 cm behind).
+  Tmp tmp;
+  writePolygonsJson(test::spiralPolygons(6, 22.0, 0.15, 0.25, 0.9), tmp / "spiral.json");
+  const CmdResult r = runCmd("plan --map '" + (tmp / "spiral.json") + "' --from '-0.3 0 0.72 0' --feet '-0.3 0.1 0 0 -0.36 -0.1 0 0' --gait DS --out '" +
+                                 (tmp / "plan.json") + "'",
+                             tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(tmp / "plan.json"));
+  ASSERT_TRUE(j["steps"]["ok"].get<bool>());
+  int top = 0;
+  for (const auto& st : j["steps"]["steps"]) top = std::max(top, st["tread_id"].get<int>());
+  EXPECT_EQ(top, 7) << r.out;  // treads are ids 2..7
+  // Bad --feet: a clear error naming the option.
+  const CmdResult bad = runCmd("plan --map '" + (tmp / "spiral.json") + "' --from '-0.3 0 0.72 0' --feet '1 2 3' --out '" + (tmp / "p.json") + "'", tmp);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--feet: expected"), std::string::npos) << bad.err;
+}

@@ -5,6 +5,7 @@
 // over tread k-1), the top tread/landing keeps its back edge; descending treads protrude
 // `nosing` over the next lower one. Floors extend 2.5 m in front and behind.
 
+#include <cmath>
 #include <vector>
 
 #include "polygmap/core/polygon.hpp"
@@ -63,6 +64,33 @@ inline std::vector<Polygon3> stairPolygons(const Stairs& s) {
     }
   }
   (void)x_end;
+  return out;
+}
+
+/// sim/stair_scene's spiral: centre (0, r_mid), first riser at the origin facing +x, tread k the
+/// wedge between angles phi0 + (k-1) a and phi0 + k a (left turn), top at k rise; floor id 1.
+inline std::vector<Polygon3> spiralPolygons(int steps, double a_deg, double rise, double r_in, double width) {
+  const double a = a_deg * M_PI / 180.0, r_out = r_in + width, r_mid = r_in + 0.5 * width;
+  const Eigen::Vector2d c(0.0, r_mid);
+  const double phi0 = -M_PI / 2;
+  std::vector<Polygon3> out{rect(-2.5, 0.0, -2.0, 2.0, 0.0, 1)};
+  for (int k = 1; k <= steps; ++k) {
+    Polygon3 p;
+    const double z = k * rise;
+    const double a0 = phi0 + (k - 1) * a, a1 = phi0 + k * a;
+    const int n = 4;
+    for (int i = 0; i <= n; ++i) {
+      const double t = a0 + (a1 - a0) * i / n;
+      p.vertices.emplace_back(c.x() + r_out * std::cos(t), c.y() + r_out * std::sin(t), z);
+    }
+    p.vertices.emplace_back(c.x() + r_in * std::cos(a1), c.y() + r_in * std::sin(a1), z);
+    p.vertices.emplace_back(c.x() + r_in * std::cos(a0), c.y() + r_in * std::sin(a0), z);
+    p.normal = Eigen::Vector3d::UnitZ();
+    p.offset = z;
+    p.area = 0.5 * a * (r_out * r_out - r_in * r_in);
+    p.id = k + 1;
+    out.push_back(p);
+  }
   return out;
 }
 

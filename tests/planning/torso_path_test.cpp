@@ -17,32 +17,7 @@ using namespace polygmap::planning;
 
 namespace {
 
-/// sim/stair_scene's spiral: centre (0, r_mid), first riser at the origin facing +x, tread k the
-/// wedge between angles phi0 + (k-1) a and phi0 + k a (left turn), top at k rise; floor id 1.
-std::vector<Polygon3> spiralPolygons(int steps, double a_deg, double rise, double r_in, double width) {
-  const double a = a_deg * M_PI / 180.0, r_out = r_in + width, r_mid = r_in + 0.5 * width;
-  const Eigen::Vector2d c(0.0, r_mid);
-  const double phi0 = -M_PI / 2;
-  std::vector<Polygon3> out{test::rect(-2.5, 0.0, -2.0, 2.0, 0.0, 1)};
-  for (int k = 1; k <= steps; ++k) {
-    Polygon3 p;
-    const double z = k * rise;
-    const double a0 = phi0 + (k - 1) * a, a1 = phi0 + k * a;
-    const int n = 4;
-    for (int i = 0; i <= n; ++i) {
-      const double t = a0 + (a1 - a0) * i / n;
-      p.vertices.emplace_back(c.x() + r_out * std::cos(t), c.y() + r_out * std::sin(t), z);
-    }
-    p.vertices.emplace_back(c.x() + r_in * std::cos(a1), c.y() + r_in * std::sin(a1), z);
-    p.vertices.emplace_back(c.x() + r_in * std::cos(a0), c.y() + r_in * std::sin(a0), z);
-    p.normal = Eigen::Vector3d::UnitZ();
-    p.offset = z;
-    p.area = 0.5 * a * (r_out * r_out - r_in * r_in);
-    p.id = k + 1;
-    out.push_back(p);
-  }
-  return out;
-}
+using test::spiralPolygons;
 
 TorsoPose startAt(double x, double y = 0.0, double yaw = 0.0) {
   TorsoPose t;
@@ -237,6 +212,34 @@ TEST(TorsoPath, SteppingOffTheLastTreadOntoAFloorWhoseCentroidIsAsideIsNoTurn) {
   EXPECT_FALSE(stairTorsoPath(polys, on, PlanningParams(), all, &why).empty());
 }
 
+TEST(TorsoPath, PosesMoveOutwardAtMostMaxLateralStepPerTread) {
+  // The 22 deg wedges of r 0.25..1.15 m want their pairs at R* ~ 0.97 m; the robot stands at the
+  // first riser at radius 0.7 m (no walkway left to shift on). Each pose's radius differs from
+  // the previous one's (the start's for the first) by at most max_lateral_step (+ the tangent vs
+  // radius difference of the 5 mm grid), reaching R* after a few treads; without the limit the
+  // first pose jumps the whole way, which no single step from the start reaches.
+  const auto polys = spiralPolygons(8, 22.0, 0.15, 0.25, 0.9);
+  const Eigen::Vector2d centre(0.0, 0.7);
+  const PlanningParams pp;
+  const TorsoPose start = startAt(-0.15);
+  StairPathOptions o;
+  ASSERT_DOUBLE_EQ(o.max_lateral_step, 0.08);
+  const auto path = stairTorsoPath(polys, start, pp, o);
+  ASSERT_EQ(path.size(), 8u);
+  double r_prev = (start.position.head<2>() - centre).norm();
+  for (size_t k = 0; k < path.size(); ++k) {
+    const double r = (path[k].position.head<2>() - centre).norm();
+    EXPECT_LE(std::abs(r - r_prev), o.max_lateral_step + 0.01) << k;
+    r_prev = r;
+  }
+  EXPECT_NEAR((path[5].position.head<2>() - centre).norm(), (path[6].position.head<2>() - centre).norm(), 6e-3);
+  EXPECT_GT((path[5].position.head<2>() - centre).norm(), 0.95);
+  o.max_lateral_step = 0.0;  // unlimited
+  const auto jump = stairTorsoPath(polys, start, pp, o);
+  ASSERT_EQ(jump.size(), 8u);
+  EXPECT_GT((jump[0].position.head<2>() - centre).norm() - (start.position.head<2>() - centre).norm(), 0.2);
+}
+
 TEST(TorsoPath, StraightStairsKeepTheStraightPath) {
   test::Stairs s;
   std::string why;
@@ -273,8 +276,10 @@ TEST(TorsoPath, ThePlannerClimbsTheSpiralAlongItWithEveryFootOnItsTread) {
       // The whole sole on its tread, the inner one too (at the centroids the inner sole had
       // 0.25 m of tread along the heading, less than its 0.26 m: the heel overhung 1-2 cm) —
       // except the heel's deliberate overhang for riser_toe_margin at the toe (<= 1 cm here,
-      // the planner reports it): the toe corners on the tread, the heel ones within it.
-      EXPECT_LE(s.heel_overhang, 0.01) << gait << " step " << s.index;
+      // the planner reports it; up to 1.5 cm here: from the start 0.5 m before the first tread
+      // the poses move out towards R* by at most max_lateral_step per tread, so the first treads'
+      // inner soles have a little less room): the toe corners on the tread, the heel ones within it.
+      EXPECT_LE(s.heel_overhang, 0.015) << gait << " step " << s.index;
       EXPECT_EQ(s.toe_overhang, 0.0) << gait << " step " << s.index;
       const Eigen::Vector2d heading(std::cos(s.footstep.yaw), std::sin(s.footstep.yaw));
       for (const auto& corner : r.corners()) {

@@ -18,7 +18,8 @@
 /// therefore moved from the centroid across its heading (for a wedge: along its radial
 /// bisector) to the nearest point where both soles of the pair keep `foot_clearance` to the
 /// surface's visible outline on every side (stancePairClearance()); when no point within
-/// `max_offset` does, to the point that maximises the smaller of the two clearances. Then each
+/// `max_offset` (and `max_lateral_step` of the previous pose's offset) does, to the point that
+/// maximises the smaller of the two clearances. Then each
 /// heading is turned (within `max_yaw_adjust`) to be square to its tread: the two soles, each
 /// centred on its run of the tread as the planner places them, side by side (a staggered pair,
 /// from the first tread's heading towards the start, over-stretches a leg).
@@ -55,6 +56,13 @@ struct StairPathOptions {
   /// stay at the centroids.
   double foot_clearance = 0.03;
   double max_offset = 0.35;        ///< a pose moves at most this far from the centroid, m
+  /// ... and its offset differs from the previous pose's by at most this, m (the first pose's
+  /// from the start's lateral distance to the first centroid, by this per planning.step_length
+  /// of the start's distance to it: the walkway stations spread it): one DS step moves the stance pair
+  /// sideways by about this much within the planner's step width limits (0.12-0.40 m around the
+  /// 0.2 m stance). Without it a 0.315 m wedge tread's first pose jumped 0.27 m outward (where
+  /// the tread is deep enough for 3 cm), which no step from the floor could reach.
+  double max_lateral_step = 0.08;
   double offset_step = 0.005;      ///< resolution of that move, m
   /// Each pose's heading is turned by at most this from the chain's to the one square to its
   /// tread (the pair's soles, each centred on its run, side by side), rad. 0: chain headings.

@@ -552,3 +552,42 @@ TEST(PolygonMap, VotedOutlineKeepsPartsOutOfView) {
   EXPECT_NEAR(maxY(m->outline), 0.3, 0.006);
   EXPECT_GT(iouXY(m->outline, top), 0.95);
 }
+
+TEST(PolygonMap, AVotedOutlineFallingApartKeepsBothParts) {
+  // One surface seen first as A + bridge + B (a floor before a flight joined to the floor beside
+  // it at a corner), then three times as A alone: the bridge cells, near A's edge, are voted out
+  // and the consensus falls into A and B. The map keeps both — B as a polygon of its own with
+  // the surface's plane — not the larger one only; and B does not split again later.
+  PolygonMap map;
+  ASSERT_EQ(map.params().merge_shape, "vote");
+  const Ring2 whole{{0, 0}, {1, 0}, {1, 0.45}, {1.04, 0.45}, {1.04, 0}, {1.5, 0}, {1.5, 1}, {1.04, 1}, {1.04, 0.55}, {1, 0.55}, {1, 1}, {0, 1}};
+  const Ring2 a = rect(0, 0, 1, 1);
+  auto add = [&](const Ring2& r, double t) {
+    MapFrame f;
+    f.stamp = t;
+    f.polygons = {horizontal(r, 0.0)};
+    return map.addFrame(f);
+  };
+  add(whole, 0.0);
+  ASSERT_EQ(map.size(), 1u);
+  int split = 0;
+  for (int k = 1; k <= 4; ++k) split += add(a, 0.1 * k).split;
+  EXPECT_EQ(split, 1);
+  ASSERT_EQ(map.size(), 2u);
+  std::vector<const MapPolygon*> ps;
+  for (const auto& [id, m] : map.entries()) ps.push_back(&m);
+  const MapPolygon& big = ps[0]->polygon.area > ps[1]->polygon.area ? *ps[0] : *ps[1];
+  const MapPolygon& small = &big == ps[0] ? *ps[1] : *ps[0];
+  EXPECT_NEAR(iouXY(big.outline, a), 1.0, 0.03);
+  // B lost the cells within vote_margin of A (seen near A's edge in the later frames).
+  const Ring2 b = rect(1.0 + map.params().vote_margin, 0, 1.5, 1);
+  EXPECT_GT(iouXY(small.outline, b), 0.9);
+  EXPECT_NEAR(small.polygon.heightAt(1.3, 0.5), 0.0, 1e-9);
+  // B carries the history of the surface up to the split (3 frames), A goes on being observed.
+  EXPECT_EQ(small.observations, 3);
+  EXPECT_EQ(big.observations, 5);
+  EXPECT_TRUE(small.confirmed);
+  // Later frames of A: no further splits, both parts stay.
+  for (int k = 5; k <= 8; ++k) EXPECT_EQ(add(a, 0.1 * k).split, 0);
+  EXPECT_EQ(map.size(), 2u);
+}

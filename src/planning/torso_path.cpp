@@ -312,11 +312,6 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
     const int n_off = static_cast<int>(std::floor(o.max_offset / step + 1e-9));
     // Two passes: the offsets change the central-difference headings they were found for.
     std::vector<double> offset(chain.size(), 0.0);
-    double approach = std::numeric_limits<double>::infinity();  // start to the first tread's outline
-    {
-      const auto& r0 = S[chain[0]].ring;
-      for (size_t k = 0; k < r0.size(); ++k) approach = std::min(approach, pointSegment(start.position.head<2>(), r0[k], r0[(k + 1) % r0.size()]));
-    }
     for (int pass = 0; pass < 2; ++pass) {
       for (size_t i = 0; i < chain.size(); ++i) {
         const Eigen::Vector2d n(-std::sin(yaw[i]), std::cos(yaw[i]));
@@ -324,17 +319,14 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
         const double z0 = z[chain[i]];
         // The previous pose's offset from its centroid (the start's: from this one's), which this
         // pose's stays within max_lateral_step of.
-        // From the start the walkway stations before the first tread spread the shift over the
-        // approach: the budget grows with the start's distance to that tread in step_lengths.
         const double prev = i == 0 ? n.dot(start.position.head<2>() - c0) : offset[i - 1];
-        const double budget = o.max_lateral_step * std::max(1.0, i == 0 ? approach / P.step_length : 1.0);
         double best_t = 0.0, best_c = -std::numeric_limits<double>::infinity();
         bool reached = false;
         for (int j = 0; j <= n_off && !reached; ++j) {
           // Nearest offsets first; at equal distance the side with more room.
           for (double sgn : {1.0, -1.0}) {
             if (j == 0 && sgn < 0) continue;
-            if (o.max_lateral_step > 0.0 && std::abs(sgn * j * step - prev) > budget + 1e-9) continue;
+            if (o.max_lateral_step > 0.0 && std::abs(sgn * j * step - prev) > o.max_lateral_step + 1e-9) continue;
             const Eigen::Vector2d q = c0 + sgn * j * step * n;
             // Stay on this step surface (same height): the torso is above its own tread.
             const int kq = terrain.surfaceAt(q);

@@ -90,7 +90,12 @@ TEST(TorsoPath, FollowsASpiralOnTheWalkingLineWhereBothSolesFit) {
   const PlanningParams pp;
   const FootGeometry f;
   std::string why;
-  const auto path = stairTorsoPath(polys, startAt(-0.8), pp, {}, &why);
+  // Where the clearance is best, without the per-tread limit on the sideways move (tested in
+  // PosesMoveOutwardAtMostMaxLateralStepPerTread): from a start 0.8 m away the limit keeps the
+  // first poses nearer the start's line.
+  StairPathOptions unlimited;
+  unlimited.max_lateral_step = 0.0;
+  const auto path = stairTorsoPath(polys, startAt(-0.8), pp, unlimited, &why);
   ASSERT_EQ(path.size(), 8u) << why;  // one pose per tread (no tail by default)
   const Eigen::Vector2d centre(0.0, 0.7);
   const double a = 22.0 * M_PI / 180.0;
@@ -126,14 +131,14 @@ TEST(TorsoPath, FollowsASpiralOnTheWalkingLineWhereBothSolesFit) {
     EXPECT_NEAR(path[k].position.z(), (k + 1) * 0.15 + pp.torso_height, 1e-9) << k;
   }
   // foot_clearance 0: the poses stay at the centroids.
-  StairPathOptions o0;
+  StairPathOptions o0 = unlimited;
   o0.foot_clearance = 0.0;
   const auto at_centroids = stairTorsoPath(polys, startAt(-0.8), pp, o0);
   ASSERT_EQ(at_centroids.size(), 8u);
   for (int k = 0; k < 8; ++k) EXPECT_NEAR((at_centroids[k].position.head<2>() - centre).norm(), rc, 2e-3) << k;
   // A wide spiral (r 0.25..2.25 m): the centroids already give the clearance; they are kept.
   const auto wide = spiralPolygons(8, 22.0, 0.15, 0.25, 2.0);
-  const auto wpath = stairTorsoPath(wide, startAt(-0.8), pp);
+  const auto wpath = stairTorsoPath(wide, startAt(-0.8), pp, unlimited);
   ASSERT_EQ(wpath.size(), 8u);
   const auto wide_centroids = stairTorsoPath(wide, startAt(-0.8), pp, o0);
   ASSERT_EQ(wide_centroids.size(), 8u);
@@ -142,7 +147,7 @@ TEST(TorsoPath, FollowsASpiralOnTheWalkingLineWhereBothSolesFit) {
   // poses move out to the nearest radius giving 3 cm (within the 5 mm step).
   const auto mid = spiralPolygons(8, 22.0, 0.15, 0.25, 1.1);
   const Eigen::Vector2d mc(0.0, 0.25 + 0.55);
-  const auto mpath = stairTorsoPath(mid, startAt(-0.8), pp);
+  const auto mpath = stairTorsoPath(mid, startAt(-0.8), pp, unlimited);
   ASSERT_EQ(mpath.size(), 8u);
   lo = 0.6, hi = 1.3;
   for (int i = 0; i < 60; ++i) {
@@ -276,10 +281,11 @@ TEST(TorsoPath, ThePlannerClimbsTheSpiralAlongItWithEveryFootOnItsTread) {
       // The whole sole on its tread, the inner one too (at the centroids the inner sole had
       // 0.25 m of tread along the heading, less than its 0.26 m: the heel overhung 1-2 cm) —
       // except the heel's deliberate overhang for riser_toe_margin at the toe (<= 1 cm here,
-      // the planner reports it; up to 1.5 cm here: from the start 0.5 m before the first tread
-      // the poses move out towards R* by at most max_lateral_step per tread, so the first treads'
-      // inner soles have a little less room): the toe corners on the tread, the heel ones within it.
-      EXPECT_LE(s.heel_overhang, 0.015) << gait << " step " << s.index;
+      // the planner reports it; up to its max_heel_overhang here: from the start 0.5 m before
+      // the first tread the poses move out towards R* by at most max_lateral_step per tread, so
+      // the first treads' inner soles have less room): the toe corners on the tread, the heel
+      // ones within it.
+      EXPECT_LE(s.heel_overhang, PlanningParams().max_heel_overhang + 1e-9) << gait << " step " << s.index;
       EXPECT_EQ(s.toe_overhang, 0.0) << gait << " step " << s.index;
       const Eigen::Vector2d heading(std::cos(s.footstep.yaw), std::sin(s.footstep.yaw));
       for (const auto& corner : r.corners()) {

@@ -57,11 +57,13 @@ struct StairPathOptions {
   double foot_clearance = 0.03;
   double max_offset = 0.35;        ///< a pose moves at most this far from the centroid, m
   /// ... and its offset differs from the previous pose's by at most this, m (the first pose's
-  /// from the start's lateral distance to the first centroid, by this per planning.step_length
-  /// of the start's distance to it: the walkway stations spread it): one DS step moves the stance pair
-  /// sideways by about this much within the planner's step width limits (0.12-0.40 m around the
-  /// 0.2 m stance). Without it a 0.315 m wedge tread's first pose jumped 0.27 m outward (where
-  /// the tread is deep enough for 3 cm), which no step from the floor could reach.
+  /// from the start's lateral offset to the first centroid, measured across that pose's
+  /// heading): one DS step moves the stance pair sideways by about this much within the
+  /// planner's step width limits (0.12-0.40 m around the 0.2 m stance). Without it a 0.315 m
+  /// wedge tread's first pose jumped 0.27 m outward (where the tread is deep enough for 3 cm),
+  /// which no step from the floor could reach. 0: no limit. (A start farther away could move
+  /// further on the approach; a budget growing with that distance broke the `spiral` SS climb
+  /// — replanning from nearer then changed the first poses — so the limit is the same.)
   double max_lateral_step = 0.08;
   double offset_step = 0.005;      ///< resolution of that move, m
   /// Each pose's heading is turned by at most this from the chain's to the one square to its

@@ -37,10 +37,6 @@ struct Path {
   }
 };
 
-/// Surfaces larger than this are walkways (floors, landings), never treads, m^2 (a 2 m wide
-/// flight's 0.36 m tread is 0.72 m^2; the torso path's max_tread_area is the same bound).
-constexpr double kMaxTreadArea = 1.0;
-
 /// The widest gap between surfaces along the path a stride spans (wider: the map ends), m.
 /// Narrower than the sole (0.26 m), so nothing in such a gap can carry a foot.
 constexpr double kMaxGap = 0.15;
@@ -328,11 +324,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       if (lineRun(terrain.surfaces()[r.surface].ring, tm.position.head<2>(), Eigen::Vector2d(std::cos(tm.yaw), std::sin(tm.yaw)), 0.0, a0, b0)) {
         len0 = b0 - a0;
       }
-      // A floor or landing (larger than any tread) is a walkway however short its mapped part
-      // ahead: the camera never sees the floor under and behind the robot (a 0.45 m strip of
-      // floor before the first riser, taken for a tread, left the feet 0.48 m from tread 1).
-      const bool walkway = std::abs(signedArea(terrain.surfaces()[r.surface].ring)) > kMaxTreadArea;
-      if (!last && !walkway && len0 < foot.length + P.step_length) {
+      if (!last && len0 < foot.length + P.step_length) {
         s_prev = 0.0;
         continue;
       }

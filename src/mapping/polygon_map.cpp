@@ -142,39 +142,14 @@ int PolygonMap::create(const Obs& o, Timestamp stamp) {
   m.confirmed = params_.confirm_observations <= 1;
   Ring2 outline;
   bool overflow = false;
-  std::vector<SplitPart> parts;
-  if (params_.merge_shape == "vote") outline = vote(m, o, overflow, parts);
+  if (params_.merge_shape == "vote") outline = vote(m, o, overflow);
   if (overflow) m.votes = {};  // raster too large: this polygon keeps the union
   if (outline.size() < 3) outline = params_.merge_shape == "convex_hull" ? convexHull(o.ring) : o.ring;
   setOutline(m, std::move(outline));
   auto& ref = polys_.emplace(m.id, std::move(m)).first->second;
   indexInsert(ref);
   if (!ref.confirmed) tentative_.emplace_back(ref.id, stamp);
-  spawnParts(ref, parts);
   return ref.id;
-}
-
-void PolygonMap::spawnParts(const MapPolygon& parent, std::vector<SplitPart>& parts) {
-  for (SplitPart& part : parts) {
-    MapPolygon q;
-    q.id = next_id_++;
-    q.polygon = parent.polygon;
-    q.polygon.id = q.id;
-    q.observations = parent.observations;
-    q.first_seen = parent.first_seen;
-    q.last_seen = parent.last_seen;
-    q.last_frame = parent.last_frame;
-    q.confirmed = parent.confirmed;
-    q.votes = std::move(part.votes);
-    setOutline(q, std::move(part.ring));
-    // The accumulated observed area, shared by area.
-    q.weight = parent.polygon.area > 0.0 ? parent.weight * q.polygon.area / (parent.polygon.area + q.polygon.area) : parent.weight;
-    auto& ref = polys_.emplace(q.id, std::move(q)).first->second;
-    indexInsert(ref);
-    if (!ref.confirmed) tentative_.emplace_back(ref.id, ref.first_seen);
-    ++splits_this_frame_;
-  }
-  parts.clear();
 }
 
 void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp stamp) {
@@ -185,14 +160,13 @@ void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp sta
   std::vector<const Ring2*> rings{&o.ring};
   for (int id : targets) rings.push_back(&polys_.at(id).outline);
   Ring2 outline;
-  std::vector<SplitPart> parts;
   // Voted outline: every target must carry votes (a polygon that fell back to the union keeps it).
   bool voted = params_.merge_shape == "vote";
   for (int id : targets) voted = voted && !polys_.at(id).votes.empty();
   if (voted) {
     for (size_t k = 1; k < targets.size(); ++k) addVotes(t.votes, polys_.at(targets[k]).votes);
     bool overflow = false;
-    outline = vote(t, o, overflow, parts);
+    outline = vote(t, o, overflow);
     if (overflow) voted = false;  // raster too large: the union from now on
     else if (outline.size() < 3) outline = unionXY(rings, params_.simplify_distance);  // no consensus yet
   }
@@ -246,7 +220,6 @@ void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp sta
   if (!voted) t.votes = {};
   setOutline(t, std::move(outline));
   indexInsert(t);
-  spawnParts(t, parts);
 }
 
 void PolygonMap::erase(int id) {
@@ -373,8 +346,6 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   }
 
   frame_view_ = nullptr;
-  s.split = splits_this_frame_;
-  splits_this_frame_ = 0;
   // 5. Pruning: see-through contradictions, unconfirmed timeout, far behind the robot.
   if (frame.view && frame.view->depth && !frame.view->depth->empty()) seeThrough(*frame.view, s);
   while (!tentative_.empty() && tentative_.front().second + params_.confirm_timeout < frame.stamp) {
@@ -394,7 +365,6 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   for (size_t k = 0; k < s.rejected_by.size(); ++k) totals_.rejected_by[k] += s.rejected_by[k];
   totals_.merged += s.merged;
   totals_.created += s.created;
-  totals_.split += s.split;
   totals_.drift_pairs += s.drift_pairs;
   totals_.drift = s.drift;  // the latest frame's
   totals_.removed_unconfirmed += s.removed_unconfirmed;

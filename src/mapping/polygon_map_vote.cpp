@@ -22,7 +22,6 @@
 // the edge the ray runs on to the riser or the tread below, farther than the plane point by
 // e / cos(depression) for a cell e beyond the edge.
 #include <algorithm>
-#include <climits>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -86,9 +85,8 @@ void PolygonMap::addVotes(VoteRaster& dst, const VoteRaster& src) {
   }
 }
 
-Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow, std::vector<SplitPart>& parts) {
+Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   overflow = false;
-  parts.clear();
   const double res = params_.vote_res, margin = params_.vote_margin;
   const int bx0 = static_cast<int>(std::floor((o.lo.x() - margin) / res));
   const int by0 = static_cast<int>(std::floor((o.lo.y() - margin) / res));
@@ -234,50 +232,14 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow, std::vector<
     }
   }
   if (best < 0) return {};
-  // A region's outline: traced through its boundary cells' centres, simplified, grown by half a
-  // cell to the cells' outer edges.
-  auto outlineOf = [&](const std::vector<cv::Point>& contour) -> Ring2 {
-    std::vector<cv::Point> simple;
-    cv::approxPolyDP(contour, simple, std::max(0.75, params_.simplify_distance / res), true);
-    if (simple.size() < 3) return {};
-    Ring2 ring;
-    ring.reserve(simple.size());
-    for (const auto& q : simple) ring.emplace_back((R.x0 + q.x + 0.5) * res, (R.y0 + q.y + 0.5) * res);
-    if (signedArea(ring) < 0.0) std::reverse(ring.begin(), ring.end());
-    return offsetXY(ring, 0.5 * res);
-  };
-  // The other regions large enough to be surfaces: each takes its cells' votes along.
-  cv::Mat1b region;
-  for (size_t k = 0; k < contours.size(); ++k) {
-    if (static_cast<int>(k) == best || cv::contourArea(contours[k]) * res * res < params_.min_area) continue;
-    SplitPart part;
-    part.ring = outlineOf(contours[k]);
-    if (part.ring.size() < 3) continue;
-    const cv::Rect box = cv::boundingRect(contours[k]);
-    region.create(box.height, box.width);
-    region.setTo(0);
-    cv::drawContours(region, contours, static_cast<int>(k), cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), INT_MAX,
-                     -box.tl());
-    VoteRaster& v = part.votes;
-    v.x0 = R.x0 + box.x;
-    v.y0 = R.y0 + box.y;
-    v.width = box.width;
-    v.height = box.height;
-    v.inside.assign(static_cast<size_t>(box.width) * box.height, 0);
-    v.seen.assign(v.inside.size(), 0);
-    for (int j = 0; j < box.height; ++j) {
-      const uchar* in = region[j];
-      for (int i = 0; i < box.width; ++i) {
-        if (!in[i]) continue;
-        const size_t src = static_cast<size_t>(j + box.y) * R.width + (i + box.x), dst = static_cast<size_t>(j) * box.width + i;
-        v.inside[dst] = R.inside[src];
-        v.seen[dst] = R.seen[src];
-        R.inside[src] = R.seen[src] = 0;
-      }
-    }
-    parts.push_back(std::move(part));
-  }
-  return outlineOf(contours[best]);
+  std::vector<cv::Point> simple;
+  cv::approxPolyDP(contours[best], simple, std::max(0.75, params_.simplify_distance / res), true);
+  if (simple.size() < 3) return {};
+  Ring2 ring;
+  ring.reserve(simple.size());
+  for (const auto& q : simple) ring.emplace_back((R.x0 + q.x + 0.5) * res, (R.y0 + q.y + 0.5) * res);
+  if (signedArea(ring) < 0.0) std::reverse(ring.begin(), ring.end());
+  return offsetXY(ring, 0.5 * res);
 }
 
 }  // namespace polygmap::mapping

@@ -77,7 +77,6 @@ struct MapUpdateStats {
   int input = 0, accepted = 0, rejected = 0;
   std::array<int, 7> rejected_by{};  ///< indexed by PolygonDefect (None slot = too small)
   int merged = 0, created = 0;
-  int split = 0;                     ///< map polygons created by a voted outline falling apart
   int drift_pairs = 0;
   double drift = 0.0;                ///< height drift removed from the frame, m (frame z - map z)
   int removed_unconfirmed = 0, removed_seen_through = 0, removed_far = 0;
@@ -118,20 +117,9 @@ class PolygonMap {
   void mergeInto(const Obs& o, std::vector<int> targets, Timestamp stamp);
   int create(const Obs& o, Timestamp stamp);
   void setOutline(MapPolygon& m, Ring2 outline);
-  // A connected region of a voted outline other than the largest, with its cells' votes.
-  struct SplitPart {
-    Ring2 ring;
-    VoteRaster votes;
-  };
   // merge_shape "vote": grow m's raster to the frame polygon's box, vote, contour. Empty ring:
   // no cell passes, or (`overflow`, votes untouched) the raster would exceed vote_max_cells.
-  // The outline is the largest region; every other region of at least min_area goes to `parts`
-  // with its votes (moved out of m's raster): a floor whose consensus falls apart in two (the
-  // floor before a flight and the floor around and beyond it, joined only at the flight's
-  // corners) keeps both, not the larger only.
-  Ring2 vote(MapPolygon& m, const Obs& o, bool& overflow, std::vector<SplitPart>& parts);
-  // Each part becomes a map polygon of its own, with `parent`'s plane and history.
-  void spawnParts(const MapPolygon& parent, std::vector<SplitPart>& parts);
+  Ring2 vote(MapPolygon& m, const Obs& o, bool& overflow);
   static void addVotes(VoteRaster& dst, const VoteRaster& src);
   void erase(int id);
   void seeThrough(const DepthView& v, MapUpdateStats& s);
@@ -144,7 +132,6 @@ class PolygonMap {
   std::unordered_map<int, int> redirect_;            // merged-away id -> surviving id (this frame)
   MapUpdateStats totals_;
   int next_id_ = 1;
-  int splits_this_frame_ = 0;
   uint64_t frame_ = 0;
   mutable uint64_t query_mark_ = 0;
   int sweep_cursor_ = 0;

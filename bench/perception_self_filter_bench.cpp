@@ -9,28 +9,17 @@
 #include <benchmark/benchmark.h>
 
 #include "polygmap/perception/self_filter.hpp"
+#include "sim/sim_params.hpp"
 
 using namespace polygmap;
 using namespace polygmap::perception;
 
 namespace {
 
-CameraIntrinsics camera() {
-  CameraIntrinsics K;
-  K.width = 640;
-  K.height = 480;
-  K.fx = K.fy = 460.0;
-  K.cx = 319.5;
-  K.cy = 239.5;
-  return K;
-}
-
-Pose mount() {
-  Eigen::Matrix3d R0;  // optical x, y, z in base_link with no pitch
-  R0 << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(50.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  return Pose(Eigen::Matrix3d(Ry * R0), Eigen::Vector3d(0.10, 0.0, 0.42));
-}
+// The simulator's default depth camera and its mount (header-only parameters, as the config
+// loader uses them).
+CameraIntrinsics camera() { return sim::DepthCameraParams().intrinsics; }
+Pose mount() { return sim::cameraMountInBase(sim::DepthCameraParams()); }
 
 // Depth of the floor plane z_base = -0.77 along each pixel's optical axis (0 where not seen).
 cv::Mat1f floorFrame(const CameraIntrinsics& K, const Pose& T_base_cam) {

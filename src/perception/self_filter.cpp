@@ -1,7 +1,6 @@
 #include "polygmap/perception/self_filter.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "polygmap/core/error.hpp"

@@ -36,7 +36,6 @@ struct BodyBox {
 struct BodyShape {
   std::vector<BodyCapsule> capsules;
   std::vector<BodyBox> boxes;
-  bool empty() const { return capsules.empty() && boxes.empty(); }
 };
 
 /// The legs of the humanoid in the camera frame, inflated by `margin` (m): per leg a thigh capsule

@@ -211,6 +211,8 @@ perception:
     seed: 7
   # largest angle between a kept polygon's normal and world up, deg [0, 90]
   max_tilt_deg: 25
+  # a vertex whose depth is in front of its plane by at most this is snapped orthogonally onto it (riser at a back edge), m [0, 0.5]
+  vertex_snap: 0.05
   # filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth) [0.1, 1]
   processing_scale: 0.5
 

@@ -171,6 +171,36 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   return nullptr;
 }
 
+Eigen::Vector3d PlaneExtractor::vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t,
+                                              const PlaneFit& fit) const {
+  // The contour runs along the edge pixels, which at a concave crease (a tread's back edge, where
+  // the next riser rises) lie on the riser: a riser point h above the tread, seen from above and
+  // in front, has its ray meet the tread's plane h cot(elevation) beyond the edge (1-3 cm on far
+  // treads). Its measured point projected orthogonally onto the plane is the edge itself. Only
+  // points in front of the plane (nearer along the ray) within vertex_snap are moved: behind the
+  // plane (over a nose, down to lower ground) the measured point can be anywhere.
+  const Eigen::Vector3d on_ray = t * ray;
+  if (!(params_.vertex_snap > 0.0)) return on_ray;
+  // The measured depth: the median of the valid full-resolution pixels around the vertex (the
+  // raw depth: the filtered one is blurred across the edge at the processing scale).
+  const int u = static_cast<int>(std::lround(p.x)), v = static_cast<int>(std::lround(p.y));
+  float zs[9];
+  int nz = 0;
+  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
+  for (int y = std::max(0, v - 1); y <= std::min(K_.height - 1, v + 1); ++y)
+    for (int x = std::max(0, u - 1); x <= std::min(K_.width - 1, u + 1); ++x) {
+      const float z = (*last_depth_)(y, x);
+      if (z >= zlo && z <= zhi) zs[nz++] = z;
+    }
+  if (nz < 5) return on_ray;
+  std::nth_element(zs, zs + nz / 2, zs + nz);
+  const double z = zs[nz / 2];
+  const Eigen::Vector3d m = (z / ray.z()) * ray;  // the measured point on this ray (ray.z() = 1 for a pinhole ray)
+  const double r = fit.normal.dot(m) - fit.d;     // signed distance, + towards the camera
+  if (!(z < on_ray.z()) || !(std::abs(r) <= params_.vertex_snap)) return on_ray;
+  return m - r * fit.normal;
+}
+
 const cv::Mat3f& PlaneExtractor::normals() const {
   if (normals_stale_ && !filtered_.empty()) {
     cv::Mat1b nv;
@@ -307,7 +337,8 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     if (n_poly == out.polygons.size()) out.polygons.emplace_back();
     Polygon3& P = out.polygons[n_poly];
     P.vertices.clear();
-    for (const auto& px : rep.polygon_px) {
+    for (size_t k = 0; k < rep.polygon_px.size(); ++k) {
+      const cv::Point2f& px = rep.polygon_px[k];
       const Eigen::Vector3d ray = K_.ray(px.x, px.y);
       const double nr = fit.normal.dot(ray);
       const double t = std::abs(nr) > 1e-9 ? fit.d / nr : -1.0;
@@ -316,7 +347,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
         world_ms += msSince(tw);
         return;
       }
-      P.vertices.push_back(R * (t * ray) + cam);
+      P.vertices.push_back(R * vertexOnPlane(px, ray, t, fit) + cam);
     }
     if (signedAreaXY(P.vertices) < 0.0) std::reverse(P.vertices.begin(), P.vertices.end());
     Eigen::Vector3d newell = Eigen::Vector3d::Zero();

@@ -151,5 +151,49 @@ TEST(StairsAccuracy, FourStepsAheadFullScale) {
   runScene(BoxStairs{}, testing::lookingDown({0.0, 0.0, 1.2}, 50.0), 1.0, 1, testing::NoiseModel{});
 }
 
+// A tread's back edge is where the next riser rises. The contour runs on the edge pixels there,
+// which lie on the riser; their rays meet the tread's plane beyond the edge (the farther the
+// tread, the shallower the ray, the farther beyond). With vertex_snap the vertices are the riser
+// points dropped onto the plane: the back edge within 1 cm of the true one and never beyond it by
+// more than 5 mm (the planner keeps the toe riser_toe_margin from that edge), where the ray
+// alone puts a back edge more than 1 cm beyond it.
+TEST(StairsAccuracy, ATreadEndsAtTheNextRiserNotBeyondIt) {
+  const BoxStairs s;
+  const CameraIntrinsics K;
+  const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
+  const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
+  double worst_overshoot[2] = {-1.0, -1.0};
+  int backs[2] = {0, 0};
+  for (int snap = 0; snap < 2; ++snap) {
+    PerceptionParams p;
+    p.vertex_snap = snap ? 0.05 : 0.0;
+    PlaneExtractor ex(p, K);
+    const PerceptionResult r = ex.extract(frame, T);
+    ASSERT_TRUE(r.reason.empty()) << r.reason;
+    for (const Polygon3& P : r.polygons) {
+      const double h = P.heightAt(0.0, 0.0);
+      const int k = static_cast<int>(std::lround(h / s.rise));
+      if (k < 1 || k >= s.steps || std::abs(h - s.height(k)) > 0.005) continue;  // treads with a riser behind
+      double x1, x2, y1, y2;
+      s.treadExtent(k, x1, x2, y1, y2);
+      // The back edge: the vertices nearer the back than the front.
+      for (const auto& v : P.vertices) {
+        if (v.x() < 0.5 * (x1 + x2)) continue;
+        ++backs[snap];
+        worst_overshoot[snap] = std::max(worst_overshoot[snap], v.x() - x2);
+        if (snap) {
+          EXPECT_LE(v.x() - x2, 0.005) << "tread " << k << " back vertex (" << v.x() << ", " << v.y() << ")";
+          EXPECT_GE(v.x() - x2, -0.01) << "tread " << k << " back vertex (" << v.x() << ", " << v.y() << ")";
+        }
+      }
+    }
+  }
+  std::printf("back edge beyond the riser, worst: ray %.1f mm, snapped %.1f mm\n", 1e3 * worst_overshoot[0],
+              1e3 * worst_overshoot[1]);
+  EXPECT_GE(backs[0], 4);
+  EXPECT_GE(backs[1], 4);
+  EXPECT_GT(worst_overshoot[0], 0.01) << "the effect the snap removes";
+}
+
 }  // namespace
 }  // namespace polygmap::perception

@@ -268,11 +268,11 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
 
 // Two frames per scenario: the robot at its start and 0.4 m closer to the stairs (processing
 // scale 0.5, the default). Known gaps: the top tread cut by the image border (36-63% visible) is
-// missed; the far treads' boundaries are 2-3 cm off (the edge band of the closed Canny image at
-// half resolution; on dark treads, whose dropouts the fill replaces, up to 5 cm).
+// missed; on stairs_10 a far tread's front corner is 2.3 cm off (the edge band of the closed Canny
+// image at half resolution); on dark treads, whose dropouts the fill replaces, up to 5 cm.
 TEST(PerceptionSimAccuracy, Stairs4) { runScenario("stairs_4", {0.0, 0.4}, "recall"); }
 TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, "recall boundary"); }
-TEST(PerceptionSimAccuracy, Nosing) { runScenario("nosing", {0.0, 0.4}, "boundary"); }
+TEST(PerceptionSimAccuracy, Nosing) { runScenario("nosing", {0.0, 0.4}, ""); }
 TEST(PerceptionSimAccuracy, DarkTreads) { runScenario("dark_treads", {0.0, 0.4}, "recall boundary"); }
 
 }  // namespace

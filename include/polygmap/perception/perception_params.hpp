@@ -99,6 +99,10 @@ struct PerceptionParams {
   ContourParams contours;
   RansacParams ransac;
   double max_tilt_deg = 25.0;  ///< keep polygons whose normal is within this angle of world up, deg
+  /// A polygon vertex whose (filtered) depth lies in front of the fitted plane by at most this
+  /// (the riser rising from a tread's back edge) is its measured point projected onto the plane,
+  /// not the ray-plane intersection (which lands beyond the edge); 0: always the ray, m.
+  double vertex_snap = 0.05;
   /// Filter, normals and contours run at this fraction of the input resolution (1 = full). The
   /// diffusion's iterations are scaled by scale^2 (same diffusion time in input pixels), kernel
   /// sizes and areas by scale and scale^2; RANSAC always uses the full-resolution depth.
@@ -179,6 +183,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
     r.add("seed", &p.ransac.seed, 0, 2147483647, "random seed of the hypotheses");
   }
   s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 90.0, "largest angle between a kept polygon's normal and world up, deg");
+  s.add("vertex_snap", &p.vertex_snap, 0.0, 0.5,
+        "a vertex whose depth is in front of its plane by at most this is snapped orthogonally onto it (riser at a back edge), m");
   s.add("processing_scale", &p.processing_scale, 0.1, 1.0,
         "filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth)");
 }

@@ -104,6 +104,9 @@ class PlaneExtractor {
   std::vector<ImageRegion> regions_;
   std::vector<std::vector<Eigen::Vector3f>> points_;
   std::vector<int> region_px_;
+  // A polygon vertex (processing pixel p, input-resolution ray, ray-plane parameter t) on the
+  // region's plane, camera frame: the ray-plane point, or the measured point snapped onto the plane.
+  Eigen::Vector3d vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t, const PlaneFit& fit) const;
   // Region splitting (a region whose edges did not close around one plane).
   const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
   // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi.

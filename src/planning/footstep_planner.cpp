@@ -643,12 +643,33 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     return why + " at step " + std::to_string(plan.steps.size() + 1) + " (" + toString(side) + " foot)";
   };
 
+  // Both soles already where a station puts them (within 1.5 cm and 2 deg): the station is done.
+  // A plan ending on a walkway's last station, replanned from there, gets that station again when
+  // the sole is slid back onto the surface's edge (suite case 20, seed 100023: the DS robot
+  // replanned after every stance and stepped in place on the landing for 80 steps).
+  auto alreadyThere = [&](const Station& st) {
+    for (Side side : {Side::Left, Side::Right}) {
+      FootState tgt;
+      PlannedStep tmp;
+      if (!place(st, side, 0.0, tgt, tmp).empty()) return false;
+      const FootState& now = feet[static_cast<int>(side)];
+      if ((tgt.pos.head<2>() - now.pos.head<2>()).norm() > 0.015 || std::abs(tgt.pos.z() - now.pos.z()) > P.level_tolerance ||
+          std::abs(wrapAngle(tgt.yaw - now.yaw)) > 2.0 * M_PI / 180.0) {
+        return false;
+      }
+    }
+    return true;
+  };
   TorsoPose station_prev = start;
   Side last_side = Side::Left;
   bool first = true;
   for (size_t j = 0; j < stations.size() && static_cast<int>(plan.steps.size()) < max_steps; ++j) {
     const Station& st = stations[j];
     const TorsoPose tp = path.at(st.s);
+    if (first && j + 1 < stations.size() && alreadyThere(st)) {
+      station_prev = tp;
+      continue;
+    }
     if (P.gait == "DS") {
       const Side lead = first && trailing ? *trailing : swingLeg(station_prev, tp);
       std::string why = stepOrFail(st, lead);

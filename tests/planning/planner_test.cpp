@@ -562,3 +562,33 @@ TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
     expectContinuousAndBounded(p);
   }
 }
+
+TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {
+  // Suite case 20 (seed 100023, DS): the robot stood at the landing's last station (toe
+  // approach_margin short of its far edge, x 2.38) and every replan began with a station where
+  // the soles already were, so it stepped in place for 80 steps. From there the first step now
+  // goes down, and no step lands where its foot already stands.
+  using test::rect;
+  const std::vector<Polygon3> polys = {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6),
+                                       rect(2.43, 2.73, -0.75, 0.75, 0.491, 9), rect(2.79, 3.08, -0.75, 0.75, 0.369, 10),
+                                       rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+  for (const char* gait : {"DS", "SS"}) {
+    PlanningParams pp;
+    pp.gait = gait;
+    const FootGeometry foot;
+    const double x = 2.38 - pp.approach_margin - foot.ankle_to_toe;  // the landing's last station
+    TorsoPose start = startAt(x);
+    start.position.z() = 0.612 + pp.torso_height;
+    StartFeet feet;
+    feet.left = {x, pp.y_b, 0.612};
+    feet.right = {x, -pp.y_b, 0.612};
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 8, nullptr, &feet);
+    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
+    ASSERT_FALSE(p.steps.empty());
+    EXPECT_EQ(p.steps.front().footstep.tread_id, 9) << gait;
+    EXPECT_TRUE(p.steps.front().descending) << gait;
+    for (const auto& st : p.steps) {
+      EXPECT_GT((st.footstep.position - st.start).head<2>().norm(), 0.015) << gait << " step " << st.index;
+    }
+  }
+}

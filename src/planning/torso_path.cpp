@@ -261,12 +261,41 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
 
   // Poses at the centroids, heading along the chain (central differences).
   std::vector<Eigen::Vector2d> pts{start.position.head<2>()};
-  for (int k : chain) pts.push_back(c[k]);
-  auto headings = [&pts] {
+  // Each pose starts at its surface's centroid; the last surface's, when it is much larger than
+  // the tread before it (a spiral's top tread reaching round the turn, a landing), can lie far
+  // off the flight's line (suite case 24, seed 100027: 0.5 m round the turn, the pose heading
+  // back across it): there the pose continues the flight by one more tread spacing, if that is
+  // on it.
+  std::vector<Eigen::Vector2d> anchor(chain.size());
+  for (size_t i = 0; i < chain.size(); ++i) {
+    anchor[i] = c[chain[i]];
+    if (i >= 1 && i + 1 == chain.size() &&
+        std::abs(signedArea(S[chain[i]].ring)) > 1.5 * std::abs(signedArea(S[chain[i - 1]].ring))) {
+      const Eigen::Vector2d from = pts.back(), before = pts[pts.size() - 2];
+      const Eigen::Vector2d e = from + (from - before);
+      if (terrain.surfaceAt(e) == chain[i]) anchor[i] = e;
+    }
+    pts.push_back(anchor[i]);
+  }
+  // Only treads count (a floor's or a large landing's centroid can be anywhere).
+  auto isTread = [&](int k) { return std::abs(signedArea(S[k].ring)) <= o.max_tread_area; };
+  const bool start_on_tread = (c[start_surface] - start.position.head<2>()).norm() < o.start_tread_radius && isTread(start_surface);
+  // Standing on a tread (square to it), the first pose's heading within max_heading_change of the
+  // robot's. Its central difference runs from the torso to the second surface's centroid, which
+  // for a spiral's top tread (twice as deep as the others, reaching round the turn) pointed 50
+  // deg off the next tread's own heading (suite case 24, seed 100027: 80 deg for a tread square
+  // at about 26 deg), beyond what squaring the pose to its tread (max_yaw_adjust) recovers.
+  // (Not between later poses: from a start on the floor 0.8 m away the first two chords of a
+  // regular 22 deg spiral already differ by more.)
+  auto headings = [&] {
     std::vector<double> yaw;
     for (size_t i = 1; i < pts.size(); ++i) {
       const Eigen::Vector2d d = i + 1 < pts.size() ? pts[i + 1] - pts[i - 1] : pts[i] - pts[i - 1];
-      yaw.push_back(std::atan2(d.y(), d.x()));
+      double y = std::atan2(d.y(), d.x());
+      if (o.max_heading_change > 0.0 && i == 1 && start_on_tread) {
+        y = start.yaw + std::clamp(std::remainder(y - start.yaw, 2 * M_PI), -o.max_heading_change, o.max_heading_change);
+      }
+      yaw.push_back(y);
     }
     return yaw;
   };
@@ -275,15 +304,13 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // Standing on a tread (its centroid near the torso; a floor's can be anywhere), the heading
   // from it to the next tread counts too: on a spiral with one tread mapped ahead, the turn is
   // between the tread under the robot and that one.
-  // Only treads count (a floor's or a large landing's centroid can be anywhere).
-  auto isTread = [&](int k) { return std::abs(signedArea(S[k].ring)) <= o.max_tread_area; };
   std::vector<double> tread_yaw;
   for (size_t i = 0; i < chain.size(); ++i)
     if (isTread(chain[i])) tread_yaw.push_back(yaw[i]);
   double turn_on_stairs = 0.0;
   if (!tread_yaw.empty()) {
     turn_on_stairs = std::abs(std::remainder(tread_yaw.back() - tread_yaw.front(), 2 * M_PI));
-    if ((c[start_surface] - start.position.head<2>()).norm() < o.start_tread_radius && isTread(start_surface)) {
+    if (start_on_tread) {
       if (isTread(chain[0])) {
         const Eigen::Vector2d d0 = c[chain[0]] - c[start_surface];
         const double y0 = std::atan2(d0.y(), d0.x());
@@ -305,7 +332,7 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
     std::vector<const std::vector<Eigen::Vector2d>*> ring(chain.size());
     for (size_t i = 0; i < chain.size(); ++i) {
       ring[i] = &S[chain[i]].ring;
-      const int kt = top_terrain.surfaceAt(c[chain[i]]);
+      const int kt = top_terrain.surfaceAt(anchor[i]);
       if (kt >= 0 && top_terrain.surfaces()[kt].id == S[chain[i]].id) ring[i] = &top_terrain.surfaces()[kt].ring;
     }
     const double step = std::max(1e-3, o.offset_step);
@@ -315,7 +342,7 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
     for (int pass = 0; pass < 2; ++pass) {
       for (size_t i = 0; i < chain.size(); ++i) {
         const Eigen::Vector2d n(-std::sin(yaw[i]), std::cos(yaw[i]));
-        const Eigen::Vector2d c0 = c[chain[i]];
+        const Eigen::Vector2d c0 = anchor[i];
         const double z0 = z[chain[i]];
         // The previous pose's offset from its centroid (the start's: from this one's), which this
         // pose's stays within max_lateral_step of.

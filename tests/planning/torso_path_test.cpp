@@ -297,3 +297,71 @@ TEST(TorsoPath, ThePlannerClimbsTheSpiralAlongItWithEveryFootOnItsTread) {
     EXPECT_EQ(last_id, 9) << gait;
   }
 }
+
+namespace {
+Polygon3 mapPolygon(int id, double z, const std::vector<Eigen::Vector2d>& xy) {
+  Polygon3 p;
+  for (const auto& q : xy) p.vertices.emplace_back(q.x(), q.y(), z);
+  p.normal = Eigen::Vector3d::UnitZ();
+  p.offset = z;
+  p.id = id;
+  return p;
+}
+}  // namespace
+
+TEST(TorsoPath, OnTheLastTreadButOneTheTopTreadRoundTheTurnDoesNotTurnTheFeetAway) {
+  // Suite case 24 (seed 100027, DS, 10.8 deg spiral, 0.9 m wide): the map a run built (ids as
+  // in its map.json; the floor as a rectangle), the robot standing square (yaw 0.269) on tread 4
+  // with the two treads above mapped. The top tread's outline (merged with the central column's
+  // top, 0.52 m^2) reaches 0.5 m round the turn: the first pose's central difference towards its
+  // centroid pointed 80 deg (for a tread square at about 26), the left foot went 0.45 m wide
+  // ("step too wide"), and the pose on the top tread headed back across it. Now the plan climbs
+  // both treads with every sole's centre on its tread and each pair turned by less than 25 deg.
+  using V = Eigen::Vector2d;
+  const std::vector<Polygon3> polys = {
+      test::rect(-0.44, 4.07, -1.82, 3.09, 0.002, 1),
+      mapPolygon(2, 0.468, {V(1.179, -0.048), V(1.189, -0.028), V(1.342, 0.094), V(1.289, 0.168), V(1.059, 0.418),
+                            V(0.770, 0.707), V(0.760, 0.754), V(0.990, 1.043), V(0.990, 1.063), V(1.061, 1.134),
+                            V(1.057, 1.141), V(0.953, 1.099), V(0.854, 1.040), V(0.834, 1.040), V(0.764, 1.000),
+                            V(0.744, 1.000), V(0.674, 0.960), V(0.654, 0.960), V(0.334, 0.810), V(0.314, 0.810),
+                            V(-0.351, 0.508), V(-0.349, 0.500), V(-0.177, 0.480), V(-0.167, 0.470), V(-0.087, 0.470),
+                            V(-0.077, 0.460), V(0.086, 0.460), V(0.437, 0.550), V(0.537, 0.600), V(0.604, 0.619),
+                            V(0.651, 0.572), V(1.084, -0.112)}),
+      mapPolygon(3, 0.118, {V(0.370, -0.399), V(0.370, -0.334), V(0.310, -0.074), V(0.310, -0.023), V(0.300, -0.013),
+                            V(0.280, 0.137), V(0.270, 0.147), V(0.209, 0.472), V(0.184, 0.460), V(0.013, 0.450),
+                            V(0.000, 0.437), V(0.000, -0.427), V(0.013, -0.440)}),
+      mapPolygon(4, 0.234, {V(0.507, -0.370), V(0.537, -0.350), V(0.567, -0.350), V(0.597, -0.330), V(0.626, -0.330),
+                            V(0.686, -0.300), V(0.717, -0.300), V(0.741, -0.276), V(0.500, 0.316), V(0.490, 0.367),
+                            V(0.460, 0.417), V(0.450, 0.467), V(0.418, 0.520), V(0.344, 0.510), V(0.220, 0.469),
+                            V(0.220, 0.414), V(0.270, 0.204), V(0.270, 0.154), V(0.320, -0.056), V(0.320, -0.107),
+                            V(0.330, -0.117), V(0.381, -0.401)}),
+      mapPolygon(5, 0.352, {V(1.036, -0.130), V(1.059, -0.130), V(1.070, -0.084), V(0.829, 0.278), V(0.789, 0.357),
+                            V(0.639, 0.588), V(0.596, 0.621), V(0.430, 0.538), V(0.430, 0.484), V(0.710, -0.217),
+                            V(0.753, -0.292)})};
+  PlanningParams pp;
+  pp.gait = "DS";
+  TorsoPose start;
+  start.position = {0.4717, -0.111, 0.2346 + pp.torso_height};
+  start.yaw = 0.269;
+  StartFeet feet;
+  feet.left = {0.441, -0.0157, 0.2345};
+  feet.right = {0.5025, -0.2062, 0.2348};
+  feet.left_yaw = feet.right_yaw = 0.269;
+  const auto path = stairTorsoPath(polys, start, pp);
+  ASSERT_FALSE(path.empty());
+  const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, path, 8, nullptr, &feet);
+  ASSERT_TRUE(p.ok) << p.message();
+  const StairTerrain terrain(polys);
+  std::vector<int> ids;
+  double yaw_prev = start.yaw;
+  for (const auto& s : p.steps) {
+    if (ids.empty() || ids.back() != s.footstep.tread_id) ids.push_back(s.footstep.tread_id);
+    const auto r = footprint(FootGeometry(), s.footstep.position.head<2>(), s.footstep.yaw);
+    const int k = terrain.surfaceAt(r.centre);
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(terrain.surfaces()[k].id, s.footstep.tread_id) << "step " << s.index;
+    EXPECT_LT(std::abs(std::remainder(s.footstep.yaw - yaw_prev, 2 * M_PI)), 25.0 * M_PI / 180.0) << "step " << s.index;
+    if (s.index % 2 == 1) yaw_prev = s.footstep.yaw;  // a DS pair shares its heading
+  }
+  EXPECT_EQ(ids, (std::vector<int>{5, 2}));
+}

@@ -69,6 +69,10 @@ struct StairPathOptions {
   /// Each pose's heading is turned by at most this from the chain's to the one square to its
   /// tread (the pair's soles, each centred on its run, side by side), rad. 0: chain headings.
   double max_yaw_adjust = 0.35;
+  /// Standing on a tread, the first pose's chain heading differs from the robot's by at most
+  /// this before it is squared to its tread, rad: a flight turns by 0-15 deg per tread; the
+  /// central difference towards a far or deep second surface can point 50 deg off. 0: no limit.
+  double max_heading_change = 0.5;
   FootGeometry foot;               ///< the sole (its length, width and ankle position)
 };
 

@@ -5,6 +5,7 @@
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/core/polygon.hpp"
+#include "polygmap/mapping/polygon_ops.hpp"
 #include "polygmap/planning/torso_path.hpp"
 
 namespace polygmap::pipeline {
@@ -275,6 +276,28 @@ std::vector<Polygon3> Pipeline::stanceSupports() const {
   return out;
 }
 
+void joinStanceSupports(std::vector<Polygon3>& polygons, const std::vector<Polygon3>& supports, double level_tolerance) {
+  for (const Polygon3& support : supports) {
+    const mapping::Ring2 rs = mapping::projectXY(support);
+    bool joined = false;
+    for (Polygon3& m : polygons) {
+      const mapping::Ring2 rm = mapping::projectXY(m);
+      const mapping::Overlap ov = mapping::intersectXY(rs, rm);
+      if (!(ov.area > 0.0) || std::abs(m.heightAt(ov.centroid.x(), ov.centroid.y()) - support.heightAt(ov.centroid.x(), ov.centroid.y())) > level_tolerance) {
+        continue;
+      }
+      const mapping::Ring2 u = mapping::unionXY({&rm, &rs}, 0.0);
+      if (u.size() < 3) continue;
+      m.vertices.clear();
+      for (const Eigen::Vector2d& v : u) m.vertices.emplace_back(v.x(), v.y(), m.heightAt(v.x(), v.y()));
+      m.area = std::abs(signedArea(u));
+      joined = true;
+      break;
+    }
+    if (!joined) polygons.push_back(support);
+  }
+}
+
 planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   planning::Plan p;
   ++stats_.plans;
@@ -295,7 +318,7 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   // The candidates guide the plan when the generator found p*; without one (the top of the
   // stairs, a landing) the planner works on the map alone.
   std::vector<Polygon3> polygons = map_.polygons();
-  for (const Polygon3& support : stanceSupports()) polygons.push_back(support);
+  joinStanceSupports(polygons, stanceSupports(), pp.level_tolerance);
   // Start from the estimated soles, not feet derived side by side from the torso: after a
   // truncated SS plan the feet are staggered (one a tread ahead).
   std::optional<planning::StartFeet> feet;

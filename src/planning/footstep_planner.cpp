@@ -37,6 +37,10 @@ struct Path {
   }
 };
 
+/// On the surface under the feet, a station moving them less than this is a shuffle, not
+/// planned, m (on a tread the feet already fill, the walkway's far station lies a few cm ahead).
+constexpr double kMinShuffle = 0.10;
+
 /// The widest gap between surfaces along the path a stride spans (wider: the map ends), m.
 /// Narrower than the sole (0.26 m), so nothing in such a gap can carry a foot.
 constexpr double kMaxGap = 0.15;
@@ -324,7 +328,10 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       if (lineRun(terrain.surfaces()[r.surface].ring, tm.position.head<2>(), Eigen::Vector2d(std::cos(tm.yaw), std::sin(tm.yaw)), 0.0, a0, b0)) {
         len0 = b0 - a0;
       }
-      if (!last && len0 < foot.length + P.step_length) {
+      // ... unless the feet can still move kMinShuffle along it: a short mapped surface is also
+      // the strip of floor the camera saw before the first riser (it never sees the floor under
+      // and behind the robot); taken for a tread, it left the feet 0.48 m from tread 1.
+      if (!last && len0 < foot.length + P.step_length && far < kMinShuffle) {
         s_prev = 0.0;
         continue;
       }
@@ -525,6 +532,21 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         const double m = std::min(P.approach_margin, 0.5 * (b - a - foot.length));
         ta = std::clamp(ta, a + heel + m, b - toe - m);
       }
+    }
+    // A walkway station with a higher surface just past its far edge (the first tread, mapped
+    // from its nose): the toe walkway_riser_margin short of that edge along both sole edges —
+    // the nose overhangs the walkway, and a toe under it lands on it. If the walkway is too short
+    // for that, the heel limit below refuses the station.
+    if (!st.on_tread && st.kind != StationKind::Tread) {
+      bool higher_ahead = false;
+      for (const auto& [o, bi] : {std::pair{Eigen::Vector2d(q + 0.5 * foot.width * n), b1}, std::pair{Eigen::Vector2d(q - 0.5 * foot.width * n), b2}}) {
+        for (double c = 0.005; c <= 0.06 + 1e-9 && !higher_ahead; c += 0.005) {
+          const Eigen::Vector2d x = o + (bi + c) * d;
+          const int k2 = terrain.surfaceAt(x);
+          higher_ahead = k2 >= 0 && k2 != k && terrain.height(k2, x) > terrain.height(k, x) + P.level_tolerance;
+        }
+      }
+      if (higher_ahead && ta + toe > b - P.walkway_riser_margin) ta = b - P.walkway_riser_margin - toe;
     }
     // Ascending a tread: the toe kept riser_toe_margin short of the far edge (the next riser),
     // the sole moving back towards the near edge, its heel over that edge by at most

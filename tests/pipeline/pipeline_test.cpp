@@ -219,5 +219,32 @@ TEST(Pipeline, OfflineReplayOfARecordedRunGivesTheLivePlan) {
   }
 }
 
+TEST(Pipeline, AStanceSupportJoinsTheSurfaceItContinuesOntoAtItsLevel) {
+  auto rect = [](double x0, double x1, double y0, double y1, double z, int id) {
+    Polygon3 p;
+    p.vertices = {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
+    p.normal = Eigen::Vector3d::UnitZ();
+    p.offset = z;
+    p.area = (x1 - x0) * (y1 - y0);
+    p.id = id;
+    return p;
+  };
+  // The floor strip the camera saw before the first riser (x -0.2..0, 1.5 m wide), a tread, and
+  // the support under the feet (x -0.6..-0.18, 0.4 m wide) 3 mm above the strip (estimation).
+  std::vector<Polygon3> polys{rect(-0.2, 0.0, -0.75, 0.75, 0.0, 1), rect(0.0, 0.3, -0.75, 0.75, 0.15, 2)};
+  const Polygon3 support = rect(-0.6, -0.18, -0.2, 0.2, 0.003, 0);
+  pipeline::joinStanceSupports(polys, {support}, 0.02);
+  ASSERT_EQ(polys.size(), 2u);  // joined, not added
+  EXPECT_EQ(polys[0].id, 1);
+  EXPECT_NEAR(polys[0].area, 0.2 * 1.5 + 0.4 * 0.4, 1e-6);  // the union (overlap 0.02 x 0.4 counted once)
+  for (const auto& v : polys[0].vertices) EXPECT_NEAR(v.z(), 0.0, 1e-12);  // on the floor's plane
+  EXPECT_NEAR(polys[1].area, 0.3 * 1.5, 1e-12);  // the tread untouched
+  // A support a step below, or not touching anything: added as it is.
+  std::vector<Polygon3> other{rect(-0.2, 0.0, -0.75, 0.75, 0.15, 1)};
+  pipeline::joinStanceSupports(other, {support, rect(-2.0, -1.5, -0.2, 0.2, 0.0, 0)}, 0.02);
+  ASSERT_EQ(other.size(), 3u);
+  EXPECT_NEAR(other[0].area, 0.2 * 1.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace polygmap

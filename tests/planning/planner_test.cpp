@@ -592,3 +592,29 @@ TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {
     }
   }
 }
+
+TEST(Planner, AShortStripOfFloorAheadIsStillAWalkway) {
+  // The camera never sees the floor under and behind the robot: from 0.375 m before the first
+  // riser the map's floor is a 0.45 m deep strip. The feet walk up to the riser on it, then step
+  // up — a strip that short was taken for a tread the feet already stood on ("no further station
+  // on it"): the first step went straight for tread 1, 0.48 m away ("step too long").
+  test::Stairs s;
+  auto polys = test::stairPolygons(s);
+  polys[0] = test::rect(-0.45, 0.0, -0.9, 0.9, 0.0, 1);
+  PlanningParams pp;
+  pp.gait = "DS";
+  const FootstepPlanner planner(pp, HumanoidDimensions());
+  const Plan p = planner.plan(polys, startAt(-0.375), {});
+  ASSERT_TRUE(p.ok) << p.message();
+  ASSERT_GE(p.steps.size(), 4u);
+  // The first pair closes up to the riser on the floor, the next one is on tread 1 (id 2).
+  EXPECT_EQ(p.steps[0].footstep.tread_id, 1);
+  EXPECT_GT(p.steps[0].footstep.position.x(), -0.375 + 0.05);
+  EXPECT_EQ(p.steps[2].footstep.tread_id, 2);
+  // ... with the toes walkway_riser_margin short of tread 1's mapped edge (x = 0): a nose
+  // overhangs the floor there.
+  for (const auto& st : p.steps) {
+    if (st.footstep.tread_id != 1) continue;
+    EXPECT_NEAR(st.footstep.position.x() + FootGeometry().ankle_to_toe, -pp.walkway_riser_margin, 1e-6) << "step " << st.index;
+  }
+}

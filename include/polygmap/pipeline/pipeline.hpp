@@ -66,6 +66,14 @@ struct FrameReport {
   mapping::MapUpdateStats map;
 };
 
+/// Adds the stance supports to the planner's polygons: a support that overlaps a polygon at its
+/// level (within level_tolerance) joins it — the polygon becomes their union, on its own plane —
+/// else it is added as it is. Joined, the floor under the feet and the strip of floor the camera
+/// saw between the toes and the first riser are one walkway; apart, the strip (0.13-0.19 m deep)
+/// was a surface of its own the planner had to fit a foot on (suite case 11 SS, seed 100014:
+/// "surface too short for the foot (0.189 m < 0.280 m)").
+void joinStanceSupports(std::vector<Polygon3>& polygons, const std::vector<Polygon3>& supports, double level_tolerance);
+
 /// The stage chain with one instance of each stage, fed timestamped inputs in arrival order.
 ///
 /// Poses: every IMU sample gives a fused odometry ᵂT_base (odom_fused) stored in a buffer of
@@ -115,7 +123,8 @@ class Pipeline {
   /// level share one; a staggered stance with the uncovered foot a tread lower gets its own, at
   /// its own height, never a mean of the two). Each covers the torso's centre line and, when it
   /// continues onto a map surface at the same level (within planning.level_tolerance), takes that
-  /// surface's height. stanceSupport() returns the first. plan() adds them all.
+  /// surface's height. stanceSupport() returns the first. plan() adds them all
+  /// (joinStanceSupports).
   std::vector<Polygon3> stanceSupports() const;
   /// Time of the odometry the last plan started from.
   Timestamp planStamp() const { return plan_stamp_; }

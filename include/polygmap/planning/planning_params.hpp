@@ -27,6 +27,11 @@ struct PlanningParams {
   double max_step_down = 0.20;    ///< deepest step down, m
   double tread_margin = 0.01;     ///< a sole that fits keeps at least this to the tread edges, m
   double approach_margin = 0.02;  ///< walkways: toe to the far edge / heel to the near edge, m
+  /// Walkways: the toe keeps at least this from the mapped edge of a higher surface ahead (the
+  /// first tread), m. Its nose overhangs the walkway by up to 4 cm and its mapped edge can lie
+  /// 2 cm behind the true nose: at approach_margin the toe went under the nose (suite cases 0,
+  /// 30, 37: the sole landed on the nose, 2-11% of it on the floor).
+  double walkway_riser_margin = 0.04;
   /// Ascending a short tread: heel beyond its near edge, m. 4 cm of the 26 cm sole (85% on the
   /// tread, the ankle 7 cm inside the nose) lets a 0.24 m tread keep 2 cm at the toe.
   double max_heel_overhang = 0.04;
@@ -72,6 +77,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("max_step_down", &p.max_step_down, 0.0, 0.5, "deepest step down (reach), m");
   s.add("tread_margin", &p.tread_margin, 0.0, 0.1, "a sole that fits its tread keeps at least this to the tread edges, m");
   s.add("approach_margin", &p.approach_margin, 0.0, 0.2, "walkways: toe to the far edge and heel to the near edge, m");
+  s.add("walkway_riser_margin", &p.walkway_riser_margin, 0.0, 0.3,
+        "walkways: toe to the mapped edge of a higher surface ahead (a nose overhangs the walkway), m");
   s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");
   s.add("riser_toe_margin", &p.riser_toe_margin, 0.0, 0.15,
         "ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m");

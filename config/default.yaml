@@ -449,6 +449,8 @@ loop:
   landing_yaw_sigma_deg: 0.2
   # standing (mapping) before the first plan, s [0.1, 10]
   stand_time: 1
+  # no plan: stand and replan every 0.5 s for up to this long before the safe stop, s [0, 30]
+  replan_wait: 1.5
   # judge: fraction of the sole area that must rest on the tread [0, 1]
   min_support: 0.75
   # judge: swept sole box inside a solid deeper than this is a collision, m [0, 0.05]

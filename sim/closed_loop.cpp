@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "polygmap/core/error.hpp"
 #include "sim/depth_noise.hpp"
@@ -571,6 +572,7 @@ ClimbResult ClimbRun::run() {
   r.goal_surface = goal_;
   advance(lp_.stand_time);
   std::vector<std::unique_ptr<planning::Plan>> plans;
+  std::optional<double> waiting_since;  // first failed plan of the current wait, s
   auto end = [&](bool success, bool safe, std::string why) {
     r.success = success;
     r.safe_stop = safe;
@@ -614,9 +616,13 @@ ClimbResult ClimbRun::run() {
     }
     if (!plan.ok || plan.steps.empty()) {
       advance(now_ + 0.5);  // the robot stands still
+      // ... and plans again from the map its camera keeps improving, for up to replan_wait.
+      if (!waiting_since) waiting_since = now_ - 0.5;
+      if (now_ - *waiting_since < lp_.replan_wait - 1e-9) continue;
       end(false, true, plan.ok ? "safe stop: the plan has no footsteps" : "safe stop: " + plan.message());
       break;
     }
+    waiting_since.reset();
     // The plan's odometry frame -> the true world, at the plan's stamp.
     const Timestamp t0 = now_;
     const auto o = pipe_.odometry();

@@ -162,6 +162,33 @@ TEST(ClimbCommand, Stairs4SingleStepReplansAtEveryTouchdown) {
   }
 }
 
+TEST(ClimbCommand, NoPlanMeansStandingAndReplanningThenASafeStopWithTheReason) {
+  // 0.25 m risers: beyond max_step_up (0.20 m), so no plan up the first riser exists however
+  // good the map gets. DS walks up to it (two steps per plan), then stands and replans every
+  // 0.5 s for loop.replan_wait (1.5 s): three failed plans, then the safe stop with the reason.
+  const std::string dir = ::testing::TempDir() + "/climb_too_high";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string yaml = dir + "/too_high.yaml";
+  std::ofstream(yaml) << "name: too_high\ndescription: risers too high to climb\nscene:\n  steps: 3\n  rise: 0.25\n"
+                         "  run: 0.30\n  width: 1.0\nstart: {x: -0.8, y: 0.0, yaw_deg: 0.0}\nseed: 3\n";
+  std::string out;
+  ASSERT_EQ(run("climb --scenario " + yaml + " --gait DS --quiet --out " + dir + "/run", &out), 1) << out;
+  std::ifstream in(dir + "/run/run.json");
+  ASSERT_TRUE(in) << out;
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_TRUE(j["safe_stop"].get<bool>());
+  EXPECT_NE(j["reason"].get<std::string>().find("step too high"), std::string::npos) << j["reason"];
+  const int steps = j["metrics"]["steps"].get<int>(), plans = j["metrics"]["plans"].get<int>();
+  EXPECT_EQ(steps % 2, 0);
+  EXPECT_EQ(plans - steps / 2, 3) << steps << " steps, " << plans << " plans";
+  // Every executed step stayed on the floor (surface 1).
+  const Csv c = readCsv(dir + "/run/steps.csv");
+  ASSERT_EQ(static_cast<int>(c.rows.size()), steps);
+  for (const auto& r : c.rows) EXPECT_EQ(r[c.col("surface_id")], "1");
+}
+
 TEST(ClimbCommand, BadInputExitsTwo) {
   std::string out;
   EXPECT_EQ(run("climb --scenario no_such_scenario --quiet", &out), 2) << out;

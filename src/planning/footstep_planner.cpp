@@ -328,10 +328,24 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       if (lineRun(terrain.surfaces()[r.surface].ring, tm.position.head<2>(), Eigen::Vector2d(std::cos(tm.yaw), std::sin(tm.yaw)), 0.0, a0, b0)) {
         len0 = b0 - a0;
       }
-      // ... unless the feet can still move kMinShuffle along it: a short mapped surface is also
-      // the strip of floor the camera saw before the first riser (it never sees the floor under
-      // and behind the robot); taken for a tread, it left the feet 0.48 m from tread 1.
-      if (!last && len0 < foot.length + P.step_length && far < kMinShuffle) {
+      // ... unless it is no tread: a short mapped surface is also the strip of floor the camera
+      // saw before the first riser (it never sees the floor under and behind the robot); taken
+      // for a tread, it left the feet 0.48 m from tread 1. A strip with no surface at another
+      // level behind the torso (within 0.5 m) where the feet can still move kMinShuffle along it
+      // gets its stations. (A spiral's tread is deep enough at the outer sole to move 10 cm on:
+      // treated as a walkway, the SS robot planned a shuffle on it and then the next tread with
+      // the heel 9 cm over its nose.)
+      bool tread_behind = false;
+      {
+        const TorsoPose t0 = path.at(0.0);
+        const Eigen::Vector2d back(-std::cos(t0.yaw), -std::sin(t0.yaw));
+        for (double c = 0.02; c <= 0.5 + 1e-9 && !tread_behind; c += 0.01) {
+          const Eigen::Vector2d x = t0.position.head<2>() + c * back;
+          const int k2 = terrain.surfaceAt(x);
+          tread_behind = k2 >= 0 && std::abs(terrain.height(k2, x) - r.z) > P.level_tolerance;
+        }
+      }
+      if (!last && len0 < foot.length + P.step_length && (far < kMinShuffle || tread_behind)) {
         s_prev = 0.0;
         continue;
       }
@@ -535,8 +549,10 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     }
     // A walkway station with a higher surface just past its far edge (the first tread, mapped
     // from its nose): the toe walkway_riser_margin short of that edge along both sole edges —
-    // the nose overhangs the walkway, and a toe under it lands on it. If the walkway is too short
-    // for that, the heel limit below refuses the station.
+    // the nose overhangs the walkway, and a toe under it lands on it. Where the surface is too
+    // short for that (a deep spiral tread walked as a walkway), the heel stays on its near edge
+    // and the toe keeps what is left (with the full 4 cm the heel hung 9 cm over the spiral's
+    // nose below and the `spiral` SS climb stopped).
     if (!st.on_tread && st.kind != StationKind::Tread) {
       bool higher_ahead = false;
       for (const auto& [o, bi] : {std::pair{Eigen::Vector2d(q + 0.5 * foot.width * n), b1}, std::pair{Eigen::Vector2d(q - 0.5 * foot.width * n), b2}}) {
@@ -546,7 +562,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
           higher_ahead = k2 >= 0 && k2 != k && terrain.height(k2, x) > terrain.height(k, x) + P.level_tolerance;
         }
       }
-      if (higher_ahead && ta + toe > b - P.walkway_riser_margin) ta = b - P.walkway_riser_margin - toe;
+      if (higher_ahead && ta + toe > b - P.walkway_riser_margin) ta = std::max(b - P.walkway_riser_margin - toe, std::min(ta, a + heel));
     }
     // Ascending a tread: the toe kept riser_toe_margin short of the far edge (the next riser),
     // the sole moving back towards the near edge, its heel over that edge by at most

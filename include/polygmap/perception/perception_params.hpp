@@ -99,7 +99,8 @@ struct PerceptionParams {
   ContourParams contours;
   RansacParams ransac;
   double max_tilt_deg = 25.0;  ///< keep polygons whose normal is within this angle of world up, deg
-  /// A polygon vertex whose (filtered) depth lies in front of the fitted plane by at most this
+  /// A polygon vertex whose measured depth (median of the 3x3 full-resolution pixels around it)
+  /// lies in front of the fitted plane by at most this
   /// (the riser rising from a tread's back edge) is its measured point projected onto the plane,
   /// not the ray-plane intersection (which lands beyond the edge); 0: always the ray, m.
   double vertex_snap = 0.05;

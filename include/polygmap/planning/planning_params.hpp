@@ -28,10 +28,10 @@ struct PlanningParams {
   double tread_margin = 0.01;     ///< a sole that fits keeps at least this to the tread edges, m
   double approach_margin = 0.02;  ///< walkways: toe to the far edge / heel to the near edge, m
   /// Walkways: the toe keeps at least this from the mapped edge of a higher surface ahead (the
-  /// first tread), m. Its nose overhangs the walkway by up to 4 cm and its mapped edge can lie
-  /// 2 cm behind the true nose: at approach_margin the toe went under the nose (suite cases 0,
-  /// 30, 37: the sole landed on the nose, 2-11% of it on the floor).
-  double walkway_riser_margin = 0.04;
+  /// first tread), m. Its mapped edge can lie 2 cm behind the true nose: at approach_margin (2 cm)
+  /// the toe went under the nose (suite cases 0, 30, 37: the sole landed on the nose, 2-11% of
+  /// it on the floor). (4 cm changed a `spiral` SS climb's stances until it stopped on a tread.)
+  double walkway_riser_margin = 0.03;
   /// Ascending a short tread: heel beyond its near edge, m. 4 cm of the 26 cm sole (85% on the
   /// tread, the ankle 7 cm inside the nose) lets a 0.24 m tread keep 2 cm at the toe.
   double max_heel_overhang = 0.04;

@@ -10,6 +10,7 @@
 #include "io/dataset.hpp"
 #include "polygmap/core/humanoid_kinematics.hpp"
 #include "polygmap/pipeline/pipeline.hpp"
+#include "../planning/stair_polygons.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/scenario.hpp"
 
@@ -220,15 +221,7 @@ TEST(Pipeline, OfflineReplayOfARecordedRunGivesTheLivePlan) {
 }
 
 TEST(Pipeline, AStanceSupportJoinsTheSurfaceItContinuesOntoAtItsLevel) {
-  auto rect = [](double x0, double x1, double y0, double y1, double z, int id) {
-    Polygon3 p;
-    p.vertices = {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
-    p.normal = Eigen::Vector3d::UnitZ();
-    p.offset = z;
-    p.area = (x1 - x0) * (y1 - y0);
-    p.id = id;
-    return p;
-  };
+  using polygmap::test::rect;
   // The floor strip the camera saw before the first riser (x -0.2..0, 1.5 m wide), a tread, and
   // the support under the feet (x -0.6..-0.18, 0.4 m wide) 3 mm above the strip (estimation).
   std::vector<Polygon3> polys{rect(-0.2, 0.0, -0.75, 0.75, 0.0, 1), rect(0.0, 0.3, -0.75, 0.75, 0.15, 2)};

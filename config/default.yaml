@@ -310,6 +310,8 @@ mapping:
     occlusion_margin: 0.006
     # vote rasters larger than this fall back to the union [100, 100000000]
     max_cells: 1000000
+    # a cell's counts are halved when it has this many votes, so the outline follows the latest frames (XY drift); 0: keep all [0, 30000]
+    memory: 30
   # merged outline: vertices this close to a straight line are dropped, m [0, 0.05]
   simplify_distance: 0.003
   # published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m [0, 0.1]

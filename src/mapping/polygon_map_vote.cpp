@@ -154,6 +154,9 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     a = Rcw * Eigen::Vector3d(res, 0.0, -o.n.x() / o.n.z() * res);
     b = Rcw * Eigen::Vector3d(0.0, res, -o.n.y() / o.n.z() * res);
   }
+  // Per cell: at `memory` votes both counts are halved (their fraction kept), so the newest
+  // memory / 2 .. memory votes carry at least half the weight.
+  const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
   const float dm = static_cast<float>(params_.vote_depth_margin);
   const float dh = static_cast<float>(params_.vote_occlusion_margin);
   uint16_t top = 0;
@@ -168,6 +171,9 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
       for (int i = 0; i < bw; ++i) {
         ins[i] = static_cast<uint16_t>(ins[i] + (inr[i] >> 7));
         seen[i] = static_cast<uint16_t>(seen[i] + (nr[i] >> 7));
+        const int h = seen[i] >= memory;  // forget half (see MapParams::vote_memory)
+        ins[i] = static_cast<uint16_t>(ins[i] >> h);
+        seen[i] = static_cast<uint16_t>(seen[i] >> h);
         top = std::max(top, seen[i]);
       }
       continue;
@@ -199,6 +205,10 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
       if (verdict == 0) continue;
       ++seen[i];
       if (verdict == 2) ++ins[i];
+      if (seen[i] >= memory) {
+        seen[i] = static_cast<uint16_t>(seen[i] >> 1);
+        ins[i] = static_cast<uint16_t>(ins[i] >> 1);
+      }
       top = std::max(top, seen[i]);
     }
   }

@@ -1,5 +1,6 @@
 #include "polygmap/mapping/polygon_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -440,6 +441,38 @@ TEST(PolygonMap, VotedOutlineIsTheConsensusOfNoisyEdges) {
       EXPECT_LT(err, 0.004);
     } else {
       EXPECT_GT(err, 0.008);
+    }
+  }
+}
+
+TEST(PolygonMap, VotedOutlineFollowsTheLatestFramesUnderXYDrift) {
+  // 60 frames of tread 2, then 30 frames seeing it 2 cm further on (the odometry drifted in XY):
+  // the current pose sees the tread at [0.62, 0.92]. Keeping every vote, the 60 old frames outvote
+  // the 30 new ones; with vote_memory 30 the outline moves with the latest frames.
+  for (const int memory : {0, 30}) {
+    MapParams p;
+    p.vote_memory = memory;
+    PolygonMap map(p);
+    std::mt19937 rng(13);
+    for (int f = 0; f < 90; ++f) {
+      MapFrame frame;
+      frame.stamp = 0.05 * f;
+      const double dx = f < 60 ? 0.0 : 0.02;
+      frame.polygons.push_back(observe(rect(0.6 + dx, -0.5, 0.9 + dx, 0.5), treadZ(2), rng, 0.001, 0.001));
+      map.addFrame(frame);
+    }
+    const MapPolygon* m = only(map);
+    ASSERT_NE(m, nullptr) << memory;
+    if (memory == 0) {
+      EXPECT_NEAR(minX(m->outline), 0.60, 0.004);
+      EXPECT_NEAR(maxX(m->outline), 0.90, 0.004);
+    } else {
+      EXPECT_NEAR(minX(m->outline), 0.62, 0.004);
+      EXPECT_NEAR(maxX(m->outline), 0.92, 0.004);
+    }
+    const uint16_t most = *std::max_element(m->votes.seen.begin(), m->votes.seen.end());
+    if (memory > 0) {
+      EXPECT_LT(most, memory) << "a cell's count stays below the memory";
     }
   }
 }

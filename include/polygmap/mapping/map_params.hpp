@@ -40,6 +40,12 @@ struct MapParams {
   /// tread costs votes (1.6 sigma at 1 m), not the outline.
   double vote_occlusion_margin = 0.006;
   int vote_max_cells = 1000000;      ///< larger rasters fall back to the union (memory bound)
+  /// A cell's votes cover about its last vote_memory..2 vote_memory observations (at vote_memory
+  /// votes both counts are halved; 0: every vote counts forever). The odometry drifts in XY
+  /// (LIO: a random walk) and the map is not re-registered in XY: an outline voted by the whole
+  /// history lies where the older frames saw the tread, up to centimetres from where the current
+  /// pose sees it, and the feet are placed by the current pose.
+  int vote_memory = 30;
   double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
   int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
   /// Published outlines are shrunk by this, m: the union of many noisy outlines is biased
@@ -82,6 +88,9 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   vo.add("occlusion_margin", &p.vote_occlusion_margin, 0.001, 0.5,
          "measured depth nearer than a cell's plane point by more than this hides it (outside vote for the frame's own polygon), m");
   vo.add("max_cells", &p.vote_max_cells, 100, 100000000, "vote rasters larger than this fall back to the union");
+  vo.add("memory", &p.vote_memory, 0, 30000,
+         "a cell's counts are halved when it has this many votes, so the outline follows the latest frames (XY drift); 0: keep all");
+  vo.check([&p] { return p.vote_memory != 1 ? std::string() : std::string("map.vote.memory must be 0 (keep all) or >= 2"); });
   s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
   s.add("publish_shrink", &p.publish_shrink, 0.0, 0.1,
         "published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m");

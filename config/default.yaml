@@ -213,6 +213,10 @@ perception:
   max_tilt_deg: 25
   # a vertex whose depth is in front of its plane by at most this is snapped orthogonally onto it (riser at a back edge), m [0, 0.5]
   vertex_snap: 0.05
+  # polygon edges move outward over the full-resolution pixels beyond them that lie on the plane, at most this many; 0: off [0, 64]
+  edge_growth_px: 8
+  # largest plane distance of a pixel beyond a polygon edge that continues the surface, m [0.0005, 0.1]
+  edge_growth_tolerance: 0.005
   # filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth) [0.1, 1]
   processing_scale: 0.5
 

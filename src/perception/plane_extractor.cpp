@@ -201,6 +201,82 @@ Eigen::Vector3d PlaneExtractor::vertexOnPlane(const cv::Point2f& p, const Eigen:
   return m - r * fit.normal;
 }
 
+void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& fit) {
+  // The contour lies inside the surface's edge: the pixels on each side of an edge get blurred
+  // normals (the diffusion and the normal's difference stencil at the processing scale), Canny
+  // marks them, and the region is what lies inside the marks. Measured over the MuJoCo stairs,
+  // the tread nose mapped ~1 cm behind the true nose. Beyond the true edge the measured depth
+  // leaves the plane: past a nose the ray runs on to the riser below (farther), at a back edge
+  // it meets the next riser (nearer; the vertex snap drops those onto the plane, at the crease),
+  // at an occluding edge the nearer surface in front.
+  const int max_px = params_.edge_growth_px;
+  const size_t n = poly.size();
+  if (max_px <= 0 || n < 3 || !last_depth_) return;
+  double area2 = 0.0;
+  for (size_t k = 0; k < n; ++k) area2 += poly[k].x * poly[(k + 1) % n].y - poly[(k + 1) % n].x * poly[k].y;
+  if (!(std::abs(area2) > 0.0)) return;
+  const float side = area2 > 0.0 ? 1.0f : -1.0f;  // + : interior to the left of each edge
+  const float tol = static_cast<float>(params_.edge_growth_tolerance);
+  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
+  const Eigen::Vector3f nf = fit.normal.cast<float>();
+  const float d = static_cast<float>(fit.d);
+  grow_lines_.resize(2 * n);  // [2k]: (shift, 0), [2k + 1]: outward unit normal of edge k
+  bool any = false;
+  for (size_t k = 0; k < n; ++k) {
+    const cv::Point2f a = poly[k], e = poly[(k + 1) % n] - poly[k];
+    const float len = std::sqrt(e.dot(e));
+    const cv::Point2f o = len > 0.0f ? cv::Point2f(side * e.y / len, -side * e.x / len) : cv::Point2f(0.0f, 0.0f);
+    grow_lines_[2 * k] = {0.0f, 0.0f};
+    grow_lines_[2 * k + 1] = o;
+    if (len < 4.0f) continue;
+    // Samples along the middle 70% of the edge (its ends are the corners', shared with the
+    // neighbouring edges); per sample the run of on-plane pixels straight out from it.
+    const int count = std::clamp(static_cast<int>(len / 4.0f), 2, 24);
+    grow_runs_.clear();
+    for (int i = 0; i < count; ++i) {
+      const cv::Point2f p = a + (0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count)) * e;
+      int run = 0;
+      for (int step = 1; step <= max_px; ++step) {
+        const int u = static_cast<int>(std::lround(p.x + static_cast<float>(step) * o.x));
+        const int v = static_cast<int>(std::lround(p.y + static_cast<float>(step) * o.y));
+        if (u < 0 || v < 0 || u >= K_.width || v >= K_.height) break;
+        const float z = (*last_depth_)(v, u);
+        if (!(z >= zlo && z <= zhi)) break;
+        const float r = z * (nf.x() * ray_x_[u] + nf.y() * ray_y_[v] + nf.z()) - d;
+        if (!(std::abs(r) <= tol)) break;
+        run = step;
+      }
+      grow_runs_.push_back(run);
+    }
+    std::nth_element(grow_runs_.begin(), grow_runs_.begin() + (grow_runs_.size() - 1) / 2, grow_runs_.end());
+    const int shift = grow_runs_[(grow_runs_.size() - 1) / 2];
+    grow_lines_[2 * k].x = static_cast<float>(shift);
+    any = any || shift > 0;
+  }
+  if (!any) return;
+  // Vertex k joins edge k - 1 and edge k: the intersection of the two moved lines
+  // o_j . x = o_j . poly_j + shift_j, or (nearly parallel edges) the mean of the two shifts.
+  const std::vector<cv::Point2f> old = poly;
+  const float cap = 2.0f * static_cast<float>(max_px);
+  for (size_t k = 0; k < n; ++k) {
+    const size_t j = (k + n - 1) % n;
+    const float s1 = grow_lines_[2 * j].x, s2 = grow_lines_[2 * k].x;
+    if (s1 == 0.0f && s2 == 0.0f) continue;
+    const cv::Point2f o1 = grow_lines_[2 * j + 1], o2 = grow_lines_[2 * k + 1];
+    const float det = o1.x * o2.y - o1.y * o2.x;
+    cv::Point2f delta;
+    if (std::abs(det) < 0.2f) {
+      delta = 0.5f * (s1 * o1 + s2 * o2);
+    } else {
+      // Solve o1 . delta = s1, o2 . delta = s2 (the vertex lies on both original lines).
+      delta = cv::Point2f((s1 * o2.y - s2 * o1.y) / det, (o1.x * s2 - o2.x * s1) / det);
+    }
+    const float dl = std::sqrt(delta.dot(delta));
+    if (dl > cap) delta *= cap / dl;
+    poly[k] = old[k] + delta;
+  }
+}
+
 const cv::Mat3f& PlaneExtractor::normals() const {
   if (normals_stale_ && !filtered_.empty()) {
     cv::Mat1b nv;
@@ -326,6 +402,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       rep.status = fit.reason;
       return;
     }
+    growEdges(rep.polygon_px, fit);
     // 6. World frame and the walkability (tilt) test.
     const auto tw = Clock::now();
     const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera

@@ -195,5 +195,46 @@ TEST(StairsAccuracy, ATreadEndsAtTheNextRiserNotBeyondIt) {
   EXPECT_GT(worst_overshoot[0], 0.01) << "the effect the snap removes";
 }
 
+// A tread's front edge is its nose. The region's contour lies a few processing pixels inside it
+// (the normals next to the nose are blurred across it); edge growth moves each polygon edge out
+// over the pixels beyond it whose depth still lies on the plane. With it the nose vertices lie
+// within 5 mm of the true nose and never more than 5 mm beyond it (the ray past a nose meets the
+// riser below, off the plane); without it they lie further inside.
+TEST(StairsAccuracy, ATreadReachesItsNose) {
+  const BoxStairs s;
+  const CameraIntrinsics K;
+  const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
+  const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
+  double worst_inset[2] = {-1.0, -1.0};
+  int fronts[2] = {0, 0};
+  for (int grow = 0; grow < 2; ++grow) {
+    PerceptionParams p;
+    p.edge_growth_px = grow ? 8 : 0;
+    PlaneExtractor ex(p, K);
+    const PerceptionResult r = ex.extract(frame, T);
+    ASSERT_TRUE(r.reason.empty()) << r.reason;
+    for (const Polygon3& P : r.polygons) {
+      const double h = P.heightAt(0.0, 0.0);
+      const int k = static_cast<int>(std::lround(h / s.rise));
+      if (k < 1 || k > s.steps || std::abs(h - s.height(k)) > 0.005) continue;
+      double x1, x2, y1, y2;
+      s.treadExtent(k, x1, x2, y1, y2);
+      for (const auto& v : P.vertices) {
+        if (v.x() > 0.5 * (x1 + x2)) continue;  // the front edge: the vertices nearer the nose
+        ++fronts[grow];
+        worst_inset[grow] = std::max(worst_inset[grow], v.x() - x1);
+        if (grow) {
+          EXPECT_LE(v.x() - x1, 0.005) << "tread " << k << " front vertex (" << v.x() << ", " << v.y() << ") inside the nose";
+          EXPECT_GE(v.x() - x1, -0.005) << "tread " << k << " front vertex (" << v.x() << ", " << v.y() << ") beyond the nose";
+        }
+      }
+    }
+  }
+  std::printf("nose vertices inside the nose, worst: contour %.1f mm, grown %.1f mm\n", 1e3 * worst_inset[0], 1e3 * worst_inset[1]);
+  EXPECT_GE(fronts[0], 4);
+  EXPECT_GE(fronts[1], 4);
+  EXPECT_GT(worst_inset[0], 0.006) << "the effect the growth removes";
+}
+
 }  // namespace
 }  // namespace polygmap::perception

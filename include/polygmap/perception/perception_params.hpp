@@ -104,6 +104,13 @@ struct PerceptionParams {
   /// (the riser rising from a tread's back edge) is its measured point projected onto the plane,
   /// not the ray-plane intersection (which lands beyond the edge); 0: always the ray, m.
   double vertex_snap = 0.05;
+  /// A region's contour runs 2-3 processing pixels inside its surface's edge (the normals next
+  /// to an edge are blurred across it, and the edge pixels themselves are no region's): each
+  /// polygon edge is moved outward by the median, over samples along it, of the run of
+  /// full-resolution pixels beyond it whose measured depth still lies on the fitted plane (within
+  /// edge_growth_tolerance), at most this many pixels; 0: off.
+  int edge_growth_px = 8;
+  double edge_growth_tolerance = 0.005;  ///< plane distance of a pixel that continues the surface, m
   /// Filter, normals and contours run at this fraction of the input resolution (1 = full). The
   /// diffusion's iterations are scaled by scale^2 (same diffusion time in input pixels), kernel
   /// sizes and areas by scale and scale^2; RANSAC always uses the full-resolution depth.
@@ -186,6 +193,10 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
   s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 90.0, "largest angle between a kept polygon's normal and world up, deg");
   s.add("vertex_snap", &p.vertex_snap, 0.0, 0.5,
         "a vertex whose depth is in front of its plane by at most this is snapped orthogonally onto it (riser at a back edge), m");
+  s.add("edge_growth_px", &p.edge_growth_px, 0, 64,
+        "polygon edges move outward over the full-resolution pixels beyond them that lie on the plane, at most this many; 0: off");
+  s.add("edge_growth_tolerance", &p.edge_growth_tolerance, 0.0005, 0.1,
+        "largest plane distance of a pixel beyond a polygon edge that continues the surface, m");
   s.add("processing_scale", &p.processing_scale, 0.1, 1.0,
         "filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth)");
 }

@@ -107,6 +107,11 @@ class PlaneExtractor {
   // A polygon vertex (processing pixel p, input-resolution ray, ray-plane parameter t) on the
   // region's plane, camera frame: the ray-plane point, or the measured point snapped onto the plane.
   Eigen::Vector3d vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t, const PlaneFit& fit) const;
+  // Moves each edge of a polygon (input-resolution pixels) outward over the pixels beyond it
+  // that lie on the plane (PerceptionParams::edge_growth_px).
+  void growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& fit);
+  std::vector<cv::Point2f> grow_lines_;  // per edge: its outward shift (x: px) and unit outward normal
+  std::vector<int> grow_runs_;
   // Region splitting (a region whose edges did not close around one plane).
   const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
   // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi.

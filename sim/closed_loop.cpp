@@ -166,7 +166,7 @@ class SolidChecker {
   double z_top_ = 0.0;
 };
 
-/// Sole-frame sample points of the sole rectangle (nx along, ny across).
+/// Sole-frame sample points of the sole rectangle (nx along, ny across), its edges included.
 std::vector<Eigen::Vector3d> soleGrid(const FootGeometry& f, int nx, int ny, double z) {
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < nx; ++i) {
@@ -174,6 +174,18 @@ std::vector<Eigen::Vector3d> soleGrid(const FootGeometry& f, int nx, int ny, dou
       const double x = -f.ankleToHeel() + f.length * i / (nx - 1);
       const double y = -0.5 * f.width + f.width * j / (ny - 1);
       pts.emplace_back(x, y, z);
+    }
+  }
+  return pts;
+}
+
+/// The centres of an nx x ny partition of the sole into equal cells: the fraction of them on a
+/// surface is the fraction of the sole's area on it (to one cell).
+std::vector<Eigen::Vector3d> soleCells(const FootGeometry& f, int nx, int ny) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) {
+      pts.emplace_back(-f.ankleToHeel() + f.length * (i + 0.5) / nx, -0.5 * f.width + f.width * (j + 0.5) / ny, 0.0);
     }
   }
   return pts;
@@ -467,19 +479,24 @@ bool ClimbRun::executeStep(const planning::PlannedStep& ps, Timestamp t0, const 
   const Pose sole_xy = Pose::fromXYZYaw(target.x(), target.y(), 0.0, yaw_true);
   double z_land = -std::numeric_limits<double>::infinity();
   const auto grid = soleGrid(foot_, 9, 5, 0.0);
-  std::vector<std::optional<std::pair<double, int>>> tops;
   for (const auto& g : grid) {
-    tops.push_back(solids_.top((sole_xy * g).head<2>()));
-    if (tops.back()) z_land = std::max(z_land, tops.back()->first);
+    if (const auto top = solids_.top((sole_xy * g).head<2>())) z_land = std::max(z_land, top->first);
   }
   if (!std::isfinite(z_land)) {
     rec.failure = "no ground under the landing foot";
     return false;
   }
   target.z() = z_land;
+  // Support: the sole's area on a surface within support_tolerance of the landing height, on
+  // 1 x 1.2 cm cells (26 x 8 for the 26 x 9.6 cm foot).
+  const auto cells = soleCells(foot_, std::max(2, static_cast<int>(std::lround(foot_.length / 0.01))),
+                               std::max(2, static_cast<int>(std::lround(foot_.width / 0.012))));
   int supported = 0;
-  for (const auto& t : tops) supported += (t && t->first >= z_land - lp_.support_tolerance) ? 1 : 0;
-  rec.support = static_cast<double>(supported) / grid.size();
+  for (const auto& c : cells) {
+    const auto t = solids_.top((sole_xy * c).head<2>());
+    supported += (t && t->first >= z_land - lp_.support_tolerance) ? 1 : 0;
+  }
+  rec.support = static_cast<double>(supported) / static_cast<double>(cells.size());
   const auto centre_top = solids_.top(soleCentre(foot_, Pose::fromXYZYaw(target.x(), target.y(), z_land, yaw_true)).head<2>());
   rec.surface_id = centre_top ? centre_top->second : 0;
   rec.executed = target;

@@ -416,7 +416,7 @@ planning:
   # walkways: toe to the mapped edge of a higher surface ahead (a nose overhangs the walkway), m [0, 0.3]
   walkway_riser_margin: 0.03
   # ascending a tread shorter than the sole: heel beyond its near edge, m [0, 0.15]
-  max_heel_overhang: 0.04
+  max_heel_overhang: 0.055
   # ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m [0, 0.15]
   riser_toe_margin: 0.025
   # descending a tread shorter than the sole: toe beyond its front edge, m [0, 0.15]

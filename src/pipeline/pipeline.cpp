@@ -15,9 +15,9 @@ Pipeline::Pipeline(const PipelineParams& params)
       kinematics_(params.robot),
       estimator_(params.estimation, std::make_shared<estimation::AnalyticLegKinematics>(params.robot)),
       extractor_(params.perception, params.intrinsics),
-      self_filter_(params.intrinsics, params.min_range, params.max_range),
       map_(params.mapping),
-      footholds_(params.foothold, params.robot.foot) {
+      footholds_(params.foothold, params.robot.foot),
+      self_filter_(params.intrinsics, params.min_range, params.max_range) {
   if (!params.T_base_camera.isFinite()) throw InputError("pipeline: camera extrinsic is not finite");
   if (!(params.pose_buffer > 0.0)) throw InputError("pipeline: pose_buffer must be > 0");
   if (params.map_tread_heights) {

@@ -47,7 +47,7 @@ const Polygon3* byId(const std::vector<Polygon3>& polys, int id) {
 /// Every sole corner of every footstep on its tread polygon, at its height; on the way up the
 /// heel may overhang the tread's near edge by the step's reported heel_overhang (riser_toe_margin
 /// moves the sole back), at most `max_heel`, the toe never.
-void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, double max_heel = 0.04) {
+void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, double max_heel = PlanningParams().max_heel_overhang) {
   const FootGeometry foot;
   for (const auto& s : plan.steps) {
     const Polygon3* p = byId(polys, s.footstep.tread_id);
@@ -205,11 +205,12 @@ TEST(Planner, AscendingKeepsTheToeOffTheNextRiser) {
   // Treads of 0.36, 0.28 and 0.24 m under a 0.26 m sole (ankle 0.15 m behind the toe): a long
   // tread centres the sole (5 cm each side); a 0.28 m tread moves it back so the toe keeps
   // riser_toe_margin = 2.5 cm to the next riser, the heel 5 mm over the nose below; a 0.24 m
-  // tread overhangs the heel by max_heel_overhang = 4 cm and leaves the toe 2 cm.
+  // tread keeps the toe 2.5 cm too, the heel 4.5 cm over (<= max_heel_overhang = 5.5 cm); a
+  // 0.225 m tread overhangs the heel by max_heel_overhang and leaves the toe 2 cm.
   struct Case {
     double run, toe_room, heel_overhang;
   };
-  for (const Case c : {Case{0.36, 0.05, 0.0}, Case{0.28, 0.025, 0.005}, Case{0.24, 0.02, 0.04}}) {
+  for (const Case c : {Case{0.36, 0.05, 0.0}, Case{0.28, 0.025, 0.005}, Case{0.24, 0.025, 0.045}, Case{0.225, 0.02, 0.055}}) {
     for (const char* gait : {"DS", "SS"}) {
       test::Stairs s;
       s.run = c.run;
@@ -278,7 +279,7 @@ TEST(Planner, BadInputGivesAnExplicitNoPlan) {
   test::Stairs shortrun;
   shortrun.run = 0.20;
   const Plan sh = planner.plan(test::stairPolygons(shortrun), startAt(-0.17));
-  EXPECT_EQ(sh.message().rfind("no plan: tread too short: heel overhang 0.070 m > 0.040 m", 0), 0u) << sh.message();
+  EXPECT_EQ(sh.message().rfind("no plan: tread too short: heel overhang 0.070 m > 0.055 m", 0), 0u) << sh.message();
   // Never through a collision: with the lift capped below what the edges need, no plan.
   pp = PlanningParams();
   pp.min_lift = 0.0;

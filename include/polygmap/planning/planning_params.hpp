@@ -32,9 +32,13 @@ struct PlanningParams {
   /// the toe went under the nose (suite cases 0, 30, 37: the sole landed on the nose, 2-11% of
   /// it on the floor). (4 cm changed a `spiral` SS climb's stances until it stopped on a tread.)
   double walkway_riser_margin = 0.03;
-  /// Ascending a short tread: heel beyond its near edge, m. 4 cm of the 26 cm sole (85% on the
-  /// tread, the ankle 7 cm inside the nose) lets a 0.24 m tread keep 2 cm at the toe.
-  double max_heel_overhang = 0.04;
+  /// Ascending a short tread: heel beyond its near edge, m. 5.5 cm of the 26 cm sole (79% on
+  /// the tread, the ankle 4 cm inside the nose) lets a 0.24 m tread keep riser_toe_margin at the
+  /// toe, and one mapped 2 cm short (the map's treads end inside the true edges) still 1 cm. The
+  /// judge fails a sole below 75% (6.5 cm). At 4 cm, 0.243-0.252 m treads mapped 2-3 cm short
+  /// got no plan (suite n40 seed 1 cases 1, 3, 18); at 5.5 cm the lowest executed support in that
+  /// suite was 81% (the true treads are longer than the mapped ones the overhang is planned on).
+  double max_heel_overhang = 0.055;
   /// Ascending: the toe keeps at least this to the tread's far edge (the next riser, which a
   /// toe landing long would hit), the sole moving back towards the near edge for it, its heel
   /// over the edge by at most max_heel_overhang. A heel landing short only overhangs the nose

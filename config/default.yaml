@@ -255,6 +255,8 @@ estimation:
     accel_gate: 1.5
     # gravity magnitude, m/s^2 [9, 10.5]
     gravity: 9.81
+    # the fused channel keeps the accelerometer tilt correction once LIO poses arrive (walking accelerations bias it) true|false
+    tilt_with_lio: false
   fusion:
     # fuse LIO (false: odom_fused = odom_base) true|false
     enabled: true

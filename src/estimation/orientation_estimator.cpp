@@ -31,7 +31,7 @@ void OrientationEstimator::reset(const Eigen::Quaterniond& initial) {
   initial_ = initial.normalized();
 }
 
-void OrientationEstimator::update(const ImuSample& s, double dt) {
+void OrientationEstimator::update(const ImuSample& s, double dt, bool tilt_correction) {
   const bool use_imu = params_.use_imu_orientation && s.has_orientation;
   if (!initialized_) {
     q_ = has_initial_ ? initial_ : (use_imu ? s.orientation.normalized() : tiltFromAccel(s.accel));
@@ -48,7 +48,7 @@ void OrientationEstimator::update(const ImuSample& s, double dt) {
   Eigen::Vector3d w = s.gyro - bias_;
   omega_ = w;
   const double fn = s.accel.norm();
-  if (fn > 1e-6 && std::abs(fn - params_.gravity) <= params_.accel_gate) {
+  if (tilt_correction && fn > 1e-6 && std::abs(fn - params_.gravity) <= params_.accel_gate) {
     // Mahony: e = f̂ × v̂ with v̂ = R̂ᵀ e_z the estimated "up" in the body; ω + k_p e turns v̂ to f̂.
     const Eigen::Vector3d v = q_.conjugate() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d e = (s.accel / fn).cross(v);

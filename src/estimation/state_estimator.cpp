@@ -145,7 +145,10 @@ std::optional<Odometry> StateEstimator::addImu(const ImuSample& s) {
 
 void StateEstimator::stepChannel(Channel& c, const ImuSample& s, double dt, const ContactKinematics& kin,
                                  const LegKalmanFilter::Stance& stance, bool use_map) {
-  c.orientation.update(s, dt);
+  // The fused channel's tilt comes from the LIO while it arrives (OrientationParams::tilt_with_lio);
+  // after 1 s of LIO silence the accelerometer's correction takes over again.
+  const bool lio_tilt = use_map && params_.fusion.enabled && has_lidar_ && s.t - t_lidar_ <= 1.0 && !params_.orientation.tilt_with_lio;
+  c.orientation.update(s, dt, !lio_tilt);
   const Eigen::Matrix3d R = c.orientation.orientation().toRotationMatrix();
   if (!c.started) {
     const Eigen::Vector3d p0 = initial_pose_ ? initial_pose_->translation : Eigen::Vector3d::Zero();

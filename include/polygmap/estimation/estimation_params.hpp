@@ -35,6 +35,13 @@ struct OrientationParams {
   double bias_gain = 0.01;          ///< integral gain (gyro bias estimate), 1/s^2
   double accel_gate = 1.5;          ///< skip tilt correction when | |f| - g | exceeds this, m/s^2
   double gravity = 9.81;            ///< gravity magnitude, m/s^2
+  /// The fused channel keeps the accelerometer tilt correction once LIO poses arrive. Off by
+  /// default: the accelerometer reads the base's own acceleration too, and while walking that
+  /// biases the pitch (the map's treads 1 m ahead 6-10 mm high in an SS climb; nosing SS:
+  /// planned-vs-true tread height up to 15.3 mm with it, 3.5 mm without). The LIO's attitude,
+  /// blended by the complementary filter (tau), corrects the gyro's drift instead. The
+  /// filter-only channel (odom_base), which has no other tilt reference, always keeps it.
+  bool tilt_with_lio = false;
 };
 
 /// LIO complementary fusion on SE(3): alpha = tau / (tau + dt) (paper's equations).
@@ -101,6 +108,8 @@ inline void registerParams(const ParamRegistry::Scope& s, EstimationParams& p) {
     o.add("bias_gain", &p.orientation.bias_gain, 0.0, 10.0, "gyro bias integral gain, 1/s^2");
     o.add("accel_gate", &p.orientation.accel_gate, 0.0, 20.0, "skip tilt correction when | |f| - g | exceeds this, m/s^2");
     o.add("gravity", &p.orientation.gravity, 9.0, 10.5, "gravity magnitude, m/s^2");
+    o.add("tilt_with_lio", &p.orientation.tilt_with_lio,
+          "the fused channel keeps the accelerometer tilt correction once LIO poses arrive (walking accelerations bias it)");
   }
   {
     const auto f = s.scope("fusion");

@@ -24,8 +24,9 @@ class OrientationEstimator {
   void reset(const Eigen::Quaterniond& initial);
 
   /// One IMU sample; dt = time since the previous sample (ignored for the first). Samples must
-  /// be validated by the caller (finite values).
-  void update(const ImuSample& s, double dt);
+  /// be validated by the caller (finite values). `tilt_correction` false: gyro integration only
+  /// (another source, the LIO, corrects the tilt).
+  void update(const ImuSample& s, double dt, bool tilt_correction = true);
 
   /// Applies a world-frame correction: R ← ΔR R (e.g. from LIO fusion).
   void correct(const Eigen::Quaterniond& delta_world);

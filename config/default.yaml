@@ -415,6 +415,8 @@ planning:
   tread_margin: 0.01
   # walkways: toe to the far edge and heel to the near edge, m [0, 0.2]
   approach_margin: 0.02
+  # walkways: heel to the mapped edge of a higher surface behind (the last nose of a descent), m [0, 0.3]
+  walkway_nose_margin: 0.04
   # walkways: toe to the mapped edge of a higher surface ahead (a nose overhangs the walkway), m [0, 0.3]
   walkway_riser_margin: 0.03
   # ascending a tread shorter than the sole: heel beyond its near edge, m [0, 0.15]

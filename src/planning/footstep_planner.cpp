@@ -563,6 +563,25 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         }
       }
       if (higher_ahead && ta + toe > b - P.walkway_riser_margin) ta = std::max(b - P.walkway_riser_margin - toe, std::min(ta, a + heel));
+      // ... and the heel as far from a higher surface behind it (the last tread of a descent,
+      // whose nose overhangs the floor; the floor's mapped outline can reach under that tread,
+      // where the camera saw it before, so the floor's own edge does not keep the heel off it):
+      // the heel walkway_nose_margin ahead of the farthest higher-surface point behind the ankle
+      // along both sole edges, the toe keeping approach_margin to the far edge. (Suite n200 seed 1
+      // cases 90, 147, 188: at approach_margin from the floor's mapped edge, 8 mm past the true
+      // nose, the heel landed on the nose: 0% of the sole on the floor.)
+      double heel_min = -1e300;
+      for (const Eigen::Vector2d& o : {Eigen::Vector2d(q + 0.5 * foot.width * n), Eigen::Vector2d(q - 0.5 * foot.width * n)}) {
+        for (double c = ta; c >= ta - heel - P.walkway_nose_margin - 1e-9; c -= 0.005) {
+          const Eigen::Vector2d x = o + c * d;
+          const int k2 = terrain.surfaceAt(x);
+          if (k2 >= 0 && k2 != k && terrain.height(k2, x) > terrain.height(k, x) + P.level_tolerance) {
+            heel_min = std::max(heel_min, c + P.walkway_nose_margin);
+            break;
+          }
+        }
+      }
+      if (ta - heel < heel_min) ta = std::max(ta, std::min(heel_min + heel, b - P.approach_margin - toe));
     }
     // Ascending a tread: the toe kept riser_toe_margin short of the far edge (the next riser),
     // the sole moving back towards the near edge, its heel over that edge by at most

@@ -168,6 +168,43 @@ TEST(Planner, UpAcrossTheLandingAndDownWithEveryFootOnATread) {
   }
 }
 
+TEST(Planner, TheFirstStepOffTheLastTreadKeepsTheHeelOffItsNose) {
+  // After a descent, every sole on floor_end keeps its heel walkway_nose_margin (4 cm) ahead of
+  // the last tread's edge along both sole edges: with the floor mapped from that edge (the walkway
+  // entry alone would put the heel approach_margin = 2 cm from it) and with the floor mapped
+  // under the last tread (the camera saw that floor before the tread hid it: the floor's own
+  // edge lies 0.3 m behind the nose, so only the higher surface says where the floor is free).
+  for (const bool under : {false, true})
+  for (const char* gait : {"DS", "SS"}) {
+    test::Stairs s;
+    s.steps = 3;
+    s.landing_depth = 0.8;
+    s.down_steps = 3;
+    std::vector<Polygon3> polys = test::stairPolygons(s);  // floor 1, treads 2-3, landing 4, down 5-6, floor_end 7
+    Polygon3& end = polys.back();
+    const Polygon3& last = polys[polys.size() - 2];
+    const double nose = last.vertices[1].x();  // the last tread's front edge (x1)
+    for (auto& v : end.vertices) {
+      if (under && v.x() < nose + 0.01) v.x() = nose - 0.3;
+    }
+    PlanningParams pp;
+    pp.gait = gait;
+    pp.path_length = 4.0;
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17), {}, 200);
+    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
+    int on_end = 0;
+    for (const auto& st : p.steps) {
+      if (st.footstep.tread_id != end.id) continue;
+      ++on_end;
+      const FootGeometry foot;
+      const Eigen::Vector2d heading(std::cos(st.footstep.yaw), std::sin(st.footstep.yaw));
+      const double heel_x = st.footstep.position.x() - foot.ankleToHeel() * heading.x();
+      EXPECT_GE(heel_x - nose, pp.walkway_nose_margin - 0.006) << gait << " under " << under << " step " << st.index;
+    }
+    EXPECT_GE(on_end, 1) << gait << " under " << under;
+  }
+}
+
 TEST(Planner, DescendingShortTreadsOverhangTheToe) {
   // Down treads of 0.24 m (< 0.26 m sole + margins): the heel goes against the riser (1 cm), the
   // toe overhangs the tread's front edge by 0.27 - 0.24 = 0.03 m (<= max_toe_overhang 0.05).

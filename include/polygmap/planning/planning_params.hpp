@@ -32,6 +32,11 @@ struct PlanningParams {
   /// the toe went under the nose (suite cases 0, 30, 37: the sole landed on the nose, 2-11% of
   /// it on the floor). (4 cm changed a `spiral` SS climb's stances until it stopped on a tread.)
   double walkway_riser_margin = 0.03;
+  /// Walkways: the heel keeps at least this from the mapped edge of a higher surface behind it
+  /// (the last tread of a descent, whose nose the heel passes under), m. A nose is mapped up to
+  /// 1.5 cm inside the true one (dark treads) and the sole lands ~1 cm off: at approach_margin
+  /// (2 cm) the heel landed on the nose (suite n200 seed 1 cases 90, 147, 188).
+  double walkway_nose_margin = 0.04;
   /// Ascending a short tread: heel beyond its near edge, m. 5.5 cm of the 26 cm sole (79% on
   /// the tread, the ankle 4 cm inside the nose) lets a 0.24 m tread keep riser_toe_margin at the
   /// toe, and one mapped 2 cm short (the map's treads end inside the true edges) still 1 cm. The
@@ -81,6 +86,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("max_step_down", &p.max_step_down, 0.0, 0.5, "deepest step down (reach), m");
   s.add("tread_margin", &p.tread_margin, 0.0, 0.1, "a sole that fits its tread keeps at least this to the tread edges, m");
   s.add("approach_margin", &p.approach_margin, 0.0, 0.2, "walkways: toe to the far edge and heel to the near edge, m");
+  s.add("walkway_nose_margin", &p.walkway_nose_margin, 0.0, 0.3,
+        "walkways: heel to the mapped edge of a higher surface behind (the last nose of a descent), m");
   s.add("walkway_riser_margin", &p.walkway_riser_margin, 0.0, 0.3,
         "walkways: toe to the mapped edge of a higher surface ahead (a nose overhangs the walkway), m");
   s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");

@@ -2,6 +2,7 @@
 // silence and jumps, bad input, tread heights; and the complementary blend itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -301,6 +302,30 @@ TEST(OrientationEstimator, TiltConvergesFromAccelerometer) {
   EXPECT_LT((up_est - up_true).norm(), 1e-3);
   // From the accelerometer alone at the first sample.
   EXPECT_LT((tiltFromAccel(s.accel).conjugate() * Eigen::Vector3d::UnitZ() - up_true).norm(), 1e-12);
+}
+
+TEST(OrientationEstimator, ALinearAccelerationTiltsTheAccelerometerCorrectionOnly) {
+  // A level base accelerating forward at 1 m/s^2 (gyro 0): the accelerometer reads gravity plus
+  // that acceleration, so its tilt correction pitches the estimate towards atan(1 / 9.81) = 5.8
+  // deg; gyro integration alone (tilt_correction false: the LIO corrects the tilt) stays level.
+  for (const bool tilt : {true, false}) {
+    OrientationParams p;
+    p.tilt_gain = 2.0;
+    OrientationEstimator o(p);
+    o.reset(Eigen::Quaterniond::Identity());
+    ImuSample s;
+    s.accel = Eigen::Vector3d(1.0, 0.0, 9.81);
+    for (int k = 0; k < 1500; ++k) {
+      s.t = k * 0.002;
+      o.update(s, 0.002, tilt);
+    }
+    const double err = std::acos(std::clamp((o.orientation().conjugate() * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+    if (tilt) {
+      EXPECT_NEAR(err, std::atan(1.0 / 9.81), 0.01);
+    } else {
+      EXPECT_LT(err, 1e-9);
+    }
+  }
 }
 
 TEST(OrientationEstimator, GyroIntegrationAndImuOrientation) {

@@ -220,14 +220,13 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
   const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
   const Eigen::Vector3f nf = fit.normal.cast<float>();
   const float d = static_cast<float>(fit.d);
-  grow_lines_.resize(2 * n);  // [2k]: (shift, 0), [2k + 1]: outward unit normal of edge k
+  grown_.resize(n);
   bool any = false;
   for (size_t k = 0; k < n; ++k) {
     const cv::Point2f a = poly[k], e = poly[(k + 1) % n] - poly[k];
     const float len = std::sqrt(e.dot(e));
     const cv::Point2f o = len > 0.0f ? cv::Point2f(side * e.y / len, -side * e.x / len) : cv::Point2f(0.0f, 0.0f);
-    grow_lines_[2 * k] = {0.0f, 0.0f};
-    grow_lines_[2 * k + 1] = o;
+    grown_[k] = {0.0f, o};
     if (len < 4.0f) continue;
     // Samples along the middle 70% of the edge (its ends are the corners', shared with the
     // neighbouring edges); per sample the run of on-plane pixels straight out from it.
@@ -250,19 +249,19 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     }
     std::nth_element(grow_runs_.begin(), grow_runs_.begin() + (grow_runs_.size() - 1) / 2, grow_runs_.end());
     const int shift = grow_runs_[(grow_runs_.size() - 1) / 2];
-    grow_lines_[2 * k].x = static_cast<float>(shift);
+    grown_[k].shift = static_cast<float>(shift);
     any = any || shift > 0;
   }
   if (!any) return;
   // Vertex k joins edge k - 1 and edge k: the intersection of the two moved lines
   // o_j . x = o_j . poly_j + shift_j, or (nearly parallel edges) the mean of the two shifts.
-  const std::vector<cv::Point2f> old = poly;
+  grow_old_.assign(poly.begin(), poly.end());
   const float cap = 2.0f * static_cast<float>(max_px);
   for (size_t k = 0; k < n; ++k) {
     const size_t j = (k + n - 1) % n;
-    const float s1 = grow_lines_[2 * j].x, s2 = grow_lines_[2 * k].x;
+    const float s1 = grown_[j].shift, s2 = grown_[k].shift;
     if (s1 == 0.0f && s2 == 0.0f) continue;
-    const cv::Point2f o1 = grow_lines_[2 * j + 1], o2 = grow_lines_[2 * k + 1];
+    const cv::Point2f o1 = grown_[j].normal, o2 = grown_[k].normal;
     const float det = o1.x * o2.y - o1.y * o2.x;
     cv::Point2f delta;
     if (std::abs(det) < 0.2f) {
@@ -273,7 +272,7 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     }
     const float dl = std::sqrt(delta.dot(delta));
     if (dl > cap) delta *= cap / dl;
-    poly[k] = old[k] + delta;
+    poly[k] = grow_old_[k] + delta;
   }
 }
 

@@ -110,8 +110,13 @@ class PlaneExtractor {
   // Moves each edge of a polygon (input-resolution pixels) outward over the pixels beyond it
   // that lie on the plane (PerceptionParams::edge_growth_px).
   void growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& fit);
-  std::vector<cv::Point2f> grow_lines_;  // per edge: its outward shift (x: px) and unit outward normal
-  std::vector<int> grow_runs_;
+  struct GrownEdge {
+    float shift = 0.0f;  // px, outward
+    cv::Point2f normal;  // unit, outward
+  };
+  std::vector<GrownEdge> grown_;      // per polygon edge (reused across frames)
+  std::vector<int> grow_runs_;        // per sample along an edge
+  std::vector<cv::Point2f> grow_old_; // the polygon before the move
   // Region splitting (a region whose edges did not close around one plane).
   const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
   // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi.

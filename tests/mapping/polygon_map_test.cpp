@@ -35,6 +35,14 @@ Polygon3 observe(const Ring2& r, double z, std::mt19937& rng, double xy, double 
 
 const MapPolygon* only(const PolygonMap& m) { return m.size() == 1 ? &m.entries().begin()->second : nullptr; }
 
+// Adds a frame holding the one polygon p.
+MapUpdateStats addOne(PolygonMap& map, double stamp, const Polygon3& p) {
+  MapFrame frame;
+  frame.stamp = stamp;
+  frame.polygons.push_back(p);
+  return map.addFrame(frame);
+}
+
 // Stair treads: run 0.30, rise 0.10, 1 m wide, tread k at x in [0.3 k, 0.3 (k + 1)].
 Ring2 tread(int k) { return rect(0.3 * k, -0.5, 0.3 * (k + 1), 0.5); }
 double treadZ(int k) { return 0.1 * k; }
@@ -45,10 +53,7 @@ TEST(PolygonMap, DuplicatesAreMergedIntoOnePolygon) {
   PolygonMap map;
   std::mt19937 rng(1);
   for (int f = 0; f < 20; ++f) {
-    MapFrame frame;
-    frame.stamp = 0.1 * f;
-    frame.polygons.push_back(observe(tread(2), treadZ(2), rng, 0.004, 0.002));
-    map.addFrame(frame);
+    addOne(map, 0.1 * f, observe(tread(2), treadZ(2), rng, 0.004, 0.002));
   }
   const MapPolygon* m = only(map);
   ASSERT_NE(m, nullptr);
@@ -397,11 +402,8 @@ TEST(PolygonMap, VotedOutlineIgnoresOccasionalBleed) {
     PolygonMap map(p);
     std::mt19937 rng(11);
     for (int f = 0; f < 20; ++f) {
-      MapFrame frame;
-      frame.stamp = 0.1 * f;
       const Ring2 r = f % 5 == 2 ? rect(0.56, -0.5, 0.9, 0.5) : tread(2);
-      frame.polygons.push_back(observe(r, treadZ(2), rng, 0.001, 0.001));
-      map.addFrame(frame);
+      addOne(map, 0.1 * f, observe(r, treadZ(2), rng, 0.001, 0.001));
     }
     const MapPolygon* m = only(map);
     ASSERT_NE(m, nullptr) << shape;
@@ -428,10 +430,7 @@ TEST(PolygonMap, VotedOutlineIsTheConsensusOfNoisyEdges) {
     std::mt19937 rng(12);
     std::uniform_real_distribution<double> u(-0.01, 0.01);
     for (int f = 0; f < 40; ++f) {
-      MapFrame frame;
-      frame.stamp = 0.05 * f;
-      frame.polygons.push_back(horizontal(rect(0.6 + u(rng), -0.5 + u(rng), 0.9 + u(rng), 0.5 + u(rng)), treadZ(2)));
-      map.addFrame(frame);
+      addOne(map, 0.05 * f, horizontal(rect(0.6 + u(rng), -0.5 + u(rng), 0.9 + u(rng), 0.5 + u(rng)), treadZ(2)));
     }
     const MapPolygon* m = only(map);
     ASSERT_NE(m, nullptr) << shape;
@@ -455,11 +454,8 @@ TEST(PolygonMap, VotedOutlineFollowsTheLatestFramesUnderXYDrift) {
     PolygonMap map(p);
     std::mt19937 rng(13);
     for (int f = 0; f < 90; ++f) {
-      MapFrame frame;
-      frame.stamp = 0.05 * f;
       const double dx = f < 60 ? 0.0 : 0.02;
-      frame.polygons.push_back(observe(rect(0.6 + dx, -0.5, 0.9 + dx, 0.5), treadZ(2), rng, 0.001, 0.001));
-      map.addFrame(frame);
+      addOne(map, 0.05 * f, observe(rect(0.6 + dx, -0.5, 0.9 + dx, 0.5), treadZ(2), rng, 0.001, 0.001));
     }
     const MapPolygon* m = only(map);
     ASSERT_NE(m, nullptr) << memory;

@@ -151,6 +151,35 @@ TEST(StairsAccuracy, FourStepsAheadFullScale) {
   runScene(BoxStairs{}, testing::lookingDown({0.0, 0.0, 1.2}, 50.0), 1.0, 1, testing::NoiseModel{});
 }
 
+// A vertex of an output polygon on tread k of the synthetic 4-step frame (seen from 1.2 m, 50 deg
+// down, noise on), with the tread's front and back edges x1, x2.
+struct TreadVertex {
+  int k;
+  double x1, x2;
+  Eigen::Vector3d v;
+};
+
+// The vertices of the polygons lying on treads 1..max_tread (within 5 mm of their height).
+std::vector<TreadVertex> treadVertices(const PerceptionParams& p, int max_tread) {
+  const BoxStairs s;
+  const CameraIntrinsics K;
+  const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
+  const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
+  PlaneExtractor ex(p, K);
+  const PerceptionResult r = ex.extract(frame, T);
+  EXPECT_TRUE(r.reason.empty()) << r.reason;
+  std::vector<TreadVertex> out;
+  for (const Polygon3& P : r.polygons) {
+    const double h = P.heightAt(0.0, 0.0);
+    const int k = static_cast<int>(std::lround(h / s.rise));
+    if (k < 1 || k > max_tread || std::abs(h - s.height(k)) > 0.005) continue;
+    double x1, x2, y1, y2;
+    s.treadExtent(k, x1, x2, y1, y2);
+    for (const auto& v : P.vertices) out.push_back({k, x1, x2, v});
+  }
+  return out;
+}
+
 // A tread's back edge is where the next riser rises. The contour runs on the edge pixels there,
 // which lie on the riser; their rays meet the tread's plane beyond the edge (the farther the
 // tread, the shallower the ray, the farther beyond). With vertex_snap the vertices are the riser
@@ -158,33 +187,19 @@ TEST(StairsAccuracy, FourStepsAheadFullScale) {
 // more than 5 mm (the planner keeps the toe riser_toe_margin from that edge), where the ray
 // alone puts a back edge more than 1 cm beyond it.
 TEST(StairsAccuracy, ATreadEndsAtTheNextRiserNotBeyondIt) {
-  const BoxStairs s;
-  const CameraIntrinsics K;
-  const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
-  const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
   double worst_overshoot[2] = {-1.0, -1.0};
   int backs[2] = {0, 0};
   for (int snap = 0; snap < 2; ++snap) {
     PerceptionParams p;
     p.vertex_snap = snap ? 0.05 : 0.0;
-    PlaneExtractor ex(p, K);
-    const PerceptionResult r = ex.extract(frame, T);
-    ASSERT_TRUE(r.reason.empty()) << r.reason;
-    for (const Polygon3& P : r.polygons) {
-      const double h = P.heightAt(0.0, 0.0);
-      const int k = static_cast<int>(std::lround(h / s.rise));
-      if (k < 1 || k >= s.steps || std::abs(h - s.height(k)) > 0.005) continue;  // treads with a riser behind
-      double x1, x2, y1, y2;
-      s.treadExtent(k, x1, x2, y1, y2);
-      // The back edge: the vertices nearer the back than the front.
-      for (const auto& v : P.vertices) {
-        if (v.x() < 0.5 * (x1 + x2)) continue;
-        ++backs[snap];
-        worst_overshoot[snap] = std::max(worst_overshoot[snap], v.x() - x2);
-        if (snap) {
-          EXPECT_LE(v.x() - x2, 0.005) << "tread " << k << " back vertex (" << v.x() << ", " << v.y() << ")";
-          EXPECT_GE(v.x() - x2, -0.01) << "tread " << k << " back vertex (" << v.x() << ", " << v.y() << ")";
-        }
+    // Treads with a riser behind; the back edge: the vertices nearer the back than the front.
+    for (const TreadVertex& t : treadVertices(p, BoxStairs{}.steps - 1)) {
+      if (t.v.x() < 0.5 * (t.x1 + t.x2)) continue;
+      ++backs[snap];
+      worst_overshoot[snap] = std::max(worst_overshoot[snap], t.v.x() - t.x2);
+      if (snap) {
+        EXPECT_LE(t.v.x() - t.x2, 0.005) << "tread " << t.k << " back vertex (" << t.v.x() << ", " << t.v.y() << ")";
+        EXPECT_GE(t.v.x() - t.x2, -0.01) << "tread " << t.k << " back vertex (" << t.v.x() << ", " << t.v.y() << ")";
       }
     }
   }
@@ -201,32 +216,18 @@ TEST(StairsAccuracy, ATreadEndsAtTheNextRiserNotBeyondIt) {
 // within 5 mm of the true nose and never more than 5 mm beyond it (the ray past a nose meets the
 // riser below, off the plane); without it they lie further inside.
 TEST(StairsAccuracy, ATreadReachesItsNose) {
-  const BoxStairs s;
-  const CameraIntrinsics K;
-  const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
-  const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
   double worst_inset[2] = {-1.0, -1.0};
   int fronts[2] = {0, 0};
   for (int grow = 0; grow < 2; ++grow) {
     PerceptionParams p;
     p.edge_growth_px = grow ? 8 : 0;
-    PlaneExtractor ex(p, K);
-    const PerceptionResult r = ex.extract(frame, T);
-    ASSERT_TRUE(r.reason.empty()) << r.reason;
-    for (const Polygon3& P : r.polygons) {
-      const double h = P.heightAt(0.0, 0.0);
-      const int k = static_cast<int>(std::lround(h / s.rise));
-      if (k < 1 || k > s.steps || std::abs(h - s.height(k)) > 0.005) continue;
-      double x1, x2, y1, y2;
-      s.treadExtent(k, x1, x2, y1, y2);
-      for (const auto& v : P.vertices) {
-        if (v.x() > 0.5 * (x1 + x2)) continue;  // the front edge: the vertices nearer the nose
-        ++fronts[grow];
-        worst_inset[grow] = std::max(worst_inset[grow], v.x() - x1);
-        if (grow) {
-          EXPECT_LE(v.x() - x1, 0.005) << "tread " << k << " front vertex (" << v.x() << ", " << v.y() << ") inside the nose";
-          EXPECT_GE(v.x() - x1, -0.005) << "tread " << k << " front vertex (" << v.x() << ", " << v.y() << ") beyond the nose";
-        }
+    for (const TreadVertex& t : treadVertices(p, BoxStairs{}.steps)) {
+      if (t.v.x() > 0.5 * (t.x1 + t.x2)) continue;  // the front edge: the vertices nearer the nose
+      ++fronts[grow];
+      worst_inset[grow] = std::max(worst_inset[grow], t.v.x() - t.x1);
+      if (grow) {
+        EXPECT_LE(t.v.x() - t.x1, 0.005) << "tread " << t.k << " front vertex (" << t.v.x() << ", " << t.v.y() << ") inside the nose";
+        EXPECT_GE(t.v.x() - t.x1, -0.005) << "tread " << t.k << " front vertex (" << t.v.x() << ", " << t.v.y() << ") beyond the nose";
       }
     }
   }

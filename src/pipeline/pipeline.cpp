@@ -231,7 +231,7 @@ std::vector<Polygon3> Pipeline::stanceSupports() const {
   // The ground a foot stands on is walkable where the camera cannot see it (under and just ahead
   // of the robot): a level rectangle at the soles' height, in the heading frame, from behind the
   // heels to ahead of the toes until the first map surface (at most stance_reach), as wide as the
-  // feet plus a margin and always covering the torso's centre line (the planner's path).
+  // feet plus stance_side_margin on each side and always covering the torso's centre line (the planner's path).
   const double yaw = odom_->odom_fused.yaw();
   const Eigen::Vector3d o = odom_->odom_fused.translation;
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
@@ -259,7 +259,7 @@ std::vector<Polygon3> Pipeline::stanceSupports() const {
         break;
       }
     }
-    x0 -= 0.03, x1 += reach, y0 -= 0.05, y1 += 0.05;
+    x0 -= 0.03, x1 += reach, y0 -= params_.stance_side_margin, y1 += params_.stance_side_margin;
     Polygon3 poly;
     for (const Eigen::Vector2d& b : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1), Eigen::Vector2d(x0, y1)}) {
       const Eigen::Vector2d w = o.head<2>() + R * b;

@@ -169,6 +169,32 @@ TEST(Pipeline, AStaggeredStanceGetsOneSupportPerSoleHeightNeverTheirMean) {
   EXPECT_NEAR(p.stanceSupport()->vertices[0].z(), sup[0].vertices[0].z(), 1e-12);
 }
 
+TEST(Pipeline, TheStanceSupportReachesStanceSideMarginBesideTheOuterSoleEdges) {
+  // Standing side by side, nothing mapped: one rectangle, from each sole's outer long edge out
+  // by stance_side_margin (the first station of a turning approach moves the torso sideways).
+  auto P = smallParams();
+  P.stance_side_margin = 0.10;
+  pipeline::Pipeline p(P);
+  const double h = 0.72;
+  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
+  Feeder f{p, standing(P.robot, h), 0.0};
+  f.until(0.2);
+  const auto soles = p.solePoses();
+  ASSERT_TRUE(soles);
+  const std::vector<Polygon3> sup = p.stanceSupports();
+  ASSERT_EQ(sup.size(), 1u);
+  std::vector<Eigen::Vector2d> ring;
+  for (const auto& v : sup[0].vertices) ring.emplace_back(v.x(), v.y());
+  const double w = 0.5 * P.robot.foot.width;
+  for (int i = 0; i < 2; ++i) {
+    const Pose& S = (*soles)[i];
+    const double out = i == 0 ? 1.0 : -1.0;  // the left sole's outer edge is at +y
+    const Eigen::Vector2d mid = (S * Eigen::Vector3d(P.robot.foot.ankle_to_toe - 0.5 * P.robot.foot.length, 0, 0)).head<2>();
+    EXPECT_TRUE(pointInPolygon(ring, mid + Eigen::Vector2d(0, out * (w + 0.095)))) << i;
+    EXPECT_FALSE(pointInPolygon(ring, mid + Eigen::Vector2d(0, out * (w + 0.105)))) << i;
+  }
+}
+
 TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
   const auto P = smallParams();
   pipeline::Pipeline p(P);

@@ -37,9 +37,14 @@ struct PipelineParams {
   float min_range = 0.25f, max_range = 4.0f;  ///< valid depth range, m (see-through test)
   double pose_buffer = 2.0;     ///< fused poses kept for interpolation at frame stamps, s
   double max_frame_wait = 0.5;  ///< a frame waiting longer than this for a later pose is dropped, s
-  bool map_tread_heights = true;
+  bool map_tread_heights = true;  ///< feed the map's tread heights to the estimator at touchdown
   /// The stance support rectangle (see stanceSupport) reaches at most this far past the toes, m.
-  double stance_reach = 0.5;  ///< feed the map's tread heights to the estimator at touchdown
+  double stance_reach = 0.5;
+  /// ... and this far beside the soles' outer edges, m. The first stations on a turning flight's
+  /// floor move the torso sideways towards the first tread; with 5 cm the outer sole of the
+  /// first step off the start came out 4 mm beside the rectangle and no plan was found (suite
+  /// n200 seed 1 cases 23, 67, 78, 155: spirals of 9-13 deg, the robot 0.8 m from the first riser).
+  double stance_side_margin = 0.10;
 };
 
 /// Counters of what the pipeline accepted, refused and did.

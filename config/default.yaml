@@ -423,6 +423,8 @@ planning:
   max_heel_overhang: 0.055
   # ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m [0, 0.15]
   riser_toe_margin: 0.025
+  # ascending: a step too long or out of reach moves the sole back along its tread by at most this, m [0, 0.3]
+  max_tread_pull: 0.1
   # descending a tread shorter than the sole: toe beyond its front edge, m [0, 0.15]
   max_toe_overhang: 0.05
   # height differences below this are level ground, m [0, 0.1]

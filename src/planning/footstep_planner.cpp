@@ -459,7 +459,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   double t = 0.0;
   TorsoPose torso_prev = start;
 
-  auto place = [&](const Station& st, Side side, double shift, FootState& out, PlannedStep& ps) -> std::string {
+  auto place = [&](const Station& st, Side side, double shift, double pull, FootState& out, PlannedStep& ps) -> std::string {
     const Run& r = runs[st.run];
     const int k = r.surface;
     const TorsoPose tp = path.at(st.s);
@@ -592,6 +592,10 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       // Too short even so: the toe tread_margin inside, and the heel limit below says by how much.
       if (ta + toe > b - P.tread_margin) ta = b - P.tread_margin - toe;
     }
+    // Pulled back towards the near edge (a step up that came out too long or out of reach from
+    // the stance foot): by at most `pull`, never past the heel's tread_margin — the toe only
+    // gains room to the riser.
+    if (pull > 0.0 && st.slope > 0 && (st.kind == StationKind::Tread || st.on_tread)) ta = std::min(ta, std::max(ta - pull, a + heel + P.tread_margin));
     ps.toe_overhang = std::max(0.0, ta + toe - b);
     ps.heel_overhang = std::max(0.0, a - (ta - heel));
     // The limit that applies: the overhang allowance on a short tread, ~0 (1 mm) elsewhere
@@ -618,7 +622,9 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     return {};
   };
 
-  auto step = [&](const Station& st, Side side) -> std::string {
+  // One attempt at a step to the station: placement, reach, swing. `pull` moves an ascending
+  // tread's sole back towards its near edge (see place()).
+  auto attempt = [&](const Station& st, Side side, double pull) -> std::string {
     PlannedStep ps;
     ps.index = static_cast<int>(plan.steps.size());
     FootState& sw = feet[static_cast<int>(side)];
@@ -628,7 +634,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     bool placed = false;
     for (double shift = 0.0; shift <= P.max_overlap_shift + 1e-9; shift += 0.01) {
       PlannedStep trial = ps;
-      const std::string why = place(st, side, shift, target, trial);
+      const std::string why = place(st, side, shift, pull, target, trial);
       if (!why.empty()) return why;
       const RotatingRectangle a = footprint(foot, target.pos.head<2>(), target.yaw);
       const RotatingRectangle b = footprint(foot, stance.pos.head<2>(), stance.yaw);
@@ -694,8 +700,29 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     return {};
   };
 
-  auto stepOrFail = [&](const Station& st, Side side) -> std::string {
-    const std::string why = step(st, side);
+  // A step up whose sole, centred on the tread, lands too far ahead of the stance foot (a
+  // deep tread, a wedge's outer side, the stance sole at the back of its tread) or out of leg
+  // reach: the sole moves back along the tread, 1 cm at a time, up to max_tread_pull. (Suite
+  // n200 seed 1 cases 60, 62, 149, 17, 161: spiral SS climbs stopped with the step 0-6 cm too
+  // long or the legs 1-3 mm out of reach on treads with room behind the sole.)
+  // The second foot of a DS pair starts from the first one's pull (the pair stays side by side).
+  double pair_pull = 0.0;
+  auto step = [&](const Station& st, Side side, double pull0 = 0.0) -> std::string {
+    const bool can_pull = st.slope > 0 && (st.kind == StationKind::Tread || st.on_tread);
+    double pull = can_pull ? std::min(pull0, P.max_tread_pull) : 0.0;
+    std::string why = attempt(st, side, pull);
+    if (!why.empty() && pull > 0.0) why = attempt(st, side, pull = 0.0);
+    while (!why.empty() && can_pull && pull + 0.01 <= P.max_tread_pull + 1e-9) {
+      if (why.rfind("step too long", 0) != 0 && why.find("out of leg reach") == std::string::npos) break;
+      pull += 0.01;
+      why = attempt(st, side, pull);
+    }
+    pair_pull = why.empty() && can_pull ? pull : 0.0;
+    return why;
+  };
+
+  auto stepOrFail = [&](const Station& st, Side side, double pull0 = 0.0) -> std::string {
+    const std::string why = step(st, side, pull0);
     if (why.empty()) return why;
     return why + " at step " + std::to_string(plan.steps.size() + 1) + " (" + toString(side) + " foot)";
   };
@@ -708,7 +735,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     for (Side side : {Side::Left, Side::Right}) {
       FootState tgt;
       PlannedStep tmp;
-      if (!place(st, side, 0.0, tgt, tmp).empty()) return false;
+      if (!place(st, side, 0.0, 0.0, tgt, tmp).empty()) return false;
       const FootState& now = feet[static_cast<int>(side)];
       if ((tgt.pos.head<2>() - now.pos.head<2>()).norm() > 0.015 || std::abs(tgt.pos.z() - now.pos.z()) > P.level_tolerance ||
           std::abs(wrapAngle(tgt.yaw - now.yaw)) > 2.0 * M_PI / 180.0) {
@@ -732,7 +759,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       std::string why = stepOrFail(st, lead);
       if (!why.empty()) return fail(why);
       if (static_cast<int>(plan.steps.size()) < max_steps && !squaring_only) {
-        why = stepOrFail(st, other(lead));
+        why = stepOrFail(st, other(lead), pair_pull);
         if (!why.empty()) return fail(why);
         plan.steps.back().t_transfer += t_stance;
         t += t_stance;

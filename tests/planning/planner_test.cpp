@@ -205,6 +205,38 @@ TEST(Planner, TheFirstStepOffTheLastTreadKeepsTheHeelOffItsNose) {
   }
 }
 
+TEST(Planner, AStepUpTooLongWithTheSoleCentredPullsTheSoleBackAlongItsTread) {
+  // Two 0.45 m treads (the top keeps its back edge), DS, steps at most 0.40 m: centred on the
+  // top (ankle 0.655) the sole is 0.45 m ahead of the stance sole centred on tread 1 (ankle
+  // 0.205). Pulled back 5 cm it is within reach, its heel still on the top with tread_margin.
+  test::Stairs s;
+  s.steps = 2;
+  s.run = 0.45;
+  s.rise = 0.15;
+  const std::vector<Polygon3> polys = test::stairPolygons(s);  // floor 1, tread 2, top 3
+  PlanningParams pp;
+  pp.gait = "DS";
+  pp.max_step_length = 0.40;
+  const FootGeometry foot;
+  const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17), {}, 200);
+  ASSERT_TRUE(p.ok) << p.message();
+  int on_top = 0;
+  for (const auto& st : p.steps) {
+    EXPECT_LE(st.step_length, pp.max_step_length + 1e-9) << st.index;
+    if (st.footstep.tread_id != 3) continue;
+    ++on_top;
+    const double heel = st.footstep.position.x() - foot.ankleToHeel();
+    EXPECT_GE(heel, s.run + pp.tread_margin - 1e-6) << st.index;
+    EXPECT_NEAR(st.footstep.position.x(), 0.655 - 0.05, 0.0101) << st.index;  // pulled ~5 cm (1 cm steps)
+  }
+  EXPECT_EQ(on_top, 2);
+  // Without the pull: no plan, and the reason says why.
+  pp.max_tread_pull = 0.0;
+  const Plan q = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, startAt(-0.17), {}, 200);
+  EXPECT_FALSE(q.ok);
+  EXPECT_NE(q.reason.find("step too long (0.45 m > 0.40 m)"), std::string::npos) << q.reason;
+}
+
 TEST(Planner, DescendingShortTreadsOverhangTheToe) {
   // Down treads of 0.24 m (< 0.26 m sole + margins): the heel goes against the riser (1 cm), the
   // toe overhangs the tread's front edge by 0.27 - 0.24 = 0.03 m (<= max_toe_overhang 0.05).

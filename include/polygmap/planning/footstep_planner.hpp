@@ -26,6 +26,9 @@
 ///     torso point sideways, away from the stance foot, in 1 cm steps up to max_overlap_shift.
 ///  5. Reach: step height (up <= max_step_up, down <= max_step_down), length and width relative
 ///     to the stance foot, and hip-to-ankle distance <= thigh + shank - reach_margin for both legs.
+///     A step up too long or out of reach moves its sole back along the tread, 1 cm at a time, by
+///     at most max_tread_pull (the heel keeping tread_margin); a DS pair's second foot starts from
+///     the first one's pull.
 ///  6. Swing: the lowest profile clearing every stair edge (SwingClearanceSolver); descending
 ///     steps land slower (t_land * descend_land_factor).
 ///  7. Timing: durations are whole multiples of dt, so every event is at some t_i = i dt.

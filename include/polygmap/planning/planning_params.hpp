@@ -50,6 +50,11 @@ struct PlanningParams {
   /// below; a toe landing long stands on the next riser's top edge. Covers the landing error
   /// plus the map's drift between seeing a tread and stepping on it (~1.5 cm in the suite).
   double riser_toe_margin = 0.025;
+  /// Ascending: a step too long or out of leg reach with the sole centred on its tread moves the
+  /// sole back towards the tread's near edge by up to this (1 cm at a time, the heel keeping
+  /// tread_margin), m. A 0.36 m tread centres a 0.26 m sole 5 cm from each edge, so 10 cm covers
+  /// the deepest treads and wedges of the suite.
+  double max_tread_pull = 0.10;
   double max_toe_overhang = 0.05;   ///< descending a short tread: toe beyond its front edge, m
   double level_tolerance = 0.02;  ///< height differences below this are level, m
   double max_overlap_shift = 0.08;  ///< largest sideways torso-path adjustment for overlap, m
@@ -93,6 +98,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");
   s.add("riser_toe_margin", &p.riser_toe_margin, 0.0, 0.15,
         "ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m");
+  s.add("max_tread_pull", &p.max_tread_pull, 0.0, 0.3,
+        "ascending: a step too long or out of reach moves the sole back along its tread by at most this, m");
   s.add("max_toe_overhang", &p.max_toe_overhang, 0.0, 0.15, "descending a tread shorter than the sole: toe beyond its front edge, m");
   s.add("level_tolerance", &p.level_tolerance, 0.0, 0.1, "height differences below this are level ground, m");
   s.add("max_candidate_turn_deg", &p.max_candidate_turn_deg, 0.0, 180.0,

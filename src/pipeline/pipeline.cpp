@@ -326,8 +326,13 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
     feet = planning::StartFeet{(*soles)[0].translation, (*soles)[1].translation, (*soles)[0].yaw(), (*soles)[1].yaw()};
   }
   // A turning staircase (spiral): the torso path follows the map's treads; straight stairs keep
-  // the planner's straight path (stairTorsoPath returns none).
-  const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, pp);
+  // the planner's straight path (stairTorsoPath returns none). Once a plan has followed the turn,
+  // the next ones keep following it down to min_turn_continued.
+  planning::StairPathOptions so;
+  so.foot = params_.robot.foot;
+  if (stairs_turn_) so.min_turn = so.min_turn_continued;
+  const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, pp, so);
+  stairs_turn_ = !path.empty();
   p = planner.plan(polygons, start, path, max_steps, f.found() ? &f : nullptr, feet ? &*feet : nullptr);
   if (!p.ok) ++stats_.plans_failed;
   return p;

@@ -53,27 +53,75 @@ double ringDistance(const std::vector<Eigen::Vector2d>& A, const std::vector<Eig
 }
 
 
-/// Interval [a, b] (params along o + t d) of the line inside the ring that contains t = 0.
-bool runThrough(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double& a, double& b) {
+/// Sorted parameters t of the line o + t d's crossings of the ring's edges.
+std::vector<double> crossings(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& o, const Eigen::Vector2d& d) {
   std::vector<double> ts;
   const size_t n = ring.size();
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = ring[i], q = ring[(i + 1) % n];
-    const Eigen::Vector2d e = q - p;
+    const Eigen::Vector2d p = ring[i], e = ring[(i + 1) % n] - ring[i];
     const double den = d.x() * e.y() - d.y() * e.x();
     if (std::abs(den) < 1e-12) continue;
     const Eigen::Vector2d w = p - o;
-    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
     const double u = (w.x() * d.y() - w.y() * d.x()) / den;
-    if (u >= 0.0 && u < 1.0) ts.push_back(t);
+    if (u >= 0.0 && u < 1.0) ts.push_back((w.x() * e.y() - w.y() * e.x()) / den);
   }
   std::sort(ts.begin(), ts.end());
+  return ts;
+}
+
+/// Interval [a, b] (params along o + t d) of the line inside the ring that contains t = 0.
+bool runThrough(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double& a, double& b) {
+  const std::vector<double> ts = crossings(ring, o, d);
   for (size_t i = 0; i + 1 < ts.size(); i += 2) {
     if (ts[i] <= 1e-9 && ts[i + 1] >= -1e-9) {
       a = ts[i];
       b = ts[i + 1];
       return true;
     }
+  }
+  return false;
+}
+
+/// The heading across an elongated outline (perpendicular to its long principal axis, from its
+/// second moments of area), of the two directions the one nearer `ref`; false when the outline's
+/// principal axes differ by less than `min_aspect` in length (a landing, a floor: no long axis).
+bool acrossTread(const std::vector<Eigen::Vector2d>& ring, double ref, double min_aspect, double& yaw) {
+  double A = 0, cx = 0, cy = 0, ixx = 0, iyy = 0, ixy = 0;  // integrals of 1, x, y, y^2, x^2, xy
+  const size_t n = ring.size();
+  if (n < 3) return false;
+  const Eigen::Vector2d o = ring[0];  // relative coordinates (conditioning)
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = ring[i] - o, q = ring[(i + 1) % n] - o;
+    const double c = p.x() * q.y() - q.x() * p.y();
+    A += c / 2;
+    cx += (p.x() + q.x()) * c / 6;
+    cy += (p.y() + q.y()) * c / 6;
+    ixx += (p.y() * p.y() + p.y() * q.y() + q.y() * q.y()) * c / 12;
+    iyy += (p.x() * p.x() + p.x() * q.x() + q.x() * q.x()) * c / 12;
+    ixy += (p.x() * q.y() + 2 * p.x() * p.y() + 2 * q.x() * q.y() + q.x() * p.y()) * c / 24;
+  }
+  if (std::abs(A) < 1e-9) return false;
+  cx /= A, cy /= A;
+  // Central second moments (covariance of the area), sign-normalised by A (CW outlines).
+  const double sxx = iyy / A - cx * cx, syy = ixx / A - cy * cy, sxy = ixy / A - cx * cy;
+  const double tr = 0.5 * (sxx + syy), det = std::sqrt(std::max(0.0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
+  const double l1 = tr + det, l2 = tr - det;
+  if (!(l2 > 0.0) || std::sqrt(l1 / l2) < min_aspect) return false;
+  const double axis = 0.5 * std::atan2(2 * sxy, sxx - syy);  // the long axis
+  yaw = axis + M_PI / 2;
+  if (std::cos(yaw - ref) < 0) yaw += M_PI;
+  yaw = std::remainder(yaw, 2 * M_PI);
+  return true;
+}
+
+/// The first interval [enter, exit] (enter >= 0) of the ray o + t d, t >= 0, inside the ring.
+bool firstRunAhead(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double& enter, double& exit) {
+  const std::vector<double> ts = crossings(ring, o, d);
+  for (size_t i = 0; i + 1 < ts.size(); i += 2) {
+    if (ts[i + 1] <= 0.0) continue;
+    enter = std::max(0.0, ts[i]);
+    exit = ts[i + 1];
+    return true;
   }
   return false;
 }
@@ -266,14 +314,35 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // off the flight's line (suite case 24, seed 100027: 0.5 m round the turn, the pose heading
   // back across it): there the pose continues the flight by one more tread spacing, if that is
   // on it.
+  // Else the last surface's centroid, when it lies farther than max_top_offset aside of the line
+  // ahead (the top of the flight, seen only in part: the visible part's centroid is wherever
+  // the camera's view of it is), gives way to a point on that line: where it enters the
+  // surface plus half a tread spacing (at most half the run through it). (Suite n200 seed 1
+  // cases 26 and 75: the top's centroid 0.3-0.6 m aside turned the last pose 10-20 deg and the
+  // step onto the top came out 0.66 m wide / 4 cm narrow.)
   std::vector<Eigen::Vector2d> anchor(chain.size());
   for (size_t i = 0; i < chain.size(); ++i) {
     anchor[i] = c[chain[i]];
-    if (i >= 1 && i + 1 == chain.size() &&
-        std::abs(signedArea(S[chain[i]].ring)) > 1.5 * std::abs(signedArea(S[chain[i - 1]].ring))) {
-      const Eigen::Vector2d from = pts.back(), before = pts[pts.size() - 2];
-      const Eigen::Vector2d e = from + (from - before);
-      if (terrain.surfaceAt(e) == chain[i]) anchor[i] = e;
+    if (i + 1 == chain.size()) {
+      const Eigen::Vector2d from = pts.back();
+      const Eigen::Vector2d before = i >= 1 ? pts[pts.size() - 2] : Eigen::Vector2d(from - 0.3 * Eigen::Vector2d(std::cos(start.yaw), std::sin(start.yaw)));
+      Eigen::Vector2d dir = (from - before).normalized();
+      // After a tread the line ahead is square to that tread (the chord from the centroid before
+      // it follows where the centroids lie, not the flight).
+      double y_prev;
+      if (i >= 1 && o.min_tread_aspect > 0.0 && acrossTread(S[chain[i - 1]].ring, std::atan2(dir.y(), dir.x()), o.min_tread_aspect, y_prev)) {
+        dir = Eigen::Vector2d(std::cos(y_prev), std::sin(y_prev));
+      }
+      if (i >= 1 && std::abs(signedArea(S[chain[i]].ring)) > 1.5 * std::abs(signedArea(S[chain[i - 1]].ring))) {
+        const Eigen::Vector2d e = from + (from - before);
+        if (terrain.surfaceAt(e) == chain[i]) anchor[i] = e;
+      } else if (o.max_top_offset > 0.0 && std::abs(dir.x() * (c[chain[i]] - from).y() - dir.y() * (c[chain[i]] - from).x()) > o.max_top_offset) {
+        double enter, exit;
+        if (firstRunAhead(S[chain[i]].ring, from, dir, enter, exit)) {
+          const Eigen::Vector2d e = from + (enter + std::min(0.5 * (exit - enter), 0.5 * (from - before).norm())) * dir;
+          if (terrain.surfaceAt(e) == chain[i]) anchor[i] = e;
+        }
+      }
     }
     pts.push_back(anchor[i]);
   }
@@ -312,13 +381,33 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
     turn_on_stairs = std::abs(std::remainder(tread_yaw.back() - tread_yaw.front(), 2 * M_PI));
     if (start_on_tread) {
       if (isTread(chain[0])) {
-        const Eigen::Vector2d d0 = c[chain[0]] - c[start_surface];
+        const Eigen::Vector2d d0 = anchor[0] - c[start_surface];
         const double y0 = std::atan2(d0.y(), d0.x());
         turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(tread_yaw.back() - y0, 2 * M_PI)));
       }
       // ... and so does the robot's own heading there (it stands square to the tread it is on).
       turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(tread_yaw.back() - start.yaw, 2 * M_PI)));
     }
+  }
+  // ... and the treads' own orientations: the heading square to each elongated tread outline
+  // (across its long principal axis), the largest turn from the first of them — or from the
+  // robot's own heading when it stands on a tread (however far that tread's centroid): a flight
+  // walked straight so far leaves the feet turned from the treads ahead. The chords between
+  // centroids turn only where the centroids do, and the field of view cuts a wide flight's
+  // treads to a strip whose centroids line up: a 4.5 deg spiral showed less than min_turn over
+  // the treads mapped ahead, the robot walked it straight and at the top, 27 deg round, the step
+  // onto it was 0.45-0.51 m long (suite n200 seed 1 cases 60, 62, 149; n40 case 1, 4.3 deg: the
+  // inner sole had too little of the tread ahead).
+  if (o.min_tread_aspect > 0.0) {
+    std::vector<double> across;
+    const double ref = start.yaw;
+    double y;
+    if (isTread(start_surface)) across.push_back(ref);
+    for (size_t i = 0; i < chain.size(); ++i) {
+      if (isTread(chain[i]) && acrossTread(S[chain[i]].ring, across.empty() ? ref : across.back(), o.min_tread_aspect, y)) across.push_back(y);
+    }
+    // The largest turn from the first (the top of a flight, if elongated, need not be square to it).
+    for (size_t i = 1; i < across.size(); ++i) turn_on_stairs = std::max(turn_on_stairs, std::abs(std::remainder(across[i] - across.front(), 2 * M_PI)));
   }
   if (turn_on_stairs < o.min_turn) return none("the staircase does not turn: the straight path is kept");
 

@@ -211,9 +211,11 @@ TEST(TorsoPath, SteppingOffTheLastTreadOntoAFloorWhoseCentroidIsAsideIsNoTurn) {
   std::string why;
   EXPECT_TRUE(stairTorsoPath(polys, on, PlanningParams(), {}, &why).empty()) << why;
   EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
-  // With every surface counted as a tread (the previous rule), the floor's centroid made a turn.
+  // With every surface counted as a tread (the previous rule) and its centroid as its pose, the
+  // floor's centroid made a turn.
   StairPathOptions all;
   all.max_tread_area = 1e9;
+  all.max_top_offset = 0.0;
   EXPECT_FALSE(stairTorsoPath(polys, on, PlanningParams(), all, &why).empty());
 }
 
@@ -364,4 +366,70 @@ TEST(TorsoPath, OnTheLastTreadButOneTheTopTreadRoundTheTurnDoesNotTurnTheFeetAwa
     if (s.index % 2 == 1) yaw_prev = s.footstep.yaw;  // a DS pair shares its heading
   }
   EXPECT_EQ(ids, (std::vector<int>{5, 2}));
+}
+
+TEST(TorsoPath, ATopSeenOnlyInPartToOneSideDoesNotTurnThePath) {
+  // Suite n200 seed 1 case 26 (DS, 5 deg spiral, 0.88 m wide): the robot square on the last tread
+  // (x 0..0.3, z 0.30), the top (z 0.45) mapped only where the camera saw it, mostly to the
+  // left (x 0.3..0.7, y -0.2..1.2: its centroid 0.5 m aside). Towards that centroid the pose
+  // turned 29 deg (the first pose's limit) and the path swung 0.5 m left: "step too wide
+  // (0.66 m > 0.40 m)". The top's pose is on the line ahead, half a tread spacing inside it
+  // (x 0.45): no turn, the straight path.
+  const std::vector<Polygon3> polys{test::rect(-2.0, 0.0, -1.0, 1.0, 0.15, 1), test::rect(0.0, 0.3, -0.44, 0.44, 0.30, 2),
+                                    test::rect(0.3, 0.7, -0.2, 1.2, 0.45, 3)};
+  TorsoPose on = startAt(0.15);
+  on.position.z() = 0.30 + 0.72;
+  std::string why;
+  EXPECT_TRUE(stairTorsoPath(polys, on, PlanningParams(), {}, &why).empty()) << why;
+  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+  // The centroid as the top's pose (max_top_offset 0): the path turns towards it.
+  StairPathOptions centroids;
+  centroids.max_top_offset = 0.0;
+  const auto turned = stairTorsoPath(polys, on, PlanningParams(), centroids, &why);
+  ASSERT_FALSE(turned.empty()) << why;
+  EXPECT_GT(turned.back().position.y(), 0.3);
+}
+
+TEST(TorsoPath, AGentleSpiralSeenThroughANarrowViewIsSeenFromTheTreadsOwnHeadings) {
+  // A 4.5 deg spiral (r 1.0..2.2 m) seen from the floor with four treads mapped, each only where
+  // a narrow view reaches (|y| <= 0.4 m, as the camera's field of view cuts a wide flight): the
+  // cut treads' centroids lie on a straight line, so the chords between them turn 3 deg, under
+  // min_turn (10); the treads' own headings (across their long axes) turn about 3 x 4.5 deg: a
+  // turning staircase. (Suite n200 seed 1 case 60: walked straight up this way, at the top, 27 deg
+  // round, the step onto it came out too long.)
+  auto polys = spiralPolygons(4, 4.5, 0.15, 1.0, 1.2);
+  auto clipY = [](const Polygon3& p, double lim, double sgn) {  // keep sgn * y <= lim
+    Polygon3 o = p;
+    o.vertices.clear();
+    for (size_t i = 0; i < p.vertices.size(); ++i) {
+      const Eigen::Vector3d& a = p.vertices[i];
+      const Eigen::Vector3d& b = p.vertices[(i + 1) % p.vertices.size()];
+      const bool ia = sgn * a.y() <= lim, ib = sgn * b.y() <= lim;
+      if (ia) o.vertices.push_back(a);
+      if (ia != ib) o.vertices.push_back(a + (lim - sgn * a.y()) / (sgn * (b.y() - a.y())) * (b - a));
+    }
+    return o;
+  };
+  for (size_t k = 1; k < polys.size(); ++k) polys[k] = clipY(clipY(polys[k], 0.4, 1.0), 0.4, -1.0);
+  std::string why;
+  StairPathOptions chords;
+  chords.min_tread_aspect = 0.0;
+  EXPECT_TRUE(stairTorsoPath(polys, startAt(-0.5), PlanningParams(), chords, &why).empty());
+  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+  const auto path = stairTorsoPath(polys, startAt(-0.5), PlanningParams(), {}, &why);
+  ASSERT_EQ(path.size(), 4u) << why;
+  // Standing on tread 2 (its middle, z 0.30) still heading 0 (the flight walked straight so far),
+  // with treads 3 and 4 ahead: tread 4 lies 15.75 deg round from the robot's heading.
+  const Eigen::Vector2d mid2 = Eigen::Vector2d(0.0, 1.6) + 1.6 * Eigen::Vector2d(std::sin(6.75 * M_PI / 180), -std::cos(6.75 * M_PI / 180));
+  TorsoPose on2 = startAt(mid2.x(), mid2.y());
+  on2.position.z() = 0.30 + 0.72;
+  const std::vector<Polygon3> ahead(polys.begin() + 2, polys.end());  // treads 2-4
+  EXPECT_TRUE(stairTorsoPath(ahead, on2, PlanningParams(), chords, &why).empty()) << why;
+  EXPECT_FALSE(stairTorsoPath(ahead, on2, PlanningParams(), {}, &why).empty()) << why;
+  // Straight stairs stay straight (their outlines' axes agree), also cut the same way.
+  test::Stairs s;
+  s.steps = 6;
+  auto straight = test::stairPolygons(s);
+  for (size_t k = 1; k < straight.size(); ++k) straight[k] = clipY(clipY(straight[k], 0.4, 1.0), 0.4, -1.0);
+  EXPECT_TRUE(stairTorsoPath(straight, startAt(-0.5), PlanningParams(), {}, &why).empty()) << why;
 }

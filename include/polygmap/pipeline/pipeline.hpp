@@ -164,6 +164,7 @@ class Pipeline {
   DepthImage cut_;  // the frame with the robot's body removed (reused)
   Timestamp t_imu_ = -1e300, t_joints_ = -1e300, t_contacts_ = -1e300, t_lio_ = -1e300, t_frame_ = -1e300;
   Timestamp plan_stamp_ = 0.0;
+  bool stairs_turn_ = false;  // the last plan followed a turning flight (stairTorsoPath)
   perception::PerceptionResult perception_;
   FrameReport last_frame_;
   PipelineStats stats_;

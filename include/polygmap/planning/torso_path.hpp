@@ -6,9 +6,12 @@
 /// turn from the map: starting on the surface under the torso it chains the next step surface
 /// (a polygon adjacent to the current one, one step up or down, ahead of the current heading,
 /// the nearest such, by centroid), heading along the chain (central difference of the
-/// neighbouring poses), and ends at the last one (or `tail` past it). When the chain does not
-/// turn (heading change below `min_turn`), it returns an empty path: the planner's default
-/// straight path (the paper's) is kept for straight stairs.
+/// neighbouring poses), and ends at the last one (or `tail` past it; the last surface's pose is
+/// on the line ahead, not at its centroid, when that centroid lies more than `max_top_offset`
+/// aside: the top of a flight is seen only in part). When the chain does not turn — the heading
+/// change along it below `min_turn`, and so is that of the treads' own headings (across their
+/// long principal axes, from the robot's heading when it stands on a tread) — it returns an
+/// empty path: the planner's default straight path (the paper's) is kept for straight stairs.
 ///
 /// Where on each surface: the planner puts a stance pair at p_f = p_t + R_z(phi_t) b_f,
 /// b_f = [0, +-y_b, -z_t], each sole free to slide along the heading only. On a wedge tread the
@@ -40,6 +43,15 @@ struct StairPathOptions {
   double adjacency = 0.10;         ///< two surfaces are adjacent when their outlines come this close, m
   double max_ahead_angle = 1.2;    ///< the next surface's centroid within this of the heading, rad
   double min_turn = 10.0 * M_PI / 180.0;  ///< smaller total heading changes keep the straight path, rad
+  /// min_turn for a caller whose previous plan on this flight already followed its turn (the
+  /// pipeline sets it): from the middle of a gentle spiral the treads mapped ahead turn less than
+  /// min_turn, and a straight path between two turning ones put the inner sole on the narrow end
+  /// of a wedge (suite n40 seed 1 case 1, 4.3 deg per tread: 5.9 deg seen from tread 2), rad.
+  double min_turn_continued = 3.0 * M_PI / 180.0;
+  /// The turn also counts the treads' own headings (across each outline's long principal axis)
+  /// for outlines whose principal axes differ in length by at least this factor (a 0.24-0.36 m
+  /// tread 0.8-2 m wide: >= 2.2; a landing or floor has no long axis). 0: centroid chords only.
+  double min_tread_aspect = 2.0;
   /// The surface under the torso is a tread when its centroid is this close (then the heading
   /// from it to the first chained one counts in the turn), m.
   double start_tread_radius = 0.4;
@@ -50,6 +62,10 @@ struct StairPathOptions {
   /// The path continues this far past the last centroid, m. 0: it ends there, so the plan ends
   /// on the last step surface the map shows (beyond a spiral's top tread lies the floor, far below).
   double tail = 0.0;
+  /// The last chained surface's centroid farther than this aside of the line ahead (the previous
+  /// pose's chord, or the start heading) is not its pose: the point on that line half a tread
+  /// spacing inside it is, m. 0: centroids only.
+  double max_top_offset = 0.15;
   int max_surfaces = 60;           ///< chained surfaces at most
   /// Clearance wanted for both soles of a stance pair to their tread's outline, m (the planner
   /// centres a sole with tread_margin; the rest absorbs landing and map errors). 0: the poses

@@ -310,16 +310,14 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // Poses at the centroids, heading along the chain (central differences).
   std::vector<Eigen::Vector2d> pts{start.position.head<2>()};
   // Each pose starts at its surface's centroid; the last surface's, when it is much larger than
-  // the tread before it (a spiral's top tread reaching round the turn, a landing), can lie far
-  // off the flight's line (suite case 24, seed 100027: 0.5 m round the turn, the pose heading
-  // back across it): there the pose continues the flight by one more tread spacing, if that is
-  // on it.
-  // Else the last surface's centroid, when it lies farther than max_top_offset aside of the line
-  // ahead (the top of the flight, seen only in part: the visible part's centroid is wherever
-  // the camera's view of it is), gives way to a point on that line: where it enters the
-  // surface plus half a tread spacing (at most half the run through it). (Suite n200 seed 1
-  // cases 26 and 75: the top's centroid 0.3-0.6 m aside turned the last pose 10-20 deg and the
-  // step onto the top came out 0.66 m wide / 4 cm narrow.)
+  // the tread before it (a spiral's top tread reaching round the turn, a landing, the floor at
+  // the bottom), or lies farther than max_top_offset aside of the line ahead (the top of the
+  // flight seen only in part: the visible part's centroid is wherever the camera's view of it
+  // is), can lie far off the flight's line (suite case 24, seed 100027: 0.5 m round the turn,
+  // the pose heading back across it; n200 seed 1 cases 26 and 75: the top's centroid 0.3-0.6 m
+  // aside turned the last pose 10-20 deg and the step onto the top came out 0.66 m wide / 4 cm
+  // narrow). There the pose is on the line ahead — square to the tread before it, or along the
+  // start heading — where it enters the surface plus half a tread spacing.
   std::vector<Eigen::Vector2d> anchor(chain.size());
   for (size_t i = 0; i < chain.size(); ++i) {
     anchor[i] = c[chain[i]];
@@ -333,15 +331,15 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
       if (i >= 1 && o.min_tread_aspect > 0.0 && acrossTread(S[chain[i - 1]].ring, std::atan2(dir.y(), dir.x()), o.min_tread_aspect, y_prev)) {
         dir = Eigen::Vector2d(std::cos(y_prev), std::sin(y_prev));
       }
-      if (i >= 1 && std::abs(signedArea(S[chain[i]].ring)) > 1.5 * std::abs(signedArea(S[chain[i - 1]].ring))) {
-        const Eigen::Vector2d e = from + (from - before);
+      const bool large = i >= 1 && std::abs(signedArea(S[chain[i]].ring)) > 1.5 * std::abs(signedArea(S[chain[i - 1]].ring));
+      const bool aside = o.max_top_offset > 0.0 && std::abs(dir.x() * (c[chain[i]] - from).y() - dir.y() * (c[chain[i]] - from).x()) > o.max_top_offset;
+      double enter, exit;
+      if ((large || aside) && firstRunAhead(S[chain[i]].ring, from, dir, enter, exit)) {
+        // Half a tread spacing inside (at least 0.15 m: from the start the "spacing" to the
+        // first centroid can be a few centimetres), at most half the run through it.
+        const double half = std::max(0.5 * (from - before).norm(), 0.15);
+        const Eigen::Vector2d e = from + (enter + std::min(0.5 * (exit - enter), half)) * dir;
         if (terrain.surfaceAt(e) == chain[i]) anchor[i] = e;
-      } else if (o.max_top_offset > 0.0 && std::abs(dir.x() * (c[chain[i]] - from).y() - dir.y() * (c[chain[i]] - from).x()) > o.max_top_offset) {
-        double enter, exit;
-        if (firstRunAhead(S[chain[i]].ring, from, dir, enter, exit)) {
-          const Eigen::Vector2d e = from + (enter + std::min(0.5 * (exit - enter), 0.5 * (from - before).norm())) * dir;
-          if (terrain.surfaceAt(e) == chain[i]) anchor[i] = e;
-        }
       }
     }
     pts.push_back(anchor[i]);

@@ -433,3 +433,27 @@ TEST(TorsoPath, AGentleSpiralSeenThroughANarrowViewIsSeenFromTheTreadsOwnHeading
   for (size_t k = 1; k < straight.size(); ++k) straight[k] = clipY(clipY(straight[k], 0.4, 1.0), 0.4, -1.0);
   EXPECT_TRUE(stairTorsoPath(straight, startAt(-0.5), PlanningParams(), {}, &why).empty()) << why;
 }
+
+TEST(TorsoPath, TheFloorAfterTheLastTreadDownIsAheadSquareToThatTread) {
+  // Suite n200 seed 1 case 101 (SS, straight stairs down): the torso over the back of the last
+  // tread but one (x 2.23..2.50, z 0.18), the last tread (x 2.50..2.80, z 0.09) mapped with its
+  // centroid 6 cm to the right, then the floor (large). The floor's pose continued the 0.17 m
+  // chord from the torso to that centroid: 2 cm onto the floor, heading -21 deg — a "turn", and
+  // the turning path left no station off the last tread ("walkway too short"). The floor's pose
+  // is on the line square to the last tread, 0.15 m onto the floor: no turn.
+  const std::vector<Polygon3> polys{test::rect(2.23, 2.50, -0.47, 0.47, 0.18, 7), test::rect(2.50, 2.80, -0.47, 0.35, 0.09, 8),
+                                    test::rect(2.80, 5.50, -1.0, 3.0, 0.0, 9)};
+  TorsoPose on = startAt(2.49);
+  on.position.z() = 0.18 + 0.72;
+  std::string why;
+  EXPECT_TRUE(stairTorsoPath(polys, on, PlanningParams(), {}, &why).empty()) << why;
+  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+  // The planner then walks straight off the last tread onto the floor.
+  PlanningParams pp;
+  pp.gait = "SS";
+  const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, on, {}, 6);
+  ASSERT_TRUE(p.ok) << p.message();
+  bool on_floor = false;
+  for (const auto& s : p.steps) on_floor = on_floor || s.footstep.tread_id == 9;
+  EXPECT_TRUE(on_floor);
+}

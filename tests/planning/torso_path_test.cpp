@@ -48,6 +48,20 @@ double arcOuterClearance(double rho_line, double r_out, const FootGeometry& f) {
   return lo;
 }
 
+/// The torso standing on a surface at height z (x along the flight, y 0, heading +x).
+TorsoPose standingOn(double x, double z) {
+  TorsoPose t = startAt(x);
+  t.position.z() = z + 0.72;
+  return t;
+}
+
+/// stairTorsoPath keeps the straight path ("does not turn") for `polys` from `start`.
+void expectStraightPath(const std::vector<Polygon3>& polys, const TorsoPose& start, const StairPathOptions& o = {}) {
+  std::string why;
+  EXPECT_TRUE(stairTorsoPath(polys, start, PlanningParams(), o, &why).empty()) << why;
+  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+}
+
 std::vector<Eigen::Vector2d> ringOf(const Polygon3& p) {
   std::vector<Eigen::Vector2d> r;
   for (const auto& v : p.vertices) r.push_back(v.head<2>());
@@ -377,11 +391,9 @@ TEST(TorsoPath, ATopSeenOnlyInPartToOneSideDoesNotTurnThePath) {
   // (x 0.45): no turn, the straight path.
   const std::vector<Polygon3> polys{test::rect(-2.0, 0.0, -1.0, 1.0, 0.15, 1), test::rect(0.0, 0.3, -0.44, 0.44, 0.30, 2),
                                     test::rect(0.3, 0.7, -0.2, 1.2, 0.45, 3)};
-  TorsoPose on = startAt(0.15);
-  on.position.z() = 0.30 + 0.72;
+  const TorsoPose on = standingOn(0.15, 0.30);
+  expectStraightPath(polys, on);
   std::string why;
-  EXPECT_TRUE(stairTorsoPath(polys, on, PlanningParams(), {}, &why).empty()) << why;
-  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
   // The centroid as the top's pose (max_top_offset 0): the path turns towards it.
   StairPathOptions centroids;
   centroids.max_top_offset = 0.0;
@@ -414,8 +426,7 @@ TEST(TorsoPath, AGentleSpiralSeenThroughANarrowViewIsSeenFromTheTreadsOwnHeading
   std::string why;
   StairPathOptions chords;
   chords.min_tread_aspect = 0.0;
-  EXPECT_TRUE(stairTorsoPath(polys, startAt(-0.5), PlanningParams(), chords, &why).empty());
-  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+  expectStraightPath(polys, startAt(-0.5), chords);
   const auto path = stairTorsoPath(polys, startAt(-0.5), PlanningParams(), {}, &why);
   ASSERT_EQ(path.size(), 4u) << why;
   // Standing on tread 2 (its middle, z 0.30) still heading 0 (the flight walked straight so far),
@@ -443,11 +454,8 @@ TEST(TorsoPath, TheFloorAfterTheLastTreadDownIsAheadSquareToThatTread) {
   // is on the line square to the last tread, 0.15 m onto the floor: no turn.
   const std::vector<Polygon3> polys{test::rect(2.23, 2.50, -0.47, 0.47, 0.18, 7), test::rect(2.50, 2.80, -0.47, 0.35, 0.09, 8),
                                     test::rect(2.80, 5.50, -1.0, 3.0, 0.0, 9)};
-  TorsoPose on = startAt(2.49);
-  on.position.z() = 0.18 + 0.72;
-  std::string why;
-  EXPECT_TRUE(stairTorsoPath(polys, on, PlanningParams(), {}, &why).empty()) << why;
-  EXPECT_NE(why.find("does not turn"), std::string::npos) << why;
+  const TorsoPose on = standingOn(2.49, 0.18);
+  expectStraightPath(polys, on);
   // The planner then walks straight off the last tread onto the floor.
   PlanningParams pp;
   pp.gait = "SS";

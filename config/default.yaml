@@ -199,6 +199,12 @@ perception:
     residual_threshold: 0.01
     # polygons with a larger outlier fraction are dropped [0, 1]
     max_outlier_ratio: 0.05
+    # the depth sensor's axial noise sigma = a + b z^2: a, m [0, 0.1]
+    noise_sigma_a: 0.001
+    # the depth sensor's axial noise sigma = a + b z^2: b, 1/m [0, 0.1]
+    noise_sigma_b: 0.0012
+    # an outlier (max_outlier_ratio) is beyond max(residual_threshold, this many sigma(z)) of the plane; 0: the band only [0, 100]
+    outlier_sigmas: 4
     # use every k-th pixel (u and v) inside the polygon [1, 16]
     point_stride: 2
     # points used to score each hypothesis [16, 10000000]

@@ -29,6 +29,7 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES int countWithin(const float* __restrict
   for (int i = 0; i < n; ++i) c += std::abs(nx * x[i] + ny * y[i] + nz * z[i] - d) < thr ? 1 : 0;
   return c;
 }
+constexpr int kMaxRefits = 4;  // least-squares refits on the inliers (step 2)
 }  // namespace
 
 PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_t seed) const {
@@ -73,44 +74,65 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
   }
 
   // 2. Least-squares refit on all inliers of the best hypothesis (double accumulation about a
-  // reference point keeps the scatter well conditioned).
+  // reference point keeps the scatter well conditioned), repeated on the refit plane's own
+  // inliers: where the noise is comparable to the band, the band about a hypothesis a few mm off
+  // truncates the noise unevenly and one refit keeps part of that offset (8 mm on a far floor);
+  // each refit moves the band towards the densest layer, the plane.
   const Eigen::Vector3d ref = pts[0].cast<double>();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
-  int k = 0;
-  for (int i = 0; i < N; ++i) {
-    if (std::abs(best_n.dot(pts[i]) - best_d) >= thr) continue;
-    const Eigen::Vector3d q = pts[i].cast<double>() - ref;
-    sum += q;
-    sq.noalias() += q * q.transpose();
-    ++k;
-  }
-  if (k < 3) {
-    out.reason = "too few inliers";
-    return out;
-  }
-  const Eigen::Vector3d mean = sum / k;
-  const Eigen::Matrix3d cov = sq / k - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
-  const Eigen::Vector3d centroid = mean + ref;
-  double d = n.dot(centroid);
-  if (d > 0.0) {  // towards the camera at the origin: n . p < 0 on the plane
-    n = -n;
-    d = -d;
+  Eigen::Vector3f cur_n = best_n;
+  float cur_d = best_d;
+  Eigen::Vector3d n;
+  double d = 0.0;
+  int prev_k = -1;
+  for (int pass = 0; pass < kMaxRefits; ++pass) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    int k = 0;
+    for (int i = 0; i < N; ++i) {
+      if (std::abs(cur_n.dot(pts[i]) - cur_d) >= thr) continue;
+      const Eigen::Vector3d q = pts[i].cast<double>() - ref;
+      sum += q;
+      sq.noalias() += q * q.transpose();
+      ++k;
+    }
+    if (k < 3) {
+      if (pass > 0) break;  // keep the previous refit
+      out.reason = "too few inliers";
+      return out;
+    }
+    const Eigen::Vector3d mean = sum / k;
+    const Eigen::Matrix3d cov = sq / k - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    n = es.eigenvectors().col(0).normalized();
+    d = n.dot(mean + ref);
+    if (d > 0.0) {  // towards the camera at the origin: n . p < 0 on the plane
+      n = -n;
+      d = -d;
+    }
+    if (k == prev_k) break;  // the same inliers again: converged
+    prev_k = k;
+    cur_n = n.cast<float>();
+    cur_d = static_cast<float>(d);
   }
 
-  // 3. Inliers and RMS for the refit plane.
+  // 3. Inliers and RMS for the refit plane; outliers beyond what the sensor's noise explains.
+  // A point p = z r (r the ray with unit z) moved by axial noise dz moves (n . r) dz off the plane.
   const Eigen::Vector3f nf = n.cast<float>();
   const float df = static_cast<float>(d);
+  const float ks = static_cast<float>(params_.outlier_sigmas);
+  const float na = static_cast<float>(params_.noise_sigma_a), nb = static_cast<float>(params_.noise_sigma_b);
   double r2 = 0.0;
-  int inl = 0;
+  int inl = 0, outl = 0;
   for (int i = 0; i < N; ++i) {
-    const float r = nf.dot(pts[i]) - df;
-    if (std::abs(r) < thr) {
+    const float r = std::abs(nf.dot(pts[i]) - df);
+    if (r < thr) {
       r2 += static_cast<double>(r) * r;
       ++inl;
+      continue;
     }
+    const float z = pts[i].z();
+    const float along = z > 0.0f ? std::abs(nf.dot(pts[i])) / z : 1.0f;  // |n . r|
+    if (!(r < ks * (na + nb * z * z) * along)) ++outl;
   }
   out.normal = n;
   out.d = d;
@@ -118,7 +140,7 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
   out.num_inliers = inl;
   out.inlier_ratio = static_cast<double>(inl) / N;
   out.rms = inl > 0 ? std::sqrt(r2 / inl) : 0.0;
-  if (1.0 - out.inlier_ratio > params_.max_outlier_ratio) {
+  if (static_cast<double>(outl) / N > params_.max_outlier_ratio) {
     out.reason = "outlier ratio above perception.ransac.max_outlier_ratio";
     return out;
   }

@@ -269,5 +269,52 @@ TEST(Ransac, FitsPlaneWithOutliersAndRefusesTooMany) {
   EXPECT_FALSE(fitter.fit(std::vector<Eigen::Vector3f>(10, Eigen::Vector3f(0, 0, 1)), 1).ok);
 }
 
+
+// A floor 1.8-2.5 m away seen by a camera 1.5x noisier than the configured model (the suite's
+// noisiest): its axial noise alone puts ~15% of the points outside the 1 cm band. The reference's
+// test (outlier_sigmas 0) refuses it; the noise-aware test keeps it, with the plane still fitted
+// on the band's inliers. The same floor with 10% of its points on a tread 8 cm (the lowest rise)
+// higher is still refused.
+TEST(Ransac, AFarFloorsNoiseIsNotAnOutlierButAnotherTreadIs) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.0, -0.8, -0.6);  // towards the camera, unit
+  const double d = -1.5;
+  RansacParams rp;
+  ASSERT_GT(rp.outlier_sigmas, 0.0);
+  auto make = [&](double other_frac) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < 6000; ++i) {
+      const Eigen::Vector3d r(-0.4 + 0.8 * uni(rng), 0.3 * uni(rng), 1.0);  // ray with unit z
+      const double dd = i < other_frac * 6000 ? d - 0.08 : d;                 // 8 cm nearer the camera
+      double z = dd / n.dot(r);
+      z += 1.5 * (rp.noise_sigma_a + rp.noise_sigma_b * z * z) * gauss(rng);
+      pts.push_back((z * r).cast<float>());
+    }
+    return pts;
+  };
+  const std::vector<Eigen::Vector3f> floor = make(0.0);
+  RansacParams band_only = rp;
+  band_only.outlier_sigmas = 0.0;
+  const PlaneFit refused = RansacPlaneFitter(band_only).fit(floor, 3);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_LT(refused.inlier_ratio, 0.9);  // the noise alone, not a bad hypothesis
+  const PlaneFit kept = RansacPlaneFitter(rp).fit(floor, 3);
+  ASSERT_TRUE(kept.ok) << kept.reason;
+  EXPECT_NEAR(kept.inlier_ratio, refused.inlier_ratio, 1e-9);  // the inliers are the band's
+  EXPECT_GT(kept.normal.dot(n), std::cos(0.5 * M_PI / 180));
+  for (double y : {0.0, 0.15, 0.3}) {  // the fitted plane within 2 mm of the floor over the region
+    for (double x : {-0.4, 0.0, 0.4}) {
+      const Eigen::Vector3d r(x, y, 1.0);
+      const Eigen::Vector3d on_floor = d / n.dot(r) * r;
+      EXPECT_LT(std::abs(kept.normal.dot(on_floor) - kept.d), 0.002) << on_floor.transpose();
+    }
+  }
+  const PlaneFit two = RansacPlaneFitter(rp).fit(make(0.10), 3);
+  EXPECT_TRUE(two.has_plane);
+  EXPECT_FALSE(two.ok);
+}
+
 }  // namespace
 }  // namespace polygmap::perception

@@ -71,6 +71,15 @@ struct RansacParams {
   int max_trials = 20;              ///< RANSAC hypotheses (max_trials)
   double residual_threshold = 0.01; ///< inlier distance to the plane, m (residual_threshold)
   double max_outlier_ratio = 0.05;  ///< reject the polygon when more of its pixels are outliers
+  /// The depth sensor's axial noise, sigma(z) = noise_sigma_a + noise_sigma_b z^2 (m, z in m; the
+  /// camera's datasheet). The inliers (fit, refit, inlier ratio, RMS) stay within
+  /// residual_threshold; for max_outlier_ratio a point is an outlier only beyond
+  /// max(residual_threshold, outlier_sigmas sigma(z) |n . ray|) of the plane, so that a far floor
+  /// whose noise alone spills out of the 1 cm band is not refused, while another surface a rise
+  /// away still is. outlier_sigmas 0: the band alone (the reference's test).
+  double noise_sigma_a = 0.001;
+  double noise_sigma_b = 0.0012;
+  double outlier_sigmas = 4.0;
   int point_stride = 2;             ///< use every k-th pixel in u and v inside the polygon
   int max_hypothesis_points = 1024; ///< hypotheses are scored on at most this many of the points
   /// At most about this many points per polygon: the stride in u and v grows (an even,
@@ -183,6 +192,10 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
     r.add("max_trials", &p.ransac.max_trials, 1, 100000, "RANSAC hypotheses per polygon");
     r.add("residual_threshold", &p.ransac.residual_threshold, 1e-6, 1.0, "inlier distance to the plane, m");
     r.add("max_outlier_ratio", &p.ransac.max_outlier_ratio, 0.0, 1.0, "polygons with a larger outlier fraction are dropped");
+    r.add("noise_sigma_a", &p.ransac.noise_sigma_a, 0.0, 0.1, "the depth sensor's axial noise sigma = a + b z^2: a, m");
+    r.add("noise_sigma_b", &p.ransac.noise_sigma_b, 0.0, 0.1, "the depth sensor's axial noise sigma = a + b z^2: b, 1/m");
+    r.add("outlier_sigmas", &p.ransac.outlier_sigmas, 0.0, 100.0,
+          "an outlier (max_outlier_ratio) is beyond max(residual_threshold, this many sigma(z)) of the plane; 0: the band only");
     r.add("point_stride", &p.ransac.point_stride, 1, 16, "use every k-th pixel (u and v) inside the polygon");
     r.add("max_hypothesis_points", &p.ransac.max_hypothesis_points, 16, 10000000, "points used to score each hypothesis");
     r.add("max_points", &p.ransac.max_points, 16, 100000000,

@@ -28,8 +28,10 @@ struct PlaneFit {
 /// RANSAC over `max_trials` 3-point hypotheses (scored on an even subset of at most
 /// `max_hypothesis_points` points), inliers within `residual_threshold`, then a total least
 /// squares refit (centroid + smallest eigenvector of the scatter) on the best hypothesis'
-/// inliers over all points, then inliers and RMS recounted for the refit plane. Refused when
-/// the outlier fraction exceeds `max_outlier_ratio` or there are fewer than `min_points`.
+/// inliers over all points, repeated on each refit's own inliers (at most 4 refits, until the
+/// inlier count stops changing), then inliers and RMS recounted for the refit plane. Refused when
+/// the outlier fraction exceeds `max_outlier_ratio` (an outlier: beyond both the band and
+/// `outlier_sigmas` of the sensor's noise at its depth) or there are fewer than `min_points`.
 /// Deterministic for a given seed.
 class RansacPlaneFitter {
  public:

@@ -210,6 +210,7 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
   // it meets the next riser (nearer; the vertex snap drops those onto the plane, at the crease),
   // at an occluding edge the nearer surface in front.
   const int max_px = params_.edge_growth_px;
+  const int max_gap = params_.edge_growth_max_gap;
   const size_t n = poly.size();
   if (max_px <= 0 || n < 3 || !last_depth_) return;
   double area2 = 0.0;
@@ -234,13 +235,17 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     grow_runs_.clear();
     for (int i = 0; i < count; ++i) {
       const cv::Point2f p = a + (0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count)) * e;
-      int run = 0;
+      int run = 0, gap = 0;
       for (int step = 1; step <= max_px; ++step) {
         const int u = static_cast<int>(std::lround(p.x + static_cast<float>(step) * o.x));
         const int v = static_cast<int>(std::lround(p.y + static_cast<float>(step) * o.y));
         if (u < 0 || v < 0 || u >= K_.width || v >= K_.height) break;
         const float z = (*last_depth_)(v, u);
-        if (!(z >= zlo && z <= zhi)) break;
+        if (!(z >= zlo && z <= zhi)) {
+          if (++gap > max_gap) break;
+          continue;
+        }
+        gap = 0;
         const float r = z * (nf.x() * ray_x_[u] + nf.y() * ray_y_[v] + nf.z()) - d;
         if (!(std::abs(r) <= tol)) break;
         run = step;

@@ -160,11 +160,12 @@ struct TreadVertex {
 };
 
 // The vertices of the polygons lying on treads 1..max_tread (within 5 mm of their height).
-std::vector<TreadVertex> treadVertices(const PerceptionParams& p, int max_tread) {
+std::vector<TreadVertex> treadVertices(const PerceptionParams& p, int max_tread,
+                                       const testing::NoiseModel& noise = testing::NoiseModel{}) {
   const BoxStairs s;
   const CameraIntrinsics K;
   const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
-  const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
+  const DepthImage frame = testing::renderStairs(s, K, T, noise, 1);
   PlaneExtractor ex(p, K);
   const PerceptionResult r = ex.extract(frame, T);
   EXPECT_TRUE(r.reason.empty()) << r.reason;
@@ -235,6 +236,37 @@ TEST(StairsAccuracy, ATreadReachesItsNose) {
   EXPECT_GE(fronts[0], 4);
   EXPECT_GE(fronts[1], 4);
   EXPECT_GT(worst_inset[0], 0.006) << "the effect the growth removes";
+}
+
+
+// A dark tread returns depth on ~40% of its pixels (the simulator's dark_dropout_prob 0.6; here
+// every surface, the harsher case). The run of on-plane pixels beyond a polygon edge steps over
+// short gaps without depth (edge_growth_max_gap): the nose vertices come within 5 mm of the nose
+// and never beyond it by more than 5 mm, where a run ending at the first dropout leaves them
+// further inside (suite n200 seed 1 cases 3 and 178: dark 0.24 m treads mapped 2-3 cm short, "tread
+// too short").
+TEST(StairsAccuracy, ADarkTreadReachesItsNose) {
+  testing::NoiseModel dark;
+  dark.dropout = 0.6;
+  double worst_inset[2] = {-1.0, -1.0}, worst_beyond[2] = {-1.0, -1.0};
+  int fronts[2] = {0, 0};
+  for (int gap = 0; gap < 2; ++gap) {
+    PerceptionParams p;
+    p.edge_growth_max_gap = gap ? 2 : 0;
+    for (const TreadVertex& t : treadVertices(p, BoxStairs{}.steps, dark)) {
+      if (t.v.x() > 0.5 * (t.x1 + t.x2)) continue;
+      ++fronts[gap];
+      worst_inset[gap] = std::max(worst_inset[gap], t.v.x() - t.x1);
+      worst_beyond[gap] = std::max(worst_beyond[gap], t.x1 - t.v.x());
+    }
+  }
+  std::printf("dark nose vertices inside the nose, worst: run to the first dropout %.1f mm, over gaps %.1f mm; beyond %.1f / %.1f mm\n",
+              1e3 * worst_inset[0], 1e3 * worst_inset[1], 1e3 * worst_beyond[0], 1e3 * worst_beyond[1]);
+  EXPECT_GE(fronts[0], 4);
+  EXPECT_GE(fronts[1], 4);
+  EXPECT_LE(worst_inset[1], 0.005);
+  EXPECT_LE(worst_beyond[1], 0.005);
+  EXPECT_GT(worst_inset[0], 0.008) << "the effect the gaps remove";
 }
 
 }  // namespace

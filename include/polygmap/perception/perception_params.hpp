@@ -120,6 +120,10 @@ struct PerceptionParams {
   /// edge_growth_tolerance), at most this many pixels; 0: off.
   int edge_growth_px = 8;
   double edge_growth_tolerance = 0.005;  ///< plane distance of a pixel that continues the surface, m
+  /// The run steps over pixels without depth (dropouts: a dark tread returns ~40% of its pixels),
+  /// at most this many in a row; it ends at the last on-plane pixel before a longer gap or an
+  /// off-plane one. 0: it ends at the first pixel without depth.
+  int edge_growth_max_gap = 3;
   /// Filter, normals and contours run at this fraction of the input resolution (1 = full). The
   /// diffusion's iterations are scaled by scale^2 (same diffusion time in input pixels), kernel
   /// sizes and areas by scale and scale^2; RANSAC always uses the full-resolution depth.
@@ -210,6 +214,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
         "polygon edges move outward over the full-resolution pixels beyond them that lie on the plane, at most this many; 0: off");
   s.add("edge_growth_tolerance", &p.edge_growth_tolerance, 0.0005, 0.1,
         "largest plane distance of a pixel beyond a polygon edge that continues the surface, m");
+  s.add("edge_growth_max_gap", &p.edge_growth_max_gap, 0, 64,
+        "the edge growth steps over at most this many pixels without depth in a row (dropouts), px");
   s.add("processing_scale", &p.processing_scale, 0.1, 1.0,
         "filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth)");
 }

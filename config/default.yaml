@@ -318,6 +318,8 @@ mapping:
     threshold: 0.5
     # a frame votes outside on cells in view up to this beyond its polygon, m [0, 1]
     margin: 0.05
+    # no outside vote near a frame's polygon on cells within this of the image border (the image ends there, not the surface), px [0, 1000]
+    border_px: 8
     # measured depth farther than a cell's plane point by more than this sees through it (outside vote), m [0.001, 0.5]
     depth_margin: 0.012
     # measured depth nearer than a cell's plane point by more than this hides it (outside vote for the frame's own polygon), m [0.001, 0.5]

@@ -12,7 +12,8 @@
 //            pixels next to a tread's back edge fit its plane and project past the edge); or not
 //            in it, in view (projects into the image within range, valid depth, not nearer by
 //            more than vote_depth_margin) and either seen through or near (the frame's edge
-//            says the surface ends there);
+//            says the surface ends there — unless the cell projects within vote_border_px of
+//            the image border, where the polygon ends because the image does);
 //   none     otherwise: occluded, out of view, or far from this frame's polygon (another part of
 //            an L-shaped landing seen separately) — so a tread leaving the image keeps its shape.
 // Without a depth view every cell counts as in view and nothing is seen through: cells near the
@@ -159,6 +160,7 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
   const float dm = static_cast<float>(params_.vote_depth_margin);
   const float dh = static_cast<float>(params_.vote_occlusion_margin);
+  const int bpx = params_.vote_border_px;
   uint16_t top = 0;
   for (int j = 0; j < bh; ++j) {
     const uchar* inr = in_poly[j];
@@ -183,11 +185,12 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
       int verdict = inr[i] ? 2 : (nr[i] ? 1 : 0);
       {
         const Eigen::Vector3d pc = pc00 + i * a + j * b;
-        bool in_view = false, through = false, occluded = false, hidden = false;
+        bool in_view = false, through = false, occluded = false, hidden = false, at_border = false;
         if (pc.z() >= v->min_range && pc.z() <= v->max_range) {
           const int u = static_cast<int>(std::lround(v->intrinsics.fx * pc.x() / pc.z() + v->intrinsics.cx));
           const int w = static_cast<int>(std::lround(v->intrinsics.fy * pc.y() / pc.z() + v->intrinsics.cy));
           if (u >= 0 && w >= 0 && u < v->intrinsics.width && w < v->intrinsics.height) {
+            at_border = u < bpx || w < bpx || u >= v->intrinsics.width - bpx || w >= v->intrinsics.height - bpx;
             const float z = v->depth->depth(w, u);
             if (DepthImage::isValid(z, v->min_range, v->max_range)) {
               const float e = z - static_cast<float>(pc.z());
@@ -201,6 +204,7 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
         if (inr[i]) verdict = (through || hidden) ? 1 : 2;
         else if (!in_view) verdict = 0;
         else if (through) verdict = 1;
+        else if (at_border) verdict = 0;  // near the polygon only because the image ends there
       }
       if (verdict == 0) continue;
       ++seen[i];

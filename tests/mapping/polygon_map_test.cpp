@@ -474,13 +474,14 @@ TEST(PolygonMap, VotedOutlineFollowsTheLatestFramesUnderXYDrift) {
 }
 
 namespace {
-// A camera at (-0.5, 0, 1.0) pitched 45 deg down, looking along +x at a 0.15 m step whose top
-// is x in [0, 0.3] (front riser at x = 0), on a floor at z = 0; depth rendered analytically.
+// A camera at (cam_x, 0, 1.0) (default -0.5) pitched 45 deg down, looking along +x at a 0.15 m
+// step whose top is x in [0, 0.3] (front riser at x = 0), on a floor at z = 0; depth rendered
+// analytically.
 struct StepView {
   CameraIntrinsics K;
   Pose T_world_cam;
   DepthImage depth;
-  StepView() {
+  explicit StepView(double cam_x = -0.5) {
     K.width = 320;
     K.height = 240;
     K.fx = K.fy = 230;
@@ -491,7 +492,7 @@ struct StepView {
     R.col(0) = Eigen::Vector3d(0, -1, 0);  // optical x: right
     R.col(2) = Eigen::Vector3d(c, 0, -c);  // optical z: forward, 45 deg down
     R.col(1) = R.col(2).cross(R.col(0));   // optical y: down
-    T_world_cam = Pose(R, Eigen::Vector3d(-0.5, 0, 1.0));
+    T_world_cam = Pose(R, Eigen::Vector3d(cam_x, 0, 1.0));
     depth.depth = cv::Mat1f(K.height, K.width, 0.0f);
     const Eigen::Vector3d o = T_world_cam.translation;
     for (int v = 0; v < K.height; ++v) {
@@ -580,4 +581,41 @@ TEST(PolygonMap, VotedOutlineKeepsPartsOutOfView) {
   ASSERT_NE(m, nullptr);
   EXPECT_NEAR(maxY(m->outline), 0.3, 0.006);
   EXPECT_GT(iouXY(m->outline, top), 0.95);
+}
+
+TEST(PolygonMap, VotedOutlineKeepsAPartTheImageBorderCutsOff) {
+  // The step top seen whole (3 frames), then from a camera 0.35 m closer (10 frames, a robot
+  // standing at the stairs): the image's bottom border now crosses the top at x_b, and the
+  // frame's polygon starts 1.5 cm beyond it (a contour lies a few pixels inside the border). The
+  // cells between the polygon and the border are in view and on the plane; the polygon ends
+  // there because the image does. Voted outside by every close frame, they cut the near part
+  // off the outline (suite n200 seed 1 case 171: a tread split into two map polygons, the plan
+  // saw 0.20 m of a 0.34 m tread); with vote_border_px they get no vote.
+  const StepView far_view, near_view(-0.15);
+  const Eigen::Vector3d d = near_view.T_world_cam.rotation * near_view.K.ray(near_view.K.cx, near_view.K.height - 1);
+  const Eigen::Vector3d o = near_view.T_world_cam.translation;
+  const double x_b = o.x() + (0.15 - o.z()) / d.z() * d.x();
+  ASSERT_GT(x_b, 0.08);
+  ASSERT_LT(x_b, 0.15);
+  const Ring2 top = rect(0, -0.3, 0.3, 0.3);
+  for (int border : {0, 8}) {
+    MapParams p;
+    p.vote_border_px = border;
+    PolygonMap map(p);
+    for (int f = 0; f < 13; ++f) {
+      MapFrame frame;
+      frame.stamp = 0.1 * f;
+      frame.polygons.push_back(horizontal(f < 3 ? top : rect(x_b + 0.015, -0.3, 0.3, 0.3), 0.15));
+      frame.view = f < 3 ? far_view.view() : near_view.view();
+      map.addFrame(frame);
+    }
+    ASSERT_EQ(map.size(), 1u);
+    const MapPolygon& m = map.entries().begin()->second;
+    if (border) {
+      EXPECT_NEAR(minX(m.outline), 0.0, 0.006);
+      EXPECT_GT(iouXY(m.outline, top), 0.95);
+    } else {
+      EXPECT_GT(minX(m.outline), x_b) << "the effect vote_border_px removes";
+    }
+  }
 }

@@ -29,6 +29,11 @@ struct MapParams {
   double vote_res = 0.01;            ///< cell size of the vote raster, m
   double vote_threshold = 0.5;       ///< a cell is in the outline when inside in >= this fraction of its votes
   double vote_margin = 0.05;         ///< a frame votes "outside" on cells up to this beyond its polygon, m
+  /// ... except cells that project within this many pixels of the image border: there the frame's
+  /// polygon ends because the image does (its contour lies a few pixels inside the border), not
+  /// the surface. Voted out by every frame from a standing robot, such a strip split a tread in
+  /// two map polygons 1 cm apart (suite n200 seed 1 case 171). Input pixels; 0: off.
+  int vote_border_px = 8;
   /// A cell's plane point whose measured depth is farther than expected by more than this is
   /// seen through (no surface there), m: ~3 sigma of the depth noise at 1.5 m (3.7 mm) plus
   /// pose jitter. Nearer by more than this: occluded, no vote.
@@ -83,6 +88,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   vo.add("res", &p.vote_res, 0.002, 0.1, "vote raster cell size, m");
   vo.add("threshold", &p.vote_threshold, 0.01, 1.0, "a cell is in the outline when inside in >= this fraction of the frames that voted on it");
   vo.add("margin", &p.vote_margin, 0.0, 1.0, "a frame votes outside on cells in view up to this beyond its polygon, m");
+  vo.add("border_px", &p.vote_border_px, 0, 1000,
+         "no outside vote near a frame's polygon on cells within this of the image border (the image ends there, not the surface), px");
   vo.add("depth_margin", &p.vote_depth_margin, 0.001, 0.5,
          "measured depth farther than a cell's plane point by more than this sees through it (outside vote), m");
   vo.add("occlusion_margin", &p.vote_occlusion_margin, 0.001, 0.5,

@@ -76,7 +76,8 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
   // 2. Least-squares refit on all inliers of the best hypothesis (double accumulation about a
   // reference point keeps the scatter well conditioned), repeated on the refit plane's own
   // inliers: where the noise is comparable to the band, the band about a hypothesis a few mm off
-  // truncates the noise unevenly and one refit keeps part of that offset (8 mm on a far floor);
+  // truncates the noise unevenly and one refit keeps part of that offset (the unit test's far
+  // floor at 1.8-2.5 m: more than 2 mm off after one refit, within 1.6 mm after them);
   // each refit moves the band towards the densest layer, the plane.
   const Eigen::Vector3d ref = pts[0].cast<double>();
   Eigen::Vector3f cur_n = best_n;

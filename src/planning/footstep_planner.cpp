@@ -478,7 +478,8 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     // The unmapped crack behind the tread along the path (0: none): the strip under the edge of
     // the higher surface before it, where a descending tread's back is hidden by that edge.
     // Measured along both sole edges from the tread's back edge: unmapped or lower ground (the
-    // floor seen through it) up to a surface higher than the tread, within kMaxGap.
+    // floor seen through it), or the tread's own ragged back edge, up to a surface higher than
+    // the tread, within kMaxGap.
     double crack = 0.0;
     if (st.slope < 0) {
       const double zt = terrain.height(k, q + 0.5 * (a + b) * d);
@@ -489,6 +490,9 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
           const Eigen::Vector2d x = o + (ai - c) * d;
           const int k2 = terrain.surfaceAt(x);
           if (k2 < 0 || terrain.height(k2, x) < zt - P.level_tolerance) continue;  // the crack
+          // The tread itself again: its mapped back edge is ragged (a notch the sole line ran
+          // into, with a sliver of the tread behind it); the crack and the edge are further back.
+          if (k2 == k) continue;
           if (terrain.height(k2, x) > zt + P.level_tolerance) e = ai - c;  // the higher surface
           break;
         }

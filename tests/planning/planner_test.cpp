@@ -633,6 +633,51 @@ TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
   }
 }
 
+TEST(Planner, ADescentTreadsRaggedBackEdgeDoesNotHideTheCrackBehindIt) {
+  // The first tread down (id 6) is mapped 0.195 m deep behind a 7.5 cm crack to the landing's far
+  // edge (x 1.83): its back is hidden under that edge. Its mapped back edge is ragged: a 2 cm slit
+  // (x 1.885-1.905, from its left side to y -0.3) with a 5 mm sliver of the tread behind it,
+  // so along the sole lines the tread is [1.88, 1.885] + [1.905, 2.10]. Heel tread_margin inside
+  // 1.905 puts the toe 0.075 m over the nose (> max_toe_overhang 0.05); the crack rule moves the
+  // sole back by the excess, the heel over the crack. The scan for the crack must pass the sliver: stopping at the tread
+  // itself found no crack and refused the tread (suite n200 seed 1 case 44, "tread too short:
+  // toe overhang 0.053 m > 0.050 m": the back edge mapped with such a notch 1.8 cm deep).
+  using test::rect;
+  Polygon3 ragged;
+  const double z6 = 0.39;
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+           {1.88, -0.49}, {2.10, -0.49}, {2.10, 0.5}, {1.905, 0.5}, {1.905, -0.3}, {1.885, -0.3}, {1.885, 0.5}, {1.88, 0.5}}) {
+    ragged.vertices.emplace_back(x, y, z6);
+  }
+  ragged.normal = Eigen::Vector3d::UnitZ();
+  ragged.offset = z6;
+  ragged.area = 0.22 * 0.99 - 0.02 * 0.8;
+  ragged.id = 6;
+  const std::vector<Polygon3> polys = {rect(-0.44, 3.85, -2.0, 2.0, 0.0, 1), rect(0.85, 1.83, -0.49, 0.5, 0.52, 5), ragged,
+                                       rect(2.17, 2.45, -0.49, 0.5, 0.26, 7), rect(2.50, 2.78, -0.49, 0.5, 0.13, 8)};
+  const FootGeometry foot;
+  for (const char* gait : {"DS", "SS"}) {
+    PlanningParams pp;
+    pp.gait = gait;
+    TorsoPose start = startAt(1.659);
+    start.position.z() = 0.52 + pp.torso_height;
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 200);
+    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
+    expectContinuousAndBounded(p);
+    int on6 = 0;
+    for (const auto& st : p.steps) {
+      if (st.footstep.tread_id != 6) continue;
+      ++on6;
+      const double heel_x = st.footstep.position.x() - foot.ankleToHeel();
+      EXPECT_LE(st.toe_overhang, pp.max_toe_overhang + 1e-9) << gait << " step " << st.index;
+      EXPECT_NEAR(st.toe_overhang, pp.max_toe_overhang, 1e-6) << gait << " step " << st.index;
+      EXPECT_NEAR(heel_x, 1.905 + pp.tread_margin - 0.025, 1e-6) << gait << " step " << st.index << ": moved back by the excess";
+      EXPECT_GE(heel_x, 1.83 + pp.tread_margin - 1e-9) << gait << " step " << st.index << ": tread_margin from the landing's edge";
+    }
+    EXPECT_GT(on6, 0) << gait;
+  }
+}
+
 TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {
   // Suite case 20 (seed 100023, DS): the robot stood at the landing's last station (toe
   // approach_margin short of its far edge, x 2.38) and every replan began with a station where

@@ -543,6 +543,15 @@ TEST(Planner, TheFloorFarBelowTheTopEndsThePlanAndATrailingFootSquaresUp) {
   EXPECT_NEAR(std::abs(sq.steps[0].footstep.position.y() - lead.y()), 2 * pp.y_b, 0.02);
 }
 
+namespace {
+// A plan down from the up_and_down landing (top z 0.52): the torso at x 1.659, 200 steps at most.
+Plan planFromTheLanding(const std::vector<Polygon3>& polys, const PlanningParams& pp) {
+  TorsoPose start = startAt(1.659);
+  start.position.z() = 0.52 + pp.torso_height;
+  return FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 200);
+}
+}  // namespace
+
 TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
   // The up_and_down map as the robot saw it from the landing's far end (a run's map.json): the
   // floor (id 1) mapped as one polygon under the whole flight, a 5.8 cm unmapped strip between
@@ -561,9 +570,7 @@ TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
   for (const char* gait : {"DS", "SS"}) {
     PlanningParams pp;
     pp.gait = gait;
-    TorsoPose start = startAt(1.659);
-    start.position.z() = 0.52 + pp.torso_height;
-    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 200);
+    const Plan p = planFromTheLanding(polys, pp);
     ASSERT_TRUE(p.ok) << gait << ": " << p.message();
     expectContinuousAndBounded(p);
     std::vector<int> seen;
@@ -659,9 +666,7 @@ TEST(Planner, ADescentTreadsRaggedBackEdgeDoesNotHideTheCrackBehindIt) {
   for (const char* gait : {"DS", "SS"}) {
     PlanningParams pp;
     pp.gait = gait;
-    TorsoPose start = startAt(1.659);
-    start.position.z() = 0.52 + pp.torso_height;
-    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 200);
+    const Plan p = planFromTheLanding(polys, pp);
     ASSERT_TRUE(p.ok) << gait << ": " << p.message();
     expectContinuousAndBounded(p);
     int on6 = 0;

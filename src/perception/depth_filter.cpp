@@ -145,12 +145,70 @@ POLYGMAP_INLINE float expNeg(float t) {
   return p * scale;
 }
 
+// exp(-s) for 0 <= s <= kSeriesMax by its Taylor series to degree 8: truncation below
+// 0.5^9 / 9! = 5.4e-9 (9e-9 relative at s = 0.5), so it agrees with expNeg to float rounding;
+// 8 FMAs instead of expNeg's range reduction, conversions and polynomial.
+constexpr float kSeriesMax = 0.5f;
+POLYGMAP_INLINE float expNegSeries(float s) {
+  float p = 1.0f / 40320.0f;
+  p = p * s - 1.0f / 5040.0f;
+  p = p * s + 1.0f / 720.0f;
+  p = p * s - 1.0f / 120.0f;
+  p = p * s + 1.0f / 24.0f;
+  p = p * s - 1.0f / 6.0f;
+  p = p * s + 0.5f;
+  p = p * s - 1.0f;
+  return p * s + 1.0f;
+}
+
 // Flux across one image edge: c(d) d m, with m = 1 when both pixels are valid, else 0.
 template <bool Exp>
 POLYGMAP_INLINE float flux(float d, float inv_k2, float m) {
   const float s = d * d * inv_k2;
   const float c = Exp ? expNeg(s) : 1.0f / (1.0f + s);
   return c * d * m;
+}
+
+// out[x] = flux(b[x] - a[x], ma[x] mb[x]) for x < n. For the exp conductance, in chunks: where
+// every edge of a chunk has s = (d/kappa)^2 <= kSeriesMax (inside a surface: the usual case), the
+// series; elsewhere (a step, a riser) the full expNeg. With m in {0, 1}, c(d m) d m = c(d) d m.
+constexpr int kChunk = 64;
+template <bool Exp>
+POLYGMAP_INLINE void fluxRun(const float* __restrict a, const float* __restrict b, const float* __restrict ma,
+                             const float* __restrict mb, int n, float inv_k2, float* __restrict out) {
+  if constexpr (!Exp) {
+    for (int x = 0; x < n; ++x) out[x] = flux<false>(b[x] - a[x], inv_k2, ma[x] * mb[x]);
+  } else {
+    // s >= 0, so comparing its bits as unsigned integers orders it (an integer max vectorises).
+    // Fixed-size chunks (fully vectorised, no epilogue); the last one overlaps its neighbour
+    // (recomputes a few outputs from the same inputs).
+    const uint32_t series_max = std::bit_cast<uint32_t>(kSeriesMax);
+    if (n < kChunk) {
+      for (int x = 0; x < n; ++x) out[x] = flux<true>(b[x] - a[x], inv_k2, ma[x] * mb[x]);
+      return;
+    }
+    for (int x0 = 0; x0 < n; x0 += kChunk) {
+      x0 = std::min(x0, n - kChunk);
+      uint32_t smax = 0;
+      for (int i = 0; i < kChunk; ++i) {
+        const int x = x0 + i;
+        const float d = (b[x] - a[x]) * (ma[x] * mb[x]);
+        smax = std::max(smax, std::bit_cast<uint32_t>(d * d * inv_k2));
+      }
+      if (smax <= series_max) {
+        for (int i = 0; i < kChunk; ++i) {
+          const int x = x0 + i;
+          const float d = (b[x] - a[x]) * (ma[x] * mb[x]);
+          out[x] = expNegSeries(d * d * inv_k2) * d;
+        }
+      } else {
+        for (int i = 0; i < kChunk; ++i) {
+          const int x = x0 + i;
+          out[x] = flux<true>(b[x] - a[x], inv_k2, ma[x] * mb[x]);
+        }
+      }
+    }
+  }
 }
 
 // One Jacobi iteration over the whole image, row by row, in place: the vertical fluxes above the
@@ -166,13 +224,11 @@ POLYGMAP_INLINE void iterateBody(float* __restrict img, size_t istride, const fl
     float* __restrict row = img + y * istride;
     const float* __restrict m = msk + y * mstride;
     if (y + 1 < H) {
-      const float* __restrict below = img + (y + 1) * istride;
-      const float* __restrict mb = msk + (y + 1) * mstride;
-      for (int x = 0; x < W; ++x) fs[x] = flux<Exp>(below[x] - row[x], inv_k2, m[x] * mb[x]);
+      fluxRun<Exp>(row, img + (y + 1) * istride, m, msk + (y + 1) * mstride, W, inv_k2, fs);
     } else {
       std::fill(fs, fs + W, 0.0f);
     }
-    for (int x = 0; x + 1 < W; ++x) fe[x + 1] = flux<Exp>(row[x + 1] - row[x], inv_k2, m[x] * m[x + 1]);
+    fluxRun<Exp>(row, row + 1, m, m + 1, W - 1, inv_k2, fe + 1);
     for (int x = 0; x < W; ++x) row[x] += lambda * ((fe[x + 1] - fe[x]) + (fs[x] - fn[x]));
     std::swap(fs, fn);
   }
@@ -191,6 +247,7 @@ POLYGMAP_KERNEL_CLONES void iterateRational(float* img, size_t istride, const fl
 }  // namespace
 
 float fastExpNeg(float t) { return expNeg(t); }
+float seriesExpNeg(float s) { return expNegSeries(s); }
 
 AnisotropicDiffusion::AnisotropicDiffusion(const DiffusionParams& p) : params_(p) {
   if (!(p.gamma > 0.0 && p.gamma <= 0.25)) {

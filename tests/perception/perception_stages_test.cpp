@@ -58,6 +58,16 @@ TEST(Diffusion, FastExpMatchesStdExp) {
   EXPECT_LT(fastExpNeg(1e6f), 1e-37f);
 }
 
+TEST(Diffusion, SeriesExpMatchesStdExpWhereItIsUsed) {
+  // The series replaces fastExpNeg on runs of edges with s <= 0.5: it must be as accurate there.
+  double worst = 0.0;
+  for (float s = 0.0f; s <= 0.5f; s += 1e-5f) {
+    const double ref = std::exp(-static_cast<double>(s));
+    worst = std::max(worst, std::abs(seriesExpNeg(s) - ref) / ref);
+  }
+  EXPECT_LT(worst, 3e-7);  // float rounding of 8 FMAs; the truncation is < 1e-8
+}
+
 // The paper's update written out directly, in double: every pixel gathers its 4 neighbour
 // differences from the previous iterate; invalid pixels are skipped and never used.
 cv::Mat1d referenceDiffusion(const cv::Mat1f& in, const cv::Mat1b& valid, int iters, double kappa, double lambda,
@@ -86,17 +96,18 @@ cv::Mat1d referenceDiffusion(const cv::Mat1f& in, const cv::Mat1b& valid, int it
   return I;
 }
 
-void expectEquivalent(const std::string& conductance) {
+// W >= 64 takes the exp conductance's chunked path (series inside surfaces, full exp at the step
+// and at the last, overlapping chunk); narrower rows the full exp only.
+void expectEquivalent(const std::string& conductance, int W = 37, int H = 29) {
   std::mt19937 rng(3);
   std::normal_distribution<float> noise(0.0f, 0.003f);
   std::uniform_real_distribution<float> uni(0.0f, 1.0f);
-  const int W = 37, H = 29;
   cv::Mat1f d(H, W);
   cv::Mat1b valid(H, W);
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       // A slanted plane, a 5 cm step (an edge kappa must keep), noise and 10% holes.
-      d(v, u) = 1.0f + 0.002f * u + (v > H / 2 ? 0.05f : 0.0f) + noise(rng);
+      d(v, u) = 1.0f + 0.002f * u + (v > H / 2 ? 0.05f : 0.0f) + (u > 100 ? 0.05f : 0.0f) + noise(rng);
       valid(v, u) = uni(rng) < 0.1f ? 0 : 255;
       if (!valid(v, u)) d(v, u) = (u % 2) ? NAN : 0.0f;
     }
@@ -122,6 +133,7 @@ void expectEquivalent(const std::string& conductance) {
 
 TEST(Diffusion, FluxFormMatchesThePapersFormulaExp) { expectEquivalent("exp"); }
 TEST(Diffusion, FluxFormMatchesThePapersFormulaRational) { expectEquivalent("rational"); }
+TEST(Diffusion, ChunkedSeriesPathMatchesThePapersFormulaExp) { expectEquivalent("exp", 150, 21); }
 
 TEST(Diffusion, HolesDoNotSmearIntoValidDepth) {
   cv::Mat1f d(20, 20, 2.0f);

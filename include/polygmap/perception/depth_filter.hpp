@@ -105,4 +105,9 @@ class AnisotropicDiffusion {
 /// t > 86.6 (where std::exp gives ~1e-38 or less). Exposed for the equivalence test.
 float fastExpNeg(float t);
 
+/// exp(-s) for 0 <= s <= 0.5 by its degree-8 Taylor series (truncation < 1e-8 relative): what
+/// the exp conductance uses on a run of edges that all have (grad / kappa)^2 <= 0.5, the inside of
+/// a surface; fastExpNeg elsewhere. Exposed for the equivalence test.
+float seriesExpNeg(float s);
+
 }  // namespace polygmap::perception

@@ -30,6 +30,33 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES int countWithin(const float* __restrict
   return c;
 }
 constexpr int kMaxRefits = 4;  // least-squares refits on the inliers (step 2)
+
+// Moments of the points within thr of the plane n . p = d, about the reference point r, in
+// double: m = [count, sum q, sum of the 6 products q_i q_j (xx xy xz yy yz zz)], q = p - r.
+// Eight independent partial sums per moment (the lane loop vectorises without reassociating a
+// single sum, which GCC will not do for floating point), added at the end.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void inlierMoments(const float* __restrict x, const float* __restrict y,
+                                                            const float* __restrict z, int n, float nx, float ny,
+                                                            float nz, float d, float thr, double rx, double ry,
+                                                            double rz, double* __restrict m) {
+  constexpr int L = 8;
+  double a[10][L] = {};
+  auto add = [&](int i, int l) {
+    const double w = std::abs(nx * x[i] + ny * y[i] + nz * z[i] - d) < thr ? 1.0 : 0.0;
+    const double qx = x[i] - rx, qy = y[i] - ry, qz = z[i] - rz;
+    const double wx = w * qx, wy = w * qy, wz = w * qz;
+    a[0][l] += w, a[1][l] += wx, a[2][l] += wy, a[3][l] += wz;
+    a[4][l] += wx * qx, a[5][l] += wx * qy, a[6][l] += wx * qz, a[7][l] += wy * qy, a[8][l] += wy * qz, a[9][l] += wz * qz;
+  };
+  int i = 0;
+  for (; i + L <= n; i += L)
+    for (int l = 0; l < L; ++l) add(i + l, l);
+  for (int l = 0; i < n; ++i, ++l) add(i, l);
+  for (int k = 0; k < 10; ++k) {
+    m[k] = 0.0;
+    for (int l = 0; l < L; ++l) m[k] += a[k][l];
+  }
+}
 }  // namespace
 
 PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_t seed) const {
@@ -80,22 +107,21 @@ PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_
   // floor at 1.8-2.5 m: more than 2 mm off after one refit, within 1.6 mm after them);
   // each refit moves the band towards the densest layer, the plane.
   const Eigen::Vector3d ref = pts[0].cast<double>();
+  ax_.resize(N), ay_.resize(N), az_.resize(N);
+  for (int i = 0; i < N; ++i) ax_[i] = pts[i].x(), ay_[i] = pts[i].y(), az_[i] = pts[i].z();
   Eigen::Vector3f cur_n = best_n;
   float cur_d = best_d;
-  Eigen::Vector3d n;
-  double d = 0.0;
+  Eigen::Vector3d n = best_n.cast<double>();
+  double d = best_d;
   int prev_k = -1;
   for (int pass = 0; pass < kMaxRefits; ++pass) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
-    int k = 0;
-    for (int i = 0; i < N; ++i) {
-      if (std::abs(cur_n.dot(pts[i]) - cur_d) >= thr) continue;
-      const Eigen::Vector3d q = pts[i].cast<double>() - ref;
-      sum += q;
-      sq.noalias() += q * q.transpose();
-      ++k;
-    }
+    double mom[10];
+    inlierMoments(ax_.data(), ay_.data(), az_.data(), N, cur_n.x(), cur_n.y(), cur_n.z(), cur_d, thr, ref.x(), ref.y(),
+                  ref.z(), mom);
+    const int k = static_cast<int>(mom[0]);
+    const Eigen::Vector3d sum(mom[1], mom[2], mom[3]);
+    Eigen::Matrix3d sq;
+    sq << mom[4], mom[5], mom[6], mom[5], mom[7], mom[8], mom[6], mom[8], mom[9];
     if (k < 3) {
       if (pass > 0) break;  // keep the previous refit
       out.reason = "too few inliers";

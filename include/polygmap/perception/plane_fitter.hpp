@@ -42,6 +42,7 @@ class RansacPlaneFitter {
  private:
   RansacParams params_;
   mutable std::vector<float> sx_, sy_, sz_;  // the scoring subset, structure of arrays (reused)
+  mutable std::vector<float> ax_, ay_, az_;  // every point, structure of arrays (the refits)
 };
 
 }  // namespace polygmap::perception

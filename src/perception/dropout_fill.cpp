@@ -1,12 +1,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/perception/depth_filter.hpp"
+
+#include "simd.hpp"
 
 namespace polygmap::perception {
 
@@ -24,18 +27,37 @@ float planeDepth(const WindowSums& s, double max_rss_per_point) {
   const double det = s.S1 * (s.Suu * s.Svv - s.Suv * s.Suv) - s.Su * (s.Su * s.Svv - s.Suv * s.Sv) +
                      s.Sv * (s.Su * s.Suv - s.Suu * s.Sv);
   if (!(std::abs(det) > 1e-9)) return 0.0f;  // collinear neighbours
+  const double inv_det = 1.0 / det;
   const double a = (s.Sw * (s.Suu * s.Svv - s.Suv * s.Suv) - s.Su * (s.Suw * s.Svv - s.Suv * s.Svw) +
-                    s.Sv * (s.Suw * s.Suv - s.Suu * s.Svw)) / det;
+                    s.Sv * (s.Suw * s.Suv - s.Suu * s.Svw)) * inv_det;
   const double b = (s.S1 * (s.Suw * s.Svv - s.Suv * s.Svw) - s.Sw * (s.Su * s.Svv - s.Suv * s.Sv) +
-                    s.Sv * (s.Su * s.Svw - s.Suw * s.Sv)) / det;
+                    s.Sv * (s.Su * s.Svw - s.Suw * s.Sv)) * inv_det;
   const double c = (s.S1 * (s.Suu * s.Svw - s.Suw * s.Suv) - s.Su * (s.Su * s.Svw - s.Suw * s.Sv) +
-                    s.Sw * (s.Su * s.Suv - s.Suu * s.Sv)) / det;
+                    s.Sw * (s.Su * s.Suv - s.Suu * s.Sv)) * inv_det;
   if (!(a > 0.0) || !std::isfinite(a)) return 0.0f;
   const double z0 = 1.0 / a;
   // Residual sum of squares Sww - beta . (X^T w).
   const double rss_w = std::max(0.0, s.Sww - (a * s.Sw + b * s.Suw + c * s.Svw));
   if (!(rss_w * z0 * z0 * z0 * z0 <= max_rss_per_point * s.S1)) return 0.0f;
   return static_cast<float>(z0);
+}
+
+// The candidate test of one row's interior pixels u in [u0, u1) (their windows inside the image):
+// invalid, at least min_n valid pixels in the window, a valid pixel in each quarter-window. t, c0,
+// c1, b: the integral image's rows v - r, v, v + 1, v + r + 1 (row k sums the image rows < k).
+// Every pixel at once, branch-free (vectorised): on a dark surface most pixels are invalid.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void candidateRow(const int* __restrict t, const int* __restrict c0,
+                                                           const int* __restrict c1, const int* __restrict b,
+                                                           const uint8_t* __restrict valid, int u0, int u1, int r,
+                                                           int min_n, uint8_t* __restrict flag) {
+  for (int u = u0; u < u1; ++u) {
+    const int full = b[u + r + 1] - t[u + r + 1] - b[u - r] + t[u - r];
+    const int q1 = b[u + r + 1] - c0[u + r + 1] - b[u + 1] + c0[u + 1];  // (u, u+r] x [v, v+r]
+    const int q2 = b[u + 1] - c1[u + 1] - b[u - r] + c1[u - r];          // [u-r, u] x (v, v+r]
+    const int q3 = c1[u] - t[u] - c1[u - r] + t[u - r];                  // [u-r, u) x [v-r, v]
+    const int q4 = c0[u + r + 1] - t[u + r + 1] - c0[u] + t[u];          // [u, u+r] x [v-r, v)
+    flag[u] = static_cast<uint8_t>((valid[u] == 0) & (full >= min_n) & (q1 > 0) & (q2 > 0) & (q3 > 0) & (q4 > 0));
+  }
 }
 }  // namespace
 
@@ -82,20 +104,47 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
     cv::integral(ones_, count_, CV_32S);
     // Candidates: invalid, enough valid neighbours, a valid pixel in each quarter-window
     // (half-open and rotating, so every pixel but the centre is in exactly one).
-    candidates_.clear();
-    for (int v = 0; v < H; ++v) {
-      const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
-      for (int u = 0; u < W; ++u) {
-        if (vin[u] || count(u - r, u + r, v - r, v + r) < params_.min_neighbours) continue;
-        if (count(u + 1, u + r, v, v + r) == 0 || count(u - r, u, v + 1, v + r) == 0 ||
-            count(u - r, u - 1, v - r, v) == 0 || count(u, u + r, v - r, v - 1) == 0) {
-          continue;  // the border or corner of a larger hole
+    // (Windows cut by the image border: the clipped counts, pixel by pixel.)
+    auto candidate = [&](int u, int v) {
+      if (count(u - r, u + r, v - r, v + r) < params_.min_neighbours) return false;
+      return count(u + 1, u + r, v, v + r) > 0 && count(u - r, u, v + 1, v + r) > 0 && count(u - r, u - 1, v - r, v) > 0 &&
+             count(u, u + r, v - r, v - 1) > 0;  // else the border or corner of a larger hole
+    };
+    // Few invalid pixels (a matte scene): test just those. Many (a dark surface): every pixel
+    // at once, branch-free (vectorised), and collected without a branch on the flag (a coin toss
+    // per pixel there).
+    const int n_invalid = W * H - count_(H, W);
+    // (Sized once for the image, never shrunk: resizing would rewrite it every pass.)
+    if (candidates_.size() < static_cast<size_t>(W) * H) candidates_.resize(static_cast<size_t>(W) * H);
+    size_t nc = 0;
+    if (n_invalid < scan_fraction_ * W * H) {
+      for (int v = 0; v < H; ++v) {
+        const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
+        for (int u = 0; u < W; ++u) {
+          if (!vin[u] && candidate(u, v)) candidates_[nc++] = cv::Point(u, v);
         }
-        candidates_.emplace_back(u, v);
+      }
+    } else {
+      flags_.resize(W);
+      for (int v = 0; v < H; ++v) {
+        const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
+        const bool inner_row = v >= r && v + r < H && W > 2 * r;
+        if (inner_row) {
+          candidateRow(count_.ptr<int>(v - r), count_.ptr<int>(v), count_.ptr<int>(v + 1), count_.ptr<int>(v + r + 1),
+                       vin, r, W - r, r, params_.min_neighbours, flags_.data());
+        }
+        for (int u = 0; u < W; ++u) {
+          if (!inner_row || u < r || u >= W - r) flags_[u] = !vin[u] && candidate(u, v);
+        }
+        for (int u = 0; u < W; ++u) {
+          candidates_[nc] = cv::Point(u, v);
+          nc += flags_[u];
+        }
       }
     }
+    const std::span<const cv::Point> cands(candidates_.data(), nc);
     int filled = 0;
-    if (candidates_.size() > dense_fraction_ * W * H) {
+    if (cands.size() > dense_fraction_ * W * H) {
       // Many candidates (a dark surface): every window sum at once by separable filters
       // (float, zero outside the image: the same clipped windows).
       const int k = 2 * r + 1;
@@ -111,14 +160,14 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
         const auto& [src, kx, ky] = filters[i];
         cv::sepFilter2D(*src, sums_[i], CV_32F, *kx, *ky, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
       }
-      for (const cv::Point& p : candidates_) {
+      for (const cv::Point& p : cands) {
         auto at = [&](int i) { return static_cast<double>(sums_[i](p)); };
         const WindowSums s{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9)};
         const float z = planeDepth(s, max_rss_per_point);
         if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
       }
     } else {
-      for (const cv::Point& p : candidates_) {
+      for (const cv::Point& p : cands) {
         WindowSums s{};
         for (int y = std::max(0, p.y - r); y <= std::min(H - 1, p.y + r); ++y) {
           const uint8_t* m = valid_in_.ptr<uint8_t>(y);

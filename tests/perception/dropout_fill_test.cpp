@@ -116,6 +116,27 @@ TEST(DropoutFill, DenseAndSparseWindowSumsGiveTheSameFills) {
   EXPECT_EQ(cv::countNonZero(dense.valid(cv::Rect(40, 40, 30, 30))), 0);
 }
 
+TEST(DropoutFill, VectorisedAndPerPixelCandidateTestsGiveIdenticalFills) {
+  // The candidate test on every pixel at once (window counts from four integral-image rows) and
+  // pixel by pixel on the invalid ones (clipped windows), on dropouts at several densities, a
+  // large hole and the image border: the same candidates, so bit-identical fills.
+  for (const double p : {0.02, 0.3, 0.6, 0.85}) {
+    Image im = tiltedPlane();
+    dropAtRandom(im, p, 31);
+    im.depth(cv::Rect(0, 50, 25, 20)).setTo(0.0f);  // a hole on the left border
+    im.valid(cv::Rect(0, 50, 25, 20)).setTo(0);
+    Image all{im.depth.clone(), im.valid.clone()}, each{im.depth.clone(), im.valid.clone()};
+    DropoutFiller a(DropoutFillParams{}), b(DropoutFillParams{});
+    a.setScanFraction(0.0);
+    b.setScanFraction(1.0);
+    const int na = a.apply(all.depth, all.valid), nb = b.apply(each.depth, each.valid);
+    EXPECT_GT(na, 0) << p;
+    EXPECT_EQ(na, nb) << p;
+    EXPECT_EQ(cv::countNonZero(all.valid != each.valid), 0) << p;
+    EXPECT_EQ(cv::countNonZero(all.depth != each.depth), 0) << p;
+  }
+}
+
 TEST(DropoutFill, ALargeHoleStaysAHole) {
   Image im = tiltedPlane(80, 60);
   const cv::Rect hole(30, 20, 20, 15);

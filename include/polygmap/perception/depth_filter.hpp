@@ -55,15 +55,22 @@ class DropoutFiller {
   /// 1: never).
   void setDenseFraction(double fraction) { dense_fraction_ = fraction; }
 
+  /// Above this fraction of invalid pixels the candidate test runs on every pixel at once
+  /// (vectorised, branch-free) instead of pixel by pixel on the invalid ones; both find the same
+  /// candidates. Exposed for the equivalence test (0: always every pixel, 1: never).
+  void setScanFraction(double fraction) { scan_fraction_ = fraction; }
+
  private:
   DropoutFillParams params_;
   double dense_fraction_ = 0.02;
+  double scan_fraction_ = 0.05;
   cv::Mat1f inv_depth_;  // 1/z of the pass's input (0 where invalid)
   cv::Mat1f inv_depth_sq_, mask_;
   cv::Mat1f sums_[10];   // the dense path's window sums
   cv::Mat1b valid_in_, ones_;  // the pass's validity as 255 / 1
   cv::Mat1i count_;      // integral image of the validity (counts per window in 4 reads)
   std::vector<cv::Point> candidates_;
+  std::vector<uint8_t> flags_;  // one row's candidate flags
 };
 
 /// Perona-Malik anisotropic diffusion of a depth image in metres, in the paper's explicit form

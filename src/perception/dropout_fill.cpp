@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <span>
 #include <string>
 
@@ -22,11 +24,12 @@ struct WindowSums {
 };
 
 // The plane w = a + b du + c dv through the window (normal equations by Cramer's rule); the
-// depth 1/a when its RMS residual in depth (dz = -z^2 dw) is <= max_rms, else 0.
-float planeDepth(const WindowSums& s, double max_rss_per_point) {
+// depth 1/a when the fit is determined and its RMS residual in depth (dz = -z^2 dw) is <= max_rms,
+// else 0. Branch-free (the row kernel below vectorises it); a negative rounding of the residual
+// sum passes the test as 0 would.
+POLYGMAP_INLINE float planeDepth(const WindowSums& s, double max_rss_per_point) {
   const double det = s.S1 * (s.Suu * s.Svv - s.Suv * s.Suv) - s.Su * (s.Su * s.Svv - s.Suv * s.Sv) +
                      s.Sv * (s.Su * s.Suv - s.Suu * s.Sv);
-  if (!(std::abs(det) > 1e-9)) return 0.0f;  // collinear neighbours
   const double inv_det = 1.0 / det;
   const double a = (s.Sw * (s.Suu * s.Svv - s.Suv * s.Suv) - s.Su * (s.Suw * s.Svv - s.Suv * s.Svw) +
                     s.Sv * (s.Suw * s.Suv - s.Suu * s.Svw)) * inv_det;
@@ -34,12 +37,67 @@ float planeDepth(const WindowSums& s, double max_rss_per_point) {
                     s.Sv * (s.Su * s.Svw - s.Suw * s.Sv)) * inv_det;
   const double c = (s.S1 * (s.Suu * s.Svw - s.Suw * s.Suv) - s.Su * (s.Su * s.Svw - s.Suw * s.Sv) +
                     s.Sw * (s.Su * s.Suv - s.Suu * s.Sv)) * inv_det;
-  if (!(a > 0.0) || !std::isfinite(a)) return 0.0f;
   const double z0 = 1.0 / a;
   // Residual sum of squares Sww - beta . (X^T w).
-  const double rss_w = std::max(0.0, s.Sww - (a * s.Sw + b * s.Suw + c * s.Svw));
-  if (!(rss_w * z0 * z0 * z0 * z0 <= max_rss_per_point * s.S1)) return 0.0f;
-  return static_cast<float>(z0);
+  const double rss_w = s.Sww - (a * s.Sw + b * s.Suw + c * s.Svw);
+  const double z2 = z0 * z0;
+  // Collinear neighbours (det ~ 0), a plane behind the camera or not finite, a poor fit: 0.
+  const int32_t ok = -static_cast<int32_t>((std::abs(det) > 1e-9) & (a > 0.0) & (a < HUGE_VAL) &
+                                           (rss_w * z2 * z2 <= max_rss_per_point * s.S1));
+  return std::bit_cast<float>(std::bit_cast<int32_t>(static_cast<float>(z0)) & ok);
+}
+
+// planeDepth at every pixel of a row from the dense path's window-sum rows S[0..9].
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void planeDepthRow(const std::array<const float*, 10>& S, int W,
+                                                            double max_rss_per_point, float* __restrict z) {
+  const float *__restrict s0 = S[0], *__restrict s1 = S[1], *__restrict s2 = S[2], *__restrict s3 = S[3],
+              *__restrict s4 = S[4], *__restrict s5 = S[5], *__restrict s6 = S[6], *__restrict s7 = S[7],
+              *__restrict s8 = S[8], *__restrict s9 = S[9];
+  for (int u = 0; u < W; ++u) {
+    const WindowSums s{s0[u], s1[u], s2[u], s3[u], s4[u], s5[u], s6[u], s7[u], s8[u], s9[u]};
+    z[u] = planeDepth(s, max_rss_per_point);
+  }
+}
+
+// Window moments along one axis, zero outside [0, n): o_k[u] = sum_{|i| <= r} i^k src(u + i) for
+// k = 0, 1, 2 (o1, o2 may be null), where src(u + i) = src[(u + i) * stride]: a row (stride 1) or
+// a column through row pointers (see momentsDown). The offset loop outside, the pixel loop
+// inside: vectorised.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void momentsAlong(const float* __restrict src, int n, int r,
+                                                           float* __restrict o0, float* __restrict o1,
+                                                           float* __restrict o2) {
+  std::fill(o0, o0 + n, 0.0f);
+  if (o1) std::fill(o1, o1 + n, 0.0f);
+  if (o2) std::fill(o2, o2 + n, 0.0f);
+  for (int i = -r; i <= r; ++i) {
+    const int u0 = std::max(0, -i), u1 = std::min(n, n - i);
+    const float fi = static_cast<float>(i), fi2 = fi * fi;
+    const float* __restrict x = src + i;
+    for (int u = u0; u < u1; ++u) o0[u] += x[u];
+    if (o1)
+      for (int u = u0; u < u1; ++u) o1[u] += fi * x[u];
+    if (o2)
+      for (int u = u0; u < u1; ++u) o2[u] += fi2 * x[u];
+  }
+}
+
+// The same down the columns for one output row v: o_k[u] = sum_{|j| <= r, 0 <= v+j < H} j^k
+// img(v + j, u), over W pixels.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void momentsDown(const cv::Mat1f& img, int v, int r, int W,
+                                                          float* __restrict o0, float* __restrict o1,
+                                                          float* __restrict o2) {
+  std::fill(o0, o0 + W, 0.0f);
+  if (o1) std::fill(o1, o1 + W, 0.0f);
+  if (o2) std::fill(o2, o2 + W, 0.0f);
+  for (int j = std::max(-r, -v); j <= std::min(r, img.rows - 1 - v); ++j) {
+    const float fj = static_cast<float>(j), fj2 = fj * fj;
+    const float* __restrict x = img.ptr<float>(v + j);
+    for (int u = 0; u < W; ++u) o0[u] += x[u];
+    if (o1)
+      for (int u = 0; u < W; ++u) o1[u] += fj * x[u];
+    if (o2)
+      for (int u = 0; u < W; ++u) o2[u] += fj2 * x[u];
+  }
 }
 
 // The candidate test of one row's interior pixels u in [u0, u1) (their windows inside the image):
@@ -145,26 +203,42 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
     const std::span<const cv::Point> cands(candidates_.data(), nc);
     int filled = 0;
     if (cands.size() > dense_fraction_ * W * H) {
-      // Many candidates (a dark surface): every window sum at once by separable filters
-      // (float, zero outside the image: the same clipped windows).
-      const int k = 2 * r + 1;
-      cv::Mat1f one(1, k), lin(1, k), sq(1, k);
-      for (int i = 0; i < k; ++i) one(0, i) = 1.0f, lin(0, i) = static_cast<float>(i - r), sq(0, i) = static_cast<float>((i - r) * (i - r));
-      valid_in_.convertTo(mask_, CV_32F, 1.0 / 255.0);
-      cv::multiply(inv_depth_, inv_depth_, inv_depth_sq_);
-      const std::array<std::tuple<const cv::Mat*, const cv::Mat1f*, const cv::Mat1f*>, 10> filters{{
-          {&mask_, &one, &one}, {&mask_, &lin, &one}, {&mask_, &one, &lin}, {&mask_, &sq, &one}, {&mask_, &lin, &lin},
-          {&mask_, &one, &sq}, {&inv_depth_, &one, &one}, {&inv_depth_, &lin, &one}, {&inv_depth_, &one, &lin},
-          {&inv_depth_sq_, &one, &one}}};
-      for (size_t i = 0; i < filters.size(); ++i) {
-        const auto& [src, kx, ky] = filters[i];
-        cv::sepFilter2D(*src, sums_[i], CV_32F, *kx, *ky, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+      // Many candidates (a dark surface): every window sum at once, separably (float, zero
+      // outside the image: the same clipped windows). Along the rows, the moments of the mask
+      // (orders 0-2), of w (0-1) and of w^2 (0); then, at each row with candidates, down the
+      // columns the ten sums, and the fits of the whole row (vectorised).
+      for (cv::Mat1f& m : moments_) m.create(H, W);
+      row_sums_.resize(10 * static_cast<size_t>(W));
+      row_in_.resize(2 * static_cast<size_t>(W));
+      float* const mask_row = row_in_.data();
+      float* const w2_row = row_in_.data() + W;
+      for (int v = 0; v < H; ++v) {
+        const uint8_t* m = valid_in_.ptr<uint8_t>(v);
+        const float* w = inv_depth_.ptr<float>(v);
+        for (int u = 0; u < W; ++u) mask_row[u] = m[u] ? 1.0f : 0.0f, w2_row[u] = w[u] * w[u];
+        momentsAlong(mask_row, W, r, moments_[0].ptr<float>(v), moments_[1].ptr<float>(v), moments_[2].ptr<float>(v));
+        momentsAlong(w, W, r, moments_[3].ptr<float>(v), moments_[4].ptr<float>(v), nullptr);
+        momentsAlong(w2_row, W, r, moments_[5].ptr<float>(v), nullptr, nullptr);
       }
-      for (const cv::Point& p : cands) {
-        auto at = [&](int i) { return static_cast<double>(sums_[i](p)); };
-        const WindowSums s{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9)};
-        const float z = planeDepth(s, max_rss_per_point);
-        if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
+      row_depth_.resize(W);
+      std::array<const float*, 10> S;
+      float* const rs = row_sums_.data();
+      for (int k = 0; k < 10; ++k) S[k] = rs + k * W;
+      for (size_t i = 0; i < cands.size();) {
+        const int v = cands[i].y;
+        // WindowSums order: S1, Su, Sv, Suu, Suv, Svv, Sw, Suw, Svw, Sww.
+        momentsDown(moments_[0], v, r, W, rs + 0 * W, rs + 2 * W, rs + 5 * W);  // mask: S1, Sv, Svv
+        momentsDown(moments_[1], v, r, W, rs + 1 * W, rs + 4 * W, nullptr);      // mask du: Su, Suv
+        momentsDown(moments_[2], v, r, W, rs + 3 * W, nullptr, nullptr);          // mask du^2: Suu
+        momentsDown(moments_[3], v, r, W, rs + 6 * W, rs + 8 * W, nullptr);      // w: Sw, Svw
+        momentsDown(moments_[4], v, r, W, rs + 7 * W, nullptr, nullptr);          // w du: Suw
+        momentsDown(moments_[5], v, r, W, rs + 9 * W, nullptr, nullptr);          // w^2: Sww
+        planeDepthRow(S, W, max_rss_per_point, row_depth_.data());
+        for (; i < cands.size() && cands[i].y == v; ++i) {
+          const cv::Point& p = cands[i];
+          const float z = row_depth_[p.x];
+          if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
+        }
       }
     } else {
       for (const cv::Point& p : cands) {

@@ -50,7 +50,8 @@ class DropoutFiller {
   const DropoutFillParams& params() const { return params_; }
 
   /// Above this fraction of candidate pixels (a dark surface) a pass takes every window's sums
-  /// at once with separable filters (float) instead of summing each candidate's window
+  /// at once, separably (float: moments along the rows, then down the columns at the rows with
+  /// candidates) instead of summing each candidate's window
   /// (double); both give the same fills. Exposed for the equivalence test (0: always dense,
   /// 1: never).
   void setDenseFraction(double fraction) { dense_fraction_ = fraction; }
@@ -65,12 +66,13 @@ class DropoutFiller {
   double dense_fraction_ = 0.02;
   double scan_fraction_ = 0.05;
   cv::Mat1f inv_depth_;  // 1/z of the pass's input (0 where invalid)
-  cv::Mat1f inv_depth_sq_, mask_;
-  cv::Mat1f sums_[10];   // the dense path's window sums
+  cv::Mat1f moments_[6];  // the dense path's moments along the rows: mask (orders 0-2), w (0-1), w^2 (0)
+  std::vector<float> row_in_, row_sums_;  // one row's mask and w^2; its ten window sums
   cv::Mat1b valid_in_, ones_;  // the pass's validity as 255 / 1
   cv::Mat1i count_;      // integral image of the validity (counts per window in 4 reads)
   std::vector<cv::Point> candidates_;
   std::vector<uint8_t> flags_;  // one row's candidate flags
+  std::vector<float> row_depth_;  // one row's plane depths (dense path)
 };
 
 /// Perona-Malik anisotropic diffusion of a depth image in metres, in the paper's explicit form

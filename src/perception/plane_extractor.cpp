@@ -406,8 +406,8 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       rep.status = fit.reason;
       return;
     }
-    growEdges(rep.polygon_px, fit);
-    // 6. World frame and the walkability (tilt) test.
+    // 6. World frame and the walkability (tilt) test; only walkable regions have their edges
+    // grown to the surface's edge (a riser's grown outline is never used: time saved).
     const auto tw = Clock::now();
     const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera
     if (nw.z() < cos_tilt) {
@@ -415,6 +415,9 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       world_ms += msSince(tw);
       return;
     }
+    world_ms += msSince(tw);
+    growEdges(rep.polygon_px, fit);
+    const auto tw2 = Clock::now();
     if (n_poly == out.polygons.size()) out.polygons.emplace_back();
     Polygon3& P = out.polygons[n_poly];
     P.vertices.clear();
@@ -425,7 +428,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       const double t = std::abs(nr) > 1e-9 ? fit.d / nr : -1.0;
       if (!(t > 0.0) || !std::isfinite(t)) {
         rep.status = "a vertex ray misses the plane (plane seen edge-on)";
-        world_ms += msSince(tw);
+        world_ms += msSince(tw2);
         return;
       }
       P.vertices.push_back(R * vertexOnPlane(px, ray, t, fit) + cam);
@@ -444,7 +447,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     rep.status = "kept";
     rep.polygon_index = static_cast<int>(n_poly);
     ++n_poly;
-    world_ms += msSince(tw);
+    world_ms += msSince(tw2);
   };
 
   for (size_t i = 0; i < regions_.size(); ++i) {

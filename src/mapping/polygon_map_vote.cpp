@@ -166,16 +166,16 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     const uchar* inr = in_poly[j];
     const uchar* nr = near[j];
     const size_t row = static_cast<size_t>(j + ry0 - R.y0) * R.width + (rx0 - R.x0);
-    uint16_t* ins = R.inside.data() + row;
-    uint16_t* seen = R.seen.data() + row;
+    uint16_t* __restrict ins = R.inside.data() + row;
+    uint16_t* __restrict seen = R.seen.data() + row;
     if (!have_view) {
-      // Polygon votes only (branch-free, vectorised): inside where in it, seen where near it.
+      // Polygon votes only, branch-free (vectorised with SSE2 alone: 0/255 masks as & 1, the
+      // halving n >> h as n - ((n + 1) >> 1 & mask)): inside where in it, seen where near it.
       for (int i = 0; i < bw; ++i) {
-        ins[i] = static_cast<uint16_t>(ins[i] + (inr[i] >> 7));
-        seen[i] = static_cast<uint16_t>(seen[i] + (nr[i] >> 7));
-        const int h = seen[i] >= memory;  // forget half (see MapParams::vote_memory)
-        ins[i] = static_cast<uint16_t>(ins[i] >> h);
-        seen[i] = static_cast<uint16_t>(seen[i] >> h);
+        const int in_c = ins[i] + (inr[i] & 1), seen_c = seen[i] + (nr[i] & 1);
+        const int h = -static_cast<int>(seen_c >= memory);  // forget half (see MapParams::vote_memory)
+        ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
+        seen[i] = static_cast<uint16_t>(seen_c - (((seen_c + 1) >> 1) & h));
         top = std::max(top, seen[i]);
       }
       continue;
@@ -225,13 +225,14 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   cv::Mat1b keep(R.height, R.width, uchar(0));
   // in >= threshold * seen in fixed point (threshold in 1/1024), vectorisable.
   const uint32_t thr = static_cast<uint32_t>(std::lround(params_.vote_threshold * 1024.0));
+  const int RW = R.width;  // (not re-read through the uchar stores, which may alias anything)
   for (int j = 0; j < R.height; ++j) {
-    uchar* k = keep[j];
-    const size_t row = static_cast<size_t>(j) * R.width;
-    const uint16_t* in = R.inside.data() + row;
-    const uint16_t* sn = R.seen.data() + row;
-    for (int i = 0; i < R.width; ++i) {
-      k[i] = (in[i] > 0 && uint32_t(in[i]) * 1024u >= thr * sn[i]) ? 255 : 0;
+    uchar* __restrict k = keep[j];
+    const size_t row = static_cast<size_t>(j) * RW;
+    const uint16_t* __restrict in = R.inside.data() + row;
+    const uint16_t* __restrict sn = R.seen.data() + row;
+    for (int i = 0; i < RW; ++i) {
+      k[i] = static_cast<uchar>(-((in[i] > 0) & (uint32_t(in[i]) * 1024u >= thr * sn[i])));
     }
   }
   std::vector<std::vector<cv::Point>> contours;

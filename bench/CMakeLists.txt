@@ -14,3 +14,8 @@ foreach(src ${POLYGMAP_BENCH_SOURCES})
   endif()
   target_compile_definitions(${name} PRIVATE POLYGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# The perception frame is also measured on a MuJoCo-rendered stairs_10 frame when the simulator is built.
+if(POLYGMAP_BUILD_SIM AND TARGET perception_frame_bench)
+  target_link_libraries(perception_frame_bench PRIVATE polygmap_sim)
+  target_compile_definitions(perception_frame_bench PRIVATE POLYGMAP_BENCH_SIM_FRAME=1)
+endif()

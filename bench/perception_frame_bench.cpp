@@ -1,7 +1,12 @@
 // The whole perception stage on one 640x480 frame (pre-processing to world polygons), one
 // thread, with the per-stage breakdown (medians over the run) printed as counters.
-// Frame: an analytic box staircase (10 steps, as the `stairs_10` scene) seen from the robot's
-// camera, with the sensor noise model; replaced by a simulated frame when the simulator lands.
+// Frames: BM_Frame_Stairs10Sim, the `stairs_10` scenario rendered by the simulator (MuJoCo) from
+// the robot's camera at the start pose with the scenario's sensor noise (Gaussian, quantisation,
+// flying pixels) — the frame the target is about, and what the closed loop sees; the
+// others, an analytic box staircase (10 steps, noise model of tests/perception) for the
+// variants (scale, conductance, fill, 60% dropouts).
+//
+//   ./build/bench/perception_frame_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cstdio>
 #include <random>
@@ -12,6 +17,14 @@
 
 #include "../tests/perception/synthetic_stairs.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
+#if POLYGMAP_BENCH_SIM_FRAME
+#include "io/config.hpp"
+#include "sim/depth_noise.hpp"
+#include "sim/depth_renderer.hpp"
+#include "sim/mujoco_world.hpp"
+#include "sim/scenario.hpp"
+#include "sim/scene.hpp"
+#endif
 
 using namespace polygmap;
 using namespace polygmap::perception;
@@ -43,25 +56,57 @@ const DepthImage& frame10Dropouts() {
   return img;
 }
 
+#if POLYGMAP_BENCH_SIM_FRAME
+// stairs_10 from the start pose, as tests/sim/perception_accuracy_test renders it.
+struct SimFrame {
+  DepthImage depth;
+  Pose T;
+  CameraIntrinsics K;
+  PerceptionParams params;  // the defaults with the scenario's overrides (none for perception today)
+};
+const SimFrame& stairs10Sim() {
+  static const SimFrame f = [] {
+    using namespace polygmap::sim;
+    const Scenario scn = loadScenario("stairs_10", POLYGMAP_SOURCE_DIR "/scenarios");
+    Config cfg;
+    if (scn.config) applyConfigYaml(cfg, scn.config, scn.path);
+    const Scene scene = buildScene(scn);
+    SimFrame out;
+    out.K = cfg.sim.camera.intrinsics;
+    out.params = cfg.perception;
+    MjcfOptions opt;
+    opt.offwidth = out.K.width;
+    opt.offheight = out.K.height;
+    MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene, opt));
+    DepthRenderer renderer;
+    renderer.setSurfaces(scene.surfaces);
+    DepthNoiseModel noise(cfg.sim.depth_noise, static_cast<std::uint64_t>(scn.seed));
+    const auto min_r = static_cast<float>(cfg.sim.camera.min_range), max_r = static_cast<float>(cfg.sim.camera.max_range);
+    out.T = Pose::fromXYZYaw(scn.start_x, scn.start_y, 0.78, scn.start_yaw) * cameraMountInBase(cfg.sim.camera);
+    cv::Mat1i labels;
+    renderer.render(world, out.T, out.K, min_r, max_r, out.depth, &labels);
+    noise.apply(out.depth, labels, scene.surfaces, min_r, max_r);
+    return out;
+  }();
+  return f;
+}
+#endif
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
 
-void runFrame(benchmark::State& st, double scale, const char* conductance, bool fill = true,
-              const DepthImage& (*frame)() = frame10) {
-  PerceptionParams p;
-  p.processing_scale = scale;
-  p.diffusion.conductance = conductance;
-  p.fill.enabled = fill;
-  PlaneExtractor ex(p, CameraIntrinsics{});
-  const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
+// One frame, extracted over and over; the stage medians as counters.
+void measure(benchmark::State& st, const PerceptionParams& p, const CameraIntrinsics& K, const DepthImage& frame,
+             const Pose& T) {
+  PlaneExtractor ex(p, K);
   PerceptionResult r;
-  ex.extract(frame(), T, r);  // warm up the buffers
+  ex.extract(frame, T, r);  // warm up the buffers
   std::vector<double> tv, td, tn, tc, tp, tw;
   for (auto _ : st) {
-    ex.extract(frame(), T, r);
+    ex.extract(frame, T, r);
     benchmark::DoNotOptimize(r.polygons.data());
     tv.push_back(r.timings.validity), td.push_back(r.timings.diffusion), tn.push_back(r.timings.normals);
     tc.push_back(r.timings.contours), tp.push_back(r.timings.planes), tw.push_back(r.timings.world);
@@ -74,7 +119,25 @@ void runFrame(benchmark::State& st, double scale, const char* conductance, bool 
   st.counters["planes_ms"] = median(tp);
   st.counters["world_ms"] = median(tw);
 }
+
+void runFrame(benchmark::State& st, double scale, const char* conductance, bool fill = true,
+              const DepthImage& (*frame)() = frame10) {
+  PerceptionParams p;
+  p.processing_scale = scale;
+  p.diffusion.conductance = conductance;
+  p.fill.enabled = fill;
+  measure(st, p, CameraIntrinsics{}, frame(), testing::lookingDown({0.0, 0.0, 1.2}, 50.0));
+}
 }  // namespace
+
+#if POLYGMAP_BENCH_SIM_FRAME
+// The default configuration (config/default.yaml's perception section) on the simulated frame.
+static void BM_Frame_Stairs10Sim(benchmark::State& st) {
+  const SimFrame& f = stairs10Sim();
+  measure(st, f.params, f.K, f.depth, f.T);
+}
+BENCHMARK(BM_Frame_Stairs10Sim)->Unit(benchmark::kMillisecond);
+#endif
 
 static void BM_Frame_Scale050_Exp(benchmark::State& st) { runFrame(st, 0.5, "exp"); }
 static void BM_Frame_Scale050_Rational(benchmark::State& st) { runFrame(st, 0.5, "rational"); }

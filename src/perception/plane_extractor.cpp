@@ -93,8 +93,11 @@ void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv
     const uint8_t* m = mask.ptr<uint8_t>(vp);
     const float* z = depth.ptr<float>(v);
     const float ry = ray_y_[v];
-    for (int u = u0; u < u1; u += s) {
-      const int up = u / factor_;
+    // up = u / factor_ stepped along, not divided per pixel (an integer division is ~25 cycles).
+    int up = u0 / factor_, rem = u0 - up * factor_;
+    const int sq = s / factor_, sr = s - sq * factor_;
+    for (int u = u0; u < u1; u += s, up += sq, rem += sr) {
+      if (rem >= factor_) ++up, rem -= factor_;
       if (up >= Kp_.width) break;
       const float zu = z[u];
       if (m[up] != value || !(zu >= zlo && zu <= zhi)) continue;  // in the region, a valid measurement

@@ -77,7 +77,8 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
 }
 
 void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px,
-                                  const cv::Mat1f& depth, std::vector<Eigen::Vector3f>& out) const {
+                                  const cv::Mat1f& depth, std::vector<Eigen::Vector3f>& out,
+                                  const cv::Rect* within) const {
   out.clear();
   // An even grid at full resolution: stride point_stride, grown until about max_points remain
   // (deterministic: the grid is anchored at the region's bounding box).
@@ -85,8 +86,15 @@ void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv
   int s = std::max(1, params_.ransac.point_stride);
   while (full_px / (static_cast<double>(s) * s) > params_.ransac.max_points) ++s;
   const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
-  const int v0 = roi.y * factor_ + s / 2, v1 = std::min(K_.height, (roi.y + roi.height) * factor_);
-  const int u0 = roi.x * factor_ + s / 2, u1 = std::min(K_.width, (roi.x + roi.width) * factor_);
+  int v0 = roi.y * factor_ + s / 2, v1 = std::min(K_.height, (roi.y + roi.height) * factor_);
+  int u0 = roi.x * factor_ + s / 2, u1 = std::min(K_.width, (roi.x + roi.width) * factor_);
+  if (within) {  // the first grid line at or after the window's start; the window's end
+    const int wv0 = within->y * factor_, wu0 = within->x * factor_;
+    if (wv0 > v0) v0 += (wv0 - v0 + s - 1) / s * s;
+    if (wu0 > u0) u0 += (wu0 - u0 + s - 1) / s * s;
+    v1 = std::min(v1, (within->y + within->height) * factor_);
+    u1 = std::min(u1, (within->x + within->width) * factor_);
+  }
   for (int v = v0; v < v1; v += s) {
     const int vp = v / factor_;
     if (vp >= Kp_.height) break;
@@ -170,7 +178,8 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
     out.refined.assign(out.polygon.begin(), out.polygon.end());
   }
   // Full-resolution measurements inside the part.
-  gatherPoints(split_mask_, 255, roi, best_area, *last_depth_, split_points_);
+  const cv::Rect part_box = cv::boundingRect(out.contour);
+  gatherPoints(split_mask_, 255, roi, best_area, *last_depth_, split_points_, &part_box);
   return nullptr;
 }
 

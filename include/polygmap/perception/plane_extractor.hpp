@@ -119,9 +119,12 @@ class PlaneExtractor {
   std::vector<cv::Point2f> grow_old_; // the polygon before the move
   // Region splitting (a region whose edges did not close around one plane).
   const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
-  // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi.
+  // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi,
+  // on a grid anchored at roi; only its points inside `within` (processing resolution, default:
+  // all of roi) are visited: a small part of a large region is sampled on the region's grid
+  // without walking the region's whole box.
   void gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px, const cv::Mat1f& depth,
-                    std::vector<Eigen::Vector3f>& out) const;
+                    std::vector<Eigen::Vector3f>& out, const cv::Rect* within = nullptr) const;
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx and (v - cy) / fy at full resolution
   cv::Mat open_kernel_;
   std::vector<std::vector<cv::Point>> split_contours_;

@@ -50,6 +50,18 @@ Line2 fitRun(const std::vector<cv::Point>& contour, size_t i0, size_t i1) {
 }
 }  // namespace
 
+void chainCorners(const std::vector<cv::Point>& chain, std::vector<cv::Point>& corners) {
+  corners.clear();
+  const size_t n = chain.size();
+  for (size_t i = 0; n >= 3 && i < n; ++i) {
+    const cv::Point& p = chain[(i + n - 1) % n];
+    const cv::Point& q = chain[i];
+    const cv::Point& r = chain[(i + 1) % n];
+    if (q - p != r - q) corners.push_back(q);
+  }
+  if (corners.size() < 3) corners = chain;
+}
+
 void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
                    std::vector<cv::Point2f>& out) {
   out.assign(poly.begin(), poly.end());

@@ -160,8 +160,9 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   }
   split_part_.create(roi.height, roi.width);
   split_part_.setTo(0);
-  const cv::Point* pts = split_contours_[k].data();
-  const int npts = static_cast<int>(split_contours_[k].size());
+  chainCorners(split_contours_[k], corners_);
+  const cv::Point* pts = corners_.data();
+  const int npts = static_cast<int>(corners_.size());
   cv::fillPoly(split_part_, &pts, &npts, 1, cv::Scalar(255), cv::LINE_8, 0, -roi.tl());
   cv::bitwise_and(sub, split_part_, sub);
   const int best_area = cv::countNonZero(sub);
@@ -379,8 +380,9 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   labels_.create(Kp_.height, Kp_.width);
   labels_.setTo(0);
   for (size_t i = 0; i < regions_.size(); ++i) {
-    const cv::Point* pts = regions_[i].contour.data();
-    const int n = static_cast<int>(regions_[i].contour.size());
+    chainCorners(regions_[i].contour, corners_);
+    const cv::Point* pts = corners_.data();
+    const int n = static_cast<int>(corners_.size());
     cv::fillPoly(labels_, &pts, &n, 1, cv::Scalar(static_cast<double>(i + 1)), cv::LINE_8);
   }
   labels_.setTo(0, contours_.edges());

@@ -251,6 +251,48 @@ TEST(Contours, SmallRegionsAreDropped) {
   EXPECT_EQ(regions.size(), 1u);  // only the background
 }
 
+TEST(Contours, ChainCornersFillTheSamePixelsAsTheWholeChain) {
+  // Random blobs (unions of discs and rotated boxes: all 8 step directions, holes, spurs one
+  // pixel wide): every contour of every level, filled from its corners and from every chain
+  // point, paints bit-identical images, with far fewer vertices.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> X(0, 159), Y(0, 119), R(2, 25);
+  std::uniform_real_distribution<float> A(0.0f, 180.0f);
+  size_t chain_pts = 0, corner_pts = 0, contours_seen = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    cv::Mat1b blob(120, 160, uint8_t(0));
+    for (int k = 0; k < 6; ++k) {
+      if (k % 2) {
+        cv::circle(blob, {X(rng), Y(rng)}, R(rng), 255, cv::FILLED);
+      } else {
+        cv::Point2f c[4];
+        cv::RotatedRect({static_cast<float>(X(rng)), static_cast<float>(Y(rng))},
+                        {static_cast<float>(R(rng) * 2), static_cast<float>(R(rng) / 2 + 1)}, A(rng)).points(c);
+        std::vector<cv::Point> q(c, c + 4);
+        cv::fillConvexPoly(blob, q, 0);  // cut, so holes and thin parts appear
+        for (auto& p : q) p += cv::Point(R(rng), R(rng));
+        cv::fillConvexPoly(blob, q, 255);
+      }
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(blob, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+    std::vector<cv::Point> corners;
+    for (const auto& c : contours) {
+      chainCorners(c, corners);
+      cv::Mat1b a(120, 160, uint8_t(0)), b(120, 160, uint8_t(0));
+      const cv::Point* pa = c.data();
+      const cv::Point* pb = corners.data();
+      const int na = static_cast<int>(c.size()), nb = static_cast<int>(corners.size());
+      cv::fillPoly(a, &pa, &na, 1, cv::Scalar(255), cv::LINE_8);
+      cv::fillPoly(b, &pb, &nb, 1, cv::Scalar(255), cv::LINE_8);
+      ASSERT_EQ(cv::countNonZero(a != b), 0) << "trial " << trial << ", a contour of " << c.size() << " points";
+      chain_pts += c.size(), corner_pts += corners.size(), ++contours_seen;
+    }
+  }
+  EXPECT_GT(contours_seen, 80u);
+  EXPECT_LT(corner_pts * 3, chain_pts * 2);  // fewer edges (discs and slanted boxes: ~half; a tread's near-horizontal edges: far fewer)
+}
+
 TEST(Ransac, FitsPlaneWithOutliersAndRefusesTooMany) {
   std::mt19937 rng(11);
   std::normal_distribution<float> noise(0.0f, 0.002f);

@@ -24,6 +24,12 @@ struct ImageRegion {
   double area_px = 0.0;            ///< contour area, px^2 of the processing image
 };
 
+/// The corners of a closed 8-connected chain (findContours with CHAIN_APPROX_NONE): runs of equal
+/// steps reduced to their ends. The same polygon — its edges are horizontal, vertical or
+/// diagonal, which rasterise exactly — so cv::fillPoly paints the same pixels, setting up a few
+/// dozen edges instead of one per boundary pixel. Chains with fewer than 3 corners are copied.
+void chainCorners(const std::vector<cv::Point>& chain, std::vector<cv::Point>& corners);
+
 /// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined).
 void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
                    std::vector<cv::Point2f>& refined);

@@ -128,6 +128,7 @@ class PlaneExtractor {
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx and (v - cy) / fy at full resolution
   cv::Mat open_kernel_;
   std::vector<std::vector<cv::Point>> split_contours_;
+  std::vector<cv::Point> corners_;  // a contour's corners, for fillPoly (chainCorners)
   const cv::Mat1f* last_depth_ = nullptr;
   cv::Mat1b split_mask_;
   cv::Mat1b split_part_;

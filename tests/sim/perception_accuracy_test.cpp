@@ -34,6 +34,10 @@ constexpr double kGrid = 0.005;
 
 struct Score {
   int frames = 0, expected = 0, detected = 0, false_positives = 0;
+  // Of the expected treads, those whose visible part covers at least the extractor's min_area in
+  // the image (the smallest region it keeps, by design: the reference's 5000 px at 640x480), and
+  // how many of them were detected.
+  int admissible = 0, admissible_detected = 0;
   std::vector<double> height_errs;
   double max_normal_deg = 0.0, max_hausdorff = 0.0;
   double max_ms = 0.0;
@@ -61,6 +65,7 @@ struct Visibility {
   int nx = 0, ny = 0;
   std::vector<uint8_t> inside, seen;
   int total = 0, visible = 0;
+  double image_px = 0.0;  // the visible cells' area in the image (full-resolution pixels)
   bool at(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny && seen[j * nx + i]; }
   Eigen::Vector2d centre(int i, int j) const { return {x0 + (i + 0.5) * kGrid, y0 + (j + 0.5) * kGrid}; }
 };
@@ -109,6 +114,17 @@ Visibility visibility(const Scene& scene, const Surface& s, const Pose& T, const
       if (!hit || std::abs(hit->distance - d.norm()) > 0.002) continue;  // occluded
       v.seen[j * v.nx + i] = 1;
       ++v.visible;
+      // The cell's footprint in the image: its four corners on the surface, projected.
+      Eigen::Vector2d q[4];
+      const double h = 0.5 * kGrid;
+      const double du[4] = {-h, h, h, -h}, dv[4] = {-h, -h, h, h};
+      for (int k = 0; k < 4; ++k) {
+        const double x = c.x() + du[k], y = c.y() + dv[k];
+        q[k] = K.project(Tinv * Eigen::Vector3d(x, y, s.polygon.heightAt(x, y)));
+      }
+      double a2 = 0.0;
+      for (int k = 0; k < 4; ++k) a2 += q[k].x() * q[(k + 1) % 4].y() - q[(k + 1) % 4].x() * q[k].y();
+      v.image_px += 0.5 * std::abs(a2);
     }
   return v;
 }
@@ -138,7 +154,7 @@ double hausdorff(const Visibility& v, const Polygon3& P) {
   return std::max(h1, h2);
 }
 
-void scoreFrame(const Scene& scene, const Pose& T, const CameraIntrinsics& K, double min_r, double max_r,
+void scoreFrame(const Scene& scene, const Pose& T, const CameraIntrinsics& K, double min_r, double max_r, double min_area_px,
                 const perception::PerceptionResult& r, Score& sc) {
   ++sc.frames;
   sc.max_ms = std::max(sc.max_ms, r.timings.total);
@@ -193,11 +209,15 @@ void scoreFrame(const Scene& scene, const Pose& T, const CameraIntrinsics& K, do
     const double frac = v.total ? static_cast<double>(v.visible) / v.total : 0.0;
     if (frac < 0.3) continue;
     ++sc.expected;
+    const bool admissible = v.image_px >= min_area_px;
+    sc.admissible += admissible;
     if (match[k] < 0) {
-      std::printf("    %s (visible %.0f%%): NOT detected\n", s.name.c_str(), 100 * frac);
+      std::printf("    %s (visible %.0f%%, %.0f px in the image%s): NOT detected\n", s.name.c_str(), 100 * frac, v.image_px,
+                  admissible ? "" : ", below min_area");
       continue;
     }
     ++sc.detected;
+    sc.admissible_detected += admissible;
     const double h = hausdorff(v, r.polygons[match[k]]);
     sc.max_hausdorff = std::max(sc.max_hausdorff, h);
     std::printf("    %s (visible %.0f%%): polygon %d, Hausdorff %.1f mm\n", s.name.c_str(), 100 * frac, match[k], h * 1e3);
@@ -236,7 +256,9 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
     std::printf("  %s, base %.2f m ahead of the start: %zu polygons (%.1f ms)\n", name.c_str(), ahead, r.polygons.size(),
                 r.timings.total);
     for (const auto& reg : r.regions) std::printf("    region %.0f px: %s\n", reg.area_px, reg.status);
-    scoreFrame(scene, T, K, min_r, max_r, r, sc);
+    // min_area is given at 640x480 and scaled with the resolution (ContourExtractor::minAreaFor).
+    const double min_area_px = cfg.perception.contours.min_area * K.width * K.height / (640.0 * 480.0);
+    scoreFrame(scene, T, K, min_r, max_r, min_area_px, r, sc);
   }
   std::vector<double> h = sc.height_errs;
   double med = 0.0, mx = 0.0;
@@ -259,6 +281,10 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
     }
   };
   check("recall", sc.detected >= static_cast<int>(std::ceil(0.95 * sc.expected)));
+  // The same over the treads the extractor's min_area admits (see Score): what the pipeline
+  // can be held to at the configured min_area; the others are slivers the image border cuts off.
+  std::printf("  recall of treads >= min_area in the image: %d/%d\n", sc.admissible_detected, sc.admissible);
+  check("recall>=min_area", sc.admissible_detected >= static_cast<int>(std::ceil(0.95 * sc.admissible)));
   check("precision", sc.false_positives == 0);
   check("height", mx <= 0.005 && med <= 0.002 && !h.empty());
   check("normal", sc.max_normal_deg <= 2.0 && !h.empty());
@@ -268,10 +294,13 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
 
 // Two frames per scenario: the robot at its start and 0.4 m closer to the stairs (processing
 // scale 0.5, the default). Known gaps: the top tread cut by the image border (36-63% visible) is
-// missed; on stairs_10 a far tread's front corner is 2.3 cm off (the edge band of the closed Canny
+// missed — on stairs_4 and dark_treads it covers 3900 px of the image, below the extractor's
+// min_area (5000 px at 640x480, the reference's), so recall over the treads min_area admits is
+// met and asserted there; on stairs_10 (8900 px) no region of its own closes around it, even
+// with min_area 1000 (not analysed further: perhaps joined to the floor beside the flight); on stairs_10 a far tread's front corner is 2.3 cm off (the edge band of the closed Canny
 // image at half resolution); on dark treads, whose dropouts the fill replaces, up to 5 cm.
 TEST(PerceptionSimAccuracy, Stairs4) { runScenario("stairs_4", {0.0, 0.4}, "recall"); }
-TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, "recall"); }
+TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, "recall recall>=min_area"); }
 TEST(PerceptionSimAccuracy, Nosing) { runScenario("nosing", {0.0, 0.4}, ""); }
 TEST(PerceptionSimAccuracy, DarkTreads) { runScenario("dark_treads", {0.0, 0.4}, "recall boundary"); }
 

@@ -129,20 +129,132 @@ DropoutFiller::DropoutFiller(const DropoutFillParams& params) : params_(params) 
   if (!(params_.max_rms >= 0.0)) throw InputError("perception.fill.max_rms: must be >= 0");
 }
 
+int DropoutFiller::windowCount(int u0, int u1, int v0, int v1) const {
+  const int W = count_.cols - 1, H = count_.rows - 1;
+  u0 = std::max(u0, 0), v0 = std::max(v0, 0), u1 = std::min(u1, W - 1), v1 = std::min(v1, H - 1);
+  if (u0 > u1 || v0 > v1) return 0;
+  return count_(v1 + 1, u1 + 1) - count_(v0, u1 + 1) - count_(v1 + 1, u0) + count_(v0, u0);
+}
+
+size_t DropoutFiller::collectCandidates() {
+  const int H = valid_in_.rows, W = valid_in_.cols, r = params_.radius;
+  // The test with clipped windows (those cut by the image border), pixel by pixel.
+  auto candidate = [&](int u, int v) {
+    if (windowCount(u - r, u + r, v - r, v + r) < params_.min_neighbours) return false;
+    return windowCount(u + 1, u + r, v, v + r) > 0 && windowCount(u - r, u, v + 1, v + r) > 0 &&
+           windowCount(u - r, u - 1, v - r, v) > 0 && windowCount(u, u + r, v - r, v - 1) > 0;  // else the border or corner of a larger hole
+  };
+  // Few invalid pixels (a matte scene): test just those. Many (a dark surface): every pixel
+  // at once, branch-free (vectorised), and collected without a branch on the flag (a coin toss
+  // per pixel there).
+  const int n_invalid = W * H - count_(H, W);
+  // (Sized once for the image, never shrunk: resizing would rewrite it every pass.)
+  if (candidates_.size() < static_cast<size_t>(W) * H) candidates_.resize(static_cast<size_t>(W) * H);
+  size_t nc = 0;
+  if (n_invalid < scan_fraction_ * W * H) {
+    for (int v = 0; v < H; ++v) {
+      const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
+      for (int u = 0; u < W; ++u) {
+        if (!vin[u] && candidate(u, v)) candidates_[nc++] = cv::Point(u, v);
+      }
+    }
+    return nc;
+  }
+  flags_.resize(W);
+  for (int v = 0; v < H; ++v) {
+    const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
+    const bool inner_row = v >= r && v + r < H && W > 2 * r;
+    if (inner_row) {
+      candidateRow(count_.ptr<int>(v - r), count_.ptr<int>(v), count_.ptr<int>(v + 1), count_.ptr<int>(v + r + 1), vin, r,
+                   W - r, r, params_.min_neighbours, flags_.data());
+    }
+    for (int u = 0; u < W; ++u) {
+      if (!inner_row || u < r || u >= W - r) flags_[u] = !vin[u] && candidate(u, v);
+    }
+    for (int u = 0; u < W; ++u) {
+      candidates_[nc] = cv::Point(u, v);
+      nc += flags_[u];
+    }
+  }
+  return nc;
+}
+
+int DropoutFiller::fillDense(size_t n, double max_rss_per_point, cv::Mat1f& depth, cv::Mat1b& valid) {
+  const std::span<const cv::Point> cands(candidates_.data(), n);
+  // Every window sum at once, separably (float, zero outside the image: the same clipped
+  // windows). Along the rows, the moments of the mask (orders 0-2), of w (0-1) and of w^2 (0);
+  // then, at each row with candidates, down the columns the ten sums, and the fits of the whole
+  // row (vectorised).
+  const int H = depth.rows, W = depth.cols, r = params_.radius;
+  for (cv::Mat1f& m : moments_) m.create(H, W);
+  row_sums_.resize(10 * static_cast<size_t>(W));
+  row_in_.resize(2 * static_cast<size_t>(W));
+  float* const mask_row = row_in_.data();
+  float* const w2_row = row_in_.data() + W;
+  for (int v = 0; v < H; ++v) {
+    const uint8_t* m = valid_in_.ptr<uint8_t>(v);
+    const float* w = inv_depth_.ptr<float>(v);
+    for (int u = 0; u < W; ++u) mask_row[u] = m[u] ? 1.0f : 0.0f, w2_row[u] = w[u] * w[u];
+    momentsAlong(mask_row, W, r, moments_[0].ptr<float>(v), moments_[1].ptr<float>(v), moments_[2].ptr<float>(v));
+    momentsAlong(w, W, r, moments_[3].ptr<float>(v), moments_[4].ptr<float>(v), nullptr);
+    momentsAlong(w2_row, W, r, moments_[5].ptr<float>(v), nullptr, nullptr);
+  }
+  row_depth_.resize(W);
+  std::array<const float*, 10> S;
+  float* const rs = row_sums_.data();
+  for (int k = 0; k < 10; ++k) S[k] = rs + k * W;
+  int filled = 0;
+  for (size_t i = 0; i < cands.size();) {
+    const int v = cands[i].y;
+    // WindowSums order: S1, Su, Sv, Suu, Suv, Svv, Sw, Suw, Svw, Sww.
+    momentsDown(moments_[0], v, r, W, rs + 0 * W, rs + 2 * W, rs + 5 * W);  // mask: S1, Sv, Svv
+    momentsDown(moments_[1], v, r, W, rs + 1 * W, rs + 4 * W, nullptr);      // mask du: Su, Suv
+    momentsDown(moments_[2], v, r, W, rs + 3 * W, nullptr, nullptr);          // mask du^2: Suu
+    momentsDown(moments_[3], v, r, W, rs + 6 * W, rs + 8 * W, nullptr);      // w: Sw, Svw
+    momentsDown(moments_[4], v, r, W, rs + 7 * W, nullptr, nullptr);          // w du: Suw
+    momentsDown(moments_[5], v, r, W, rs + 9 * W, nullptr, nullptr);          // w^2: Sww
+    planeDepthRow(S, W, max_rss_per_point, row_depth_.data());
+    for (; i < cands.size() && cands[i].y == v; ++i) {
+      const cv::Point& p = cands[i];
+      const float z = row_depth_[p.x];
+      if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
+    }
+  }
+  return filled;
+}
+
+int DropoutFiller::fillSparse(size_t n, double max_rss_per_point, cv::Mat1f& depth, cv::Mat1b& valid) {
+  const std::span<const cv::Point> cands(candidates_.data(), n);
+  // Each candidate's window summed directly (double).
+  const int H = depth.rows, W = depth.cols, r = params_.radius;
+  int filled = 0;
+  for (const cv::Point& p : cands) {
+    WindowSums s{};
+    for (int y = std::max(0, p.y - r); y <= std::min(H - 1, p.y + r); ++y) {
+      const uint8_t* m = valid_in_.ptr<uint8_t>(y);
+      const float* wy = inv_depth_.ptr<float>(y);
+      const double dv = y - p.y;
+      for (int x = std::max(0, p.x - r); x <= std::min(W - 1, p.x + r); ++x) {
+        if (!m[x]) continue;
+        const double du = x - p.x, w = wy[x];
+        s.S1 += 1, s.Su += du, s.Sv += dv, s.Suu += du * du, s.Suv += du * dv, s.Svv += dv * dv;
+        s.Sw += w, s.Suw += du * w, s.Svw += dv * w, s.Sww += w * w;
+      }
+    }
+    const float z = planeDepth(s, max_rss_per_point);
+    if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
+  }
+  return filled;
+}
+
 int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
   if (depth.size() != valid.size()) {
     throw InputError("perception: dropout fill: depth is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
                      " but the validity mask is " + std::to_string(valid.cols) + "x" + std::to_string(valid.rows));
   }
   if (!params_.enabled || depth.empty()) return 0;
-  const int H = depth.rows, W = depth.cols, r = params_.radius;
+  const int H = depth.rows, W = depth.cols;
   const double max_rss_per_point = params_.max_rms * params_.max_rms;
-  // Valid pixels in the window [u0, u1] x [v0, v1] (clipped): four reads of the integral image.
-  auto count = [&](int u0, int u1, int v0, int v1) {
-    u0 = std::max(u0, 0), v0 = std::max(v0, 0), u1 = std::min(u1, W - 1), v1 = std::min(v1, H - 1);
-    if (u0 > u1 || v0 > v1) return 0;
-    return count_(v1 + 1, u1 + 1) - count_(v0, u1 + 1) - count_(v1 + 1, u0) + count_(v0, u0);
-  };
   int filled_total = 0;
   for (int pass = 0; pass < params_.passes; ++pass) {
     // Inverse depth: exactly affine in (u, v) over a plane (1/z = (n . K^-1 [u v 1]) / d).
@@ -162,102 +274,10 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
     cv::integral(ones_, count_, CV_32S);
     // Candidates: invalid, enough valid neighbours, a valid pixel in each quarter-window
     // (half-open and rotating, so every pixel but the centre is in exactly one).
-    // (Windows cut by the image border: the clipped counts, pixel by pixel.)
-    auto candidate = [&](int u, int v) {
-      if (count(u - r, u + r, v - r, v + r) < params_.min_neighbours) return false;
-      return count(u + 1, u + r, v, v + r) > 0 && count(u - r, u, v + 1, v + r) > 0 && count(u - r, u - 1, v - r, v) > 0 &&
-             count(u, u + r, v - r, v - 1) > 0;  // else the border or corner of a larger hole
-    };
-    // Few invalid pixels (a matte scene): test just those. Many (a dark surface): every pixel
-    // at once, branch-free (vectorised), and collected without a branch on the flag (a coin toss
-    // per pixel there).
-    const int n_invalid = W * H - count_(H, W);
-    // (Sized once for the image, never shrunk: resizing would rewrite it every pass.)
-    if (candidates_.size() < static_cast<size_t>(W) * H) candidates_.resize(static_cast<size_t>(W) * H);
-    size_t nc = 0;
-    if (n_invalid < scan_fraction_ * W * H) {
-      for (int v = 0; v < H; ++v) {
-        const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
-        for (int u = 0; u < W; ++u) {
-          if (!vin[u] && candidate(u, v)) candidates_[nc++] = cv::Point(u, v);
-        }
-      }
-    } else {
-      flags_.resize(W);
-      for (int v = 0; v < H; ++v) {
-        const uint8_t* vin = valid_in_.ptr<uint8_t>(v);
-        const bool inner_row = v >= r && v + r < H && W > 2 * r;
-        if (inner_row) {
-          candidateRow(count_.ptr<int>(v - r), count_.ptr<int>(v), count_.ptr<int>(v + 1), count_.ptr<int>(v + r + 1),
-                       vin, r, W - r, r, params_.min_neighbours, flags_.data());
-        }
-        for (int u = 0; u < W; ++u) {
-          if (!inner_row || u < r || u >= W - r) flags_[u] = !vin[u] && candidate(u, v);
-        }
-        for (int u = 0; u < W; ++u) {
-          candidates_[nc] = cv::Point(u, v);
-          nc += flags_[u];
-        }
-      }
-    }
-    const std::span<const cv::Point> cands(candidates_.data(), nc);
-    int filled = 0;
-    if (cands.size() > dense_fraction_ * W * H) {
-      // Many candidates (a dark surface): every window sum at once, separably (float, zero
-      // outside the image: the same clipped windows). Along the rows, the moments of the mask
-      // (orders 0-2), of w (0-1) and of w^2 (0); then, at each row with candidates, down the
-      // columns the ten sums, and the fits of the whole row (vectorised).
-      for (cv::Mat1f& m : moments_) m.create(H, W);
-      row_sums_.resize(10 * static_cast<size_t>(W));
-      row_in_.resize(2 * static_cast<size_t>(W));
-      float* const mask_row = row_in_.data();
-      float* const w2_row = row_in_.data() + W;
-      for (int v = 0; v < H; ++v) {
-        const uint8_t* m = valid_in_.ptr<uint8_t>(v);
-        const float* w = inv_depth_.ptr<float>(v);
-        for (int u = 0; u < W; ++u) mask_row[u] = m[u] ? 1.0f : 0.0f, w2_row[u] = w[u] * w[u];
-        momentsAlong(mask_row, W, r, moments_[0].ptr<float>(v), moments_[1].ptr<float>(v), moments_[2].ptr<float>(v));
-        momentsAlong(w, W, r, moments_[3].ptr<float>(v), moments_[4].ptr<float>(v), nullptr);
-        momentsAlong(w2_row, W, r, moments_[5].ptr<float>(v), nullptr, nullptr);
-      }
-      row_depth_.resize(W);
-      std::array<const float*, 10> S;
-      float* const rs = row_sums_.data();
-      for (int k = 0; k < 10; ++k) S[k] = rs + k * W;
-      for (size_t i = 0; i < cands.size();) {
-        const int v = cands[i].y;
-        // WindowSums order: S1, Su, Sv, Suu, Suv, Svv, Sw, Suw, Svw, Sww.
-        momentsDown(moments_[0], v, r, W, rs + 0 * W, rs + 2 * W, rs + 5 * W);  // mask: S1, Sv, Svv
-        momentsDown(moments_[1], v, r, W, rs + 1 * W, rs + 4 * W, nullptr);      // mask du: Su, Suv
-        momentsDown(moments_[2], v, r, W, rs + 3 * W, nullptr, nullptr);          // mask du^2: Suu
-        momentsDown(moments_[3], v, r, W, rs + 6 * W, rs + 8 * W, nullptr);      // w: Sw, Svw
-        momentsDown(moments_[4], v, r, W, rs + 7 * W, nullptr, nullptr);          // w du: Suw
-        momentsDown(moments_[5], v, r, W, rs + 9 * W, nullptr, nullptr);          // w^2: Sww
-        planeDepthRow(S, W, max_rss_per_point, row_depth_.data());
-        for (; i < cands.size() && cands[i].y == v; ++i) {
-          const cv::Point& p = cands[i];
-          const float z = row_depth_[p.x];
-          if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
-        }
-      }
-    } else {
-      for (const cv::Point& p : cands) {
-        WindowSums s{};
-        for (int y = std::max(0, p.y - r); y <= std::min(H - 1, p.y + r); ++y) {
-          const uint8_t* m = valid_in_.ptr<uint8_t>(y);
-          const float* wy = inv_depth_.ptr<float>(y);
-          const double dv = y - p.y;
-          for (int x = std::max(0, p.x - r); x <= std::min(W - 1, p.x + r); ++x) {
-            if (!m[x]) continue;
-            const double du = x - p.x, w = wy[x];
-            s.S1 += 1, s.Su += du, s.Sv += dv, s.Suu += du * du, s.Suv += du * dv, s.Svv += dv * dv;
-            s.Sw += w, s.Suw += du * w, s.Svw += dv * w, s.Sww += w * w;
-          }
-        }
-        const float z = planeDepth(s, max_rss_per_point);
-        if (z > 0.0f) depth(p) = z, valid(p) = 255, ++filled;
-      }
-    }
+    const size_t n = collectCandidates();
+    // Many candidates (a dark surface): all window sums at once; else each candidate's own.
+    const int filled = n > dense_fraction_ * W * H ? fillDense(n, max_rss_per_point, depth, valid)
+                                                   : fillSparse(n, max_rss_per_point, depth, valid);
     filled_total += filled;
     if (filled == 0) break;
   }

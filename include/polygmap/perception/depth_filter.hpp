@@ -62,6 +62,16 @@ class DropoutFiller {
   void setScanFraction(double fraction) { scan_fraction_ = fraction; }
 
  private:
+  // Valid pixels of the pass's input in the window [u0, u1] x [v0, v1], clipped to the image:
+  // four reads of the integral image count_.
+  int windowCount(int u0, int u1, int v0, int v1) const;
+  // The pass's candidates into candidates_[0, n); returns n.
+  size_t collectCandidates();
+  // Fill candidates_[0, n) from all window sums at once / from each candidate's window; return
+  // the number filled. (No std::span here: the ROS adapter includes this header as C++17.)
+  int fillDense(size_t n, double max_rss_per_point, cv::Mat1f& depth, cv::Mat1b& valid);
+  int fillSparse(size_t n, double max_rss_per_point, cv::Mat1f& depth, cv::Mat1b& valid);
+
   DropoutFillParams params_;
   double dense_fraction_ = 0.02;
   double scan_fraction_ = 0.05;

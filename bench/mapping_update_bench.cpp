@@ -1,6 +1,10 @@
 // Polygon map update cost per frame against map size (50 / 200 / 1000 polygons).
 // Each frame re-observes the 10 map polygons around a robot position that moves through the
 // map (outlines jittered by 5 mm, heights by 2 mm), with the far-behind sweep active.
+// BM_MapUpdate: polygons only. BM_MapUpdateWithView: with the frame's depth image as the
+// pipeline passes it (a 640x480 camera 1.22 m up, pitched down 50 deg, rendered analytically:
+// the treads' tops and the floor), which turns on the per-cell visibility vote and the
+// see-through test — what a map update costs in the closed loop.
 #include <cmath>
 #include <random>
 
@@ -39,7 +43,42 @@ Polygon3 observe(const Tread& t, std::mt19937& rng) {
   return p;
 }
 
-void BM_MapUpdate(benchmark::State& state) {
+// The camera of the robot standing at T_world_base (optical frame: x right, y down, z forward).
+Pose cameraAt(const Pose& T_world_base) {
+  const double th = 50.0 * M_PI / 180.0;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(0.0, -1.0, 0.0);
+  R.col(2) = Eigen::Vector3d(std::cos(th), 0.0, -std::sin(th));
+  R.col(1) = R.col(2).cross(R.col(0));
+  Pose T_base_cam;
+  T_base_cam.rotation = Eigen::Quaterniond(R);
+  T_base_cam.translation = Eigen::Vector3d(0.1, 0.0, 0.42);
+  return T_world_base * T_base_cam;
+}
+
+// Depth of the nearest tread top or floor (z = 0) along each pixel's ray, 0 beyond 4 m.
+DepthImage render(const std::vector<Tread>& treads, const Pose& T_wc, const CameraIntrinsics& K) {
+  DepthImage d;
+  d.depth = cv::Mat1f(K.height, K.width, 0.0f);
+  const Eigen::Matrix3d R = T_wc.R();
+  const Eigen::Vector3d c = T_wc.translation;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Eigen::Vector3d r = R * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);  // camera z = 1
+      if (!(r.z() < 0.0)) continue;
+      double best = -c.z() / r.z();  // the floor
+      for (const Tread& t : treads) {
+        const double s = (t.z - c.z()) / r.z();
+        if (!(s > 0.0 && s < best)) continue;
+        const Eigen::Vector3d p = c + s * r;
+        if (p.x() >= t.ring[0].x() && p.x() <= t.ring[1].x() && p.y() >= t.ring[0].y() && p.y() <= t.ring[2].y()) best = s;
+      }
+      if (best <= 4.0) d.depth(v, u) = static_cast<float>(best);
+    }
+  return d;
+}
+
+void runUpdate(benchmark::State& state, bool with_view) {
   const int n = static_cast<int>(state.range(0));
   MapParams params;
   params.drop_radius = 1000.0;  // keep the map size fixed while still paying for the sweep
@@ -56,12 +95,26 @@ void BM_MapUpdate(benchmark::State& state) {
   // Pre-generated frames: 10 consecutive treads (one flight), cycling over the flights.
   std::vector<MapFrame> frames;
   const int flights = std::max(1, n / 10);
+  // With views: 16 distinct flights' images (rendering all of 1000 polygons' would take a while).
+  const int cycle = with_view ? std::min(flights, 16) : flights;
+  const CameraIntrinsics K{};
+  static std::vector<DepthImage> images;  // outlive the frames' views
+  images.clear();
+  images.reserve(64);
   for (int k = 0; k < 64; ++k) {
     MapFrame f;
-    const int fl = k % flights;
+    const int fl = k % cycle;
     for (int s = 0; s < 10 && fl * 10 + s < n; ++s) f.polygons.push_back(observe(treads[fl * 10 + s], rng));
     const auto& c = treads[fl * 10].ring[0];
     f.T_world_base = Pose::fromXYZYaw(c.x() - 0.5, c.y() + 0.5, 0.8, 0.0);
+    if (with_view) {
+      if (k < cycle) images.push_back(render(treads, cameraAt(*f.T_world_base), K));
+      DepthView view;
+      view.T_world_cam = cameraAt(*f.T_world_base);
+      view.intrinsics = K;
+      view.depth = &images[fl];
+      f.view = view;
+    }
     frames.push_back(std::move(f));
   }
   size_t k = 0;
@@ -75,7 +128,11 @@ void BM_MapUpdate(benchmark::State& state) {
   state.counters["frame_polygons"] = 10;
 }
 
+void BM_MapUpdate(benchmark::State& state) { runUpdate(state, false); }
+void BM_MapUpdateWithView(benchmark::State& state) { runUpdate(state, true); }
+
 }  // namespace
 
 BENCHMARK(BM_MapUpdate)->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MapUpdateWithView)->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -187,9 +187,13 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
         const Eigen::Vector3d pc = pc00 + i * a + j * b;
         bool in_view = false, through = false, occluded = false, hidden = false, at_border = false;
         if (pc.z() >= v->min_range && pc.z() <= v->max_range) {
-          const int u = static_cast<int>(std::lround(v->intrinsics.fx * pc.x() / pc.z() + v->intrinsics.cx));
-          const int w = static_cast<int>(std::lround(v->intrinsics.fy * pc.y() / pc.z() + v->intrinsics.cy));
-          if (u >= 0 && w >= 0 && u < v->intrinsics.width && w < v->intrinsics.height) {
+          // The nearest pixel; rounding by truncation after the range test (inside the image
+          // x + 0.5 > 0), not lround: a libm call per cell.
+          const double iz = 1.0 / pc.z();
+          const double xu = v->intrinsics.fx * pc.x() * iz + v->intrinsics.cx + 0.5;
+          const double xw = v->intrinsics.fy * pc.y() * iz + v->intrinsics.cy + 0.5;
+          if (xu >= 0.0 && xw >= 0.0 && xu < v->intrinsics.width && xw < v->intrinsics.height) {
+            const int u = static_cast<int>(xu), w = static_cast<int>(xw);
             at_border = u < bpx || w < bpx || u >= v->intrinsics.width - bpx || w >= v->intrinsics.height - bpx;
             const float z = v->depth->depth(w, u);
             if (DepthImage::isValid(z, v->min_range, v->max_range)) {

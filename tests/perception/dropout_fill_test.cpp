@@ -44,6 +44,23 @@ void dropAtRandom(Image& im, double p, unsigned seed) {
       if (U(rng) < p) im.depth(v, u) = 0.0f, im.valid(v, u) = 0;
 }
 
+// The same image filled by two fillers (default parameters) configured by `setup_a` / `setup_b`:
+// the two results and their fill counts, for the equivalence tests of the fill's fast paths.
+struct TwoFills {
+  Image a, b;
+  int na = 0, nb = 0;
+};
+template <class SetupA, class SetupB>
+TwoFills fillBothWays(const Image& im, SetupA setup_a, SetupB setup_b) {
+  TwoFills f{{im.depth.clone(), im.valid.clone()}, {im.depth.clone(), im.valid.clone()}};
+  DropoutFiller a(DropoutFillParams{}), b(DropoutFillParams{});
+  setup_a(a);
+  setup_b(b);
+  f.na = a.apply(f.a.depth, f.a.valid);
+  f.nb = b.apply(f.b.depth, f.b.valid);
+  return f;
+}
+
 TEST(DropoutFill, SixtyPercentDropoutsOnAPlaneAreFilledWithThePlanesDepth) {
   const Image truth = tiltedPlane();
   Image im{truth.depth.clone(), truth.valid.clone()};
@@ -98,11 +115,10 @@ TEST(DropoutFill, DenseAndSparseWindowSumsGiveTheSameFills) {
   dropAtRandom(im, 0.5, 22);
   im.depth(cv::Rect(40, 40, 30, 30)).setTo(0.0f);
   im.valid(cv::Rect(40, 40, 30, 30)).setTo(0);
-  Image dense{im.depth.clone(), im.valid.clone()}, sparse{im.depth.clone(), im.valid.clone()};
-  DropoutFiller a(DropoutFillParams{}), b(DropoutFillParams{});
-  a.setDenseFraction(0.0);
-  b.setDenseFraction(1.0);
-  const int na = a.apply(dense.depth, dense.valid), nb = b.apply(sparse.depth, sparse.valid);
+  const TwoFills f = fillBothWays(im, [](DropoutFiller& x) { x.setDenseFraction(0.0); },
+                                  [](DropoutFiller& x) { x.setDenseFraction(1.0); });
+  const Image &dense = f.a, &sparse = f.b;
+  const int na = f.na, nb = f.nb;
   ASSERT_GT(na, 10000);
   // The RMS test may flip on a window exactly at the threshold (float vs double sums): a
   // handful of pixels at most.
@@ -125,11 +141,10 @@ TEST(DropoutFill, VectorisedAndPerPixelCandidateTestsGiveIdenticalFills) {
     dropAtRandom(im, p, 31);
     im.depth(cv::Rect(0, 50, 25, 20)).setTo(0.0f);  // a hole on the left border
     im.valid(cv::Rect(0, 50, 25, 20)).setTo(0);
-    Image all{im.depth.clone(), im.valid.clone()}, each{im.depth.clone(), im.valid.clone()};
-    DropoutFiller a(DropoutFillParams{}), b(DropoutFillParams{});
-    a.setScanFraction(0.0);
-    b.setScanFraction(1.0);
-    const int na = a.apply(all.depth, all.valid), nb = b.apply(each.depth, each.valid);
+    const TwoFills f = fillBothWays(im, [](DropoutFiller& x) { x.setScanFraction(0.0); },
+                                    [](DropoutFiller& x) { x.setScanFraction(1.0); });
+    const Image &all = f.a, &each = f.b;
+    const int na = f.na, nb = f.nb;
     EXPECT_GT(na, 0) << p;
     EXPECT_EQ(na, nb) << p;
     EXPECT_EQ(cv::countNonZero(all.valid != each.valid), 0) << p;

@@ -550,6 +550,20 @@ Plan planFromTheLanding(const std::vector<Polygon3>& polys, const PlanningParams
   start.position.z() = 0.52 + pp.torso_height;
   return FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 200);
 }
+
+// That plan in DS and SS: each must succeed and be continuous and bounded; `check` then looks at
+// it (with the gait's parameters).
+template <class Check>
+void planFromTheLandingInBothGaits(const std::vector<Polygon3>& polys, Check check) {
+  for (const char* gait : {"DS", "SS"}) {
+    PlanningParams pp;
+    pp.gait = gait;
+    const Plan p = planFromTheLanding(polys, pp);
+    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
+    expectContinuousAndBounded(p);
+    check(gait, pp, p);
+  }
+}
 }  // namespace
 
 TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
@@ -567,12 +581,7 @@ TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
                                        rect(0.85, 1.83, -0.49, 0.5, 0.52, 5),   rect(1.888, 2.122, -0.49, 0.5, 0.39, 6),
                                        rect(2.17, 2.401, -0.49, 0.5, 0.26, 7),  rect(2.477, 2.732, -0.49, 0.5, 0.13, 8)};
   const FootGeometry foot;
-  for (const char* gait : {"DS", "SS"}) {
-    PlanningParams pp;
-    pp.gait = gait;
-    const Plan p = planFromTheLanding(polys, pp);
-    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
-    expectContinuousAndBounded(p);
+  planFromTheLandingInBothGaits(polys, [&](const char* gait, const PlanningParams& pp, const Plan& p) {
     std::vector<int> seen;
     for (const auto& st : p.steps) {
       if (seen.empty() || seen.back() != st.footstep.tread_id) seen.push_back(st.footstep.tread_id);
@@ -606,7 +615,7 @@ TEST(Planner, DescentSpansTheCrackAfterTheLandingWhereTheFloorShowsThrough) {
         EXPECT_GE(heel_x, 2.732 - 1e-9) << gait << " step " << st.index;  // on the floor beyond the flight
       }
     }
-  }
+  });
   // A gap wider than a stride spans (the landing's far edge 0.20 m from the next tread) still
   // ends the walkable path: the plan stops on the landing.
   std::vector<Polygon3> wide = polys;
@@ -663,12 +672,7 @@ TEST(Planner, ADescentTreadsRaggedBackEdgeDoesNotHideTheCrackBehindIt) {
   const std::vector<Polygon3> polys = {rect(-0.44, 3.85, -2.0, 2.0, 0.0, 1), rect(0.85, 1.83, -0.49, 0.5, 0.52, 5), ragged,
                                        rect(2.17, 2.45, -0.49, 0.5, 0.26, 7), rect(2.50, 2.78, -0.49, 0.5, 0.13, 8)};
   const FootGeometry foot;
-  for (const char* gait : {"DS", "SS"}) {
-    PlanningParams pp;
-    pp.gait = gait;
-    const Plan p = planFromTheLanding(polys, pp);
-    ASSERT_TRUE(p.ok) << gait << ": " << p.message();
-    expectContinuousAndBounded(p);
+  planFromTheLandingInBothGaits(polys, [&](const char* gait, const PlanningParams& pp, const Plan& p) {
     int on6 = 0;
     for (const auto& st : p.steps) {
       if (st.footstep.tread_id != 6) continue;
@@ -680,7 +684,7 @@ TEST(Planner, ADescentTreadsRaggedBackEdgeDoesNotHideTheCrackBehindIt) {
       EXPECT_GE(heel_x, 1.83 + pp.tread_margin - 1e-9) << gait << " step " << st.index << ": tread_margin from the landing's edge";
     }
     EXPECT_GT(on6, 0) << gait;
-  }
+  });
 }
 
 TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {

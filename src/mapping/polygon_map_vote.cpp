@@ -28,6 +28,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "polygmap/mapping/polygon_map.hpp"
+#include "polygmap/mapping/view_vote.hpp"
 #include "polygon_map_internal.hpp"
 
 namespace polygmap::mapping {
@@ -68,6 +69,7 @@ void rescale(VoteRaster& r) {
 }
 
 constexpr uint16_t kMaxCount = 60000;
+
 
 }  // namespace
 
@@ -158,10 +160,21 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   // Per cell: at `memory` votes both counts are halved (their fraction kept), so the newest
   // memory / 2 .. memory votes carry at least half the weight.
   const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
-  const float dm = static_cast<float>(params_.vote_depth_margin);
-  const float dh = static_cast<float>(params_.vote_occlusion_margin);
-  const int bpx = params_.vote_border_px;
   uint16_t top = 0;
+  ViewCamera cam;
+  if (have_view) {
+    cam.depth = v->depth->depth.ptr<float>(0);
+    cam.stride = static_cast<int>(v->depth->depth.step1());
+    cam.width = v->intrinsics.width;
+    cam.height = v->intrinsics.height;
+    cam.fx = v->intrinsics.fx, cam.fy = v->intrinsics.fy, cam.cx = v->intrinsics.cx, cam.cy = v->intrinsics.cy;
+    cam.min_range = v->min_range, cam.max_range = v->max_range;
+    cam.depth_margin = static_cast<float>(params_.vote_depth_margin);
+    cam.occlusion_margin = static_cast<float>(params_.vote_occlusion_margin);
+    cam.border_px = params_.vote_border_px;
+    cam.memory = memory;
+  }
+  ViewRowVoter voter(cam);
   for (int j = 0; j < bh; ++j) {
     const uchar* inr = in_poly[j];
     const uchar* nr = near[j];
@@ -180,45 +193,7 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
       }
       continue;
     }
-    for (int i = 0; i < bw; ++i) {
-      // 0: no vote, 1: outside, 2: inside
-      int verdict = inr[i] ? 2 : (nr[i] ? 1 : 0);
-      {
-        const Eigen::Vector3d pc = pc00 + i * a + j * b;
-        bool in_view = false, through = false, occluded = false, hidden = false, at_border = false;
-        if (pc.z() >= v->min_range && pc.z() <= v->max_range) {
-          // The nearest pixel; rounding by truncation after the range test (inside the image
-          // x + 0.5 > 0), not lround: a libm call per cell.
-          const double iz = 1.0 / pc.z();
-          const double xu = v->intrinsics.fx * pc.x() * iz + v->intrinsics.cx + 0.5;
-          const double xw = v->intrinsics.fy * pc.y() * iz + v->intrinsics.cy + 0.5;
-          if (xu >= 0.0 && xw >= 0.0 && xu < v->intrinsics.width && xw < v->intrinsics.height) {
-            const int u = static_cast<int>(xu), w = static_cast<int>(xw);
-            at_border = u < bpx || w < bpx || u >= v->intrinsics.width - bpx || w >= v->intrinsics.height - bpx;
-            const float z = v->depth->depth(w, u);
-            if (DepthImage::isValid(z, v->min_range, v->max_range)) {
-              const float e = z - static_cast<float>(pc.z());
-              occluded = e < -dm;
-              in_view = !occluded;
-              through = e > dm;
-              hidden = e < -dh;
-            }
-          }
-        }
-        if (inr[i]) verdict = (through || hidden) ? 1 : 2;
-        else if (!in_view) verdict = 0;
-        else if (through) verdict = 1;
-        else if (at_border) verdict = 0;  // near the polygon only because the image ends there
-      }
-      if (verdict == 0) continue;
-      ++seen[i];
-      if (verdict == 2) ++ins[i];
-      if (seen[i] >= memory) {
-        seen[i] = static_cast<uint16_t>(seen[i] >> 1);
-        ins[i] = static_cast<uint16_t>(ins[i] >> 1);
-      }
-      top = std::max(top, seen[i]);
-    }
+    top = std::max(top, voter.vote(pc00, a, j * b, bw, inr, nr, ins, seen));
   }
   const bool saturated = top >= kMaxCount;
   if (saturated) rescale(R);

@@ -1,0 +1,138 @@
+// The voted outline's per-cell visibility vote (the rule: polygon_map_vote.cpp) on one raster
+// row, in three steps: the span of cells that can project into the image (closed form, so cells
+// out of view cost nothing), each cell's pixel and plane depth (vectorised), then the depth
+// loads and the verdicts. Branch-free: with a branch on each loaded depth the loads waited on
+// one another (mispredictions), which was most of the map update's cost with a view.
+#include "polygmap/mapping/view_vote.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "../perception/simd.hpp"
+
+namespace polygmap::mapping {
+
+namespace {
+
+// Cells [i0, i1): cell i's plane point is p + i a + q (optical frame); its nearest pixel, whether
+// in range and in the image (flag 1), at the image border (flag 2), and its depth.
+POLYGMAP_KERNEL_CLONES void projectRow(const ViewCamera& c, const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& q, int i0, int i1, int* __restrict pix,
+                                       uint8_t* __restrict flags, float* __restrict plane_z) {
+  // (Locals: the compiler cannot tell that the stores leave `c` alone.)
+  const int stride = c.stride, width = c.width, height = c.height, bpx = c.border_px;
+  const double W = width, H = height, fx = c.fx, fy = c.fy, cx = c.cx, cy = c.cy;
+  const double min_range = c.min_range, max_range = c.max_range;
+  const double ax = a.x(), ay = a.y(), az = a.z(), px0 = p.x(), py0 = p.y(), pz0 = p.z(), qx = q.x(), qy = q.y(), qz = q.z();
+  for (int i = i0; i < i1; ++i) {
+    const double px = px0 + i * ax + qx, py = py0 + i * ay + qy, pz = pz0 + i * az + qz;
+    // The nearest pixel: truncation of x + 0.5 (positive inside the image), not lround (a libm
+    // call per cell). Out of view: pixel 0, masked by flag 1.
+    const double iz = 1.0 / pz;
+    const double xu = fx * px * iz + cx + 0.5, xw = fy * py * iz + cy + 0.5;
+    const bool ok = (pz >= min_range) & (pz <= max_range) & (xu >= 0.0) & (xw >= 0.0) & (xu < W) & (xw < H);
+    const int u = static_cast<int>(ok ? xu : 0.0), w = static_cast<int>(ok ? xw : 0.0);
+    const bool at_border = (u < bpx) | (w < bpx) | (u >= width - bpx) | (w >= height - bpx);
+    pix[i] = w * stride + u;
+    flags[i] = static_cast<uint8_t>(int(ok) | int(at_border) << 1);
+    plane_z[i] = static_cast<float>(pz);
+  }
+}
+
+// Cells [i0, i1) with their pixels from projectRow: the depth loads, then the verdicts and the
+// count updates. Returns the largest `seen` of a voted cell.
+POLYGMAP_KERNEL_CLONES int voteInView(const ViewCamera& c, int i0, int i1, const int* __restrict pix,
+                                      const uint8_t* __restrict flags, const float* __restrict plane_z,
+                                      float* __restrict measured, const uint8_t* __restrict in_poly,
+                                      const uint8_t* __restrict near, uint16_t* __restrict ins, uint16_t* __restrict seen) {
+  const float* __restrict depth = c.depth;
+  const float min_range = c.min_range, max_range = c.max_range, dm = c.depth_margin, dh = c.occlusion_margin;
+  const int memory = c.memory;
+  for (int i = i0; i < i1; ++i) measured[i] = depth[pix[i]];
+  int top = 0;
+  for (int i = i0; i < i1; ++i) {
+    const float z = measured[i], e = z - plane_z[i];
+    // in view: valid and not nearer than the plane by more than dm (occluded); through: farther
+    // by more than dm; hidden: nearer by more than dh. (0/1 ints from ?:, the form GCC vectorises.)
+    const int valid = (flags[i] & 1) & (z >= min_range ? 1 : 0) & (z <= max_range ? 1 : 0);
+    const int in_view = valid & (e >= -dm ? 1 : 0), through = valid & (e > dm ? 1 : 0), hidden = valid & (e < -dh ? 1 : 0);
+    const int in_it = in_poly[i] & 1, is_near = near[i] & 1, at_border = flags[i] >> 1;
+    // In the polygon: a vote, inside unless seen through or hidden. Not in it: "outside" where in
+    // view and either seen through or near it (unless the image's border made that edge).
+    const int voted = in_it | (in_view & (through | (is_near & (at_border ^ 1))));
+    const int inside = in_it & ((through | hidden) ^ 1);
+    const int seen_c = seen[i] + voted, in_c = ins[i] + inside;
+    const int h = -(voted & (seen_c >= memory ? 1 : 0));  // forget half (MapParams::vote_memory)
+    const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
+    ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
+    seen[i] = static_cast<uint16_t>(seen_n);
+    top = std::max(top, seen_n & -voted);
+  }
+  return top;
+}
+
+// Cells [i0, i1) out of view: a vote "inside" where in the polygon, none elsewhere.
+int voteOutOfView(int i0, int i1, int memory, const uint8_t* __restrict in_poly, uint16_t* __restrict ins,
+                  uint16_t* __restrict seen) {
+  int top = 0;
+  for (int i = i0; i < i1; ++i) {
+    const int in_it = in_poly[i] & 1;
+    const int in_c = ins[i] + in_it, seen_c = seen[i] + in_it;
+    const int h = -(in_it & (seen_c >= memory ? 1 : 0));
+    const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
+    ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
+    seen[i] = static_cast<uint16_t>(seen_n);
+    top = std::max(top, seen_n & -in_it);
+  }
+  return top;
+}
+
+}  // namespace
+
+// Each bound of the per-cell test (the range; 0 <= u + 1/2 < width and the same for v, times the
+// depth, which the range keeps positive) is linear in i: alpha + beta i >= 0.
+void ViewRowVoter::viewSpan(const ViewCamera& c, const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& q, int n, int& i0, int& i1) {
+  double lo = 0.0, hi = n - 1.0;
+  const auto atLeastZero = [&](double alpha, double beta) {
+    if (beta > 0.0) lo = std::max(lo, -alpha / beta);
+    else if (beta < 0.0) hi = std::min(hi, -alpha / beta);
+    else if (!(alpha >= 0.0)) hi = -1.0;
+  };
+  const Eigen::Vector3d r = p + q;
+  const double W = c.width, H = c.height, u0 = c.cx + 0.5, v0 = c.cy + 0.5;
+  atLeastZero(r.z() - std::max(double(c.min_range), 1e-6), a.z());
+  atLeastZero(c.max_range - r.z(), -a.z());
+  atLeastZero(c.fx * r.x() + u0 * r.z(), c.fx * a.x() + u0 * a.z());
+  atLeastZero(-c.fx * r.x() + (W - u0) * r.z(), -c.fx * a.x() + (W - u0) * a.z());
+  atLeastZero(c.fy * r.y() + v0 * r.z(), c.fy * a.y() + v0 * a.z());
+  atLeastZero(-c.fy * r.y() + (H - v0) * r.z(), -c.fy * a.y() + (H - v0) * a.z());
+  if (!(lo <= hi)) {  // (also when a bound is NaN)
+    i0 = i1 = 0;
+    return;
+  }
+  i0 = std::max(0, static_cast<int>(std::floor(lo)) - 1);
+  i1 = std::min(n, static_cast<int>(std::ceil(hi)) + 2);
+}
+
+uint16_t ViewRowVoter::vote(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& q, int n,
+                            const uint8_t* in_poly, const uint8_t* near, uint16_t* inside, uint16_t* seen) {
+  if (n <= 0) return 0;
+  int i0 = 0, i1 = 0;
+  viewSpan(c_, p, a, q, n, i0, i1);
+  if (i0 >= i1) i0 = i1 = n;
+  if (pix_.size() < static_cast<size_t>(n)) {
+    pix_.resize(n);
+    flags_.resize(n);
+    plane_z_.resize(n);
+    measured_.resize(n);
+  }
+  int top = voteOutOfView(0, i0, c_.memory, in_poly, inside, seen);
+  projectRow(c_, p, a, q, i0, i1, pix_.data(), flags_.data(), plane_z_.data());
+  top = std::max(top, voteInView(c_, i0, i1, pix_.data(), flags_.data(), plane_z_.data(), measured_.data(), in_poly,
+                                 near, inside, seen));
+  top = std::max(top, voteOutOfView(i1, n, c_.memory, in_poly, inside, seen));
+  return static_cast<uint16_t>(top);
+}
+
+}  // namespace polygmap::mapping

@@ -1,0 +1,175 @@
+// ViewRowVoter against the voted outline's visibility rule written plainly, per cell and with
+// branches (polygon_map_vote.cpp states it): the same counts, cell for cell, on random rows that
+// run into and out of the image, behind the camera and out of range, over random depths.
+#include "polygmap/mapping/view_vote.hpp"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+using namespace polygmap::mapping;
+
+namespace {
+
+constexpr int kW = 64, kH = 48;
+
+struct Fixture {
+  std::vector<float> depth;
+  ViewCamera cam;
+  explicit Fixture(std::mt19937& rng) : depth(static_cast<size_t>(kW) * kH) {
+    std::uniform_real_distribution<float> z(0.1f, 3.5f), kind(0.0f, 1.0f);
+    for (float& d : depth) {
+      const float k = kind(rng);
+      d = k < 0.1f ? 0.0f : k < 0.15f ? std::numeric_limits<float>::quiet_NaN() : z(rng);
+    }
+    cam.depth = depth.data();
+    cam.stride = kW;
+    cam.width = kW;
+    cam.height = kH;
+    cam.fx = 50.0;
+    cam.fy = 45.0;
+    cam.cx = 31.5;
+    cam.cy = 23.5;
+    cam.min_range = 0.25f;
+    cam.max_range = 3.0f;
+    cam.depth_margin = 0.012f;
+    cam.occlusion_margin = 0.05f;
+    cam.border_px = 3;
+    cam.memory = 7;
+  }
+};
+
+struct Row {
+  Eigen::Vector3d p, a, q;
+};
+
+// A row of cells that sweeps across the view: it starts somewhere around the camera (possibly
+// behind it or beyond the range) and steps 1-6 cm a cell in a random direction.
+Row randomRow(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Row r;
+  r.p = Eigen::Vector3d(1.5 * u(rng), 1.2 * u(rng), 1.6 + 1.8 * u(rng));
+  r.a = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() * (0.035 + 0.025 * u(rng));
+  r.q = Eigen::Vector3d(0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng));
+  return r;
+}
+
+// Whether cell i's plane point projects into the image within range, and its pixel.
+bool pixelOf(const ViewCamera& c, const Eigen::Vector3d& pt, int& u, int& w) {
+  if (!(pt.z() >= c.min_range && pt.z() <= c.max_range)) return false;
+  u = static_cast<int>(std::lround(c.fx * pt.x() / pt.z() + c.cx));
+  w = static_cast<int>(std::lround(c.fy * pt.y() / pt.z() + c.cy));
+  return u >= 0 && w >= 0 && u < c.width && w < c.height;
+}
+
+// The rule, per cell, as polygon_map_vote.cpp states it.
+uint16_t plainVote(const ViewCamera& c, const Row& r, int n, const uint8_t* in_poly, const uint8_t* near,
+                   uint16_t* inside, uint16_t* seen) {
+  uint16_t top = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d pt = r.p + i * r.a + r.q;
+    int verdict = in_poly[i] ? 2 : (near[i] ? 1 : 0);  // 0: none, 1: outside, 2: inside
+    bool in_view = false, through = false, hidden = false, at_border = false;
+    int u = 0, w = 0;
+    if (pixelOf(c, pt, u, w)) {
+      at_border = u < c.border_px || w < c.border_px || u >= c.width - c.border_px || w >= c.height - c.border_px;
+      const float z = c.depth[w * c.stride + u];
+      if (z >= c.min_range && z <= c.max_range) {
+        const float e = z - static_cast<float>(pt.z());
+        in_view = !(e < -c.depth_margin);
+        through = e > c.depth_margin;
+        hidden = e < -c.occlusion_margin;
+      }
+    }
+    if (in_poly[i]) verdict = (through || hidden) ? 1 : 2;
+    else if (!in_view) verdict = 0;
+    else if (through) verdict = 1;
+    else if (at_border) verdict = 0;
+    if (verdict == 0) continue;
+    ++seen[i];
+    if (verdict == 2) ++inside[i];
+    if (seen[i] >= c.memory) {
+      seen[i] = static_cast<uint16_t>(seen[i] / 2);
+      inside[i] = static_cast<uint16_t>(inside[i] / 2);
+    }
+    top = std::max(top, seen[i]);
+  }
+  return top;
+}
+
+}  // namespace
+
+TEST(ViewRowVoter, SpanHoldsEveryCellThatProjectsIntoTheImageAndLittleMore) {
+  std::mt19937 rng(11);
+  Fixture f(rng);
+  const int n = 150;
+  int clipped = 0, empty = 0, partial = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const Row r = randomRow(rng);
+    int i0 = -1, i1 = -1;
+    ViewRowVoter::viewSpan(f.cam, r.p, r.a, r.q, n, i0, i1);
+    ASSERT_LE(0, i0);
+    ASSERT_LE(i0, i1);
+    ASSERT_LE(i1, n);
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      int u = 0, w = 0;
+      if (!pixelOf(f.cam, r.p + i * r.a + r.q, u, w)) continue;
+      ++count;
+      ASSERT_GE(i, i0) << "row " << t << " cell " << i;
+      ASSERT_LT(i, i1) << "row " << t << " cell " << i;
+    }
+    EXPECT_LE(i1 - i0, count + 4) << "row " << t;  // the projection is one interval of cells
+    clipped += i1 - i0 < n;
+    empty += i0 == i1;
+    partial += count > 0 && count < n;
+  }
+  // The rows do exercise the clipping: many cross the image's edges, many miss it.
+  EXPECT_GT(partial, 400);
+  EXPECT_GT(empty, 400);
+  EXPECT_GT(clipped, 3000);
+}
+
+TEST(ViewRowVoter, VotesAsThePlainRuleCellForCell) {
+  std::mt19937 rng(5);
+  Fixture f(rng);
+  const int n = 137;
+  std::uniform_int_distribution<int> mask(0, 3), count(0, 6);
+  ViewRowVoter voter(f.cam);
+  long votes_inside = 0, votes_outside = 0, none = 0, halved = 0;
+  for (int t = 0; t < 3000; ++t) {
+    std::vector<uint8_t> in_poly(n), near(n);
+    std::vector<uint16_t> ins(n), seen(n);
+    for (int i = 0; i < n; ++i) {
+      const int m = mask(rng);
+      in_poly[i] = m == 0 ? 255 : 0;
+      near[i] = m <= 1 ? 255 : 0;
+      seen[i] = static_cast<uint16_t>(count(rng));
+      ins[i] = static_cast<uint16_t>(std::uniform_int_distribution<int>(0, seen[i])(rng));
+    }
+    std::vector<uint16_t> ins_ref = ins, seen_ref = seen;
+    // Each row votes twice (a second frame), so the counts also reach `memory` and are halved.
+    for (int k = 0; k < 2; ++k) {
+      const Row r = randomRow(rng);
+      const std::vector<uint16_t> before_ins = ins_ref, before_seen = seen_ref;
+      const uint16_t top_ref = plainVote(f.cam, r, n, in_poly.data(), near.data(), ins_ref.data(), seen_ref.data());
+      const uint16_t top = voter.vote(r.p, r.a, r.q, n, in_poly.data(), near.data(), ins.data(), seen.data());
+      ASSERT_EQ(top, top_ref) << "row " << t;
+      for (int i = 0; i < n; ++i) {
+        ASSERT_EQ(ins[i], ins_ref[i]) << "row " << t << " cell " << i;
+        ASSERT_EQ(seen[i], seen_ref[i]) << "row " << t << " cell " << i;
+        if (seen_ref[i] < before_seen[i]) ++halved;
+        else if (seen_ref[i] == before_seen[i]) ++none;
+        else if (ins_ref[i] > before_ins[i]) ++votes_inside;
+        else ++votes_outside;
+      }
+    }
+  }
+  // Every kind of verdict occurs, many times.
+  EXPECT_GT(votes_inside, 10000);
+  EXPECT_GT(votes_outside, 10000);
+  EXPECT_GT(none, 10000);
+  EXPECT_GT(halved, 10000);
+}

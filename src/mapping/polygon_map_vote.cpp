@@ -28,7 +28,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "polygmap/mapping/polygon_map.hpp"
-#include "polygmap/mapping/view_vote.hpp"
+#include "polygmap/mapping/vote_kernels.hpp"
 #include "polygon_map_internal.hpp"
 
 namespace polygmap::mapping {
@@ -106,21 +106,24 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   }
   grow(R, bx0, by0, bx1, by1);
   // The cells voted on: with a depth view the whole raster (a cell seen through is voted out
-  // wherever it is), without one the polygon's box plus the margin.
+  // wherever it is), without one the raster's rows the polygon's box plus the margin spans (the
+  // cells beyond the box get no vote; whole rows, so that the block is one contiguous run).
   const DepthView* v = frame_view_;
   const bool have_view = v && v->depth && !v->depth->empty() && v->depth->width() == v->intrinsics.width &&
                          v->depth->height() == v->intrinsics.height;
-  const int rx0 = have_view ? R.x0 : bx0, ry0 = have_view ? R.y0 : by0;
-  const int bw = have_view ? R.width : bx1 - bx0 + 1, bh = have_view ? R.height : by1 - by0 + 1;
+  const int rx0 = R.x0, ry0 = have_view ? R.y0 : by0;
+  const int bw = R.width, bh = have_view ? R.height : by1 - by0 + 1;
 
   // The frame polygon's cells: those whose centre lies inside it (even-odd scanline at the row
   // centres; OpenCV's fillPoly also fills the pixels its edges touch, a cell too many). `near`:
   // cells within vote_margin of them, where the frame's edge is evidence of where the surface ends.
-  cv::Mat1b in_poly(bh, bw, uchar(0)), near;
+  cv::Mat1b in_poly, near;
   {
+    RowRuns runs;
+    runs.width = bw;
     std::vector<double> xs;
     const size_t n = o.ring.size();
-    for (int j = 0; j < bh; ++j) {
+    for (int j = 0; j < bh; ++j, runs.endRow()) {
       const double y = (ry0 + j + 0.5) * res;
       xs.clear();
       for (size_t k = 0; k < n; ++k) {
@@ -129,18 +132,12 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
         if ((p.y() > y) != (q.y() > y)) xs.push_back(p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x()));
       }
       std::sort(xs.begin(), xs.end());
-      uchar* row = in_poly[j];
-      for (size_t k = 0; k + 1 < xs.size(); k += 2) {
-        // cells i with xs[k] <= (rx0 + i + 0.5) res < xs[k + 1]
-        const int i0 = std::max(0, static_cast<int>(std::ceil(xs[k] / res - 0.5 - rx0)));
-        const int i1 = std::min(bw - 1, static_cast<int>(std::ceil(xs[k + 1] / res - 0.5 - rx0)) - 1);
-        for (int i = i0; i <= i1; ++i) row[i] = 255;
-      }
+      // cells i with xs[k] <= (rx0 + i + 0.5) res < xs[k + 1]
+      for (size_t k = 0; k + 1 < xs.size(); k += 2)
+        runs.add(static_cast<int>(std::ceil(xs[k] / res - 0.5 - rx0)), static_cast<int>(std::ceil(xs[k + 1] / res - 0.5 - rx0)));
     }
-    const int k = static_cast<int>(std::round(margin / res));
-    // A square (Chebyshev distance): OpenCV dilates by a rectangle separably, in O(1) per cell.
-    if (k > 0) cv::dilate(in_poly, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * k + 1, 2 * k + 1)));
-    else near = in_poly;
+    paintRuns(runs, in_poly);
+    paintNearRuns(runs, static_cast<int>(std::round(margin / res)), near);  // a square: Chebyshev distance
   }
 
   // Visibility from the frame's depth view, in the map's (drift-corrected) frame: the frame's
@@ -161,8 +158,12 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   // memory / 2 .. memory votes carry at least half the weight.
   const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
   uint16_t top = 0;
-  ViewCamera cam;
-  if (have_view) {
+  uint16_t* const ins0 = R.inside.data() + static_cast<size_t>(ry0 - R.y0) * R.width;
+  uint16_t* const seen0 = R.seen.data() + static_cast<size_t>(ry0 - R.y0) * R.width;
+  if (!have_view) {
+    top = voteWithoutView(bw * bh, memory, in_poly.ptr(0), near.ptr(0), ins0, seen0);
+  } else {
+    ViewCamera cam;
     cam.depth = v->depth->depth.ptr<float>(0);
     cam.stride = static_cast<int>(v->depth->depth.step1());
     cam.width = v->intrinsics.width;
@@ -173,27 +174,11 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     cam.occlusion_margin = static_cast<float>(params_.vote_occlusion_margin);
     cam.border_px = params_.vote_border_px;
     cam.memory = memory;
-  }
-  ViewRowVoter voter(cam);
-  for (int j = 0; j < bh; ++j) {
-    const uchar* inr = in_poly[j];
-    const uchar* nr = near[j];
-    const size_t row = static_cast<size_t>(j + ry0 - R.y0) * R.width + (rx0 - R.x0);
-    uint16_t* __restrict ins = R.inside.data() + row;
-    uint16_t* __restrict seen = R.seen.data() + row;
-    if (!have_view) {
-      // Polygon votes only, branch-free (vectorised with SSE2 alone: 0/255 masks as & 1, the
-      // halving n >> h as n - ((n + 1) >> 1 & mask)): inside where in it, seen where near it.
-      for (int i = 0; i < bw; ++i) {
-        const int in_c = ins[i] + (inr[i] & 1), seen_c = seen[i] + (nr[i] & 1);
-        const int h = -static_cast<int>(seen_c >= memory);  // forget half (see MapParams::vote_memory)
-        ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
-        seen[i] = static_cast<uint16_t>(seen_c - (((seen_c + 1) >> 1) & h));
-        top = std::max(top, seen[i]);
-      }
-      continue;
+    ViewRowVoter voter(cam);
+    for (int j = 0; j < bh; ++j) {
+      const size_t row = static_cast<size_t>(j) * bw;
+      top = std::max(top, voter.vote(pc00, a, j * b, bw, in_poly[j], near[j], ins0 + row, seen0 + row));
     }
-    top = std::max(top, voter.vote(pc00, a, j * b, bw, inr, nr, ins, seen));
   }
   const bool saturated = top >= kMaxCount;
   if (saturated) rescale(R);
@@ -201,18 +186,14 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   // Consensus: cells inside in >= threshold of their votes; the largest 8-connected region,
   // traced through its boundary cells' centres, simplified, then grown by half a cell to the
   // cells' outer edges.
-  cv::Mat1b keep(R.height, R.width, uchar(0));
+  cv::Mat1b keep(R.height, R.width);  // (every cell written below)
   // in >= threshold * seen in fixed point (threshold in 1/1024), vectorisable.
   const uint32_t thr = static_cast<uint32_t>(std::lround(params_.vote_threshold * 1024.0));
-  const int RW = R.width;  // (not re-read through the uchar stores, which may alias anything)
-  for (int j = 0; j < R.height; ++j) {
-    uchar* __restrict k = keep[j];
-    const size_t row = static_cast<size_t>(j) * RW;
-    const uint16_t* __restrict in = R.inside.data() + row;
-    const uint16_t* __restrict sn = R.seen.data() + row;
-    for (int i = 0; i < RW; ++i) {
-      k[i] = static_cast<uchar>(-((in[i] > 0) & (uint32_t(in[i]) * 1024u >= thr * sn[i])));
-    }
+  {
+    uchar* __restrict k = keep.ptr(0);
+    const uint16_t* __restrict in = R.inside.data();
+    const uint16_t* __restrict sn = R.seen.data();
+    for (size_t i = 0, n = R.inside.size(); i < n; ++i) k[i] = static_cast<uchar>(-((in[i] > 0) & (uint32_t(in[i]) * 1024u >= thr * sn[i])));
   }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(keep, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);

@@ -1,13 +1,14 @@
 // ViewRowVoter against the voted outline's visibility rule written plainly, per cell and with
 // branches (polygon_map_vote.cpp states it): the same counts, cell for cell, on random rows that
 // run into and out of the image, behind the camera and out of range, over random depths.
-#include "polygmap/mapping/view_vote.hpp"
+#include "polygmap/mapping/vote_kernels.hpp"
 
 #include <cmath>
 #include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 using namespace polygmap::mapping;
 
@@ -172,4 +173,76 @@ TEST(ViewRowVoter, VotesAsThePlainRuleCellForCell) {
   EXPECT_GT(votes_outside, 10000);
   EXPECT_GT(none, 10000);
   EXPECT_GT(halved, 10000);
+}
+
+TEST(RowRuns, NearRunsEqualOpenCVsRectangleDilationOfTheRuns) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> size(1, 90), radius(0, 7), coin(0, 3);
+  long painted = 0, grown = 0;
+  for (int t = 0; t < 400; ++t) {
+    RowRuns runs;
+    runs.width = size(rng);
+    const int rows = size(rng);
+    // Per row 0-3 disjoint runs in order (a polygon's scanline spans, some reaching past the
+    // raster's sides, which add clips), rows of none between.
+    for (int j = 0; j < rows; ++j, runs.endRow()) {
+      int x = std::uniform_int_distribution<int>(-5, runs.width / 2)(rng);
+      for (int k = 0, nk = coin(rng); k < nk; ++k) {
+        const int len = std::uniform_int_distribution<int>(0, 25)(rng);
+        runs.add(x, x + len);
+        x += len + 1 + coin(rng) * 4;
+      }
+    }
+    ASSERT_EQ(runs.rows(), rows);
+    const int k = radius(rng);
+    cv::Mat1b in, ours, theirs;
+    paintRuns(runs, in);
+    ASSERT_EQ(in.size(), cv::Size(runs.width, rows));
+    for (int j = 0; j < rows; ++j)  // every run painted, nothing else
+      for (int i = 0, r = runs.first[j]; i < runs.width; ++i) {
+        while (r < runs.first[j + 1] && runs.runs[r].second <= i) ++r;
+        const bool on = r < runs.first[j + 1] && runs.runs[r].first <= i;
+        ASSERT_EQ(in(j, i), on ? 255 : 0);
+      }
+    paintNearRuns(runs, k, ours);
+    cv::dilate(in, theirs, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * k + 1, 2 * k + 1)));
+    ASSERT_EQ(ours.size(), in.size());
+    ASSERT_EQ(cv::countNonZero(ours != theirs), 0) << "trial " << t << ", " << runs.width << " x " << rows << ", k " << k;
+    painted += cv::countNonZero(in);
+    grown += cv::countNonZero(ours) - cv::countNonZero(in);
+  }
+  EXPECT_GT(painted, 20000);
+  EXPECT_GT(grown, 20000);
+}
+
+TEST(VoteWithoutView, CountsAndHalvesAsThePlainRule) {
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> mask(0, 2), count(0, 9);
+  const int n = 1000, memory = 8;
+  std::vector<uint8_t> in_poly(n), near(n);
+  std::vector<uint16_t> ins(n), seen(n);
+  for (int i = 0; i < n; ++i) {
+    const int m = mask(rng);
+    in_poly[i] = m == 0 ? 255 : 0;
+    near[i] = m <= 1 ? 255 : 0;  // in the polygon implies near it
+    seen[i] = static_cast<uint16_t>(std::min(count(rng), memory - 1));
+    ins[i] = static_cast<uint16_t>(std::uniform_int_distribution<int>(0, seen[i])(rng));
+  }
+  std::vector<uint16_t> ins_ref = ins, seen_ref = seen;
+  uint16_t top_ref = 0;
+  int halved = 0;
+  for (int i = 0; i < n; ++i) {
+    if (in_poly[i]) ++ins_ref[i];
+    if (near[i]) ++seen_ref[i];
+    if (seen_ref[i] >= memory) {
+      seen_ref[i] = static_cast<uint16_t>(seen_ref[i] / 2);
+      ins_ref[i] = static_cast<uint16_t>(ins_ref[i] / 2);
+      ++halved;
+    }
+    top_ref = std::max(top_ref, seen_ref[i]);
+  }
+  EXPECT_EQ(voteWithoutView(n, memory, in_poly.data(), near.data(), ins.data(), seen.data()), top_ref);
+  EXPECT_EQ(ins, ins_ref);
+  EXPECT_EQ(seen, seen_ref);
+  EXPECT_GT(halved, 50);
 }

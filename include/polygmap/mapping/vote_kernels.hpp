@@ -1,11 +1,13 @@
 #pragma once
-// The per-cell visibility vote of the voted outline (merge_shape "vote") with a depth view, one
-// raster row at a time. Used by PolygonMap (src/mapping/polygon_map_vote.cpp states the rule);
-// public so that its tests can hold it to the rule written plainly.
+// Raster kernels of the voted outline (merge_shape "vote"): the per-cell visibility vote with a
+// depth view, one raster row at a time, and the "near the frame polygon" mask. Used by PolygonMap
+// (src/mapping/polygon_map_vote.cpp states the rule); public so that their tests can hold them
+// to the rule written plainly and to OpenCV.
 #include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
 
 namespace polygmap::mapping {
 
@@ -49,5 +51,34 @@ class ViewRowVoter {
   std::vector<uint8_t> flags_;
   std::vector<float> plane_z_, measured_;
 };
+
+/// The vote without a depth view, over n cells: `inside` + 1 where in the frame polygon, `seen`
+/// + 1 where near it (masks 0 / 255), both halved where `seen` reaches `memory`. Returns the
+/// largest `seen` after the vote.
+uint16_t voteWithoutView(int n, int memory, const uint8_t* in_poly, const uint8_t* near, uint16_t* inside,
+                         uint16_t* seen);
+
+/// Runs of cells [begin, end) per row of a raster `width` cells wide: row j's runs are
+/// runs[first[j]] .. runs[first[j + 1] - 1], disjoint and in order (a polygon's scanline spans).
+struct RowRuns {
+  int width = 0;
+  std::vector<int> first{0};
+  std::vector<std::pair<int, int>> runs;
+
+  /// Adds [begin, end) to the current row, clipped to the raster (nothing when that is empty).
+  void add(int begin, int end);
+  /// Closes the current row (the next add goes to the next row).
+  void endRow() { first.push_back(static_cast<int>(runs.size())); }
+  int rows() const { return static_cast<int>(first.size()) - 1; }
+};
+
+/// The runs painted: 255 on their cells, 0 elsewhere; `mask` is (re)allocated to rows x width.
+void paintRuns(const RowRuns& r, cv::Mat1b& mask);
+
+/// The cells within Chebyshev distance k of a run's cell painted 255 (0 elsewhere): what
+/// cv::dilate of paintRuns' mask with a (2k + 1)^2 rectangle gives (outside the raster counting
+/// as 0), from the runs themselves (a row's runs widened by k, merged over the 2k + 1 rows
+/// around it), without OpenCV's per-call set-up, which was most of its cost on a tread's raster.
+void paintNearRuns(const RowRuns& r, int k, cv::Mat1b& mask);
 
 }  // namespace polygmap::mapping

@@ -1,12 +1,13 @@
-// The voted outline's per-cell visibility vote (the rule: polygon_map_vote.cpp) on one raster
-// row, in three steps: the span of cells that can project into the image (closed form, so cells
+// The voted outline's raster kernels. The per-cell visibility vote (the rule: polygon_map_vote.cpp)
+// on one raster row, in three steps: the span of cells that can project into the image (closed form, so cells
 // out of view cost nothing), each cell's pixel and plane depth (vectorised), then the depth
 // loads and the verdicts. Branch-free: with a branch on each loaded depth the loads waited on
 // one another (mispredictions), which was most of the map update's cost with a view.
-#include "polygmap/mapping/view_vote.hpp"
+#include "polygmap/mapping/vote_kernels.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "../perception/simd.hpp"
 
@@ -133,6 +134,60 @@ uint16_t ViewRowVoter::vote(const Eigen::Vector3d& p, const Eigen::Vector3d& a, 
                                  near, inside, seen));
   top = std::max(top, voteOutOfView(i1, n, c_.memory, in_poly, inside, seen));
   return static_cast<uint16_t>(top);
+}
+
+// Branch-free (0/255 masks as & 1, the halving n >> 1 as n - ((n + 1) >> 1 & mask)), vectorises.
+POLYGMAP_KERNEL_CLONES uint16_t voteWithoutView(int n, int memory, const uint8_t* __restrict in_poly,
+                                                const uint8_t* __restrict near, uint16_t* __restrict ins,
+                                                uint16_t* __restrict seen) {
+  int top = 0;
+  for (int i = 0; i < n; ++i) {
+    const int in_c = ins[i] + (in_poly[i] & 1), seen_c = seen[i] + (near[i] & 1);
+    const int h = -(seen_c >= memory ? 1 : 0);  // forget half (MapParams::vote_memory)
+    const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
+    ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
+    seen[i] = static_cast<uint16_t>(seen_n);
+    top = std::max(top, seen_n);
+  }
+  return static_cast<uint16_t>(top);
+}
+
+void RowRuns::add(int begin, int end) {
+  begin = std::max(begin, 0);
+  end = std::min(end, width);
+  if (begin < end) runs.emplace_back(begin, end);
+}
+
+void paintRuns(const RowRuns& r, cv::Mat1b& mask) {
+  mask.create(r.rows(), r.width);
+  std::memset(mask.data, 0, mask.total());  // (setTo fills a 1 KB pattern byte by byte first: most of a small mask's cost)
+  for (int j = 0; j < r.rows(); ++j)
+    for (int k = r.first[j]; k < r.first[j + 1]; ++k) std::fill(mask[j] + r.runs[k].first, mask[j] + r.runs[k].second, uchar(255));
+}
+
+void paintNearRuns(const RowRuns& r, int k, cv::Mat1b& mask) {
+  const int h = r.rows(), w = r.width;
+  k = std::max(k, 0);
+  mask.create(h, w);
+  std::memset(mask.data, 0, mask.total());  // (setTo fills a 1 KB pattern byte by byte first: most of a small mask's cost)
+  std::vector<std::pair<int, int>> near;
+  for (int j = 0; j < h; ++j) {
+    near.assign(r.runs.begin() + r.first[std::max(0, j - k)], r.runs.begin() + r.first[std::min(h, j + k + 1)]);
+    std::sort(near.begin(), near.end());
+    uchar* row = mask[j];
+    // Merge the runs widened by k (sorted by begin, so a widened run starts a new stretch
+    // only where it begins past the current stretch's end).
+    int b = 0, e = -1;
+    for (const auto& [rb, re] : near) {
+      const int nb = std::max(rb - k, 0), ne = std::min(re + k, w);
+      if (nb > e) {
+        if (e > b) std::fill(row + b, row + e, uchar(255));
+        b = nb;
+      }
+      e = std::max(e, ne);
+    }
+    if (e > b) std::fill(row + b, row + e, uchar(255));
+  }
 }
 
 }  // namespace polygmap::mapping

@@ -108,14 +108,15 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
     }
     tr << "," << (row.has_lidar ? 1 : 0) << "\n";
   }
-  // Per processed depth frame: perception's stage wall times (ms) and its polygon count.
+  // Per processed depth frame: perception's stage wall times (ms) and its polygon count, then
+  // the map update's wall time (ms).
   std::ofstream fr(dir + "/frames.csv");
-  fr << "t,validity_ms,diffusion_ms,normals_ms,contours_ms,planes_ms,world_ms,total_ms,polygons\n";
+  fr << "t,validity_ms,diffusion_ms,normals_ms,contours_ms,planes_ms,world_ms,total_ms,polygons,map_ms\n";
   for (const auto& f : r.frame_records) {
     const auto& tm = f.timings;
     char b[256];
-    std::snprintf(b, sizeof b, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d\n", f.stamp, tm.validity, tm.diffusion, tm.normals,
-                  tm.contours, tm.planes, tm.world, tm.total, f.polygons);
+    std::snprintf(b, sizeof b, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f\n", f.stamp, tm.validity, tm.diffusion,
+                  tm.normals, tm.contours, tm.planes, tm.world, tm.total, f.polygons, f.map_ms);
     fr << b;
   }
   writePolygonsJson(r.final_map, dir + "/map.json");

@@ -336,6 +336,7 @@ void ClimbRun::recordFrames() {
   rec.stamp = f.stamp;
   rec.timings = pipe_.lastPerception().timings;
   rec.polygons = f.polygons;
+  rec.map_ms = f.map_ms;
   frame_records_.push_back(rec);
 }
 

@@ -88,6 +88,7 @@ struct FrameRecord {
   Timestamp stamp = 0.0;               ///< the frame's capture time (simulated), s
   perception::StageTimings timings;    ///< wall time of each perception stage, ms
   int polygons = 0;                    ///< walkable polygons perception extracted
+  double map_ms = 0.0;                 ///< wall time of the map update with them, ms
 };
 
 /// Live progress for the command line.

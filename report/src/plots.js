@@ -98,10 +98,11 @@ export function stepErrorPlot(host, steps) {
   ], { xLabel: 'step', yLabel: 'mm', bars: true });
 }
 
-/** Per-frame perception time by stage: every "<stage>_ms" column of frames.csv against t. */
+/** Per-frame time by stage: every "<stage>_ms" column of frames.csv against t (perception's
+ * stages and total, then the map update). */
 export function perceptionPlot(host, frames) {
   const stages = frames.columns.filter((c) => c.endsWith('_ms'));
-  return linePlot(host, 'perception time per frame by stage (ms)', frames.num('t'),
+  return linePlot(host, 'perception and map time per frame by stage (ms)', frames.num('t'),
     stages.map((c, i) => ({ label: c.replace(/_ms$/, ''), values: frames.num(c), colour: PALETTE[i % PALETTE.length],
       width: c === 'total_ms' ? 2.5 : 1.2 })), { yLabel: 'ms' });
 }

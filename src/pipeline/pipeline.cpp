@@ -1,6 +1,7 @@
 #include "polygmap/pipeline/pipeline.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
@@ -177,7 +178,9 @@ void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
   mf.polygons = perception_.polygons;
   mf.T_world_base = T_world_base;
   mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, seen, params_.min_range, params_.max_range};
+  const auto t0 = std::chrono::steady_clock::now();
   r.map = map_.addFrame(mf);
+  r.map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::optional<std::array<Pose, 2>> Pipeline::solePoses() const {

@@ -80,7 +80,8 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   const Csv fr = readCsv(dir + "/frames.csv");
   const std::vector<std::string> stages = {"validity_ms", "diffusion_ms", "normals_ms", "contours_ms", "planes_ms", "world_ms"};
   for (const auto& c : stages) ASSERT_GE(fr.col(c), 0) << c;
-  const int ct = fr.col("t"), ctot = fr.col("total_ms"), cpoly = fr.col("polygons");
+  const int ct = fr.col("t"), ctot = fr.col("total_ms"), cpoly = fr.col("polygons"), cmap = fr.col("map_ms");
+  ASSERT_GE(cmap, 0);
   ASSERT_GE(ct, 0);
   ASSERT_GE(ctot, 0);
   ASSERT_GE(cpoly, 0);
@@ -90,6 +91,7 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   double prev_t = -1.0, sum_total = 0.0;
   std::vector<double> stage_sum(stages.size(), 0.0);
   int with_polygons = 0;
+  double map_total = 0.0;
   for (const auto& row : fr.rows) {
     ASSERT_EQ(row.size(), fr.header.size());
     const double t = std::stod(row[ct]), total = std::stod(row[ctot]);
@@ -107,7 +109,12 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
     EXPECT_LE(sum, total + 1e-5) << "t " << t;  // + the 6-decimal rounding of 7 values
     sum_total += total;
     if (std::stoi(row[cpoly]) > 0) ++with_polygons;
+    const double map_ms = std::stod(row[cmap]);  // the map update, outside perception's total
+    EXPECT_GE(map_ms, 0.0);
+    EXPECT_LT(map_ms, 10000.0);
+    map_total += map_ms;
   }
+  EXPECT_GT(map_total, 0.0);
   // Every stage does measurable work over the run; most of the total is in the stages.
   for (size_t k = 0; k < stages.size(); ++k) EXPECT_GT(stage_sum[k], 0.0) << stages[k];
   double stages_total = 0.0;

@@ -131,12 +131,13 @@ TEST(ReportPage, ClimbReportInHeadlessChromium) {
   EXPECT_GE(r.value("checked", 0), 20);
   // Fig. 4 (x, y, z), Fig. 8 (x, z, error), per-step error, per-frame perception time.
   EXPECT_GE(r.value("plots", 0), 8);
-  // The perception plot draws frames.csv: one series per stage column (*_ms), labelled by stage.
+  // The perception plot draws frames.csv: one series per stage column (*_ms), labelled by stage:
+  // perception's stages and total, and the map update.
   ASSERT_TRUE(fs::exists(dir / "frames.csv"));
   ASSERT_TRUE(r.contains("perception") && r["perception"].size() == 1) << r.dump();
   const auto& perc = r["perception"][0];
-  EXPECT_EQ(perc["series"].get<int>(), 7) << perc.dump();
-  for (const char* stage : {"validity", "diffusion", "normals", "contours", "planes", "world", "total"}) {
+  EXPECT_EQ(perc["series"].get<int>(), 8) << perc.dump();
+  for (const char* stage : {"validity", "diffusion", "normals", "contours", "planes", "world", "total", "map"}) {
     EXPECT_NE(std::find(perc["legend"].begin(), perc["legend"].end(), stage), perc["legend"].end()) << stage << ": " << perc.dump();
   }
   ASSERT_TRUE(r.contains("canvas")) << r.dump();

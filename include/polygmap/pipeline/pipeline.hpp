@@ -68,6 +68,7 @@ struct FrameReport {
   int self_pixels = 0;  ///< pixels the self-filter removed (the robot's own legs and feet)
   std::string reason;  ///< perception's reason when the frame was not processed
   double perception_ms = 0.0;
+  double map_ms = 0.0;  ///< wall time of the map update with this frame
   mapping::MapUpdateStats map;
 };
 

@@ -105,14 +105,43 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     }
   }
   grow(R, bx0, by0, bx1, by1);
-  // The cells voted on: with a depth view the whole raster (a cell seen through is voted out
-  // wherever it is), without one the raster's rows the polygon's box plus the margin spans (the
-  // cells beyond the box get no vote; whole rows, so that the block is one contiguous run).
+  // The cells voted on: those of the polygon's box plus the margin, and with a depth view also
+  // every cell it can see (a cell seen through is voted out wherever it is): the box of the
+  // plane's footprint in the view, padded by 2 cells against rounding (outside both no cell gets
+  // a vote). Without a view the box's rows are taken whole, one contiguous run.
   const DepthView* v = frame_view_;
   const bool have_view = v && v->depth && !v->depth->empty() && v->depth->width() == v->intrinsics.width &&
                          v->depth->height() == v->intrinsics.height;
-  const int rx0 = R.x0, ry0 = have_view ? R.y0 : by0;
-  const int bw = R.width, bh = have_view ? R.height : by1 - by0 + 1;
+  Pose T_wc;  // the camera in the map's (drift-corrected) frame: the frame's polygons were
+              // shifted by -drift in z, so is its camera
+  ViewCamera cam;
+  int rx0 = R.x0, ry0 = by0, rx1 = R.x0 + R.width - 1, ry1 = by1;
+  if (have_view) {
+    T_wc = v->T_world_cam;
+    T_wc.translation.z() -= frame_drift_;
+    cam.depth = v->depth->depth.ptr<float>(0);
+    cam.stride = static_cast<int>(v->depth->depth.step1());
+    cam.width = v->intrinsics.width;
+    cam.height = v->intrinsics.height;
+    cam.fx = v->intrinsics.fx, cam.fy = v->intrinsics.fy, cam.cx = v->intrinsics.cx, cam.cy = v->intrinsics.cy;
+    cam.min_range = v->min_range, cam.max_range = v->max_range;
+    cam.depth_margin = static_cast<float>(params_.vote_depth_margin);
+    cam.occlusion_margin = static_cast<float>(params_.vote_occlusion_margin);
+    cam.border_px = params_.vote_border_px;
+    rx0 = bx0, rx1 = bx1;
+    Eigen::Vector2d lo, hi;
+    if (viewFootprint(cam, T_wc.R(), T_wc.translation, o.n, o.d, lo, hi)) {
+      // cells I whose centre (I + 1/2) res lies in [lo, hi], clamped to the raster before the cast
+      const auto cell = [](double i, int lo_cell, int hi_cell) { return static_cast<int>(std::clamp(i, double(lo_cell), double(hi_cell))); };
+      rx0 = std::min(rx0, cell(std::ceil(lo.x() / res - 0.5) - 2, R.x0, R.x0 + R.width - 1));
+      rx1 = std::max(rx1, cell(std::floor(hi.x() / res - 0.5) + 2, R.x0, R.x0 + R.width - 1));
+      ry0 = std::min(ry0, cell(std::ceil(lo.y() / res - 0.5) - 2, R.y0, R.y0 + R.height - 1));
+      ry1 = std::max(ry1, cell(std::floor(hi.y() / res - 0.5) + 2, R.y0, R.y0 + R.height - 1));
+    }
+    rx0 = std::max(rx0, R.x0), ry0 = std::max(ry0, R.y0);
+    rx1 = std::min(rx1, R.x0 + R.width - 1), ry1 = std::min(ry1, R.y0 + R.height - 1);
+  }
+  const int bw = rx1 - rx0 + 1, bh = ry1 - ry0 + 1;
 
   // The frame polygon's cells: those whose centre lies inside it (even-odd scanline at the row
   // centres; OpenCV's fillPoly also fills the pixels its edges touch, a cell too many). `near`:
@@ -140,13 +169,10 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     paintNearRuns(runs, static_cast<int>(std::round(margin / res)), near);  // a square: Chebyshev distance
   }
 
-  // Visibility from the frame's depth view, in the map's (drift-corrected) frame: the frame's
-  // polygons were shifted by -drift in z, so is its camera. The plane point of cell (i, j) and
-  // its camera coordinates are affine in (i, j).
+  // Visibility from the frame's depth view, in the map's frame: the plane point of cell (i, j)
+  // and its camera coordinates are affine in (i, j).
   Eigen::Vector3d pc00 = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   if (have_view) {
-    Pose T_wc = v->T_world_cam;
-    T_wc.translation.z() -= frame_drift_;
     const Pose T_cw = T_wc.inverse();
     const Eigen::Matrix3d Rcw = T_cw.rotation.toRotationMatrix();
     const double x = (rx0 + 0.5) * res, y = (ry0 + 0.5) * res;
@@ -158,26 +184,15 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   // memory / 2 .. memory votes carry at least half the weight.
   const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
   uint16_t top = 0;
-  uint16_t* const ins0 = R.inside.data() + static_cast<size_t>(ry0 - R.y0) * R.width;
-  uint16_t* const seen0 = R.seen.data() + static_cast<size_t>(ry0 - R.y0) * R.width;
+  const size_t first = static_cast<size_t>(ry0 - R.y0) * R.width + (rx0 - R.x0);  // the block's first cell
   if (!have_view) {
-    top = voteWithoutView(bw * bh, memory, in_poly.ptr(0), near.ptr(0), ins0, seen0);
+    top = voteWithoutView(bw * bh, memory, in_poly.ptr(0), near.ptr(0), R.inside.data() + first, R.seen.data() + first);
   } else {
-    ViewCamera cam;
-    cam.depth = v->depth->depth.ptr<float>(0);
-    cam.stride = static_cast<int>(v->depth->depth.step1());
-    cam.width = v->intrinsics.width;
-    cam.height = v->intrinsics.height;
-    cam.fx = v->intrinsics.fx, cam.fy = v->intrinsics.fy, cam.cx = v->intrinsics.cx, cam.cy = v->intrinsics.cy;
-    cam.min_range = v->min_range, cam.max_range = v->max_range;
-    cam.depth_margin = static_cast<float>(params_.vote_depth_margin);
-    cam.occlusion_margin = static_cast<float>(params_.vote_occlusion_margin);
-    cam.border_px = params_.vote_border_px;
     cam.memory = memory;
     ViewRowVoter voter(cam);
     for (int j = 0; j < bh; ++j) {
-      const size_t row = static_cast<size_t>(j) * bw;
-      top = std::max(top, voter.vote(pc00, a, j * b, bw, in_poly[j], near[j], ins0 + row, seen0 + row));
+      const size_t row = first + static_cast<size_t>(j) * R.width;
+      top = std::max(top, voter.vote(pc00, a, j * b, bw, in_poly[j], near[j], R.inside.data() + row, R.seen.data() + row));
     }
   }
   const bool saturated = top >= kMaxCount;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "../perception/simd.hpp"
 
@@ -134,6 +135,37 @@ uint16_t ViewRowVoter::vote(const Eigen::Vector3d& p, const Eigen::Vector3d& a, 
                                  near, inside, seen));
   top = std::max(top, voteOutOfView(i1, n, c_.memory, in_poly, inside, seen));
   return static_cast<uint16_t>(top);
+}
+
+bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& t_wc, const Eigen::Vector3d& n,
+                   double d, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  // The frustum's corners: k = 0..3 the image corners at the near depth, k + 4 at the far one.
+  Eigen::Vector3d corner[8];
+  double side[8];  // n . x - d
+  const double us[2] = {-0.5, c.width - 0.5}, vs[2] = {-0.5, c.height - 0.5};
+  const double zs[2] = {std::max(double(c.min_range), 1e-6), double(c.max_range)};
+  for (int f = 0; f < 2; ++f)
+    for (int k = 0; k < 4; ++k) {
+      const double u = us[k == 1 || k == 2], v = vs[k >= 2], z = zs[f];
+      corner[4 * f + k] = R_wc * Eigen::Vector3d((u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z) + t_wc;
+      side[4 * f + k] = n.dot(corner[4 * f + k]) - d;
+    }
+  lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  hi = -lo;
+  const auto add = [&](const Eigen::Vector3d& x) {
+    lo = lo.cwiseMin(x.head<2>());
+    hi = hi.cwiseMax(x.head<2>());
+  };
+  for (int k = 0; k < 8; ++k)
+    if (side[k] == 0.0) add(corner[k]);
+  // Edges: around the near face, around the far face, and near corner k to far corner k.
+  for (int e = 0; e < 12; ++e) {
+    const int a = e < 4 ? e : e < 8 ? 4 + (e - 4) : e - 8;
+    const int b = e < 4 ? (e + 1) % 4 : e < 8 ? 4 + (e - 3) % 4 : e - 4;
+    if ((side[a] < 0.0 && side[b] > 0.0) || (side[a] > 0.0 && side[b] < 0.0))
+      add(corner[a] + (corner[b] - corner[a]) * (side[a] / (side[a] - side[b])));
+  }
+  return lo.x() <= hi.x() && lo.y() <= hi.y();
 }
 
 // Branch-free (0/255 masks as & 1, the halving n >> 1 as n - ((n + 1) >> 1 & mask)), vectorises.

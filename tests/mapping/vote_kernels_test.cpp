@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -245,4 +246,55 @@ TEST(VoteWithoutView, CountsAndHalvesAsThePlainRule) {
   EXPECT_EQ(ins, ins_ref);
   EXPECT_EQ(seen, seen_ref);
   EXPECT_GT(halved, 50);
+}
+
+TEST(ViewFootprint, HoldsEveryPlanePointTheViewSeesAndLittleMore) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Fixture f(rng);  // 64 x 48, depths 0.25-3 m
+  int seen_planes = 0, missed_planes = 0;
+  for (int t = 0; t < 300; ++t) {
+    // A camera 0.5-1.5 m up looking forward and 20-80 deg down, yawed anyhow; a plane at most
+    // 25 deg from horizontal, 0-1.2 m high.
+    const double yaw = M_PI * u(rng), pitch = (50.0 + 30.0 * u(rng)) * M_PI / 180.0;
+    const Eigen::Vector3d fwd(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), -std::sin(pitch));
+    const Eigen::Vector3d right = fwd.cross(Eigen::Vector3d::UnitZ()).normalized();
+    Eigen::Matrix3d R_wc;
+    R_wc.col(0) = right;  // optical x: right, y: down, z: forward
+    R_wc.col(2) = fwd;
+    R_wc.col(1) = fwd.cross(right);
+    const Eigen::Vector3d t_wc(u(rng), u(rng), 1.0 + 0.5 * u(rng));
+    const Eigen::Vector3d n = Eigen::Vector3d(0.45 * u(rng), 0.45 * u(rng), 1.0).normalized();
+    const double d = n.dot(Eigen::Vector3d(0.0, 0.0, 0.6 + 0.6 * u(rng)));
+    Eigen::Vector2d lo, hi;
+    const bool any = viewFootprint(f.cam, R_wc, t_wc, n, d, lo, hi);
+    // Plane points on a 2 cm grid over 8 x 8 m around the camera: those in view lie in the box.
+    Eigen::Vector2d vlo = Eigen::Vector2d::Constant(1e9), vhi = -vlo;
+    int in_view = 0;
+    for (double x = t_wc.x() - 4.0; x <= t_wc.x() + 4.0; x += 0.02)
+      for (double y = t_wc.y() - 4.0; y <= t_wc.y() + 4.0; y += 0.02) {
+        const Eigen::Vector3d p(x, y, (d - n.x() * x - n.y() * y) / n.z());
+        int pu = 0, pw = 0;
+        if (!pixelOf(f.cam, R_wc.transpose() * (p - t_wc), pu, pw)) continue;
+        ++in_view;
+        ASSERT_TRUE(any) << "trial " << t;
+        ASSERT_GE(x, lo.x() - 1e-9) << "trial " << t;
+        ASSERT_LE(x, hi.x() + 1e-9) << "trial " << t;
+        ASSERT_GE(y, lo.y() - 1e-9) << "trial " << t;
+        ASSERT_LE(y, hi.y() + 1e-9) << "trial " << t;
+        vlo = vlo.cwiseMin(Eigen::Vector2d(x, y));
+        vhi = vhi.cwiseMax(Eigen::Vector2d(x, y));
+      }
+    if (in_view > 250) {
+      ++seen_planes;
+      // Tight: the box is the footprint's, to the grid step plus the half pixel of the border
+      // (3.3 cm at 3 m with fy = 45), stretched on a plane the rays graze.
+      EXPECT_LT((vlo - lo).cwiseAbs().maxCoeff(), 0.10) << "trial " << t;
+      EXPECT_LT((vhi - hi).cwiseAbs().maxCoeff(), 0.10) << "trial " << t;
+    } else if (in_view == 0 && !any) {
+      ++missed_planes;
+    }
+  }
+  EXPECT_GT(seen_planes, 100);
+  EXPECT_GT(missed_planes, 5);  // planes above the camera's view, or beyond its range
 }

@@ -52,6 +52,13 @@ class ViewRowVoter {
   std::vector<float> plane_z_, measured_;
 };
 
+/// The XY box of the world plane n . x = d that camera c, its optical frame at (R_wc, t_wc) in the
+/// world, sees at depths within [min_range, max_range]: the plane cut with that truncated frustum
+/// (through the outer edges of the border pixels), whose vertices lie on the frustum's 12 edges.
+/// A cell outside it gets no vote from the view. False when the plane misses the frustum.
+bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& t_wc, const Eigen::Vector3d& n,
+                   double d, Eigen::Vector2d& lo, Eigen::Vector2d& hi);
+
 /// The vote without a depth view, over n cells: `inside` + 1 where in the frame polygon, `seen`
 /// + 1 where near it (masks 0 / 255), both halved where `seen` reaches `memory`. Returns the
 /// largest `seen` after the vote.

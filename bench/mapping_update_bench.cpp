@@ -4,7 +4,10 @@
 // BM_MapUpdate: polygons only. BM_MapUpdateWithView: with the frame's depth image as the
 // pipeline passes it (a 640x480 camera 1.22 m up, pitched down 50 deg, rendered analytically:
 // the treads' tops and the floor), which turns on the per-cell visibility vote and the
-// see-through test — what a map update costs in the closed loop.
+// see-through test. BM_MapUpdateWithViewAndFloor: also the floor in front of the robot, 3 x 2.5 m
+// with a ragged far edge (every 2 cm, +-3 cm: what perception's floor outline looks like at
+// range), which merges across frames into one large map polygon — in the closed loop the floor's
+// raster grows to metres across and its outline to 1000+ vertices, the bulk of a frame's map time.
 #include <cmath>
 #include <random>
 
@@ -78,7 +81,20 @@ DepthImage render(const std::vector<Tread>& treads, const Pose& T_wc, const Came
   return d;
 }
 
-void runUpdate(benchmark::State& state, bool with_view) {
+// The floor ahead of a robot at (x, y): [x - 0.3, x + 2.7] x [y - 1.25, y + 1.25] at z = 0, its
+// far edge ragged.
+Polygon3 floorAhead(double x, double y, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Polygon3 p;
+  p.vertices.emplace_back(x - 0.3, y - 1.25, 0.0);
+  for (double t = y - 1.25; t <= y + 1.25; t += 0.02) p.vertices.emplace_back(x + 2.7 + 0.03 * u(rng), t, 0.0);
+  p.vertices.emplace_back(x - 0.3, y + 1.25, 0.0);
+  p.normal = Eigen::Vector3d::UnitZ();
+  p.offset = 0.0;
+  return p;
+}
+
+void runUpdate(benchmark::State& state, bool with_view, bool with_floor = false) {
   const int n = static_cast<int>(state.range(0));
   MapParams params;
   params.drop_radius = 1000.0;  // keep the map size fixed while still paying for the sweep
@@ -107,6 +123,7 @@ void runUpdate(benchmark::State& state, bool with_view) {
     for (int s = 0; s < 10 && fl * 10 + s < n; ++s) f.polygons.push_back(observe(treads[fl * 10 + s], rng));
     const auto& c = treads[fl * 10].ring[0];
     f.T_world_base = Pose::fromXYZYaw(c.x() - 0.5, c.y() + 0.5, 0.8, 0.0);
+    if (with_floor) f.polygons.push_back(floorAhead(c.x() - 0.5, c.y() + 0.5, rng));
     if (with_view) {
       if (k < cycle) images.push_back(render(treads, cameraAt(*f.T_world_base), K));
       DepthView view;
@@ -125,14 +142,19 @@ void runUpdate(benchmark::State& state, bool with_view) {
     benchmark::DoNotOptimize(s);
   }
   state.counters["map_polygons"] = static_cast<double>(map.size());
-  state.counters["frame_polygons"] = 10;
+  state.counters["frame_polygons"] = with_floor ? 11 : 10;
+  size_t most = 0;  // the largest outline (the floor's, when there is one)
+  for (const auto& [id, m] : map.entries()) most = std::max(most, m.outline.size());
+  state.counters["max_outline_vertices"] = static_cast<double>(most);
 }
 
 void BM_MapUpdate(benchmark::State& state) { runUpdate(state, false); }
 void BM_MapUpdateWithView(benchmark::State& state) { runUpdate(state, true); }
+void BM_MapUpdateWithViewAndFloor(benchmark::State& state) { runUpdate(state, true, true); }
 
 }  // namespace
 
 BENCHMARK(BM_MapUpdate)->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapUpdateWithView)->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MapUpdateWithViewAndFloor)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

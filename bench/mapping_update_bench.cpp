@@ -12,6 +12,7 @@
 #include <random>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/core/utility.hpp>
 
 #include "polygmap/mapping/polygon_map.hpp"
 
@@ -95,6 +96,7 @@ Polygon3 floorAhead(double x, double y, std::mt19937& rng) {
 }
 
 void runUpdate(benchmark::State& state, bool with_view, bool with_floor = false) {
+  cv::setNumThreads(0);  // one thread, as perception_frame_bench: OpenCV's parallel loops run sequentially
   const int n = static_cast<int>(state.range(0));
   MapParams params;
   params.drop_radius = 1000.0;  // keep the map size fixed while still paying for the sweep

@@ -17,8 +17,8 @@
 //   none     otherwise: occluded, out of view, or far from this frame's polygon (another part of
 //            an L-shaped landing seen separately) — so a tread leaving the image keeps its shape.
 // Without a depth view every cell counts as in view and nothing is seen through: cells near the
-// polygon vote, the others do not. With one, the whole raster is voted on, so a frame's bleed
-// seen through later is voted out wherever it lies.
+// polygon vote, the others do not. With one, every cell the view can see is voted on, so a
+// frame's bleed seen through later is voted out wherever it lies.
 // The depth test bounds a perception outline's bleed past a convex edge (a tread's nose): beyond
 // the edge the ray runs on to the riser or the tread below, farther than the plane point by
 // e / cos(depression) for a cell e beyond the edge.
@@ -70,6 +70,21 @@ void rescale(VoteRaster& r) {
 
 constexpr uint16_t kMaxCount = 60000;
 
+// The frame's depth view as the vote kernels read it.
+ViewCamera viewCamera(const DepthView& v, const MapParams& p, int memory) {
+  ViewCamera c;
+  c.depth = v.depth->depth.ptr<float>(0);
+  c.stride = static_cast<int>(v.depth->depth.step1());
+  c.width = v.intrinsics.width;
+  c.height = v.intrinsics.height;
+  c.fx = v.intrinsics.fx, c.fy = v.intrinsics.fy, c.cx = v.intrinsics.cx, c.cy = v.intrinsics.cy;
+  c.min_range = v.min_range, c.max_range = v.max_range;
+  c.depth_margin = static_cast<float>(p.vote_depth_margin);
+  c.occlusion_margin = static_cast<float>(p.vote_occlusion_margin);
+  c.border_px = p.vote_border_px;
+  c.memory = memory;
+  return c;
+}
 
 }  // namespace
 
@@ -112,6 +127,9 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   const DepthView* v = frame_view_;
   const bool have_view = v && v->depth && !v->depth->empty() && v->depth->width() == v->intrinsics.width &&
                          v->depth->height() == v->intrinsics.height;
+  // Per cell: at `memory` votes both counts are halved (their fraction kept), so the newest
+  // memory / 2 .. memory votes carry at least half the weight.
+  const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
   Pose T_wc;  // the camera in the map's (drift-corrected) frame: the frame's polygons were
               // shifted by -drift in z, so is its camera
   ViewCamera cam;
@@ -119,15 +137,7 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   if (have_view) {
     T_wc = v->T_world_cam;
     T_wc.translation.z() -= frame_drift_;
-    cam.depth = v->depth->depth.ptr<float>(0);
-    cam.stride = static_cast<int>(v->depth->depth.step1());
-    cam.width = v->intrinsics.width;
-    cam.height = v->intrinsics.height;
-    cam.fx = v->intrinsics.fx, cam.fy = v->intrinsics.fy, cam.cx = v->intrinsics.cx, cam.cy = v->intrinsics.cy;
-    cam.min_range = v->min_range, cam.max_range = v->max_range;
-    cam.depth_margin = static_cast<float>(params_.vote_depth_margin);
-    cam.occlusion_margin = static_cast<float>(params_.vote_occlusion_margin);
-    cam.border_px = params_.vote_border_px;
+    cam = viewCamera(*v, params_, memory);
     rx0 = bx0, rx1 = bx1;
     Eigen::Vector2d lo, hi;
     if (viewFootprint(cam, T_wc.R(), T_wc.translation, o.n, o.d, lo, hi)) {
@@ -180,15 +190,11 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     a = Rcw * Eigen::Vector3d(res, 0.0, -o.n.x() / o.n.z() * res);
     b = Rcw * Eigen::Vector3d(0.0, res, -o.n.y() / o.n.z() * res);
   }
-  // Per cell: at `memory` votes both counts are halved (their fraction kept), so the newest
-  // memory / 2 .. memory votes carry at least half the weight.
-  const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;
   uint16_t top = 0;
   const size_t first = static_cast<size_t>(ry0 - R.y0) * R.width + (rx0 - R.x0);  // the block's first cell
   if (!have_view) {
     top = voteWithoutView(bw * bh, memory, in_poly.ptr(0), near.ptr(0), R.inside.data() + first, R.seen.data() + first);
   } else {
-    cam.memory = memory;
     ViewRowVoter voter(cam);
     for (int j = 0; j < bh; ++j) {
       const size_t row = first + static_cast<size_t>(j) * R.width;

@@ -16,6 +16,28 @@ namespace polygmap::mapping {
 
 namespace {
 
+// One cell's vote (voted, inside: 0 or 1): seen + voted, inside + inside, both halved (their
+// fraction kept) when seen reaches `memory` (MapParams::vote_memory); a cell without a vote is
+// left alone. Branch-free (the halving n >> 1 as n - ((n + 1) >> 1 & mask)), so the loops calling
+// it vectorise. Returns seen where voted, else 0 (for the largest count).
+POLYGMAP_INLINE int countVote(int voted, int inside, int memory, uint16_t& ins, uint16_t& seen) {
+  const int seen_c = seen + voted, in_c = ins + inside;
+  const int h = -(voted & (seen_c >= memory ? 1 : 0));
+  const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
+  ins = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
+  seen = static_cast<uint16_t>(seen_n);
+  return seen_n & -voted;
+}
+
+// Cells [0, n): a vote where seen_mask is set (0 / 255), "inside" where inside_mask is.
+POLYGMAP_KERNEL_CLONES int countVotes(int n, int memory, const uint8_t* __restrict inside_mask,
+                                      const uint8_t* __restrict seen_mask, uint16_t* __restrict ins,
+                                      uint16_t* __restrict seen) {
+  int top = 0;
+  for (int i = 0; i < n; ++i) top = std::max(top, countVote(seen_mask[i] & 1, inside_mask[i] & 1, memory, ins[i], seen[i]));
+  return top;
+}
+
 // Cells [i0, i1): cell i's plane point is p + i a + q (optical frame); its nearest pixel, whether
 // in range and in the image (flag 1), at the image border (flag 2), and its depth.
 POLYGMAP_KERNEL_CLONES void projectRow(const ViewCamera& c, const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -63,28 +85,7 @@ POLYGMAP_KERNEL_CLONES int voteInView(const ViewCamera& c, int i0, int i1, const
     // view and either seen through or near it (unless the image's border made that edge).
     const int voted = in_it | (in_view & (through | (is_near & (at_border ^ 1))));
     const int inside = in_it & ((through | hidden) ^ 1);
-    const int seen_c = seen[i] + voted, in_c = ins[i] + inside;
-    const int h = -(voted & (seen_c >= memory ? 1 : 0));  // forget half (MapParams::vote_memory)
-    const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
-    ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
-    seen[i] = static_cast<uint16_t>(seen_n);
-    top = std::max(top, seen_n & -voted);
-  }
-  return top;
-}
-
-// Cells [i0, i1) out of view: a vote "inside" where in the polygon, none elsewhere.
-int voteOutOfView(int i0, int i1, int memory, const uint8_t* __restrict in_poly, uint16_t* __restrict ins,
-                  uint16_t* __restrict seen) {
-  int top = 0;
-  for (int i = i0; i < i1; ++i) {
-    const int in_it = in_poly[i] & 1;
-    const int in_c = ins[i] + in_it, seen_c = seen[i] + in_it;
-    const int h = -(in_it & (seen_c >= memory ? 1 : 0));
-    const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
-    ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
-    seen[i] = static_cast<uint16_t>(seen_n);
-    top = std::max(top, seen_n & -in_it);
+    top = std::max(top, countVote(voted, inside, memory, ins[i], seen[i]));
   }
   return top;
 }
@@ -129,11 +130,12 @@ uint16_t ViewRowVoter::vote(const Eigen::Vector3d& p, const Eigen::Vector3d& a, 
     plane_z_.resize(n);
     measured_.resize(n);
   }
-  int top = voteOutOfView(0, i0, c_.memory, in_poly, inside, seen);
+  // Out of view: a vote "inside" where in the polygon, none elsewhere.
+  int top = countVotes(i0, c_.memory, in_poly, in_poly, inside, seen);
   projectRow(c_, p, a, q, i0, i1, pix_.data(), flags_.data(), plane_z_.data());
   top = std::max(top, voteInView(c_, i0, i1, pix_.data(), flags_.data(), plane_z_.data(), measured_.data(), in_poly,
                                  near, inside, seen));
-  top = std::max(top, voteOutOfView(i1, n, c_.memory, in_poly, inside, seen));
+  top = std::max(top, countVotes(n - i1, c_.memory, in_poly + i1, in_poly + i1, inside + i1, seen + i1));
   return static_cast<uint16_t>(top);
 }
 
@@ -168,20 +170,9 @@ bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen
   return lo.x() <= hi.x() && lo.y() <= hi.y();
 }
 
-// Branch-free (0/255 masks as & 1, the halving n >> 1 as n - ((n + 1) >> 1 & mask)), vectorises.
-POLYGMAP_KERNEL_CLONES uint16_t voteWithoutView(int n, int memory, const uint8_t* __restrict in_poly,
-                                                const uint8_t* __restrict near, uint16_t* __restrict ins,
-                                                uint16_t* __restrict seen) {
-  int top = 0;
-  for (int i = 0; i < n; ++i) {
-    const int in_c = ins[i] + (in_poly[i] & 1), seen_c = seen[i] + (near[i] & 1);
-    const int h = -(seen_c >= memory ? 1 : 0);  // forget half (MapParams::vote_memory)
-    const int seen_n = seen_c - (((seen_c + 1) >> 1) & h);
-    ins[i] = static_cast<uint16_t>(in_c - (((in_c + 1) >> 1) & h));
-    seen[i] = static_cast<uint16_t>(seen_n);
-    top = std::max(top, seen_n);
-  }
-  return static_cast<uint16_t>(top);
+uint16_t voteWithoutView(int n, int memory, const uint8_t* in_poly, const uint8_t* near, uint16_t* inside,
+                         uint16_t* seen) {
+  return static_cast<uint16_t>(countVotes(n, memory, in_poly, near, inside, seen));
 }
 
 void RowRuns::add(int begin, int end) {

@@ -226,7 +226,9 @@ TEST(VoteWithoutView, CountsAndHalvesAsThePlainRule) {
     const int m = mask(rng);
     in_poly[i] = m == 0 ? 255 : 0;
     near[i] = m <= 1 ? 255 : 0;  // in the polygon implies near it
-    seen[i] = static_cast<uint16_t>(std::min(count(rng), memory - 1));
+    // Counts below memory, except some cells far from the polygon above it (as after two map
+    // polygons' votes were summed): a cell without a vote is left alone.
+    seen[i] = static_cast<uint16_t>(m == 2 && i % 7 == 0 ? memory + 3 : std::min(count(rng), memory - 1));
     ins[i] = static_cast<uint16_t>(std::uniform_int_distribution<int>(0, seen[i])(rng));
   }
   std::vector<uint16_t> ins_ref = ins, seen_ref = seen;
@@ -234,7 +236,8 @@ TEST(VoteWithoutView, CountsAndHalvesAsThePlainRule) {
   int halved = 0;
   for (int i = 0; i < n; ++i) {
     if (in_poly[i]) ++ins_ref[i];
-    if (near[i]) ++seen_ref[i];
+    if (!near[i]) continue;
+    ++seen_ref[i];
     if (seen_ref[i] >= memory) {
       seen_ref[i] = static_cast<uint16_t>(seen_ref[i] / 2);
       ins_ref[i] = static_cast<uint16_t>(ins_ref[i] / 2);
@@ -246,6 +249,10 @@ TEST(VoteWithoutView, CountsAndHalvesAsThePlainRule) {
   EXPECT_EQ(ins, ins_ref);
   EXPECT_EQ(seen, seen_ref);
   EXPECT_GT(halved, 50);
+  for (int i = 0; i < n; i += 7) {
+    if (near[i]) continue;
+    EXPECT_EQ(seen[i], memory + 3) << i;
+  }
 }
 
 TEST(ViewFootprint, HoldsEveryPlanePointTheViewSeesAndLittleMore) {

@@ -60,8 +60,8 @@ bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen
                    double d, Eigen::Vector2d& lo, Eigen::Vector2d& hi);
 
 /// The vote without a depth view, over n cells: `inside` + 1 where in the frame polygon, `seen`
-/// + 1 where near it (masks 0 / 255), both halved where `seen` reaches `memory`. Returns the
-/// largest `seen` after the vote.
+/// + 1 where near it (masks 0 / 255, in implies near), both halved where a vote makes `seen`
+/// reach `memory`. Returns the largest `seen` of a voted cell.
 uint16_t voteWithoutView(int n, int memory, const uint8_t* in_poly, const uint8_t* near, uint16_t* inside,
                          uint16_t* seen);
 

@@ -75,9 +75,7 @@ ViewCamera viewCamera(const DepthView& v, const MapParams& p, int memory) {
   ViewCamera c;
   c.depth = v.depth->depth.ptr<float>(0);
   c.stride = static_cast<int>(v.depth->depth.step1());
-  c.width = v.intrinsics.width;
-  c.height = v.intrinsics.height;
-  c.fx = v.intrinsics.fx, c.fy = v.intrinsics.fy, c.cx = v.intrinsics.cx, c.cy = v.intrinsics.cy;
+  c.intrinsics = v.intrinsics;
   c.min_range = v.min_range, c.max_range = v.max_range;
   c.depth_margin = static_cast<float>(p.vote_depth_margin);
   c.occlusion_margin = static_cast<float>(p.vote_occlusion_margin);

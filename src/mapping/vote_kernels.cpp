@@ -44,8 +44,8 @@ POLYGMAP_KERNEL_CLONES void projectRow(const ViewCamera& c, const Eigen::Vector3
                                        const Eigen::Vector3d& q, int i0, int i1, int* __restrict pix,
                                        uint8_t* __restrict flags, float* __restrict plane_z) {
   // (Locals: the compiler cannot tell that the stores leave `c` alone.)
-  const int stride = c.stride, width = c.width, height = c.height, bpx = c.border_px;
-  const double W = width, H = height, fx = c.fx, fy = c.fy, cx = c.cx, cy = c.cy;
+  const int stride = c.stride, width = c.intrinsics.width, height = c.intrinsics.height, bpx = c.border_px;
+  const double W = width, H = height, fx = c.intrinsics.fx, fy = c.intrinsics.fy, cx = c.intrinsics.cx, cy = c.intrinsics.cy;
   const double min_range = c.min_range, max_range = c.max_range;
   const double ax = a.x(), ay = a.y(), az = a.z(), px0 = p.x(), py0 = p.y(), pz0 = p.z(), qx = q.x(), qy = q.y(), qz = q.z();
   for (int i = i0; i < i1; ++i) {
@@ -103,13 +103,14 @@ void ViewRowVoter::viewSpan(const ViewCamera& c, const Eigen::Vector3d& p, const
     else if (!(alpha >= 0.0)) hi = -1.0;
   };
   const Eigen::Vector3d r = p + q;
-  const double W = c.width, H = c.height, u0 = c.cx + 0.5, v0 = c.cy + 0.5;
+  const CameraIntrinsics& K = c.intrinsics;
+  const double W = K.width, H = K.height, u0 = K.cx + 0.5, v0 = K.cy + 0.5;
   atLeastZero(r.z() - std::max(double(c.min_range), 1e-6), a.z());
   atLeastZero(c.max_range - r.z(), -a.z());
-  atLeastZero(c.fx * r.x() + u0 * r.z(), c.fx * a.x() + u0 * a.z());
-  atLeastZero(-c.fx * r.x() + (W - u0) * r.z(), -c.fx * a.x() + (W - u0) * a.z());
-  atLeastZero(c.fy * r.y() + v0 * r.z(), c.fy * a.y() + v0 * a.z());
-  atLeastZero(-c.fy * r.y() + (H - v0) * r.z(), -c.fy * a.y() + (H - v0) * a.z());
+  atLeastZero(K.fx * r.x() + u0 * r.z(), K.fx * a.x() + u0 * a.z());
+  atLeastZero(-K.fx * r.x() + (W - u0) * r.z(), -K.fx * a.x() + (W - u0) * a.z());
+  atLeastZero(K.fy * r.y() + v0 * r.z(), K.fy * a.y() + v0 * a.z());
+  atLeastZero(-K.fy * r.y() + (H - v0) * r.z(), -K.fy * a.y() + (H - v0) * a.z());
   if (!(lo <= hi)) {  // (also when a bound is NaN)
     i0 = i1 = 0;
     return;
@@ -144,12 +145,12 @@ bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen
   // The frustum's corners: k = 0..3 the image corners at the near depth, k + 4 at the far one.
   Eigen::Vector3d corner[8];
   double side[8];  // n . x - d
-  const double us[2] = {-0.5, c.width - 0.5}, vs[2] = {-0.5, c.height - 0.5};
+  const double us[2] = {-0.5, c.intrinsics.width - 0.5}, vs[2] = {-0.5, c.intrinsics.height - 0.5};
   const double zs[2] = {std::max(double(c.min_range), 1e-6), double(c.max_range)};
   for (int f = 0; f < 2; ++f)
     for (int k = 0; k < 4; ++k) {
       const double u = us[k == 1 || k == 2], v = vs[k >= 2], z = zs[f];
-      corner[4 * f + k] = R_wc * Eigen::Vector3d((u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z) + t_wc;
+      corner[4 * f + k] = R_wc * c.intrinsics.backProject(u, v, z) + t_wc;
       side[4 * f + k] = n.dot(corner[4 * f + k]) - d;
     }
   lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 using namespace polygmap::mapping;
+using polygmap::CameraIntrinsics;
 
 namespace {
 
@@ -28,12 +29,7 @@ struct Fixture {
     }
     cam.depth = depth.data();
     cam.stride = kW;
-    cam.width = kW;
-    cam.height = kH;
-    cam.fx = 50.0;
-    cam.fy = 45.0;
-    cam.cx = 31.5;
-    cam.cy = 23.5;
+    cam.intrinsics = CameraIntrinsics{kW, kH, 50.0, 45.0, 31.5, 23.5};  // width, height, fx, fy, cx, cy
     cam.min_range = 0.25f;
     cam.max_range = 3.0f;
     cam.depth_margin = 0.012f;
@@ -61,9 +57,10 @@ Row randomRow(std::mt19937& rng) {
 // Whether cell i's plane point projects into the image within range, and its pixel.
 bool pixelOf(const ViewCamera& c, const Eigen::Vector3d& pt, int& u, int& w) {
   if (!(pt.z() >= c.min_range && pt.z() <= c.max_range)) return false;
-  u = static_cast<int>(std::lround(c.fx * pt.x() / pt.z() + c.cx));
-  w = static_cast<int>(std::lround(c.fy * pt.y() / pt.z() + c.cy));
-  return u >= 0 && w >= 0 && u < c.width && w < c.height;
+  const Eigen::Vector2d px = c.intrinsics.project(pt);
+  u = static_cast<int>(std::lround(px.x()));
+  w = static_cast<int>(std::lround(px.y()));
+  return u >= 0 && w >= 0 && u < c.intrinsics.width && w < c.intrinsics.height;
 }
 
 // The rule, per cell, as polygon_map_vote.cpp states it.
@@ -76,7 +73,7 @@ uint16_t plainVote(const ViewCamera& c, const Row& r, int n, const uint8_t* in_p
     bool in_view = false, through = false, hidden = false, at_border = false;
     int u = 0, w = 0;
     if (pixelOf(c, pt, u, w)) {
-      at_border = u < c.border_px || w < c.border_px || u >= c.width - c.border_px || w >= c.height - c.border_px;
+      at_border = u < c.border_px || w < c.border_px || u >= c.intrinsics.width - c.border_px || w >= c.intrinsics.height - c.border_px;
       const float z = c.depth[w * c.stride + u];
       if (z >= c.min_range && z <= c.max_range) {
         const float e = z - static_cast<float>(pt.z());

@@ -9,14 +9,17 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include "polygmap/core/camera.hpp"
+
 namespace polygmap::mapping {
 
-/// The depth view as the vote reads it: the image (metres, row-major, `stride` floats per row),
-/// the pinhole intrinsics of its optical frame, the valid range and the vote's margins.
+/// The depth view as the vote reads it: the image (metres, row-major, `stride` floats per row,
+/// intrinsics.width x intrinsics.height), the pinhole intrinsics of its optical frame, the valid
+/// range and the vote's margins.
 struct ViewCamera {
   const float* depth = nullptr;
-  int stride = 0, width = 0, height = 0;
-  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+  int stride = 0;
+  CameraIntrinsics intrinsics;
   float min_range = 0.0f, max_range = 0.0f;
   float depth_margin = 0.0f;      ///< MapParams::vote_depth_margin, m
   float occlusion_margin = 0.0f;  ///< MapParams::vote_occlusion_margin, m

@@ -7,7 +7,9 @@
 // see-through test. BM_MapUpdateWithViewAndFloor: also the floor in front of the robot, 3 x 2.5 m
 // with a ragged far edge (every 2 cm, +-3 cm: what perception's floor outline looks like at
 // range), which merges across frames into one large map polygon — in the closed loop the floor's
-// raster grows to metres across and its outline to 1000+ vertices, the bulk of a frame's map time.
+// raster grows to metres across (6.6 x 5.6 m on stairs_10), the bulk of a frame's map time. (The
+// depth here is noise-free: the noise margins of the vote, which keep the real far floor's
+// outline from dithering into thousands of vertices, do not come into it.)
 #include <cmath>
 #include <random>
 

@@ -324,6 +324,8 @@ mapping:
     depth_margin: 0.012
     # measured depth nearer than a cell's plane point by more than this hides it (outside vote for the frame's own polygon), m [0.001, 0.5]
     occlusion_margin: 0.006
+    # depth_margin and occlusion_margin are at least this many sigma of the view's depth noise at the cell's depth; 0: fixed [0, 100]
+    noise_sigmas: 3
     # vote rasters larger than this fall back to the union [100, 100000000]
     max_cells: 1000000
     # a cell's counts are halved when it has this many votes, so the outline follows the latest frames (XY drift); 0: keep all [0, 30000]

@@ -19,6 +19,9 @@
 // Without a depth view every cell counts as in view and nothing is seen through: cells near the
 // polygon vote, the others do not. With one, every cell the view can see is voted on, so a
 // frame's bleed seen through later is voted out wherever it lies.
+// "Farther/nearer by more than" a margin: by more than the larger of the margin and
+// vote_noise_sigmas sigma(z) of the view's depth noise at the cell's plane depth z (beyond
+// ~1.5 m the noise, not the margin, decides).
 // The depth test bounds a perception outline's bleed past a convex edge (a tread's nose): beyond
 // the edge the ray runs on to the riser or the tread below, farther than the plane point by
 // e / cos(depression) for a cell e beyond the edge.
@@ -80,6 +83,8 @@ ViewCamera viewCamera(const DepthView& v, const MapParams& p, int memory) {
   c.depth_margin = static_cast<float>(p.vote_depth_margin);
   c.occlusion_margin = static_cast<float>(p.vote_occlusion_margin);
   c.border_px = p.vote_border_px;
+  c.noise_sigma_a = static_cast<float>(v.noise_sigma_a), c.noise_sigma_b = static_cast<float>(v.noise_sigma_b);
+  c.noise_sigmas = static_cast<float>(p.vote_noise_sigmas);
   c.memory = memory;
   return c;
 }

@@ -70,12 +70,18 @@ POLYGMAP_KERNEL_CLONES int voteInView(const ViewCamera& c, int i0, int i1, const
                                       float* __restrict measured, const uint8_t* __restrict in_poly,
                                       const uint8_t* __restrict near, uint16_t* __restrict ins, uint16_t* __restrict seen) {
   const float* __restrict depth = c.depth;
-  const float min_range = c.min_range, max_range = c.max_range, dm = c.depth_margin, dh = c.occlusion_margin;
+  const float min_range = c.min_range, max_range = c.max_range, dm0 = c.depth_margin, dh0 = c.occlusion_margin;
+  const float ks = c.noise_sigmas, na = c.noise_sigma_a, nb = c.noise_sigma_b;
   const int memory = c.memory;
   for (int i = i0; i < i1; ++i) measured[i] = depth[pix[i]];
   int top = 0;
   for (int i = i0; i < i1; ++i) {
-    const float z = measured[i], e = z - plane_z[i];
+    const float z = measured[i], pz = plane_z[i], e = z - pz;
+    // The margins, at least ks sigma of the depth noise at the plane's depth: with fixed margins
+    // a far cell's vote was a coin toss (sigma 2 cm at 4 m against a 12 mm margin: "seen
+    // through" or "hidden" on a third of the frames each), its consensus dithered, and the
+    // far floor's outline ran to thousands of vertices.
+    const float sigma = ks * (na + nb * pz * pz), dm = std::max(dm0, sigma), dh = std::max(dh0, sigma);
     // in view: valid and not nearer than the plane by more than dm (occluded); through: farther
     // by more than dm; hidden: nearer by more than dh. (0/1 ints from ?:, the form GCC vectorises.)
     const int valid = (flags[i] & 1) & (z >= min_range ? 1 : 0) & (z <= max_range ? 1 : 0);

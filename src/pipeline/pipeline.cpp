@@ -177,7 +177,8 @@ void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
   mf.stamp = frame.stamp;
   mf.polygons = perception_.polygons;
   mf.T_world_base = T_world_base;
-  mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, seen, params_.min_range, params_.max_range};
+  mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, seen, params_.min_range, params_.max_range,
+                               params_.perception.ransac.noise_sigma_a, params_.perception.ransac.noise_sigma_b};
   const auto t0 = std::chrono::steady_clock::now();
   r.map = map_.addFrame(mf);
   r.map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -619,3 +619,60 @@ TEST(PolygonMap, VotedOutlineKeepsAPartTheImageBorderCutsOff) {
     }
   }
 }
+
+TEST(PolygonMap, VotedOutlineOfAFarNoisyFloorIsSolid) {
+  // A floor seen from 1.2 m up, 25 deg down, out to 3.5 m of depth, with the sensor's noise
+  // sigma(z) = 1 mm + 1.2 mm/m^2 z^2 (15.7 mm at 3.5 m), and the floor's polygon as perception
+  // reports it in every frame. With the fixed margins alone (12 mm through, 6 mm hidden) a far
+  // cell inside the polygon is voted inside in well under half its frames and the far floor
+  // dissolves into a dither (seen in the closed loop: a floor outline of 4000 vertices, 5 ms
+  // per map update); with the margins at 3 sigma of the noise it stays whole.
+  CameraIntrinsics K;
+  K.width = 320, K.height = 240, K.fx = K.fy = 230, K.cx = 159.5, K.cy = 119.5;
+  const double dep = 25.0 * M_PI / 180.0;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(0, -1, 0);                                  // optical x: right
+  R.col(2) = Eigen::Vector3d(std::cos(dep), 0, -std::sin(dep));          // optical z: forward, down
+  R.col(1) = R.col(2).cross(R.col(0));                                   // optical y: down
+  const Pose T_world_cam(R, Eigen::Vector3d(0, 0, 1.2));
+  const double a = 0.001, b = 0.0012;
+  const Ring2 floor = rect(1.2, -0.5, 3.3, 0.5);
+  std::mt19937 rng(17);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (double sigmas : {3.0, 0.0}) {
+    MapParams p;
+    p.vote_noise_sigmas = sigmas;
+    PolygonMap map(p);
+    DepthImage depth;
+    depth.depth = cv::Mat1f(K.height, K.width, 0.0f);
+    for (int f = 0; f < 20; ++f) {
+      for (int v = 0; v < K.height; ++v) {
+        for (int u = 0; u < K.width; ++u) {
+          const Eigen::Vector3d d = R * K.ray(u, v);  // optical z = 1: t is the depth
+          const double t = d.z() < 0.0 ? -1.2 / d.z() : 0.0;
+          depth.depth(v, u) = t > 0.0 && t < 4.0 ? static_cast<float>(t + (a + b * t * t) * unit(rng)) : 0.0f;
+        }
+      }
+      MapFrame frame;
+      frame.stamp = 0.1 * f;
+      frame.polygons.push_back(horizontal(floor, 0.0));
+      DepthView view;
+      view.T_world_cam = T_world_cam;
+      view.intrinsics = K;
+      view.depth = &depth;
+      view.noise_sigma_a = a, view.noise_sigma_b = b;
+      frame.view = view;
+      map.addFrame(frame);
+    }
+    ASSERT_EQ(map.size(), 1u) << "sigmas " << sigmas;
+    const MapPolygon& m = map.entries().begin()->second;
+    if (sigmas > 0.0) {
+      EXPECT_GT(iouXY(m.outline, floor), 0.97);
+      EXPECT_NEAR(maxX(m.outline), 3.3, 0.01);
+      EXPECT_LT(m.outline.size(), 16u);
+    } else {
+      EXPECT_LT(maxX(m.outline), 3.0) << "the effect vote_noise_sigmas removes: the far floor voted out";
+      EXPECT_GT(m.outline.size(), 100u) << "... and its edge a dither";
+    }
+  }
+}

@@ -34,6 +34,9 @@ struct Fixture {
     cam.max_range = 3.0f;
     cam.depth_margin = 0.012f;
     cam.occlusion_margin = 0.05f;
+    // Noise margins (3 sigma: 24 mm at 1 m, 78 mm at 2 m) above the fixed ones beyond ~0.6 m
+    // (depth margin) and ~1.6 m (occlusion), so that they decide many of the random cells.
+    cam.noise_sigma_a = 0.002f, cam.noise_sigma_b = 0.006f, cam.noise_sigmas = 3.0f;
     cam.border_px = 3;
     cam.memory = 7;
   }
@@ -76,10 +79,12 @@ uint16_t plainVote(const ViewCamera& c, const Row& r, int n, const uint8_t* in_p
       at_border = u < c.border_px || w < c.border_px || u >= c.intrinsics.width - c.border_px || w >= c.intrinsics.height - c.border_px;
       const float z = c.depth[w * c.stride + u];
       if (z >= c.min_range && z <= c.max_range) {
-        const float e = z - static_cast<float>(pt.z());
-        in_view = !(e < -c.depth_margin);
-        through = e > c.depth_margin;
-        hidden = e < -c.occlusion_margin;
+        const float pz = static_cast<float>(pt.z()), e = z - pz;
+        const float sigma = c.noise_sigmas * (c.noise_sigma_a + c.noise_sigma_b * pz * pz);
+        const float depth_margin = std::max(c.depth_margin, sigma), occlusion_margin = std::max(c.occlusion_margin, sigma);
+        in_view = !(e < -depth_margin);
+        through = e > depth_margin;
+        hidden = e < -occlusion_margin;
       }
     }
     if (in_poly[i]) verdict = (through || hidden) ? 1 : 2;
@@ -137,7 +142,9 @@ TEST(ViewRowVoter, VotesAsThePlainRuleCellForCell) {
   const int n = 137;
   std::uniform_int_distribution<int> mask(0, 3), count(0, 6);
   ViewRowVoter voter(f.cam);
-  long votes_inside = 0, votes_outside = 0, none = 0, halved = 0;
+  long votes_inside = 0, votes_outside = 0, none = 0, halved = 0, noise_decided = 0;
+  ViewCamera fixed = f.cam;  // the same view without the noise margins
+  fixed.noise_sigmas = 0.0f;
   for (int t = 0; t < 3000; ++t) {
     std::vector<uint8_t> in_poly(n), near(n);
     std::vector<uint16_t> ins(n), seen(n);
@@ -153,7 +160,10 @@ TEST(ViewRowVoter, VotesAsThePlainRuleCellForCell) {
     for (int k = 0; k < 2; ++k) {
       const Row r = randomRow(rng);
       const std::vector<uint16_t> before_ins = ins_ref, before_seen = seen_ref;
+      std::vector<uint16_t> ins_fixed = ins_ref, seen_fixed = seen_ref;
+      plainVote(fixed, r, n, in_poly.data(), near.data(), ins_fixed.data(), seen_fixed.data());
       const uint16_t top_ref = plainVote(f.cam, r, n, in_poly.data(), near.data(), ins_ref.data(), seen_ref.data());
+      for (int i = 0; i < n; ++i) noise_decided += ins_fixed[i] != ins_ref[i] || seen_fixed[i] != seen_ref[i];
       const uint16_t top = voter.vote(r.p, r.a, r.q, n, in_poly.data(), near.data(), ins.data(), seen.data());
       ASSERT_EQ(top, top_ref) << "row " << t;
       for (int i = 0; i < n; ++i) {
@@ -171,6 +181,8 @@ TEST(ViewRowVoter, VotesAsThePlainRuleCellForCell) {
   EXPECT_GT(votes_outside, 10000);
   EXPECT_GT(none, 10000);
   EXPECT_GT(halved, 10000);
+  // ... and the noise margins decide many of them.
+  EXPECT_GT(noise_decided, 1000);
 }
 
 TEST(RowRuns, NearRunsEqualOpenCVsRectangleDilationOfTheRuns) {

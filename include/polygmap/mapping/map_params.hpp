@@ -44,6 +44,12 @@ struct MapParams {
   /// point 5 mm behind the riser is only ~7 mm behind it along the ray. Depth noise on a visible
   /// tread costs votes (1.6 sigma at 1 m), not the outline.
   double vote_occlusion_margin = 0.006;
+  /// Both margins above are at least this many sigma of the depth view's noise at the cell's
+  /// plane depth (DepthView::noise_sigma_a/b; the pipeline passes the sensor's model,
+  /// perception.ransac.noise_sigma_a/b): 12 mm is 3 sigma at 1.5 m, 0.6 sigma at 4 m, where
+  /// noise alone made every far cell's vote a coin toss and the far floor's consensus a dither
+  /// of thousands of outline vertices. 0: the fixed margins.
+  double vote_noise_sigmas = 3.0;
   int vote_max_cells = 1000000;      ///< larger rasters fall back to the union (memory bound)
   /// A cell's votes cover about its last vote_memory..2 vote_memory observations (at vote_memory
   /// votes both counts are halved; 0: every vote counts forever). The odometry drifts in XY
@@ -94,6 +100,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
          "measured depth farther than a cell's plane point by more than this sees through it (outside vote), m");
   vo.add("occlusion_margin", &p.vote_occlusion_margin, 0.001, 0.5,
          "measured depth nearer than a cell's plane point by more than this hides it (outside vote for the frame's own polygon), m");
+  vo.add("noise_sigmas", &p.vote_noise_sigmas, 0.0, 100.0,
+         "depth_margin and occlusion_margin are at least this many sigma of the view's depth noise at the cell's depth; 0: fixed");
   vo.add("max_cells", &p.vote_max_cells, 100, 100000000, "vote rasters larger than this fall back to the union");
   vo.add("memory", &p.vote_memory, 0, 30000,
          "a cell's counts are halved when it has this many votes, so the outline follows the latest frames (XY drift); 0: keep all");

@@ -62,6 +62,9 @@ struct DepthView {
   CameraIntrinsics intrinsics;
   const DepthImage* depth = nullptr;  ///< must outlive the addFrame call
   float min_range = 0.25f, max_range = 4.0f;
+  /// The depth's axial noise, sigma(z) = noise_sigma_a + noise_sigma_b z^2 (m, z in m): the
+  /// voted outline's depth tests allow MapParams::vote_noise_sigmas of it (0, 0: fixed margins).
+  double noise_sigma_a = 0.0, noise_sigma_b = 0.0;
 };
 
 /// One frame's input: the world polygons perception produced, plus optional context.

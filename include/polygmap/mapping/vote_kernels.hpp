@@ -23,6 +23,9 @@ struct ViewCamera {
   float min_range = 0.0f, max_range = 0.0f;
   float depth_margin = 0.0f;      ///< MapParams::vote_depth_margin, m
   float occlusion_margin = 0.0f;  ///< MapParams::vote_occlusion_margin, m
+  /// The depth's axial noise sigma(z) = noise_sigma_a + noise_sigma_b z^2 (m; DepthView's model):
+  /// at a plane depth z both margins are at least noise_sigmas sigma(z) (0: the fixed margins).
+  float noise_sigma_a = 0.0f, noise_sigma_b = 0.0f, noise_sigmas = 0.0f;
   int border_px = 0;              ///< MapParams::vote_border_px
   int memory = 60000;             ///< counts are halved when `seen` reaches this (MapParams::vote_memory)
 };

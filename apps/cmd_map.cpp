@@ -18,6 +18,7 @@
 #include "polygmap/foothold/foothold_generator.hpp"
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
+#include "polygmap/perception/self_filter.hpp"
 
 namespace polygmap::apps {
 
@@ -191,6 +192,11 @@ int runMap(const MapOptions& o) {
   }
 
   perception::PlaneExtractor extractor(cfg.perception, ds.camera.intrinsics);
+  // The robot's own legs cut out of each frame before perception, as the pipeline does (the
+  // recorded joint angles at the frame; needs the camera's mount in the base).
+  const bool cut_legs = cfg.perception.self_filter.enabled && !ds.joints.empty() && ds.camera.T_base_camera.has_value();
+  perception::SelfFilter self_filter(ds.camera.intrinsics, static_cast<float>(cfg.perception.validity.min_range),
+                                     static_cast<float>(cfg.perception.validity.max_range));
   mapping::PolygonMap map(cfg.mapping);
   const foothold::FootholdGenerator footholds(cfg.foothold, cfg.robot.foot);
   const HumanoidKinematics kin(cfg.robot);
@@ -218,7 +224,12 @@ int runMap(const MapOptions& o) {
       if (T_wb) T_wb->translation.z() += o.drift;
     }
     ++frames;
-    const DepthImage depth = ds.depth(i);
+    DepthImage depth = ds.depth(i);
+    while (joint_i + 1 < ds.joints.size() && ds.joints[joint_i + 1].t <= t) ++joint_i;
+    if (cut_legs) {
+      self_filter.apply(depth.depth, perception::legShapeInCamera(kin, ds.joints[joint_i].q, *ds.camera.T_base_camera,
+                                                                  cfg.perception.self_filter.margin));
+    }
     const auto pr = extractor.extract(depth, *T_wc);
     perceived += static_cast<int>(pr.polygons.size());
     if (!ds.surfaces.empty() && T_wb) {
@@ -242,11 +253,12 @@ int runMap(const MapOptions& o) {
     view.depth = &depth;
     view.min_range = static_cast<float>(cfg.perception.validity.min_range);
     view.max_range = static_cast<float>(cfg.perception.validity.max_range);
+    view.noise_sigma_a = cfg.perception.ransac.noise_sigma_a;  // the sensor's noise model, as the pipeline passes it
+    view.noise_sigma_b = cfg.perception.ransac.noise_sigma_b;
     f.view = view;
     map.addFrame(f);
     // Footholds from the map, with z_foot from the recorded joint angles (forward kinematics).
     if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
-    while (joint_i + 1 < ds.joints.size() && ds.joints[joint_i + 1].t <= t) ++joint_i;
     const auto& q = ds.joints[joint_i].q;
     // The map removed this frame's height drift from the polygons: express the base (and so the
     // soles) in the map's frame too.

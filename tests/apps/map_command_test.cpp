@@ -71,6 +71,10 @@ TEST_F(MapCommand, WritesMapAndFootholdsAndEvaluates) {
   }
   EXPECT_EQ(treads_ok, 2);
   EXPECT_EQ(map["evaluation"]["duplicated"], 0);
+  // Nothing mapped that is not a true surface. (The robot's own legs are cut out of each frame
+  // as in the pipeline; on this short recording nothing of them reaches the map either way, on
+  // the whole stairs_10 walk 9 knee tops 0.5 m above the treads did without the cut.)
+  EXPECT_EQ(map["evaluation"]["spurious"], 0);
 
   // Every chosen foothold p*: the foot rectangle lies entirely on the true tread. stairs_4's
   // tread is 0.28 m and the foot 0.26 m: 1 cm per side if perfectly centred, so ">= 1 cm to

@@ -173,7 +173,12 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
     kernel_size_ = k;
   }
   if (k > 1) {
-    cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    // Outside the image neither grows nor erodes (OpenCV's default border value for morphology:
+    // -inf to the dilation, +inf to the erosion). With 0 outside, the erosion erased every edge
+    // within k/2 of the border, and the regions an edge separates joined through that gap
+    // under the 1-px frame (stairs_10's top tread, cut by the image's top edge, into the floor).
+    cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+                     cv::morphologyDefaultBorderValue());
   } else {
     edges_.copyTo(closed_);
   }

@@ -218,16 +218,23 @@ TEST(NormalMap, TiltedPlaneGivesItsNormalTowardsTheCamera) {
   EXPECT_EQ(colour(0, 0)[1], static_cast<uint8_t>((n.y() + 1) * 127.5));
 }
 
-TEST(Contours, FindsEnclosedRegionsIncludingBorderOnes) {
-  // Three flat-colour regions: two rectangles and the background, which touches the border.
+namespace {
+// A 320 x 240 image of the background colour with `rects` painted on it in their colours; its
+// regions, every normal valid.
+std::vector<ImageRegion> regionsOf(const std::vector<std::pair<cv::Rect, cv::Vec3b>>& rects, const ContourParams& p = {}) {
   cv::Mat3b img(240, 320, cv::Vec3b(127, 40, 40));
-  img(cv::Rect(40, 40, 120, 80)).setTo(cv::Vec3b(230, 127, 127));
-  img(cv::Rect(180, 120, 100, 90)).setTo(cv::Vec3b(20, 200, 127));
-  cv::Mat1b valid(240, 320, uint8_t(255));
-  ContourParams p;
+  for (const auto& [r, c] : rects) img(r).setTo(c);
   ContourExtractor ex(p);
   std::vector<ImageRegion> regions;
-  ex.extract(img, valid, regions);
+  ex.extract(img, cv::Mat1b(240, 320, uint8_t(255)), regions);
+  return regions;
+}
+}  // namespace
+
+TEST(Contours, FindsEnclosedRegionsIncludingBorderOnes) {
+  // Three flat-colour regions: two rectangles and the background, which touches the border.
+  const auto regions = regionsOf({{cv::Rect(40, 40, 120, 80), cv::Vec3b(230, 127, 127)},
+                                  {cv::Rect(180, 120, 100, 90), cv::Vec3b(20, 200, 127)}});
   ASSERT_EQ(regions.size(), 3u);
   // Sorted by area: the background (whole image), then the two rectangles.
   EXPECT_GT(regions[0].area_px, 0.8 * 320 * 240);
@@ -237,17 +244,31 @@ TEST(Contours, FindsEnclosedRegionsIncludingBorderOnes) {
     EXPECT_EQ(regions[i].polygon.size(), 4u);
     EXPECT_EQ(regions[i].refined.size(), 4u);
   }
+  const ContourExtractor ex(ContourParams{});
   EXPECT_EQ(ex.closingKernelFor({320, 240}), 7);
   EXPECT_DOUBLE_EQ(ex.minAreaFor({320, 240}), 1250.0);
 }
 
+TEST(Contours, AnEdgeReachingTheImageBorderSeparatesItsRegionsThere) {
+  // Two halves of different colour: the edge between them runs from the top border to the
+  // bottom one, so they are two regions. The closing must not erase the edge near the border
+  // (an erosion that takes the outside as 0 removes every edge pixel within half the kernel of
+  // the border, and the regions then joined through that gap under the 1-px frame: the top
+  // tread of stairs_10, cut by the image's top border, merged into the floor beside the flight).
+  // Also a strip along the top border, 8 px tall (under the closing kernel's 7 at 320 x 240).
+  ContourParams p;
+  p.min_area = 1000.0;  // at 640 x 480: 250 px at 320 x 240, so the strip (~380 px inside its edges) counts
+  const auto regions = regionsOf({{cv::Rect(160, 0, 160, 240), cv::Vec3b(230, 127, 127)},
+                                  {cv::Rect(60, 0, 80, 8), cv::Vec3b(20, 200, 127)}}, p);
+  ASSERT_EQ(regions.size(), 3u);
+  EXPECT_NEAR(regions[0].area_px, 160 * 240, 0.06 * 160 * 240);
+  EXPECT_NEAR(regions[1].area_px, 160 * 240 - 80 * 8, 0.06 * 160 * 240);
+  EXPECT_GT(regions[2].area_px, 0.4 * 80 * 8);
+  EXPECT_LT(regions[2].area_px, 80 * 8);
+}
+
 TEST(Contours, SmallRegionsAreDropped) {
-  cv::Mat3b img(240, 320, cv::Vec3b(127, 40, 40));
-  img(cv::Rect(40, 40, 30, 30)).setTo(cv::Vec3b(230, 127, 127));  // 900 px < 1250
-  cv::Mat1b valid(240, 320, uint8_t(255));
-  ContourExtractor ex(ContourParams{});
-  std::vector<ImageRegion> regions;
-  ex.extract(img, valid, regions);
+  const auto regions = regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)}});  // 900 px < 1250
   EXPECT_EQ(regions.size(), 1u);  // only the background
 }
 

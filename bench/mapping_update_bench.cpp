@@ -7,9 +7,11 @@
 // see-through test. BM_MapUpdateWithViewAndFloor: also the floor in front of the robot, 3 x 2.5 m
 // with a ragged far edge (every 2 cm, +-3 cm: what perception's floor outline looks like at
 // range), which merges across frames into one large map polygon — in the closed loop the floor's
-// raster grows to metres across (6.6 x 5.6 m on stairs_10), the bulk of a frame's map time. (The
-// depth here is noise-free: the noise margins of the vote, which keep the real far floor's
-// outline from dithering into thousands of vertices, do not come into it.)
+// raster grows to metres across (6.6 x 5.6 m on stairs_10), the bulk of a frame's map time. Its
+// depth carries the sensor's axial noise (sigma = 1 mm + 1.2 mm/m^2 z^2, the view tells the map
+// so): BM_MapUpdateWithViewAndFloor votes with the default noise margins,
+// BM_MapUpdateWithViewAndFloorFixedMargins with mapping.vote.noise_sigmas 0 (the fixed 12 / 6 mm
+// margins before session 11), under which the far floor's consensus dithers.
 #include <cmath>
 #include <random>
 
@@ -97,11 +99,24 @@ Polygon3 floorAhead(double x, double y, std::mt19937& rng) {
   return p;
 }
 
-void runUpdate(benchmark::State& state, bool with_view, bool with_floor = false) {
+// The sensor's axial noise model, sigma(z) = a + b z^2 (the simulated camera's nominal one).
+constexpr double kNoiseA = 0.001, kNoiseB = 0.0012;
+
+void addNoise(DepthImage& d, std::mt19937& rng) {
+  std::normal_distribution<float> unit(0.0f, 1.0f);
+  for (int v = 0; v < d.depth.rows; ++v)
+    for (int u = 0; u < d.depth.cols; ++u) {
+      float& z = d.depth(v, u);
+      if (z > 0.0f) z += static_cast<float>(kNoiseA + kNoiseB * z * z) * unit(rng);
+    }
+}
+
+void runUpdate(benchmark::State& state, bool with_view, bool with_floor = false, double noise_sigmas = 3.0) {
   cv::setNumThreads(0);  // one thread, as perception_frame_bench: OpenCV's parallel loops run sequentially
   const int n = static_cast<int>(state.range(0));
   MapParams params;
   params.drop_radius = 1000.0;  // keep the map size fixed while still paying for the sweep
+  params.vote_noise_sigmas = noise_sigmas;
   PolygonMap map(params);
   std::mt19937 rng(7);
   const auto treads = layout(n);
@@ -129,11 +144,15 @@ void runUpdate(benchmark::State& state, bool with_view, bool with_floor = false)
     f.T_world_base = Pose::fromXYZYaw(c.x() - 0.5, c.y() + 0.5, 0.8, 0.0);
     if (with_floor) f.polygons.push_back(floorAhead(c.x() - 0.5, c.y() + 0.5, rng));
     if (with_view) {
-      if (k < cycle) images.push_back(render(treads, cameraAt(*f.T_world_base), K));
+      if (k < cycle) {
+        images.push_back(render(treads, cameraAt(*f.T_world_base), K));
+        if (with_floor) addNoise(images.back(), rng);
+      }
       DepthView view;
       view.T_world_cam = cameraAt(*f.T_world_base);
       view.intrinsics = K;
       view.depth = &images[fl];
+      if (with_floor) view.noise_sigma_a = kNoiseA, view.noise_sigma_b = kNoiseB;
       f.view = view;
     }
     frames.push_back(std::move(f));
@@ -155,10 +174,12 @@ void runUpdate(benchmark::State& state, bool with_view, bool with_floor = false)
 void BM_MapUpdate(benchmark::State& state) { runUpdate(state, false); }
 void BM_MapUpdateWithView(benchmark::State& state) { runUpdate(state, true); }
 void BM_MapUpdateWithViewAndFloor(benchmark::State& state) { runUpdate(state, true, true); }
+void BM_MapUpdateWithViewAndFloorFixedMargins(benchmark::State& state) { runUpdate(state, true, true, 0.0); }
 
 }  // namespace
 
 BENCHMARK(BM_MapUpdate)->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapUpdateWithView)->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapUpdateWithViewAndFloor)->Arg(200)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MapUpdateWithViewAndFloorFixedMargins)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

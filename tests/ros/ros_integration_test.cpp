@@ -9,6 +9,7 @@
 // and stops everything it started (process groups, also on failure).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <mutex>
 
 #include <geometry_msgs/PoseStamped.h>
@@ -90,6 +91,7 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
   input("initial_pose", 10, static_cast<geometry_msgs::PoseStamped*>(nullptr));
   subs.push_back(nh.subscribe<tf2_msgs::TFMessage>("/tf_static", 10, boost::function<void(const tf2_msgs::TFMessageConstPtr&)>(
                                                                       [&](const tf2_msgs::TFMessageConstPtr& m) { rec.record("/tf_static", *m, ros::Time(1e-9)); })));
+  const size_t first_output = subs.size();  // the node's outputs from here on
   auto jsonTopic = [&](const std::string& topic, std::vector<json>& out, std::vector<double>& wall) {
     subs.push_back(nh.subscribe<std_msgs::String>(topic, 1000, boost::function<void(const std_msgs::StringConstPtr&)>(
                                                                    [&, topic](const std_msgs::StringConstPtr& m) {
@@ -128,6 +130,16 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
   rostest::Child node({bin + "/polygmap_node", "_lio_latency:=" + std::to_string(kLioLatency), "_wait_for_initial_pose:=true",
                        "_max_wait:=10.0", "_camera_tf_timeout:=20.0", "_diagnostics_period:=0.5"},
                       dir + "/node.log");
+  // Every output of the node connected to this test before any frame flows: ROS drops what is
+  // published to a subscriber whose connection is still being set up, and on a loaded machine
+  // that took long enough to lose the first 13 of 91 plan/path messages (CI, session 11).
+  for (auto end = Clock::now() + std::chrono::seconds(30); Clock::now() < end;) {
+    if (std::all_of(subs.begin() + static_cast<long>(first_output), subs.end(),
+                    [](const ros::Subscriber& sub) { return sub.getNumPublishers() > 0; })) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   const double wall0 = wallNow();
   rostest::Child bridge({bin + "/polygmap_sim_bridge", "_duration:=" + std::to_string(kDuration), "_rate:=1.0",
                          "_min_subscribers:=2"},

@@ -188,9 +188,17 @@ void RowRuns::add(int begin, int end) {
   if (begin < end) runs.emplace_back(begin, end);
 }
 
+namespace {
+// mask (re)allocated to h x w and zeroed: memset, not setTo, which fills a 1 KB pattern byte by
+// byte first (most of a small mask's cost).
+void zeroMask(int h, int w, cv::Mat1b& mask) {
+  mask.create(h, w);
+  std::memset(mask.data, 0, mask.total());
+}
+}  // namespace
+
 void paintRuns(const RowRuns& r, cv::Mat1b& mask) {
-  mask.create(r.rows(), r.width);
-  std::memset(mask.data, 0, mask.total());  // (setTo fills a 1 KB pattern byte by byte first: most of a small mask's cost)
+  zeroMask(r.rows(), r.width, mask);
   for (int j = 0; j < r.rows(); ++j)
     for (int k = r.first[j]; k < r.first[j + 1]; ++k) std::fill(mask[j] + r.runs[k].first, mask[j] + r.runs[k].second, uchar(255));
 }
@@ -198,8 +206,7 @@ void paintRuns(const RowRuns& r, cv::Mat1b& mask) {
 void paintNearRuns(const RowRuns& r, int k, cv::Mat1b& mask) {
   const int h = r.rows(), w = r.width;
   k = std::max(k, 0);
-  mask.create(h, w);
-  std::memset(mask.data, 0, mask.total());  // (setTo fills a 1 KB pattern byte by byte first: most of a small mask's cost)
+  zeroMask(h, w, mask);
   std::vector<std::pair<int, int>> near;
   for (int j = 0; j < h; ++j) {
     near.assign(r.runs.begin() + r.first[std::max(0, j - k)], r.runs.begin() + r.first[std::min(h, j + k + 1)]);

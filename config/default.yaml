@@ -184,6 +184,8 @@ perception:
     min_area: 5000
     # approxPolyDP epsilon / contour perimeter [0, 0.5]
     approx_epsilon: 0.02
+    # re-simplify with half the epsilon while the polygon's area falls short of the contour's by more than this fraction [0, 1]
+    approx_area_tolerance: 0.25
     # move each approxPolyDP vertex to the intersection of lines fitted to its two contour runs true|false
     refine_corners: true
     # drop a region whose own pixels cover less than this fraction of its contour area (it encloses others) [0, 1]

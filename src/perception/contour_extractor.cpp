@@ -95,6 +95,29 @@ void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::
   }
 }
 
+bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
+                     std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined) {
+  double eps = p.approx_epsilon * cv::arcLength(contour, true);
+  cv::approxPolyDP(contour, polygon, eps, true);
+  if (polygon.size() < 3) return false;
+  // Douglas-Peucker bounds each contour point's distance to the polygon, not the polygon's shape:
+  // on a strip about 2 epsilon thick it may cut a whole corner off (stairs_10's top tread under
+  // the image border: a triangle for a quadrilateral, 26 % of its area and 9 cm of its boundary
+  // lost). Only a polygon smaller than its region is refined: a ragged outline (dropouts along a
+  // dark tread's edges) gives a polygon across its notches, larger than the region, which is the
+  // shape wanted, not a reason to follow every notch.
+  while (eps > 1.0 && contour_area - cv::contourArea(polygon) > p.approx_area_tolerance * contour_area) {
+    eps = std::max(1.0, 0.5 * eps);
+    cv::approxPolyDP(contour, polygon, eps, true);
+  }
+  if (p.refine_corners) {
+    refinePolygon(contour, polygon, std::max(2.0, 2.0 * eps), refined);
+  } else {
+    refined.assign(polygon.begin(), polygon.end());
+  }
+  return true;
+}
+
 namespace {
 // Resolution relative to the 640x480 the parameters are given at.
 double resolutionScale(cv::Size s) { return std::sqrt(static_cast<double>(s.width) * s.height / (640.0 * 480.0)); }
@@ -205,14 +228,7 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
     ImageRegion r;
     r.area_px = area;
     r.contour = contours_[i];
-    const double eps = params_.approx_epsilon * cv::arcLength(contours_[i], true);
-    cv::approxPolyDP(contours_[i], r.polygon, eps, true);
-    if (r.polygon.size() < 3) continue;
-    if (params_.refine_corners) {
-      refinePolygon(r.contour, r.polygon, std::max(2.0, 2.0 * eps), r.refined);
-    } else {
-      r.refined.assign(r.polygon.begin(), r.polygon.end());
-    }
+    if (!simplifyContour(r.contour, area, params_, r.polygon, r.refined)) continue;
     regions.push_back(std::move(r));
   }
   std::sort(regions.begin(), regions.end(),

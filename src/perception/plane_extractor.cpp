@@ -170,14 +170,7 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   out.contour = split_contours_[k];
   out.area_px = cv::contourArea(out.contour);
   if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";
-  cv::approxPolyDP(out.contour, out.polygon, params_.contours.approx_epsilon * cv::arcLength(out.contour, true), true);
-  if (out.polygon.size() < 3) return "degenerate polygon";
-  if (params_.contours.refine_corners) {
-    refinePolygon(out.contour, out.polygon,
-                  std::max(2.0, 2.0 * params_.contours.approx_epsilon * cv::arcLength(out.contour, true)), out.refined);
-  } else {
-    out.refined.assign(out.polygon.begin(), out.polygon.end());
-  }
+  if (!simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined)) return "degenerate polygon";
   // Full-resolution measurements inside the part.
   const cv::Rect part_box = cv::boundingRect(out.contour);
   gatherPoints(split_mask_, 255, roi, best_area, *last_depth_, split_points_, &part_box);

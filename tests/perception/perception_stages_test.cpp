@@ -267,6 +267,44 @@ TEST(Contours, AnEdgeReachingTheImageBorderSeparatesItsRegionsThere) {
   EXPECT_LT(regions[2].area_px, 80 * 8);
 }
 
+TEST(Contours, AThinStripKeepsItsShapeWhenSimplified) {
+  // A tread cut by the image border is a strip a few times epsilon (2 % of the perimeter) thick,
+  // tapering where the border cuts it at an angle: the reference's single Douglas-Peucker pass
+  // cuts a whole corner off it (the premise, asserted), the area-checked one keeps its four
+  // corners and its area.
+  cv::Mat1b strip(60, 240, uint8_t(0));
+  const std::vector<cv::Point> quad{{20, 10}, {220, 10}, {220, 26}, {20, 16}};
+  cv::fillConvexPoly(strip, quad, 255);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(strip, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  ASSERT_EQ(contours.size(), 1u);
+  const double area = cv::contourArea(contours[0]);
+  ContourParams p;
+  std::vector<cv::Point> poly;
+  std::vector<cv::Point2f> refined;
+  p.approx_area_tolerance = 1.0;  // off: the reference's rule alone
+  ASSERT_TRUE(simplifyContour(contours[0], area, p, poly, refined));
+  EXPECT_EQ(poly.size(), 3u);
+  EXPECT_LT(cv::contourArea(poly), (1.0 - ContourParams{}.approx_area_tolerance) * area);  // a corner lost
+  p = ContourParams{};  // the default tolerance, 25 % of the area
+  ASSERT_TRUE(simplifyContour(contours[0], area, p, poly, refined));
+  EXPECT_EQ(poly.size(), 4u);
+  EXPECT_NEAR(cv::contourArea(poly), area, 0.05 * area);
+  // Every corner of the strip within 1.5 px of a refined vertex (the contour runs through the
+  // outer pixel centres, so up to a pixel off the drawn corner).
+  for (const cv::Point& c : quad) {
+    double best = 1e9;
+    for (const cv::Point2f& q : refined) best = std::min(best, std::hypot(double(q.x - c.x), double(q.y - c.y)));
+    EXPECT_LT(best, 1.5) << c;
+  }
+  // A sliver that the first pass reduces below 3 vertices is still dropped, as the reference drops it.
+  cv::Mat1b sliver(60, 240, uint8_t(0));
+  sliver.row(30).colRange(20, 220).setTo(255);
+  cv::findContours(sliver, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  ASSERT_EQ(contours.size(), 1u);
+  EXPECT_FALSE(simplifyContour(contours[0], cv::contourArea(contours[0]), p, poly, refined));
+}
+
 TEST(Contours, SmallRegionsAreDropped) {
   const auto regions = regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)}});  // 900 px < 1250
   EXPECT_EQ(regions.size(), 1u);  // only the background

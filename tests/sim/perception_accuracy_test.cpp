@@ -298,12 +298,12 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
 // min_area (5000 px at 640x480, the reference's), so recall over the treads min_area admits is
 // met and asserted there. On stairs_10 the top tread (63% visible, 8900 px) is found since the
 // closing stopped erasing edges at the image border (it had joined the floor beside the flight
-// through that gap); that strip, 11 px tall at half resolution, comes out a triangle (the 2%
-// Douglas-Peucker epsilon is about its height): Hausdorff 89.7 mm, the stairs_10 boundary gap
-// (docs/wip/sliver-epsilon.patch has the fix that was tried); on dark treads, whose dropouts the
-// fill replaces, up to 3.3 cm.
+// through that gap); that strip, 11 px tall at half resolution, came out a triangle under the 2%
+// Douglas-Peucker epsilon (about its height; Hausdorff 89.7 mm) until the simplification checked
+// the polygon's area against the contour's (17.0 mm now). On dark treads, whose dropouts the
+// fill replaces, up to 2.7 cm.
 TEST(PerceptionSimAccuracy, Stairs4) { runScenario("stairs_4", {0.0, 0.4}, "recall"); }
-TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, "boundary"); }
+TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, ""); }
 TEST(PerceptionSimAccuracy, Nosing) { runScenario("nosing", {0.0, 0.4}, ""); }
 TEST(PerceptionSimAccuracy, DarkTreads) { runScenario("dark_treads", {0.0, 0.4}, "recall boundary"); }
 

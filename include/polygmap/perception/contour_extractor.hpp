@@ -16,7 +16,7 @@ namespace polygmap::perception {
 /// coordinates of the image it was found in (the processing scale).
 struct ImageRegion {
   std::vector<cv::Point> contour;  ///< the region's boundary (an inner contour of the edge image)
-  std::vector<cv::Point> polygon;  ///< approxPolyDP of the contour, epsilon = approx_epsilon * perimeter
+  std::vector<cv::Point> polygon;  ///< approxPolyDP of the contour (simplifyContour)
   /// The polygon's vertices refined to sub-pixel corners: each vertex is the intersection of
   /// the lines fitted to the contour runs of its two edges (Douglas-Peucker keeps contour points,
   /// which cut rounded corners by up to epsilon); equals `polygon` when refinement is off.
@@ -33,6 +33,14 @@ void chainCorners(const std::vector<cv::Point>& chain, std::vector<cv::Point>& c
 /// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined).
 void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
                    std::vector<cv::Point2f>& refined);
+
+/// A region's polygon from its contour (area `contour_area`): approxPolyDP with epsilon =
+/// approx_epsilon x perimeter (the reference's rule), then, while the polygon's area falls short
+/// of the contour's by more than approx_area_tolerance, again with epsilon halved (not below 1 px);
+/// then the corner refinement when refine_corners is on. Returns false (a degenerate region)
+/// when the first simplification has fewer than 3 vertices, as the reference drops those.
+bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& params,
+                     std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined);
 
 /// Normal image (8-bit, 3 channels) -> optional sharpening -> Canny (thresh1, thresh2) ->
 /// morphological closing -> frame border -> contours with hierarchy -> inner contours (holes of

@@ -55,6 +55,10 @@ struct ContourParams {
   int closing_kernel = 13;         ///< morphological closing kernel size, px at 640x480
   double min_area = 5000.0;        ///< smallest kept region, px at 640x480 (scaled with resolution)
   double approx_epsilon = 0.02;    ///< approxPolyDP epsilon as a fraction of the contour perimeter
+  /// A polygon whose area falls short of its contour's by more than this fraction is simplified
+  /// again with epsilon halved (down to 1 px) until it does not: 2 % of the perimeter is about the
+  /// height of a thin strip (a tread cut by the image border), which it turns into a triangle.
+  double approx_area_tolerance = 0.25;
   bool refine_corners = true;      ///< move each polygon vertex to the intersection of its edges' fitted lines
   int border = 1;                  ///< width of the frame drawn on the edge image so border regions close, px
   /// A region whose own pixels (edges and enclosed regions removed) cover less than this
@@ -179,6 +183,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
     c.add("closing_kernel", &p.contours.closing_kernel, 1, 101, "morphological closing kernel size, px at 640x480");
     c.add("min_area", &p.contours.min_area, 0.0, 1e7, "smallest kept region, px at 640x480 (scaled with resolution)");
     c.add("approx_epsilon", &p.contours.approx_epsilon, 0.0, 0.5, "approxPolyDP epsilon / contour perimeter");
+    c.add("approx_area_tolerance", &p.contours.approx_area_tolerance, 0.0, 1.0,
+          "re-simplify with half the epsilon while the polygon's area falls short of the contour's by more than this fraction");
     c.add("refine_corners", &p.contours.refine_corners,
           "move each approxPolyDP vertex to the intersection of lines fitted to its two contour runs");
     c.add("min_region_fill", &p.contours.min_region_fill, 0.0, 1.0,

@@ -348,6 +348,8 @@ mapping:
   max_drift: 0.08
   # total associated overlap needed to estimate drift, m^2 [0, 10]
   drift_min_overlap: 0.01
+  # no drift removed for this long after the map's first frame, so its height is their average, not the first's, s [0, 100]
+  drift_settle_time: 1
   prune:
     # frames a polygon must be seen in to be confirmed [1, 1000]
     confirm_observations: 2

@@ -41,6 +41,7 @@ void PolygonMap::clear() {
   totals_ = {};
   next_id_ = 1;
   last_stamp_ = -1.0;
+  first_stamp_ = -1.0;
 }
 
 void PolygonMap::indexInsert(MapPolygon& m) {
@@ -289,7 +290,10 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
 
   // 3. Height drift: minimise sum_k A_k (d_k - delta)^2 over all associated pairs, so
   //    delta = sum A_k d_k / sum A_k; one re-estimate without pairs farther than half the
-  //    threshold from the first estimate (a neighbour tread at the edge of the gate).
+  //    threshold from the first estimate (a neighbour tread at the edge of the gate). While the
+  //    map settles it is only reported: its first frames are averaged, not corrected to the first.
+  if (first_stamp_ < 0.0 && !obs.empty()) first_stamp_ = frame.stamp;
+  const bool settling = frame.stamp < first_stamp_ + params_.drift_settle_time;
   if (params_.correct_drift) {
     auto estimate = [&](double centre, double gate, int& count) {
       double wa = 0.0, wd = 0.0;
@@ -307,9 +311,10 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     int count = 0;
     if (auto d0 = estimate(0.0, params_.merge_dis_thresh, count)) {
       auto d1 = estimate(*d0, 0.5 * params_.merge_dis_thresh, count);
-      const double delta = std::clamp(d1 ? *d1 : *d0, -params_.max_drift, params_.max_drift);
-      s.drift = delta;
+      s.drift_estimate = std::clamp(d1 ? *d1 : *d0, -params_.max_drift, params_.max_drift);
       s.drift_pairs = count;
+      const double delta = settling ? 0.0 : s.drift_estimate;
+      s.drift = delta;
       // Shift the frame by -delta in z: n . (p + delta e_z) = d  =>  d' = d - delta n_z.
       for (auto& o : obs) o.d -= delta * o.n.z();
       for (auto& v : pairs) {

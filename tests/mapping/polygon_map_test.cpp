@@ -109,10 +109,14 @@ TEST(PolygonMap, InjectedHeightDriftIsCorrected) {
     for (int k = first; k <= last; ++k) f.polygons.push_back(observe(tread(k), treadZ(k) + drift, rng, 0.003, 0.002));
     return map.addFrame(f);
   };
-  for (int f = 0; f < 5; ++f) frame(0.1 * f, 0, 3, 0.0);
-  // The odometry now reports every height 3 cm too high, and the robot sees two new treads.
+  // The map settles (drift_settle_time 1 s: estimated, not removed)...
+  for (int f = 0; f < 12; ++f) {
+    const auto st = frame(0.1 * f, 0, 3, 0.0);
+    if (f < 10) EXPECT_EQ(st.drift, 0.0);
+  }
+  // ... then the odometry reports every height 3 cm too high, and the robot sees two new treads.
   double last_drift = 0.0;
-  for (int f = 5; f < 20; ++f) last_drift = frame(0.1 * f, 2, 5, 0.03).drift;
+  for (int f = 12; f < 27; ++f) last_drift = frame(0.1 * f, 2, 5, 0.03).drift;
   EXPECT_NEAR(last_drift, 0.03, 0.004);
   ASSERT_EQ(map.size(), 6u);
   for (const auto& [id, m] : map.entries()) {
@@ -120,6 +124,41 @@ TEST(PolygonMap, InjectedHeightDriftIsCorrected) {
     const int k = static_cast<int>(std::floor(c.x() / 0.3));
     EXPECT_NEAR(m.polygon.heightAt(c.x(), c.y()), treadZ(k), 0.005) << "tread " << k;
   }
+}
+
+// Frames whose polygons share one height error (camera pose jitter: white, sigma 5 mm; the first
+// frame's +8 mm) at 30 Hz for 3 s. Removing each frame's drift from the first frame on (the
+// reference, drift_settle_time 0) corrects every frame to the map, so the map keeps the first
+// frame's +8 mm for good (the premise, asserted); settling first, the map is their average.
+TEST(PolygonMap, HeightNoiseCommonToAFrameIsAveragedNotLockedIn) {
+  auto worstHeightError = [](double settle) {
+    MapParams p;
+    p.drift_settle_time = settle;
+    PolygonMap map(p);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> jitter(0.0, 0.005);
+    for (int f = 0; f < 90; ++f) {
+      const double e = f == 0 ? 0.008 : jitter(rng);
+      MapFrame frame;
+      frame.stamp = f / 30.0;
+      for (int k = 0; k < 4; ++k) frame.polygons.push_back(observe(tread(k), treadZ(k) + e, rng, 0.003, 0.001));
+      const auto s = map.addFrame(frame);
+      if (f > 0) {
+        EXPECT_EQ(s.drift, frame.stamp < settle ? 0.0 : s.drift_estimate) << "frame " << f;
+        EXPECT_NE(s.drift_estimate, 0.0) << "frame " << f;
+      }
+    }
+    EXPECT_EQ(map.size(), 4u);
+    double worst = 0.0;
+    for (const auto& [id, m] : map.entries()) {
+      const Eigen::Vector2d c = ringCentroid(m.outline);
+      const int k = static_cast<int>(std::floor(c.x() / 0.3));
+      worst = std::max(worst, std::abs(m.polygon.heightAt(c.x(), c.y()) - treadZ(k)));
+    }
+    return worst;
+  };
+  EXPECT_GT(worstHeightError(0.0), 0.007);  // locked to the first frame
+  EXPECT_LT(worstHeightError(MapParams{}.drift_settle_time), 0.002);
 }
 
 TEST(PolygonMap, DriftCorrectionCanBeSwitchedOff) {

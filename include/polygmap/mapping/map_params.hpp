@@ -69,6 +69,12 @@ struct MapParams {
   bool correct_drift = true;         ///< estimate and remove each frame's height drift
   double max_drift = 0.08;           ///< larger drift estimates are clamped to this, m
   double drift_min_overlap = 0.01;   ///< total associated overlap needed to estimate drift, m^2
+  /// For this long after the map's first frame no drift is removed, s: the odometry has not
+  /// drifted yet, so the map's height reference becomes the average of those frames. Removing
+  /// each frame's drift from the first on (the reference, 0) corrects every frame to the map, so
+  /// the map keeps its first frame's height error for good (camera pose jitter: ~5 mm on the far
+  /// floor that dominates the estimate's area weights).
+  double drift_settle_time = 1.0;
   // --- pruning
   int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
   double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
@@ -115,6 +121,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("correct_drift", &p.correct_drift, "estimate and remove each frame's height drift (area-weighted least squares)");
   s.add("max_drift", &p.max_drift, 0.0, 1.0, "drift estimates are clamped to +-this, m");
   s.add("drift_min_overlap", &p.drift_min_overlap, 0.0, 10.0, "total associated overlap needed to estimate drift, m^2");
+  s.add("drift_settle_time", &p.drift_settle_time, 0.0, 100.0,
+        "no drift removed for this long after the map's first frame, so its height is their average, not the first's, s");
   const auto pr = s.scope("prune");
   pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
   pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");

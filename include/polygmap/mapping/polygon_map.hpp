@@ -82,13 +82,15 @@ struct MapUpdateStats {
   int merged = 0, created = 0;
   int drift_pairs = 0;
   double drift = 0.0;                ///< height drift removed from the frame, m (frame z - map z)
+  double drift_estimate = 0.0;       ///< the frame's estimate (removed unless settling), m
   int removed_unconfirmed = 0, removed_seen_through = 0, removed_far = 0;
   int candidates_examined = 0;       ///< map polygons looked at (O(nearby) witness)
 };
 
 /// The polygon map (world frame). Each frame: validate, associate by XY overlap and mean height
 /// difference, estimate and remove the frame's height drift (area-weighted least squares, closed
-/// form: delta = sum(A_k d_k) / sum(A_k)), merge (union or convex hull; area-weighted plane),
+/// form: delta = sum(A_k d_k) / sum(A_k); not removed while the map settles, see
+/// MapParams::drift_settle_time), merge (union or convex hull; area-weighted plane),
 /// create new polygons, then prune (unconfirmed timeout, see-through, far behind).
 class PolygonMap {
  public:
@@ -142,6 +144,7 @@ class PolygonMap {
   // The frame being added (for the votes' visibility test): its depth view, and its removed drift.
   const DepthView* frame_view_ = nullptr;
   double frame_drift_ = 0.0;
+  Timestamp first_stamp_ = -1.0;  // the map's first frame with polygons (drift settling), < 0: none yet
 };
 
 }  // namespace polygmap::mapping

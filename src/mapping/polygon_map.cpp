@@ -180,10 +180,19 @@ void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp sta
   }
   if (outline.size() < 3) return;  // numerically empty union: keep the map as it is
   // Plane: area-weighted mean of normals, and of heights at the merged centroid. A map plane's
-  // weight is its accumulated observed area, capped so the map keeps adapting.
+  // weight is its accumulated observed area, capped so the map keeps adapting. The frame's
+  // height is taken at its own polygon's centroid, where its plane is determined, and carried to
+  // the merged centroid along the map's plane: its own plane's tilt error, times the distance
+  // between the two centroids (a tread's far strip merged into the whole tread, a patch of floor
+  // into the floor metres across), had the map's heights creep up along a flight (6.4 mm at the
+  // top of stairs_10 with ground-truth poses; 0.5 mm now).
   const Eigen::Vector2d c = ringCentroid(outline);
+  const MapPolygon& m0 = polys_.at(targets.front());
+  const Eigen::Vector2d c_o = ringCentroid(o.ring);
+  const double h_o = planeHeight(o.n, o.d, c_o) + planeHeight(m0.polygon.normal, m0.polygon.offset, c) -
+                     planeHeight(m0.polygon.normal, m0.polygon.offset, c_o);
   Eigen::Vector3d n_sum = o.area * o.n;
-  double w_sum = o.area, h_sum = o.area * planeHeight(o.n, o.d, c);
+  double w_sum = o.area, h_sum = o.area * h_o;
   int observations = 0;
   Timestamp first = stamp;
   double weight = o.area;

@@ -161,6 +161,31 @@ TEST(PolygonMap, HeightNoiseCommonToAFrameIsAveragedNotLockedIn) {
   EXPECT_LT(worstHeightError(MapParams{}.drift_settle_time), 0.002);
 }
 
+// A frame that sees only the far strip of a mapped tread, its plane right at the strip's centroid
+// but tilted 1 deg (what a thin, far observation's fit gives): merged, it must move the tread's
+// height by what it says where it is determined, not by its tilt carried 12 cm to the tread's
+// centroid (2.1 mm per frame; 30 such frames took the map 0.73 mm up before the height was
+// taken at the frame polygon's own centroid).
+TEST(PolygonMap, ATiltedPartialViewMovesTheHeightOnlyByWhatItMeasures) {
+  MapParams p;
+  p.correct_drift = false;  // the plane merge alone: no drift, and the union keeps the tread's
+  p.merge_shape = "union";  // outline (votes would carve the strip's surroundings out of it)
+  PolygonMap map(p);
+  for (int f = 0; f < 10; ++f) addOne(map, 0.1 * f, horizontal(rect(0.0, 0.0, 0.3, 1.0), 0.2));
+  const double th = 1.0 * M_PI / 180.0;
+  for (int f = 10; f < 40; ++f) {
+    Polygon3 strip;
+    const Eigen::Vector3d c(0.275, 0.5, 0.2);  // the strip's centroid, on the true plane
+    strip.normal = Eigen::Vector3d(std::sin(th), 0.0, std::cos(th));
+    strip.offset = strip.normal.dot(c);
+    for (const auto& v : rect(0.25, 0.0, 0.3, 1.0)) strip.vertices.emplace_back(v.x(), v.y(), c.z() - std::tan(th) * (v.x() - c.x()));
+    strip.area = 0.05;
+    addOne(map, 0.1 * f, strip);
+  }
+  ASSERT_NE(only(map), nullptr);
+  EXPECT_NEAR(only(map)->polygon.heightAt(0.15, 0.5), 0.2, 2e-4);  // 0.13 mm (0.73 before)
+}
+
 TEST(PolygonMap, DriftCorrectionCanBeSwitchedOff) {
   MapParams p;
   p.correct_drift = false;

@@ -187,10 +187,9 @@ void PolygonMap::mergeInto(const Obs& o, std::vector<int> targets, Timestamp sta
   // into the floor metres across), had the map's heights creep up along a flight (6.4 mm at the
   // top of stairs_10 with ground-truth poses; 0.5 mm now).
   const Eigen::Vector2d c = ringCentroid(outline);
-  const MapPolygon& m0 = polys_.at(targets.front());
-  const Eigen::Vector2d c_o = ringCentroid(o.ring);
-  const double h_o = planeHeight(o.n, o.d, c_o) + planeHeight(m0.polygon.normal, m0.polygon.offset, c) -
-                     planeHeight(m0.polygon.normal, m0.polygon.offset, c_o);
+  const Eigen::Vector2d c_o = ringCentroid(o.ring);  // (t's plane is still the map's: set below)
+  const double h_o = planeHeight(o.n, o.d, c_o) + planeHeight(t.polygon.normal, t.polygon.offset, c) -
+                     planeHeight(t.polygon.normal, t.polygon.offset, c_o);
   Eigen::Vector3d n_sum = o.area * o.n;
   double w_sum = o.area, h_sum = o.area * h_o;
   int observations = 0;

@@ -47,6 +47,13 @@ MapUpdateStats addOne(PolygonMap& map, double stamp, const Polygon3& p) {
 Ring2 tread(int k) { return rect(0.3 * k, -0.5, 0.3 * (k + 1), 0.5); }
 double treadZ(int k) { return 0.1 * k; }
 
+// A map polygon's tread (k: tread(k) holds its centroid) and its height error there, m.
+double treadHeightError(const MapPolygon& m, int& k) {
+  const Eigen::Vector2d c = ringCentroid(m.outline);
+  k = static_cast<int>(std::floor(c.x() / 0.3));
+  return m.polygon.heightAt(c.x(), c.y()) - treadZ(k);
+}
+
 }  // namespace
 
 TEST(PolygonMap, DuplicatesAreMergedIntoOnePolygon) {
@@ -92,9 +99,8 @@ TEST(PolygonMap, AdjacentTreadsAreNeverMerged) {
   }
   ASSERT_EQ(map.size(), 6u);
   for (const auto& [id, m] : map.entries()) {
-    const Eigen::Vector2d c = ringCentroid(m.outline);
-    const int k = static_cast<int>(std::floor(c.x() / 0.3));
-    EXPECT_NEAR(m.polygon.heightAt(c.x(), c.y()), treadZ(k), 0.003) << "tread " << k;
+    int k = 0;
+    EXPECT_NEAR(treadHeightError(m, k), 0.0, 0.003) << "tread " << k;
     EXPECT_GT(iouXY(m.outline, tread(k)), 0.9) << "tread " << k;
     EXPECT_EQ(m.observations, 15);
   }
@@ -112,7 +118,9 @@ TEST(PolygonMap, InjectedHeightDriftIsCorrected) {
   // The map settles (drift_settle_time 1 s: estimated, not removed)...
   for (int f = 0; f < 12; ++f) {
     const auto st = frame(0.1 * f, 0, 3, 0.0);
-    if (f < 10) EXPECT_EQ(st.drift, 0.0);
+    if (f < 10) {
+      EXPECT_EQ(st.drift, 0.0);
+    }
   }
   // ... then the odometry reports every height 3 cm too high, and the robot sees two new treads.
   double last_drift = 0.0;
@@ -120,9 +128,8 @@ TEST(PolygonMap, InjectedHeightDriftIsCorrected) {
   EXPECT_NEAR(last_drift, 0.03, 0.004);
   ASSERT_EQ(map.size(), 6u);
   for (const auto& [id, m] : map.entries()) {
-    const Eigen::Vector2d c = ringCentroid(m.outline);
-    const int k = static_cast<int>(std::floor(c.x() / 0.3));
-    EXPECT_NEAR(m.polygon.heightAt(c.x(), c.y()), treadZ(k), 0.005) << "tread " << k;
+    int k = 0;
+    EXPECT_NEAR(treadHeightError(m, k), 0.0, 0.005) << "tread " << k;
   }
 }
 
@@ -151,9 +158,8 @@ TEST(PolygonMap, HeightNoiseCommonToAFrameIsAveragedNotLockedIn) {
     EXPECT_EQ(map.size(), 4u);
     double worst = 0.0;
     for (const auto& [id, m] : map.entries()) {
-      const Eigen::Vector2d c = ringCentroid(m.outline);
-      const int k = static_cast<int>(std::floor(c.x() / 0.3));
-      worst = std::max(worst, std::abs(m.polygon.heightAt(c.x(), c.y()) - treadZ(k)));
+      int k = 0;
+      worst = std::max(worst, std::abs(treadHeightError(m, k)));
     }
     return worst;
   };

@@ -357,7 +357,7 @@ mapping:
     confirm_timeout: 1
     # measured depth beyond a polygon by more than this sees through it, m [0.001, 1]
     see_through_margin: 0.05
-    # fraction of a polygon's samples seen through that contradicts it [0, 1]
+    # fraction of a polygon's sample points, visible or not, seen through that contradicts it [0, 1]
     see_through_fraction: 0.6
     # consecutive contradicting frames that remove a polygon [1, 1000]
     see_through_frames: 3

@@ -402,12 +402,17 @@ void PolygonMap::seeThrough(const DepthView& v, MapUpdateStats& s) {
     if (cm.last_frame == frame_) return;  // observed in this frame
     MapPolygon& m = const_cast<MapPolygon&>(cm);
     // Samples: the centroid and points 60% of the way to the vertices (clear of the edges,
-    // where a ray grazing the tread's nose legitimately sees the floor beyond).
+    // where a ray grazing the tread's nose legitimately sees the floor beyond). Contradicted
+    // when seen through at see_through_fraction of all of them, not of those the camera sees:
+    // a real tread stood on is hidden by the robot's own legs, and the few samples left in view
+    // can fall in a strip of its outline past the true edge (suite seed 2 case 1: the top tread
+    // removed on 3 of its 13 samples, all past its front edge, none seen on it).
     const Eigen::Vector2d c = ringCentroid(m.outline);
-    int through = 0, support = 0;
+    int through = 0, support = 0, samples = 0;
     const size_t n = m.outline.size();
     const size_t stride = std::max<size_t>(1, n / 12);
     auto test = [&](const Eigen::Vector2d& xy) {
+      ++samples;
       const Eigen::Vector3d pw(xy.x(), xy.y(), planeHeight(m.polygon.normal, m.polygon.offset, xy));
       const Eigen::Vector3d pc = T_cam_world * pw;
       if (pc.z() < v.min_range || pc.z() > v.max_range) return;
@@ -423,7 +428,7 @@ void PolygonMap::seeThrough(const DepthView& v, MapUpdateStats& s) {
     test(c);
     for (size_t k = 0; k < n; k += stride) test(c + 0.6 * (m.outline[k] - c));
     if (through + support < 3) return;
-    if (through >= params_.see_through_fraction * (through + support)) {
+    if (through >= params_.see_through_fraction * samples) {
       if (++m.contradictions >= params_.see_through_frames) remove.push_back(m.id);
     } else {
       m.contradictions = 0;

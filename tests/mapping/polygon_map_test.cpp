@@ -370,6 +370,47 @@ TEST(PolygonMap, PolygonsSeenThroughAreRemoved) {
   EXPECT_EQ(map.size(), 1u);
 }
 
+TEST(PolygonMap, ASurfaceSeenThroughOnlyInPartStays) {
+  // A tread 0.8 m up whose outline reaches past its true front edge. The camera over it sees
+  // only the floor beyond x = 0.1 at the tread's height (depth 1.5 m); the rest of it is hidden
+  // (the robot's own legs: invalid depth). About 5 of its 13 samples see through, all of those
+  // in view: it stays. When the floor shows through all of it, it goes.
+  MapParams p;
+  p.confirm_observations = 1;
+  PolygonMap map(p);
+  Ring2 outline;  // an ellipse around (0.05, 0), 0.9 x 0.6 m
+  for (int k = 0; k < 12; ++k) outline.emplace_back(0.05 + 0.45 * std::cos(k * M_PI / 6), 0.3 * std::sin(k * M_PI / 6));
+  MapFrame f;
+  f.stamp = 0;
+  f.polygons = {horizontal(outline, 0.8)};
+  map.addFrame(f);
+  ASSERT_EQ(map.size(), 1u);
+  DepthImage depth;
+  depth.depth = cv::Mat1f(480, 640, 0.0f);
+  const CameraIntrinsics K{};
+  for (int u = 0; u < K.width; ++u) {
+    if ((u - K.cx) / K.fx * 0.7 > 0.1) depth.depth.col(u).setTo(1.5f);
+  }
+  int k = 0;
+  for (; k < 6; ++k) {
+    MapFrame g;
+    g.stamp = 0.1 * (k + 1);
+    g.view = downwardView(depth);
+    EXPECT_EQ(map.addFrame(g).removed_seen_through, 0) << "frame " << k;
+  }
+  EXPECT_EQ(map.size(), 1u);
+  depth.depth.setTo(1.5f);
+  int removed = 0;
+  for (; k < 9; ++k) {
+    MapFrame g;
+    g.stamp = 0.1 * (k + 1);
+    g.view = downwardView(depth);
+    removed += map.addFrame(g).removed_seen_through;
+  }
+  EXPECT_EQ(removed, 1);
+  EXPECT_EQ(map.size(), 0u);
+}
+
 TEST(PolygonMap, FrameCostDependsOnNearbyPolygonsOnly) {
   // A map of n scattered patches; a frame over one spot examines the same few polygons
   // whatever n is.

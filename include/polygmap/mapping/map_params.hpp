@@ -79,7 +79,10 @@ struct MapParams {
   int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
   double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
   double see_through_margin = 0.05;  ///< depth beyond the polygon by more than this = seen through, m
-  double see_through_fraction = 0.6; ///< fraction of the polygon's samples seen through to contradict it
+  /// Fraction of the polygon's sample points (its centroid, and 60 % of the way to every
+  /// max(1, n/12)-th of its n vertices), visible or not, seen through in one frame to
+  /// contradict it.
+  double see_through_fraction = 0.6;
   int see_through_frames = 3;        ///< consecutive contradicting frames that remove a polygon
   double drop_radius = 4.0;          ///< polygons farther than this behind the robot are dropped, m
   int sweep_per_frame = 32;          ///< polygons checked for dropping per frame (amortised)
@@ -127,7 +130,7 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
   pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");
   pr.add("see_through_margin", &p.see_through_margin, 0.001, 1.0, "measured depth beyond a polygon by more than this sees through it, m");
-  pr.add("see_through_fraction", &p.see_through_fraction, 0.0, 1.0, "fraction of a polygon's samples seen through that contradicts it");
+  pr.add("see_through_fraction", &p.see_through_fraction, 0.0, 1.0, "fraction of a polygon's sample points, visible or not, seen through that contradicts it");
   pr.add("see_through_frames", &p.see_through_frames, 1, 1000, "consecutive contradicting frames that remove a polygon");
   pr.add("drop_radius", &p.drop_radius, 0.1, 1000.0, "polygons farther than this behind the robot are dropped, m");
   pr.add("sweep_per_frame", &p.sweep_per_frame, 1, 100000, "polygons checked for dropping per frame (amortised sweep)");

@@ -260,9 +260,9 @@ int runMap(const MapOptions& o) {
     // Footholds from the map, with z_foot from the recorded joint angles (forward kinematics).
     if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
     const auto& q = ds.joints[joint_i].q;
-    // The map removed this frame's height drift from the polygons: express the base (and so the
-    // soles) in the map's frame too.
-    T_wb->translation.z() -= map.totals().drift;
+    // The map's heights are where it first measured them: express the base (and so the soles)
+    // in the map's frame too (the odometry's smoothed height above it, as the pipeline does).
+    T_wb->translation.z() -= map.odometryHeightOffset();
     const Pose left = *T_wb * kin.soleInBase(Side::Left, q.head<6>());
     const Pose right = *T_wb * kin.soleInBase(Side::Right, q.tail<6>());
     const auto res = footholds.generate(map.polygons(), *T_wb, left, right);

@@ -350,6 +350,8 @@ mapping:
   drift_min_overlap: 0.01
   # no drift removed for this long after the map's first frame, so its height is their average, not the first's, s [0, 100]
   drift_settle_time: 1
+  # time constant of the odometry's height above the map (low-passed drift estimates) that planning adds to the map, s [0, 100]
+  drift_smoothing_time: 0.5
   prune:
     # frames a polygon must be seen in to be confirmed [1, 1000]
     confirm_observations: 2

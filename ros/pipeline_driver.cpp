@@ -37,7 +37,7 @@ void PipelineDriver::feed(const InputEvent& e) {
   last_processed_ = p.stats().frames_processed;
   FrameOutput out;
   out.stamp = p.lastFrame().stamp;
-  out.polygons = p.map().polygons();
+  out.polygons = p.mapInOdometry();
   out.footholds = p.footholds();
   out.plan = p.plan(params_.gait, params_.max_steps);
   out.plan_stamp = p.planStamp();

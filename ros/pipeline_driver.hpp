@@ -26,7 +26,7 @@ struct DriverParams {
 /// The outputs after one processed depth frame.
 struct FrameOutput {
   Timestamp stamp = 0.0;              ///< the frame's capture time
-  std::vector<Polygon3> polygons;     ///< the map's confirmed polygons (PolygonMap::polygons())
+  std::vector<Polygon3> polygons;     ///< the map's confirmed polygons in the odometry frame (Pipeline::mapInOdometry)
   foothold::FootholdResult footholds;
   planning::Plan plan;                ///< Pipeline::plan(gait, max_steps) right after the frame
   Timestamp plan_stamp = 0.0;         ///< Pipeline::planStamp(): odometry time the plan starts at

@@ -42,6 +42,8 @@ void PolygonMap::clear() {
   next_id_ = 1;
   last_stamp_ = -1.0;
   first_stamp_ = -1.0;
+  odometry_offset_ = 0.0;
+  offset_stamp_ = -1.0;
 }
 
 void PolygonMap::indexInsert(MapPolygon& m) {
@@ -300,7 +302,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   //    delta = sum A_k d_k / sum A_k; one re-estimate without pairs farther than half the
   //    threshold from the first estimate (a neighbour tread at the edge of the gate). While the
   //    map settles it is only reported: its first frames are averaged, not corrected to the first.
-  if (first_stamp_ < 0.0 && !obs.empty()) first_stamp_ = frame.stamp;
+  if (first_stamp_ < 0.0 && !obs.empty()) first_stamp_ = offset_stamp_ = frame.stamp;
   const bool settling = frame.stamp < first_stamp_ + params_.drift_settle_time;
   if (params_.correct_drift) {
     auto estimate = [&](double centre, double gate, int& count) {
@@ -321,6 +323,12 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
       auto d1 = estimate(*d0, 0.5 * params_.merge_dis_thresh, count);
       s.drift_estimate = std::clamp(d1 ? *d1 : *d0, -params_.max_drift, params_.max_drift);
       s.drift_pairs = count;
+      // The odometry frame's height above the map, low-passed: the frames' estimates carry the
+      // camera pose's jitter (~5 mm each), the drift itself moves by mm per second.
+      const double tau = params_.drift_smoothing_time;
+      const double a = tau > 0.0 ? 1.0 - std::exp(-(frame.stamp - offset_stamp_) / tau) : 1.0;
+      odometry_offset_ += a * (s.drift_estimate - odometry_offset_);
+      offset_stamp_ = frame.stamp;
       const double delta = settling ? 0.0 : s.drift_estimate;
       s.drift = delta;
       // Shift the frame by -delta in z: n . (p + delta e_z) = d  =>  d' = d - delta n_z.

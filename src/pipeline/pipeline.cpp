@@ -201,7 +201,17 @@ foothold::FootholdResult Pipeline::footholds() const {
     r.reason = "no odometry or joint sample yet";
     return r;
   }
-  return footholds_.generate(map_.polygons(), odom_->odom_fused, (*soles)[0], (*soles)[1]);
+  return footholds_.generate(mapInOdometry(), odom_->odom_fused, (*soles)[0], (*soles)[1]);
+}
+
+std::vector<Polygon3> Pipeline::mapInOdometry() const {
+  std::vector<Polygon3> polygons = map_.polygons();
+  const double dz = map_.odometryHeightOffset();
+  for (Polygon3& p : polygons) {
+    for (Eigen::Vector3d& v : p.vertices) v.z() += dz;
+    p.offset += dz * p.normal.z();  // n . (x - dz e_z) = d  =>  n . x = d + dz n_z
+  }
+  return polygons;
 }
 
 std::optional<Polygon3> Pipeline::stanceSupport() const {
@@ -258,7 +268,8 @@ std::vector<Polygon3> Pipeline::stanceSupports() const {
         // The map surface the stance continues onto at the same level is the same ground: take
         // its height, so the two do not form a spurious millimetre step (the sole's estimated
         // height and the map's differ by the estimation error).
-        if (std::abs(*zm - z) <= level) z = *zm;
+        const double zo = *zm + map_.odometryHeightOffset();  // in the odometry frame
+        if (std::abs(zo - z) <= level) z = zo;
         reach += 0.02;  // overlap the map surface so the two join
         break;
       }
@@ -321,7 +332,7 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   const foothold::FootholdResult f = footholds();
   // The candidates guide the plan when the generator found p*; without one (the top of the
   // stairs, a landing) the planner works on the map alone.
-  std::vector<Polygon3> polygons = map_.polygons();
+  std::vector<Polygon3> polygons = mapInOdometry();
   joinStanceSupports(polygons, stanceSupports(), pp.level_tolerance);
   // Start from the estimated soles, not feet derived side by side from the torso: after a
   // truncated SS plan the feet are staggered (one a tread ahead).

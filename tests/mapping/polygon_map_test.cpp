@@ -167,6 +167,50 @@ TEST(PolygonMap, HeightNoiseCommonToAFrameIsAveragedNotLockedIn) {
   EXPECT_LT(worstHeightError(MapParams{}.drift_settle_time), 0.002);
 }
 
+// The odometry drifts up at 2 mm/s, each frame's polygons carry 5 mm of white camera jitter on
+// top (30 Hz, 4 s). The map keeps its heights; odometryHeightOffset follows the drift within
+// its lag (2 mm/s x 0.5 s) and the jitter left after the low-pass (sd ~0.9 mm), where one
+// frame's estimate (drift_smoothing_time 0) is off by the jitter itself.
+TEST(PolygonMap, TheOdometrysHeightAboveTheMapIsTrackedSmoothly) {
+  auto run = [](double tau, double& worst_after_2s) {
+    MapParams p;
+    p.drift_smoothing_time = tau;
+    PolygonMap map(p);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> jitter(0.0, 0.005);
+    worst_after_2s = 0.0;
+    double drift = 0.0;
+    for (int f = 0; f < 120; ++f) {
+      const double t = f / 30.0;
+      drift = 0.002 * t;
+      MapFrame frame;
+      frame.stamp = t;
+      const double e = drift + jitter(rng);
+      for (int k = 0; k < 4; ++k) frame.polygons.push_back(observe(tread(k), treadZ(k) + e, rng, 0.003, 0.001));
+      map.addFrame(frame);
+      // The frames' height above the map: the drift less the map's own height error (it
+      // averaged the drift of its first, settling second in).
+      double map_error = 0.0;
+      for (const auto& [id, m] : map.entries()) {
+        int k = 0;
+        map_error += treadHeightError(m, k) / static_cast<double>(map.size());
+      }
+      if (t >= 2.0) worst_after_2s = std::max(worst_after_2s, std::abs(map.odometryHeightOffset() - (drift - map_error)));
+    }
+    for (const auto& [id, m] : map.entries()) {
+      int k = 0;
+      EXPECT_NEAR(treadHeightError(m, k), 0.0, 0.003) << "tread " << k << ", tau " << tau;
+    }
+  };
+  double smoothed = 0.0, raw = 0.0;
+  run(MapParams{}.drift_smoothing_time, smoothed);
+  run(0.0, raw);
+  EXPECT_LT(smoothed, 0.0035);
+  EXPECT_GT(raw, 0.008);  // the premise: one frame's estimate carries its jitter
+  PolygonMap fresh;
+  EXPECT_EQ(fresh.odometryHeightOffset(), 0.0);
+}
+
 // A frame that sees only the far strip of a mapped tread, its plane right at the strip's centroid
 // but tilted 1 deg (what a thin, far observation's fit gives): merged, it must move the tread's
 // height by what it says where it is determined, not by its tilt carried 12 cm to the tread's

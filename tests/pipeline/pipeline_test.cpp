@@ -217,6 +217,37 @@ TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
   EXPECT_NEAR(r.z_foot, 0.0, 0.01);
 }
 
+// The odometry drifts down against the world by 5 mm/s after the map settled (frames rendered
+// from a camera that much lower than the odometry says): the floor reads ever higher in the
+// frames. The map keeps it at 0; what planning gets (mapInOdometry) is at the frames' height.
+TEST(Pipeline, PlanningGetsTheMapAtTheOdometrysHeight) {
+  const auto P = smallParams();
+  pipeline::Pipeline p(P);
+  const double h = 0.72;
+  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
+  Feeder f{p, standing(P.robot, h)};
+  f.yaw_rate = 0.0;
+  double drift = 0.0;
+  for (int i = 1; i <= 30; ++i) {
+    const double t = 0.1 * i;
+    f.until(t);
+    drift = 0.005 * std::max(0.0, t - 1.2);
+    Pose T_wc = p.odometry()->odom_fused * P.T_base_camera;
+    T_wc.translation.z() -= drift;
+    p.onDepth(floorDepth(P.intrinsics, T_wc, t + 1e-4));
+  }
+  f.until(3.1);
+  ASSERT_EQ(p.stats().frames_processed, 30) << p.lastFrame().reason;
+  const std::vector<Polygon3> map = p.map().polygons(), planning = p.mapInOdometry();
+  ASSERT_EQ(map.size(), 1u);
+  ASSERT_EQ(planning.size(), 1u);
+  EXPECT_NEAR(map.front().meanHeight(), 0.0, 0.002);
+  // 9 mm of drift at the end, less the low-pass's lag (5 mm/s x 0.5 s).
+  EXPECT_NEAR(planning.front().meanHeight(), drift - 0.0025, 0.0015);
+  EXPECT_NEAR(planning.front().meanHeight() - map.front().meanHeight(), p.map().odometryHeightOffset(), 1e-9);
+  EXPECT_NEAR(planning.front().heightAt(0.5, 0.0), planning.front().meanHeight(), 1e-6);  // the plane moved too
+}
+
 TEST(Pipeline, OfflineReplayOfARecordedRunGivesTheLivePlan) {
   const sim::Scenario sc = sim::loadScenario("stairs_4", std::string(POLYGMAP_SOURCE_DIR) + "/scenarios");
   Config cfg = sim::scenarioConfig(sc, loadConfig({defaultConfigPath()}));

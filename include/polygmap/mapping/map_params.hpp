@@ -75,6 +75,10 @@ struct MapParams {
   /// the map keeps its first frame's height error for good (camera pose jitter: ~5 mm on the far
   /// floor that dominates the estimate's area weights).
   double drift_settle_time = 1.0;
+  /// Time constant of PolygonMap::odometryHeightOffset (a low-pass of the frames' drift
+  /// estimates), s: each frame's estimate is off by its camera pose's jitter (sd ~5 mm), the
+  /// odometry drifts by ~1-2 mm/s; 0.5 s leaves ~1 mm of either.
+  double drift_smoothing_time = 0.5;
   // --- pruning
   int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
   double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
@@ -126,6 +130,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("drift_min_overlap", &p.drift_min_overlap, 0.0, 10.0, "total associated overlap needed to estimate drift, m^2");
   s.add("drift_settle_time", &p.drift_settle_time, 0.0, 100.0,
         "no drift removed for this long after the map's first frame, so its height is their average, not the first's, s");
+  s.add("drift_smoothing_time", &p.drift_smoothing_time, 0.0, 100.0,
+        "time constant of the odometry's height above the map (low-passed drift estimates) that planning adds to the map, s");
   const auto pr = s.scope("prune");
   pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
   pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");

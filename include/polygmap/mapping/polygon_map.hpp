@@ -106,6 +106,13 @@ class PolygonMap {
   /// Map polygons whose bounding box meets the XY box (via the spatial index).
   std::vector<const MapPolygon*> query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
 
+  /// Height of the frames' (odometry) frame above the map's, m: the frames' drift estimates
+  /// low-passed with MapParams::drift_smoothing_time (0 before any). The map keeps its heights
+  /// where it first measured them and moves each frame onto them; a planner that works with the
+  /// current odometry poses adds this to the map's heights (else a foot targets a tread as high
+  /// as the map saw it, off by all the odometry's vertical drift since).
+  double odometryHeightOffset() const { return odometry_offset_; }
+
   /// Totals since construction.
   const MapUpdateStats& totals() const { return totals_; }
   const MapParams& params() const { return params_; }
@@ -145,6 +152,8 @@ class PolygonMap {
   const DepthView* frame_view_ = nullptr;
   double frame_drift_ = 0.0;
   Timestamp first_stamp_ = -1.0;  // the map's first frame with polygons (drift settling), < 0: none yet
+  double odometry_offset_ = 0.0;  // see odometryHeightOffset()
+  Timestamp offset_stamp_ = -1.0;  // its latest update (from the first frame with polygons)
 };
 
 }  // namespace polygmap::mapping

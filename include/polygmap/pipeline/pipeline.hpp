@@ -116,9 +116,13 @@ class Pipeline {
   std::optional<std::array<Pose, 2>> solePoses() const;
 
   const mapping::PolygonMap& map() const { return map_; }
+  /// The confirmed map polygons with their heights in the current odometry frame (the map's own
+  /// plus PolygonMap::odometryHeightOffset): what footholds(), plan() and the stance supports
+  /// use with the odometry's poses.
+  std::vector<Polygon3> mapInOdometry() const;
   /// Foothold candidates from the map for the latest fused pose and soles (p*, p**).
   foothold::FootholdResult footholds() const;
-  /// Plans from the latest fused torso pose on the confirmed map polygons in `gait` ("DS"/"SS"),
+  /// Plans from the latest fused torso pose on the confirmed map polygons (mapInOdometry) in `gait` ("DS"/"SS"),
   /// with the foothold candidates when they exist; at most `max_steps` footsteps (< 0: planning.max_steps). Times are relative to `planStamp()`.
   planning::Plan plan(const std::string& gait, int max_steps = -1);
   /// When a foot stands where the map has no surface (the camera cannot see under the robot,

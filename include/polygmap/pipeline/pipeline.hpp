@@ -88,7 +88,8 @@ void joinStanceSupports(std::vector<Polygon3>& polygons, const std::vector<Polyg
 /// never with the latest pose: a frame newer than the latest pose waits until an IMU sample
 /// at or after its stamp arrives. The camera pose is ᵂT_base(t) ᴮT_camera.
 /// Inputs not strictly after the previous one of the same stream are refused and counted.
-/// The map's tread heights are given to the estimator (TreadHeightProvider) when enabled.
+/// The map's tread heights are given to the estimator (TreadHeightProvider) when enabled, in
+/// the map's own frame: they pull the odometry's height towards the map's.
 /// Before perception, the robot's legs (posed from the joint sample interpolated at the frame's
 /// stamp) are cut out of the frame (perception.self_filter); the map's visibility vote sees the
 /// same cut frame.

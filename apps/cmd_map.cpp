@@ -260,6 +260,14 @@ int runMap(const MapOptions& o) {
     // Footholds from the map, with z_foot from the recorded joint angles (forward kinematics).
     if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
     const auto& q = ds.joints[joint_i].q;
+    // Where a foot commanded in the odometry frame lands in the world: the odometry's error at
+    // this time applied to it (identity with ground-truth poses). The true margins below are
+    // of the foot as the robot would place it, not of the candidate's odometry coordinates
+    // read as world ones (that would count the LIO's drift as a foothold error).
+    Pose odom_to_world;
+    if (o.poses != "groundtruth") {
+      if (const auto T_true = poseAtTime(ds.base_groundtruth, t)) odom_to_world = *T_true * T_wb->inverse();
+    }
     // The map's heights are where it first measured them: express the base (and so the soles)
     // in the map's frame too (the odometry's smoothed height above it, as the pipeline does).
     T_wb->translation.z() -= map.odometryHeightOffset();
@@ -275,7 +283,10 @@ int runMap(const MapOptions& o) {
       nlohmann::json cj{{"position", toJson(c->position)}, {"yaw", c->yaw}, {"edge_distance", c->edge_distance},
                         {"foot_margin", c->foot_margin}};
       if (!ds.surfaces.empty()) {
-        const auto [id, m] = footMargin(ds.surfaces, *c, cfg.robot.foot);
+        foothold::FootholdCandidate placed = *c;
+        placed.position = odom_to_world * Eigen::Vector3d(c->position + Eigen::Vector3d(0, 0, map.odometryHeightOffset()));
+        placed.yaw = c->yaw + odom_to_world.yaw();
+        const auto [id, m] = footMargin(ds.surfaces, placed, cfg.robot.foot);
         cj["true_surface"] = id;
         cj["true_margin"] = m;
         ++fh_checked[w];
@@ -378,7 +389,8 @@ int runMap(const MapOptions& o) {
     mj["evaluation"] = {{"surfaces", ev}, {"missed", missed}, {"duplicated", duplicated}, {"spurious", spurious},
                         {"worst_height_error", worst_dz}, {"worst_iou", worst_iou}};
   }
-  std::printf("footholds: %d runs, %d with p*\n", fh_runs, fh_found);
+  std::printf("footholds: %d runs, %d with p*%s\n", fh_runs, fh_found,
+              o.poses == "groundtruth" ? "" : " (checked where the robot would place them: moved by the pose error at their time)");
   for (int w = 0; w < 2; ++w) {
     std::printf("  %s: %d checked on the true treads, %d with < 1 cm to spare, min margin %.1f mm\n", w ? "p**" : "p* ",
                 fh_checked[w], fh_unsafe[w], fh_checked[w] ? 1000 * fh_min_margin[w] : 0.0);

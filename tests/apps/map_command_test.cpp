@@ -103,6 +103,17 @@ TEST_F(MapCommand, FusedPosesRunTheStateEstimator) {
   const auto map = nlohmann::json::parse(slurp(out + "/map.json"));
   EXPECT_EQ(map["poses"], "fused");
   EXPECT_GE(map["polygons"].size(), 2u);
+  // Footholds in the odometry frame are checked where the robot would place them (moved by the
+  // pose error at their time): no overhang, as with ground-truth poses.
+  EXPECT_NE(r.out.find("checked where the robot would place them"), std::string::npos) << r.out;
+  const auto fh = nlohmann::json::parse(slurp(out + "/footholds.json"))["footholds"];
+  int checked = 0;
+  for (const auto& f : fh) {
+    if (!f.contains("primary") || !f["primary"].contains("true_margin")) continue;
+    EXPECT_GE(f["primary"]["true_margin"].get<double>(), 0.0) << "t = " << f["t"];
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
 }
 
 TEST_F(MapCommand, BadInputExitsWithOneLine) {

@@ -735,19 +735,15 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   // A plan ending on a walkway's last station, replanned from there, gets that station again when
   // the sole is slid back onto the surface's edge (suite case 20, seed 100023: the DS robot
   // replanned after every stance and stepped in place on the landing for 80 steps).
-  auto alreadyThere = [&](const Station& st) {
-    for (Side side : {Side::Left, Side::Right}) {
-      FootState tgt;
-      PlannedStep tmp;
-      if (!place(st, side, 0.0, 0.0, tgt, tmp).empty()) return false;
-      const FootState& now = feet[static_cast<int>(side)];
-      if ((tgt.pos.head<2>() - now.pos.head<2>()).norm() > 0.015 || std::abs(tgt.pos.z() - now.pos.z()) > P.level_tolerance ||
-          std::abs(wrapAngle(tgt.yaw - now.yaw)) > 2.0 * M_PI / 180.0) {
-        return false;
-      }
-    }
-    return true;
+  auto soleThere = [&](const Station& st, Side side) {
+    FootState tgt;
+    PlannedStep tmp;
+    if (!place(st, side, 0.0, 0.0, tgt, tmp).empty()) return false;
+    const FootState& now = feet[static_cast<int>(side)];
+    return (tgt.pos.head<2>() - now.pos.head<2>()).norm() <= 0.015 && std::abs(tgt.pos.z() - now.pos.z()) <= P.level_tolerance &&
+           std::abs(wrapAngle(tgt.yaw - now.yaw)) <= 2.0 * M_PI / 180.0;
   };
+  auto alreadyThere = [&](const Station& st) { return soleThere(st, Side::Left) && soleThere(st, Side::Right); };
   TorsoPose station_prev = start;
   Side last_side = Side::Left;
   bool first = true;
@@ -769,7 +765,12 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
         t += t_stance;
       }
     } else {
-      const Side side = first ? (trailing ? *trailing : swingLeg(station_prev, tp)) : other(last_side);
+      Side side = first ? (trailing ? *trailing : swingLeg(station_prev, tp)) : other(last_side);
+      // The first step never swings a sole to where it already stands: only the first step of
+      // an SS plan is executed before the replan, so that step in place was all the robot did,
+      // again and again (suite seed 2 case 31: on a landing's far end, the left sole 1.5-3.6 cm
+      // beside its station, the right one on it; the right foot stepped in place 66 times).
+      if (first && !trailing && soleThere(st, side) && !soleThere(st, other(side))) side = other(side);
       const std::string why = stepOrFail(st, side);
       if (!why.empty()) return fail(why);
       last_side = side;

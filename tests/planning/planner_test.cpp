@@ -717,6 +717,35 @@ TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {
   }
 }
 
+TEST(Planner, TheFirstStepSwingsTheSoleThatIsNotAtItsStation) {
+  // Suite seed 2 case 31 (SS): at the landing's last station one sole stood on its station, the
+  // other 1.5-3.6 cm beside its own. The plan's first step swung the one already there, in place;
+  // SS executes only the first step before replanning, so the robot stepped in place 66 times.
+  // Now the first step is the other sole's, whichever side is off.
+  using test::rect;
+  const std::vector<Polygon3> polys = {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6),
+                                       rect(2.43, 2.73, -0.75, 0.75, 0.491, 9), rect(2.79, 3.08, -0.75, 0.75, 0.369, 10),
+                                       rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+  for (const Side off : {Side::Left, Side::Right}) {
+    PlanningParams pp;
+    pp.gait = "SS";
+    const FootGeometry foot;
+    const double x = 2.38 - pp.approach_margin - foot.ankle_to_toe;  // the landing's last station
+    TorsoPose start = startAt(x);
+    start.position.z() = 0.612 + pp.torso_height;
+    StartFeet feet;
+    feet.left = {x, pp.y_b + (off == Side::Left ? 0.025 : 0.0), 0.612};
+    feet.right = {x, -pp.y_b - (off == Side::Right ? 0.025 : 0.0), 0.612};
+    const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 8, nullptr, &feet);
+    ASSERT_TRUE(p.ok) << toString(off) << " off: " << p.message();
+    ASSERT_FALSE(p.steps.empty());
+    EXPECT_EQ(p.steps.front().footstep.side, off) << toString(off) << " off";
+    for (const auto& st : p.steps) {
+      EXPECT_GT((st.footstep.position - st.start).head<2>().norm(), 0.01) << toString(off) << " off, step " << st.index;
+    }
+  }
+}
+
 TEST(Planner, AShortStripOfFloorAheadIsStillAWalkway) {
   // The camera never sees the floor under and behind the robot: from 0.375 m before the first
   // riser the map's floor is a 0.45 m deep strip. The feet walk up to the riser on it, then step

@@ -390,7 +390,9 @@ int runMap(const MapOptions& o) {
                         {"worst_height_error", worst_dz}, {"worst_iou", worst_iou}};
   }
   std::printf("footholds: %d runs, %d with p*%s\n", fh_runs, fh_found,
-              o.poses == "groundtruth" ? "" : " (checked where the robot would place them: moved by the pose error at their time)");
+              o.poses == "groundtruth"       ? ""
+              : ds.base_groundtruth.empty() ? " (no base_groundtruth.txt: checked at their odometry coordinates)"
+                                            : " (checked where the robot would place them: moved by the pose error at their time)");
   for (int w = 0; w < 2; ++w) {
     std::printf("  %s: %d checked on the true treads, %d with < 1 cm to spare, min margin %.1f mm\n", w ? "p**" : "p* ",
                 fh_checked[w], fh_unsafe[w], fh_checked[w] ? 1000 * fh_min_margin[w] : 0.0);

@@ -194,14 +194,16 @@ std::optional<std::array<Pose, 2>> Pipeline::solePoses() const {
   return soles;
 }
 
-foothold::FootholdResult Pipeline::footholds() const {
+foothold::FootholdResult Pipeline::footholds() const { return footholdsOn(mapInOdometry()); }
+
+foothold::FootholdResult Pipeline::footholdsOn(const std::vector<Polygon3>& polygons) const {
   const auto soles = solePoses();
   if (!soles) {
     foothold::FootholdResult r;
     r.reason = "no odometry or joint sample yet";
     return r;
   }
-  return footholds_.generate(mapInOdometry(), odom_->odom_fused, (*soles)[0], (*soles)[1]);
+  return footholds_.generate(polygons, odom_->odom_fused, (*soles)[0], (*soles)[1]);
 }
 
 std::vector<Polygon3> Pipeline::mapInOdometry() const {
@@ -329,10 +331,10 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   planning::TorsoPose start;
   start.position = odom_->odom_fused.translation;
   start.yaw = odom_->odom_fused.yaw();
-  const foothold::FootholdResult f = footholds();
   // The candidates guide the plan when the generator found p*; without one (the top of the
   // stairs, a landing) the planner works on the map alone.
   std::vector<Polygon3> polygons = mapInOdometry();
+  const foothold::FootholdResult f = footholdsOn(polygons);
   joinStanceSupports(polygons, stanceSupports(), pp.level_tolerance);
   // Start from the estimated soles, not feet derived side by side from the torso: after a
   // truncated SS plan the feet are staggered (one a tread ahead).

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "io/config.hpp"
 #include "io/dataset.hpp"
@@ -195,19 +196,33 @@ TEST(Pipeline, TheStanceSupportReachesStanceSideMarginBesideTheOuterSoleEdges) {
   }
 }
 
-TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
-  const auto P = smallParams();
-  pipeline::Pipeline p(P);
-  const double h = 0.72;
-  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
-  Feeder f{p, standing(P.robot, h)};
-  f.yaw_rate = 0.0;
-  for (int i = 1; i <= 5; ++i) {
-    const double t = 0.1 * i;
-    f.until(t);
-    p.onDepth(floorDepth(P.intrinsics, p.odometry()->odom_fused * P.T_base_camera, t + 1e-4));
+/// A robot standing still 0.72 m above a level floor at z = 0, its camera fed frames of it.
+struct StandingOnFloor {
+  pipeline::PipelineParams P = smallParams();
+  pipeline::Pipeline p{P};
+  Feeder f;
+  StandingOnFloor() : f{p, standing(P.robot, 0.72)} {
+    p.setInitialPose(Pose::fromXYZYaw(0, 0, 0.72, 0));
+    f.yaw_rate = 0.0;
   }
-  f.until(0.6);
+  /// Frames 1..n at t = 0.1 i, each rendered from the odometry's camera pose lowered by drop(t);
+  /// then the IMU on to 0.1 (n + 1).
+  void frames(int n, const std::function<double(double)>& drop = [](double) { return 0.0; }) {
+    for (int i = 1; i <= n; ++i) {
+      const double t = 0.1 * i;
+      f.until(t);
+      Pose T_wc = p.odometry()->odom_fused * P.T_base_camera;
+      T_wc.translation.z() -= drop(t);
+      p.onDepth(floorDepth(P.intrinsics, T_wc, t + 1e-4));
+    }
+    f.until(0.1 * (n + 1));
+  }
+};
+
+TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
+  StandingOnFloor s;
+  auto& p = s.p;
+  s.frames(5);
   EXPECT_EQ(p.stats().frames_processed, 5) << p.lastFrame().reason;
   ASSERT_GE(p.map().polygons().size(), 1u);
   // The floor polygon is at z = 0 (the feet are on it).
@@ -221,22 +236,11 @@ TEST(Pipeline, PerceptionFeedsTheMapAndTheMapGivesCandidates) {
 // from a camera that much lower than the odometry says): the floor reads ever higher in the
 // frames. The map keeps it at 0; what planning gets (mapInOdometry) is at the frames' height.
 TEST(Pipeline, PlanningGetsTheMapAtTheOdometrysHeight) {
-  const auto P = smallParams();
-  pipeline::Pipeline p(P);
-  const double h = 0.72;
-  p.setInitialPose(Pose::fromXYZYaw(0, 0, h, 0));
-  Feeder f{p, standing(P.robot, h)};
-  f.yaw_rate = 0.0;
-  double drift = 0.0;
-  for (int i = 1; i <= 30; ++i) {
-    const double t = 0.1 * i;
-    f.until(t);
-    drift = 0.005 * std::max(0.0, t - 1.2);
-    Pose T_wc = p.odometry()->odom_fused * P.T_base_camera;
-    T_wc.translation.z() -= drift;
-    p.onDepth(floorDepth(P.intrinsics, T_wc, t + 1e-4));
-  }
-  f.until(3.1);
+  StandingOnFloor s;
+  auto& p = s.p;
+  auto drop = [](double t) { return 0.005 * std::max(0.0, t - 1.2); };
+  s.frames(30, drop);
+  const double drift = drop(3.0);
   ASSERT_EQ(p.stats().frames_processed, 30) << p.lastFrame().reason;
   const std::vector<Polygon3> map = p.map().polygons(), planning = p.mapInOdometry();
   ASSERT_EQ(map.size(), 1u);

@@ -151,6 +151,8 @@ class Pipeline {
   void processFrame(const DepthImage& frame, const Pose& T_world_base);
   void processWaitingFrames();
   std::optional<double> treadHeight(const Eigen::Vector3d& p) const;
+  // footholds() on polygons already in hand (plan() has the map in the odometry frame).
+  foothold::FootholdResult footholdsOn(const std::vector<Polygon3>& polygons) const;
   // Joint angles at time t, linear between the bracketing samples (the nearest end outside).
   std::optional<LegJointVector> jointsAt(Timestamp t) const;
 

@@ -2,6 +2,7 @@
 // accuracy checks on stairs_10 and up_and_down, 3 seeds each.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -48,8 +49,28 @@ struct SimRun {
   /// first-order filter (α = τ/(τ+Δt) per LIO sample): the low-frequency error that a fusion
   /// taking LIO as its low-frequency reference inherits whatever the leg odometry does.
   double lio_lowpass_rmse = 0.0;
+  /// The fused RMSE for each complementary time constant of kTauSweep (the same sensor streams
+  /// replayed): whether any tau would meet a criterion the default does not.
+  std::vector<double> fused_rmse_by_tau;
   EstimatorStats stats;
 };
+
+// Complementary time constants tried on the same streams, s (the default is 0.5).
+const std::vector<double> kTauSweep{0.1, 0.3, 1.0, 3.0, 10.0};
+
+// RMS of the LIO's base-position error through the complementary filter's own first-order
+// low-pass (alpha = tau / (tau + dt) per LIO sample).
+double lioLowpassRmse(const std::vector<LioSample>& lio, const Pose& lidar_in_base, const sim::ScriptedWalk& walk, double tau) {
+  Eigen::Vector3d y = Eigen::Vector3d::Zero();
+  double ss = 0.0, t_prev = -1.0;
+  for (const auto& l : lio) {
+    const Eigen::Vector3d e = lidarToBase(l.T_world_lidar, lidar_in_base).translation - walk.at(l.t).T_world_base.translation;
+    y = t_prev < 0 ? e : Eigen::Vector3d(y + (1.0 - complementaryAlpha(tau, l.t - t_prev)) * (e - y));
+    t_prev = l.t;
+    ss += y.squaredNorm();
+  }
+  return lio.empty() ? 0.0 : std::sqrt(ss / lio.size());
+}
 
 SimRun simulate(const std::string& scenario, int seed_offset, bool tread_map) {
   const sim::Scenario sc = sim::loadScenario(scenario, std::string(POLYGMAP_SOURCE_DIR) + "/scenarios");
@@ -64,29 +85,33 @@ SimRun simulate(const std::string& scenario, int seed_offset, bool tread_map) {
   EstimationParams p = cfg.estimation;
   p.fusion.lidar_in_base = cfg.sim.lio.lidar_in_base;
   p.fusion.lidar_rpy_deg = Eigen::Vector3d(0.0, cfg.sim.lio.lidar_pitch_deg, 0.0);
-  StateEstimator est(p, std::make_shared<AnalyticLegKinematics>(cfg.robot));
-  est.setInitialPose(walk.at(0.0).T_world_base);
-  if (tread_map) est.setTreadHeightProvider(groundTruthTreads(scene.surfaces));
-  SensorLog log{streams.imu, streams.joints, streams.contacts, streams.lio};
-  const std::vector<Odometry> out = replay(est, log);
-
+  const SensorLog log{streams.imu, streams.joints, streams.contacts, streams.lio};
   std::vector<StampedPose> truth;
-  SimRun r;
   for (double t = 0.0; t <= walk.duration() + 1e-9; t += 0.002) truth.push_back({t, walk.at(t).T_world_base});
+  const auto run = [&](const EstimationParams& q, std::unique_ptr<StateEstimator>& est) {
+    est = std::make_unique<StateEstimator>(q, std::make_shared<AnalyticLegKinematics>(cfg.robot));
+    est->setInitialPose(walk.at(0.0).T_world_base);
+    if (tread_map) est->setTreadHeightProvider(groundTruthTreads(scene.surfaces));
+    return replay(*est, log);
+  };
+  std::unique_ptr<StateEstimator> owner;
+  const std::vector<Odometry> out = run(p, owner);
+  const StateEstimator& est = *owner;
+
+  SimRun r;
   r.ev = evaluate(out, streams.lio, est.lidarInBase(), truth);
+  r.lio_lowpass_rmse = lioLowpassRmse(streams.lio, est.lidarInBase(), walk, p.fusion.tau);
+  if (tread_map && r.lio_lowpass_rmse > r.ev.base.final_drift / 3.0) {  // where the 1/3 criterion's test needs it
+    for (const double tau : kTauSweep) {
+      EstimationParams q = p;
+      q.fusion.tau = tau;
+      std::unique_ptr<StateEstimator> e;
+      const std::vector<Odometry> o = run(q, e);
+      r.fused_rmse_by_tau.push_back(evaluate(o, streams.lio, e->lidarInBase(), truth).fused.rmse);
+    }
+  }
   for (const auto& o : out) r.max_base_height_error = std::max(r.max_base_height_error, std::abs(o.odom_fused.translation.z() - walk.at(o.t).T_world_base.translation.z()));
   r.stats = est.stats();
-  {
-    Eigen::Vector3d y = Eigen::Vector3d::Zero();
-    double ss = 0.0, t_prev = -1.0;
-    for (const auto& l : streams.lio) {
-      const Eigen::Vector3d e = lidarToBase(l.T_world_lidar, est.lidarInBase()).translation - walk.at(l.t).T_world_base.translation;
-      y = t_prev < 0 ? e : Eigen::Vector3d(y + (1.0 - complementaryAlpha(p.fusion.tau, l.t - t_prev)) * (e - y));
-      t_prev = l.t;
-      ss += y.squaredNorm();
-    }
-    r.lio_lowpass_rmse = std::sqrt(ss / streams.lio.size());
-  }
   std::printf("%-12s seed+%d map=%d  base: drift %.4f rmse %.4f | lidar: rmse %.4f jitter %.4f lowpass %.4f | fused: rmse %.4f jitter %.5f maxz %.4f | gated %ld limited %ld\n",
               scenario.c_str(), seed_offset, tread_map, r.ev.base.final_drift, r.ev.base.rmse, r.ev.lidar.rmse, r.ev.lidar.jitter,
               r.lio_lowpass_rmse, r.ev.fused.rmse, r.ev.fused.jitter, r.max_base_height_error, r.stats.lio_gated, r.stats.lio_limited);
@@ -133,8 +158,10 @@ TEST_P(EstimationAccuracy, FusedBeatsLioInRmseAndJitterAndHoldsBaseHeight) {
 // the fused RMSE is bounded below by the LIO's own low-passed error; the filter is checked to
 // reach that bound (the correction fed back keeps it on the LIO, nothing of the leg drift
 // leaks through), and the criterion is asserted on every run where that bound allows it. A run
-// whose LIO random walk alone exceeds a third of the leg drift cannot meet it with any tau (the
-// fused RMSE is flat in tau, 0.2-5 s); such runs are reported, with the numbers, as a skip.
+// whose LIO random walk alone exceeds a third of the leg drift cannot meet it with any tau: there
+// the same streams are replayed with tau from 0.1 to 10 s and none may meet it (if one did, the
+// default tau would be wrong, and the test fails); such runs are reported, with the numbers, as a
+// skip.
 TEST_P(EstimationAccuracy, FusedWithinAThirdOfLegOdometryDrift) {
   std::string unattainable;
   for (int seed = 0; seed < 3; ++seed) {
@@ -142,12 +169,19 @@ TEST_P(EstimationAccuracy, FusedWithinAThirdOfLegOdometryDrift) {
     SCOPED_TRACE(GetParam() + " seed+" + std::to_string(seed));
     EXPECT_GE(r.ev.base.final_drift, 0.02);  // the leg odometry does drift (premise)
     EXPECT_LE(r.ev.fused.rmse, r.lio_lowpass_rmse + 0.001);  // the fusion reaches its LIO bound
-    if (r.lio_lowpass_rmse <= r.ev.base.final_drift / 3.0) {
-      EXPECT_LE(r.ev.fused.rmse, r.ev.base.final_drift / 3.0);
+    const double third = r.ev.base.final_drift / 3.0;
+    if (r.lio_lowpass_rmse <= third) {
+      EXPECT_LE(r.ev.fused.rmse, third);
     } else {
-      char line[256];
-      std::snprintf(line, sizeof line, " [seed+%d: drift/3 %.4f m < LIO low-passed RMSE %.4f m (fused %.4f, LIO %.4f)]", seed,
-                    r.ev.base.final_drift / 3.0, r.lio_lowpass_rmse, r.ev.fused.rmse, r.ev.lidar.rmse);
+      // No other time constant would meet it either: the default leaves nothing on the table.
+      ASSERT_EQ(r.fused_rmse_by_tau.size(), kTauSweep.size());
+      const auto best = std::min_element(r.fused_rmse_by_tau.begin(), r.fused_rmse_by_tau.end());
+      EXPECT_GT(*best, third) << "tau " << kTauSweep[best - r.fused_rmse_by_tau.begin()] << " s meets drift/3";
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    " [seed+%d: drift/3 %.4f m < LIO low-passed RMSE %.4f m (fused %.4f, LIO %.4f; best fused over tau 0.1-10 s %.4f at %.1f s)]",
+                    seed, third, r.lio_lowpass_rmse, r.ev.fused.rmse, r.ev.lidar.rmse, *best,
+                    kTauSweep[best - r.fused_rmse_by_tau.begin()]);
       unattainable += line;
     }
   }

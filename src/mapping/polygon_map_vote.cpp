@@ -199,10 +199,8 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     top = voteWithoutView(bw * bh, memory, in_poly.ptr(0), near.ptr(0), R.inside.data() + first, R.seen.data() + first);
   } else {
     ViewRowVoter voter(cam);
-    for (int j = 0; j < bh; ++j) {
-      const size_t row = first + static_cast<size_t>(j) * R.width;
-      top = std::max(top, voter.vote(pc00, a, j * b, bw, in_poly[j], near[j], R.inside.data() + row, R.seen.data() + row));
-    }
+    top = voter.voteBlock(pc00, a, b, bw, bh, in_poly.ptr(0), near.ptr(0), bw, R.inside.data() + first,
+                          R.seen.data() + first, R.width);
   }
   const bool saturated = top >= kMaxCount;
   if (saturated) rescale(R);

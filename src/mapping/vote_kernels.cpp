@@ -127,22 +127,44 @@ void ViewRowVoter::viewSpan(const ViewCamera& c, const Eigen::Vector3d& p, const
 
 uint16_t ViewRowVoter::vote(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& q, int n,
                             const uint8_t* in_poly, const uint8_t* near, uint16_t* inside, uint16_t* seen) {
-  if (n <= 0) return 0;
-  int i0 = 0, i1 = 0;
-  viewSpan(c_, p, a, q, n, i0, i1);
-  if (i0 >= i1) i0 = i1 = n;
-  if (pix_.size() < static_cast<size_t>(n)) {
-    pix_.resize(n);
-    flags_.resize(n);
-    plane_z_.resize(n);
-    measured_.resize(n);
+  // One row: the block's row 0 with offset q (p + q as its origin).
+  return voteBlock(p + q, a, Eigen::Vector3d::Zero(), n, 1, in_poly, near, 0, inside, seen, 0);
+}
+
+uint16_t ViewRowVoter::voteBlock(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int n,
+                                 int rows, const uint8_t* in_poly, const uint8_t* near, size_t mask_stride,
+                                 uint16_t* inside, uint16_t* seen, size_t count_stride) {
+  if (n <= 0 || rows <= 0) return 0;
+  const size_t cells = static_cast<size_t>(n) * rows;
+  if (pix_.size() < cells) {
+    pix_.resize(cells);
+    flags_.resize(cells);
+    plane_z_.resize(cells);
+    measured_.resize(cells);
   }
-  // Out of view: a vote "inside" where in the polygon, none elsewhere.
-  int top = countVotes(i0, c_.memory, in_poly, in_poly, inside, seen);
-  projectRow(c_, p, a, q, i0, i1, pix_.data(), flags_.data(), plane_z_.data());
-  top = std::max(top, voteInView(c_, i0, i1, pix_.data(), flags_.data(), plane_z_.data(), measured_.data(), in_poly,
-                                 near, inside, seen));
-  top = std::max(top, countVotes(n - i1, c_.memory, in_poly + i1, in_poly + i1, inside + i1, seen + i1));
+  spans_.resize(rows);
+  for (int j = 0; j < rows; ++j) {
+    const Eigen::Vector3d q = double(j) * b;
+    int i0 = 0, i1 = 0;
+    viewSpan(c_, p, a, q, n, i0, i1);
+    if (i0 >= i1) i0 = i1 = n;
+    spans_[j] = {i0, i1};
+    const size_t o = static_cast<size_t>(j) * n;
+    projectRow(c_, p, a, q, i0, i1, pix_.data() + o, flags_.data() + o, plane_z_.data() + o);
+    for (int i = i0; i < i1; ++i) __builtin_prefetch(c_.depth + pix_[o + i]);
+  }
+  int top = 0;
+  for (int j = 0; j < rows; ++j) {
+    const auto [i0, i1] = spans_[j];
+    const size_t o = static_cast<size_t>(j) * n, m = j * mask_stride, c = j * count_stride;
+    const uint8_t *in = in_poly + m, *nr = near + m;
+    uint16_t *ins = inside + c, *sn = seen + c;
+    // Out of view: a vote "inside" where in the polygon, none elsewhere.
+    top = std::max(top, countVotes(i0, c_.memory, in, in, ins, sn));
+    top = std::max(top, voteInView(c_, i0, i1, pix_.data() + o, flags_.data() + o, plane_z_.data() + o,
+                                   measured_.data() + o, in, nr, ins, sn));
+    top = std::max(top, countVotes(n - i1, c_.memory, in + i1, in + i1, ins + i1, sn + i1));
+  }
   return static_cast<uint16_t>(top);
 }
 
@@ -207,23 +229,27 @@ void paintNearRuns(const RowRuns& r, int k, cv::Mat1b& mask) {
   const int h = r.rows(), w = r.width;
   k = std::max(k, 0);
   zeroMask(h, w, mask);
-  std::vector<std::pair<int, int>> near;
-  for (int j = 0; j < h; ++j) {
-    near.assign(r.runs.begin() + r.first[std::max(0, j - k)], r.runs.begin() + r.first[std::min(h, j + k + 1)]);
-    std::sort(near.begin(), near.end());
-    uchar* row = mask[j];
-    // Merge the runs widened by k (sorted by begin, so a widened run starts a new stretch
-    // only where it begins past the current stretch's end).
-    int b = 0, e = -1;
-    for (const auto& [rb, re] : near) {
-      const int nb = std::max(rb - k, 0), ne = std::min(re + k, w);
-      if (nb > e) {
-        if (e > b) std::fill(row + b, row + e, uchar(255));
-        b = nb;
-      }
-      e = std::max(e, ne);
+  if (h == 0 || w <= 0) return;
+  // Column counts over a sliding window of 2k + 1 rows: row j + k's runs, widened by k, enter
+  // as row J = j is painted, row j - k - 1's leave; a cell is near where its count is positive.
+  // O(cells + runs), whatever k (a per-row merge of the window's runs sorted them every row).
+  thread_local std::vector<uint16_t> count;
+  count.assign(static_cast<size_t>(w), 0);
+  const auto addRow = [&](int row, int delta) {
+    if (row < 0 || row >= h) return;
+    for (int q = r.first[row]; q < r.first[row + 1]; ++q) {
+      const int b = std::max(r.runs[q].first - k, 0), e = std::min(r.runs[q].second + k, w);
+      for (int x = b; x < e; ++x) count[x] = static_cast<uint16_t>(count[x] + delta);
     }
-    if (e > b) std::fill(row + b, row + e, uchar(255));
+  };
+  const int kk = std::min(k, h);  // rows beyond the raster never enter
+  for (int j = 0; j < kk; ++j) addRow(j, 1);
+  for (int j = 0; j < h; ++j) {
+    addRow(j + k, 1);
+    addRow(j - k - 1, -1);
+    uchar* row = mask[j];
+    const uint16_t* c = count.data();
+    for (int x = 0; x < w; ++x) row[x] = static_cast<uchar>(-(c[x] > 0));
   }
 }
 

@@ -185,6 +185,51 @@ TEST(ViewRowVoter, VotesAsThePlainRuleCellForCell) {
   EXPECT_GT(noise_decided, 1000);
 }
 
+// A block of rows (row j at offset j b) inside larger rasters, voted at once: the counts of
+// every row as the plain rule gives them row by row, and the cells between the rows' ends and
+// the rasters' strides untouched.
+TEST(ViewRowVoter, ABlockVotesAsItsRowsOneByOne) {
+  std::mt19937 rng(13);
+  Fixture f(rng);
+  ViewRowVoter voter(f.cam);
+  std::uniform_int_distribution<int> mask(0, 3), count(0, 6), size(1, 40), pad(0, 9);
+  long voted = 0;
+  for (int t = 0; t < 300; ++t) {
+    const int n = size(rng), rows = size(rng);
+    const size_t mask_stride = n + pad(rng), count_stride = n + pad(rng);
+    std::vector<uint8_t> in_poly(mask_stride * rows), near(mask_stride * rows);
+    std::vector<uint16_t> ins(count_stride * rows), seen(count_stride * rows);
+    for (size_t i = 0; i < in_poly.size(); ++i) {
+      const int m = mask(rng);
+      in_poly[i] = m == 0 ? 255 : 0;
+      near[i] = m <= 1 ? 255 : 0;
+    }
+    for (size_t i = 0; i < seen.size(); ++i) {
+      seen[i] = static_cast<uint16_t>(count(rng));
+      ins[i] = static_cast<uint16_t>(std::uniform_int_distribution<int>(0, seen[i])(rng));
+    }
+    const Row r = randomRow(rng);
+    const Eigen::Vector3d b = Eigen::Vector3d(r.a.y(), -r.a.x(), 0.3 * r.a.z());  // across the rows
+    std::vector<uint16_t> ins_ref = ins, seen_ref = seen;
+    uint16_t top_ref = 0;
+    for (int j = 0; j < rows; ++j) {
+      const Row rj{r.p, r.a, double(j) * b};
+      top_ref = std::max(top_ref, plainVote(f.cam, rj, n, in_poly.data() + j * mask_stride, near.data() + j * mask_stride,
+                                            ins_ref.data() + j * count_stride, seen_ref.data() + j * count_stride));
+    }
+    const uint16_t top = voter.voteBlock(r.p, r.a, b, n, rows, in_poly.data(), near.data(), mask_stride, ins.data(),
+                                         seen.data(), count_stride);
+    ASSERT_EQ(top, top_ref) << "block " << t;
+    for (size_t i = 0; i < seen.size(); ++i) {
+      ASSERT_EQ(ins[i], ins_ref[i]) << "block " << t << " cell " << i;
+      ASSERT_EQ(seen[i], seen_ref[i]) << "block " << t << " cell " << i;
+    }
+    for (int j = 0; j < rows; ++j)
+      for (int i = 0; i < n; ++i) voted += seen_ref[j * count_stride + i] != 0;
+  }
+  EXPECT_GT(voted, 20000);
+}
+
 TEST(RowRuns, NearRunsEqualOpenCVsRectangleDilationOfTheRuns) {
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> size(1, 90), radius(0, 7), coin(0, 3);

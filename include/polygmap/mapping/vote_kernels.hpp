@@ -43,6 +43,15 @@ class ViewRowVoter {
   uint16_t vote(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& q, int n,
                 const uint8_t* in_poly, const uint8_t* near, uint16_t* inside, uint16_t* seen);
 
+  /// Votes a block of `rows` rows of n cells, row j's offset q = j b, its masks mask_stride and
+  /// its counts count_stride cells after row j - 1's; the same votes as vote() row by row. The whole block is
+  /// projected first, each pixel's depth prefetched, then voted: the image is a megabyte read at
+  /// scattered pixels, and the loads waiting on memory, row after row, were most of the vote's
+  /// cost.
+  uint16_t voteBlock(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int n, int rows,
+                     const uint8_t* in_poly, const uint8_t* near, size_t mask_stride, uint16_t* inside, uint16_t* seen,
+                     size_t count_stride);
+
   /// Cells [i0, i1) of a row of n that can project into the image within range: a superset of
   /// those that do (one cell wider on either side than the linear bounds), empty (i0 == i1) when
   /// none can.
@@ -51,8 +60,9 @@ class ViewRowVoter {
 
  private:
   ViewCamera c_;
-  // Per cell of the span: pixel index (0 when out of view), flags (1: in view, 2: at the image
-  // border), the plane's depth and the measured one (m).
+  // Per row its span [i0, i1); per cell of the block its pixel index (0 when out of view), flags
+  // (1: in view, 2: at the image border), the plane's depth and the measured one (m).
+  std::vector<std::pair<int, int>> spans_;
   std::vector<int> pix_;
   std::vector<uint8_t> flags_;
   std::vector<float> plane_z_, measured_;
@@ -90,8 +100,9 @@ void paintRuns(const RowRuns& r, cv::Mat1b& mask);
 
 /// The cells within Chebyshev distance k of a run's cell painted 255 (0 elsewhere): what
 /// cv::dilate of paintRuns' mask with a (2k + 1)^2 rectangle gives (outside the raster counting
-/// as 0), from the runs themselves (a row's runs widened by k, merged over the 2k + 1 rows
-/// around it), without OpenCV's per-call set-up, which was most of its cost on a tread's raster.
+/// as 0), from the runs themselves (a row's runs widened by k, counted per column over the
+/// 2k + 1 rows around it), without OpenCV's per-call set-up, which was most of its cost on a
+/// tread's raster.
 void paintNearRuns(const RowRuns& r, int k, cv::Mat1b& mask);
 
 }  // namespace polygmap::mapping

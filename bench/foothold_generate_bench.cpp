@@ -1,6 +1,7 @@
 // Foothold generation at g_res = 1 cm, g_range = 0.8 m (161 x 161 cells), robot at the foot of
 // a 10-step stair (0.30 m run, 0.10 m rise, 1 m wide) on a floor.
 #include <benchmark/benchmark.h>
+#include <opencv2/core/utility.hpp>
 
 #include "polygmap/foothold/foothold_generator.hpp"
 
@@ -17,6 +18,7 @@ Polygon3 rect(double x0, double y0, double x1, double y1, double z) {
 }
 
 void BM_FootholdGenerate(benchmark::State& state) {
+  cv::setNumThreads(0);  // one thread, as the other benches: OpenCV's parallel loops run sequentially
   FootholdParams params;
   params.yaw_tolerance_deg = static_cast<double>(state.range(0));
   const FootholdGenerator gen(params, FootGeometry{});

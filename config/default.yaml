@@ -395,7 +395,7 @@ foothold:
   margin_across: 0.03
   # foot yaw error about the robot heading covered by the kernel, deg [0, 90]
   yaw_tolerance_deg: 0
-  # move p* / p** to the middle of their eroded run along the heading true|false
+  # move p* / p** to the middle of their eroded run along the heading (a run the g_range window cuts is then no candidate) true|false
   centre_along_heading: true
 
 planning:

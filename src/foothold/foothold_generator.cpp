@@ -291,24 +291,33 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     L.z_max = -L.z_min;
   }
   const float dlo = static_cast<float>(z_foot - params_.delta_foot), dhi = static_cast<float>(z_foot + params_.delta_foot);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::vector<float> zmin(res.layers.size(), kInf), zmax(res.layers.size(), -kInf);
   for (int r = 0; r < n; ++r) {
+    const int* lo = layer_of[r];
+    const float* h = res.height[r];
+    uchar* sole = res.sole_layer[r];
     for (int c = 0; c < n; ++c) {
-      const int k = layer_of(r, c);
+      const int k = lo[c];
       if (k < 0) continue;
-      const float zc = res.height(r, c);
+      const float zc = h[c];
       FootholdLayer& L = res.layers[k];
       L.mask(r, c) = 255;
       ++L.cells;
-      L.z_min = std::min(L.z_min, static_cast<double>(zc));
-      L.z_max = std::max(L.z_max, static_cast<double>(zc));
-      if (zc >= dlo && zc <= dhi) res.sole_layer(r, c) = 255;
+      zmin[k] = std::min(zmin[k], zc);
+      zmax[k] = std::max(zmax[k], zc);
+      if (zc >= dlo && zc <= dhi) sole[c] = 255;
     }
   }
+  for (size_t k = 0; k < res.layers.size(); ++k) res.layers[k].z_min = zmin[k], res.layers[k].z_max = zmax[k];
+  // Re-index after dropping empty slices (when there are any).
+  const size_t before = res.layers.size();
   res.layers.erase(std::remove_if(res.layers.begin(), res.layers.end(), [](const FootholdLayer& L) { return L.cells == 0; }),
                    res.layers.end());
-  // Re-index after dropping empty slices.
-  layer_of.setTo(-1);
-  for (size_t k = 0; k < res.layers.size(); ++k) layer_of.setTo(static_cast<int>(k), res.layers[k].mask);
+  if (res.layers.size() != before) {
+    layer_of.setTo(-1);
+    for (size_t k = 0; k < res.layers.size(); ++k) layer_of.setTo(static_cast<int>(k), res.layers[k].mask);
+  }
 
   // Step 10: erode each layer by the foot (or N_erosion 3x3), P_eroded = union; the sole-height
   // layer eroded on its own.
@@ -321,14 +330,37 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
 
   // Step 11: p* = the eroded cell nearest the base with z > z_foot + Delta_foot; p** = the nearest
   // one in a higher layer with z > z(p*) + Delta_foot.
+  // With centring along the heading, a run of eroded cells that the window cuts is not a
+  // candidate: it reaches the first or last column where a foot still fits inside the window
+  // (nothing is known beyond g_range), so its middle is not the middle of the surface, which goes
+  // on. stairs_10: the first candidate on tread 1, when the window had just uncovered 0.27 m of
+  // its 0.30, was centred in that: 7 mm from its true back edge, where the next frame's, with the
+  // whole tread in range, had 18 mm. A landing or floor longer than the range then has none; the
+  // planner places walkway steps from the map, not from candidates.
+  cv::Mat1b cut(n, n, uchar(0));
+  if (params_.centre_along_heading) {
+    const int first = kernel_.cols / 2, last = n - 1 - kernel_.cols / 2;  // the columns a foot centre can have
+    for (int r = 0; r < n; ++r) {
+      const uchar* e = res.eroded[r];
+      uchar* k = cut[r];
+      for (int c = std::max(first, 0); c < n && e[c]; ++c) k[c] = 255;
+      for (int c = std::min(last, n - 1); c >= 0 && e[c]; --c) k[c] = 255;
+    }
+  }
+  bool only_cut = false;  // eroded cells above z_min exist, but all in cut runs
   const int ctr = res.half;
   auto nearest = [&](float z_min, int min_layer, int& br, int& bc) {
     long best = std::numeric_limits<long>::max();
     br = bc = -1;
+    only_cut = false;
     for (int r = 0; r < n; ++r) {
       const uchar* e = res.eroded[r];
       for (int c = 0; c < n; ++c) {
         if (!e[c] || !(res.height(r, c) > z_min) || layer_of(r, c) < min_layer) continue;
+        if (cut(r, c)) {
+          only_cut = true;
+          continue;
+        }
         const long d = static_cast<long>(r - ctr) * (r - ctr) + static_cast<long>(c - ctr) * (c - ctr);
         if (d < best || (d == best && std::abs(r - ctr) < std::abs(br - ctr))) {
           best = d;
@@ -337,6 +369,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
         }
       }
     }
+    if (br >= 0) only_cut = false;
     return br >= 0;
   };
   auto makeCandidate = [&](int r, int c) {
@@ -407,6 +440,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     for (const auto& L : res.layers) higher = higher || L.z_max > z_foot + params_.delta_foot;
     if (valid == 0) res.reason = "every surface within g_range is higher than z_foot + g_z";
     else if (!higher) res.reason = "no surface higher than z_foot + delta_foot (and at most z_foot + g_z) within g_range";
+    else if (only_cut) res.reason = "the higher surfaces that fit the foot run on beyond g_range (their middle is not known yet)";
     else res.reason = "higher surfaces exist, but none fits the foot with its margins after erosion";
     return res;
   }

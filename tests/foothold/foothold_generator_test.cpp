@@ -149,6 +149,39 @@ TEST(FootholdGenerator, LayersAndErosionOnOneTread) {
   EXPECT_FALSE(res.sole_layer_eroded(80, 80 - 68));  // heel beyond the raster
 }
 
+// A tread the range window cuts (0.50-0.83 m ahead, window to 0.80 m): its eroded run ends where
+// the window stops the foot, and centred it would sit at 0.65, 2 cm from the near edge and 5 cm
+// from the far one, as if the tread ended at the window: no candidate. 5 cm later the whole tread
+// is in range and the candidate is its middle, 3.5 cm from either edge.
+TEST(FootholdGenerator, ATreadTheWindowCutsIsNoCandidateUntilItIsWhole) {
+  FootholdGenerator gen({}, kFoot);
+  const std::vector<Polygon3> map{rect(-3, -3, 0.5, 3, 0.0), rect(0.50, -0.5, 0.83, 0.5, 0.15)};
+  const auto cut = gen.generate(map, kBase, 0.0);
+  EXPECT_FALSE(cut.found()) << cut.primary->position.transpose();
+  EXPECT_NE(cut.reason.find("beyond g_range"), std::string::npos) << cut.reason;
+  const auto whole = gen.generate(map, Pose::fromXYZYaw(0.05, 0, 0.8, 0), 0.0);
+  ASSERT_TRUE(whole.found()) << whole.reason;
+  EXPECT_NEAR(whole.primary->position.x(), 0.665, 0.0051);
+  EXPECT_NEAR(whole.primary->position.z(), 0.15, 1e-6);
+  EXPECT_GE(whole.primary->position.x() - 0.5 * kFoot.length - 0.50, 0.03);
+  EXPECT_GE(0.83 - whole.primary->position.x() - 0.5 * kFoot.length, 0.03);
+}
+
+// A surface that runs on beyond the window (0.5 m ahead to 1.5 m, a landing) gives no candidate
+// either, whatever the robot's position; without centring it is the nearest cell again.
+TEST(FootholdGenerator, ASurfaceRunningOnBeyondTheWindowIsNoCandidate) {
+  const std::vector<Polygon3> map{rect(-3, -3, 0.5, 3, 0.0), rect(0.50, -0.5, 1.50, 0.5, 0.15)};
+  const auto res = FootholdGenerator({}, kFoot).generate(map, kBase, 0.0);
+  EXPECT_FALSE(res.found());
+  EXPECT_NE(res.reason.find("beyond g_range"), std::string::npos) << res.reason;
+  EXPECT_GT(res.layers.at(1).eroded_cells, 0);  // the foot does fit there
+  FootholdParams p;
+  p.centre_along_heading = false;
+  const auto nearest = FootholdGenerator(p, kFoot).generate(map, kBase, 0.0);
+  ASSERT_TRUE(nearest.found()) << nearest.reason;
+  EXPECT_NEAR(nearest.primary->position.x(), 0.63, 1e-9);  // heel on the near edge, 0.13 behind
+}
+
 TEST(FootholdGenerator, SecondCandidateIsTheNextHigherTread) {
   FootholdParams p;
   p.g_range = 1.2;

@@ -5,6 +5,10 @@
 /// height layers, erode every layer by the foot, and pick p* (nearest the base, higher than
 /// z_foot + delta_foot) and p** (the next higher one).
 ///
+/// With centring along the heading (the default), a run of eroded cells that the range window
+/// |x|, |y| <= g_range cuts is no candidate: the window is not a tread edge, so that run's middle
+/// is not the surface's.
+///
 /// Frames: the raster is the gravity-aligned base frame "base_yaw" — origin at the base, x along
 /// the robot heading psi_base, y left, z = world z. It equals the paper's base_link when the
 /// base is level and keeps treads horizontal when the torso pitches. Heights are world z.

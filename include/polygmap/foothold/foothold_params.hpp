@@ -42,7 +42,7 @@ struct FootholdParams {
   double margin_along = 0.0;       ///< footstep-error margin ahead of the toe and behind the heel, m
   double margin_across = 0.03;     ///< footstep-error margin beside the sole, m
   double yaw_tolerance_deg = 0.0;  ///< foot yaw error about the heading the kernel covers, deg
-  bool centre_along_heading = true;  ///< move p* / p** to the middle of their eroded run along x
+  bool centre_along_heading = true;  ///< move p* / p** to the middle of their eroded run along x (runs the window cuts: no candidate)
 };
 
 
@@ -62,7 +62,7 @@ inline void registerParams(const ParamRegistry::Scope& s, FootholdParams& p) {
   s.add("margin_along", &p.margin_along, 0.0, 0.2, "footstep-error margin ahead of the toe and behind the heel, m");
   s.add("margin_across", &p.margin_across, 0.0, 0.2, "footstep-error margin beside the sole, m");
   s.add("yaw_tolerance_deg", &p.yaw_tolerance_deg, 0.0, 90.0, "foot yaw error about the robot heading covered by the kernel, deg");
-  s.add("centre_along_heading", &p.centre_along_heading, "move p* / p** to the middle of their eroded run along the heading");
+  s.add("centre_along_heading", &p.centre_along_heading, "move p* / p** to the middle of their eroded run along the heading (a run the g_range window cuts is then no candidate)");
   s.check([&p] {
     return p.g_range / p.g_res <= 2000.0 ? std::string() : std::string("foothold.g_range / foothold.g_res must be <= 2000");
   });

@@ -8,6 +8,7 @@
 #include <map>
 #include <tuple>
 #include <memory>
+#include <utility>
 
 #include "polygmap/estimation/lio_fusion.hpp"
 #include "polygmap/estimation/replay.hpp"
@@ -88,30 +89,35 @@ SimRun simulate(const std::string& scenario, int seed_offset, bool tread_map) {
   const SensorLog log{streams.imu, streams.joints, streams.contacts, streams.lio};
   std::vector<StampedPose> truth;
   for (double t = 0.0; t <= walk.duration() + 1e-9; t += 0.002) truth.push_back({t, walk.at(t).T_world_base});
-  const auto run = [&](const EstimationParams& q, std::unique_ptr<StateEstimator>& est) {
-    est = std::make_unique<StateEstimator>(q, std::make_shared<AnalyticLegKinematics>(cfg.robot));
-    est->setInitialPose(walk.at(0.0).T_world_base);
-    if (tread_map) est->setTreadHeightProvider(groundTruthTreads(scene.surfaces));
-    return replay(*est, log);
+  // The estimator over the recorded streams (a fresh one per parameter set).
+  struct Replayed {
+    std::vector<Odometry> out;
+    Pose lidar_in_base;
+    EstimatorStats stats;
   };
-  std::unique_ptr<StateEstimator> owner;
-  const std::vector<Odometry> out = run(p, owner);
-  const StateEstimator& est = *owner;
+  const auto run = [&](const EstimationParams& q) {
+    StateEstimator est(q, std::make_shared<AnalyticLegKinematics>(cfg.robot));
+    est.setInitialPose(walk.at(0.0).T_world_base);
+    if (tread_map) est.setTreadHeightProvider(groundTruthTreads(scene.surfaces));
+    std::vector<Odometry> out = replay(est, log);
+    return Replayed{std::move(out), est.lidarInBase(), est.stats()};
+  };
+  const Replayed main = run(p);
+  const std::vector<Odometry>& out = main.out;
 
   SimRun r;
-  r.ev = evaluate(out, streams.lio, est.lidarInBase(), truth);
-  r.lio_lowpass_rmse = lioLowpassRmse(streams.lio, est.lidarInBase(), walk, p.fusion.tau);
+  r.ev = evaluate(out, streams.lio, main.lidar_in_base, truth);
+  r.lio_lowpass_rmse = lioLowpassRmse(streams.lio, main.lidar_in_base, walk, p.fusion.tau);
   if (tread_map && r.lio_lowpass_rmse > r.ev.base.final_drift / 3.0) {  // where the 1/3 criterion's test needs it
     for (const double tau : kTauSweep) {
       EstimationParams q = p;
       q.fusion.tau = tau;
-      std::unique_ptr<StateEstimator> e;
-      const std::vector<Odometry> o = run(q, e);
-      r.fused_rmse_by_tau.push_back(evaluate(o, streams.lio, e->lidarInBase(), truth).fused.rmse);
+      const Replayed o = run(q);
+      r.fused_rmse_by_tau.push_back(evaluate(o.out, streams.lio, o.lidar_in_base, truth).fused.rmse);
     }
   }
   for (const auto& o : out) r.max_base_height_error = std::max(r.max_base_height_error, std::abs(o.odom_fused.translation.z() - walk.at(o.t).T_world_base.translation.z()));
-  r.stats = est.stats();
+  r.stats = main.stats;
   std::printf("%-12s seed+%d map=%d  base: drift %.4f rmse %.4f | lidar: rmse %.4f jitter %.4f lowpass %.4f | fused: rmse %.4f jitter %.5f maxz %.4f | gated %ld limited %ld\n",
               scenario.c_str(), seed_offset, tread_map, r.ev.base.final_drift, r.ev.base.rmse, r.ev.lidar.rmse, r.ev.lidar.jitter,
               r.lio_lowpass_rmse, r.ev.fused.rmse, r.ev.fused.jitter, r.max_base_height_error, r.stats.lio_gated, r.stats.lio_limited);

@@ -168,9 +168,9 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     for (int j = 0; j < bh; ++j, runs.endRow()) {
       const double y = (ry0 + j + 0.5) * res;
       xs.clear();
-      for (size_t k = 0; k < n; ++k) {
-        const Eigen::Vector2d& p = o.ring[k];
-        const Eigen::Vector2d& q = o.ring[(k + 1) % n];
+      for (size_t k = 0, prev = n - 1; k < n; prev = k++) {  // (no modulo: an integer division per edge and row)
+        const Eigen::Vector2d& p = o.ring[prev];
+        const Eigen::Vector2d& q = o.ring[k];
         if ((p.y() > y) != (q.y() > y)) xs.push_back(p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x()));
       }
       std::sort(xs.begin(), xs.end());
@@ -209,14 +209,7 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   // traced through its boundary cells' centres, simplified, then grown by half a cell to the
   // cells' outer edges.
   cv::Mat1b keep(R.height, R.width);  // (every cell written below)
-  // in >= threshold * seen in fixed point (threshold in 1/1024), vectorisable.
-  const uint32_t thr = static_cast<uint32_t>(std::lround(params_.vote_threshold * 1024.0));
-  {
-    uchar* __restrict k = keep.ptr(0);
-    const uint16_t* __restrict in = R.inside.data();
-    const uint16_t* __restrict sn = R.seen.data();
-    for (size_t i = 0, n = R.inside.size(); i < n; ++i) k[i] = static_cast<uchar>(-((in[i] > 0) & (uint32_t(in[i]) * 1024u >= thr * sn[i])));
-  }
+  consensusMask(R.inside.size(), R.inside.data(), R.seen.data(), params_.vote_threshold, keep.ptr(0));
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(keep, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   int best = -1;

@@ -96,6 +96,11 @@ POLYGMAP_KERNEL_CLONES int voteInView(const ViewCamera& c, int i0, int i1, const
   return top;
 }
 
+POLYGMAP_KERNEL_CLONES void consensusKernel(size_t n, const uint16_t* __restrict in, const uint16_t* __restrict sn,
+                                            uint32_t thr, uint8_t* __restrict k) {
+  for (size_t i = 0; i < n; ++i) k[i] = static_cast<uint8_t>(-((in[i] > 0) & (uint32_t(in[i]) * 1024u >= thr * sn[i])));
+}
+
 }  // namespace
 
 // Each bound of the per-cell test (the range; 0 <= u + 1/2 < width and the same for v, times the
@@ -197,6 +202,11 @@ bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen
       add(corner[a] + (corner[b] - corner[a]) * (side[a] / (side[a] - side[b])));
   }
   return lo.x() <= hi.x() && lo.y() <= hi.y();
+}
+
+void consensusMask(size_t n, const uint16_t* inside, const uint16_t* seen, double threshold, uint8_t* keep) {
+  // in >= threshold * seen in fixed point (threshold in 1/1024).
+  consensusKernel(n, inside, seen, static_cast<uint32_t>(std::lround(threshold * 1024.0)), keep);
 }
 
 uint16_t voteWithoutView(int n, int memory, const uint8_t* in_poly, const uint8_t* near, uint16_t* inside,

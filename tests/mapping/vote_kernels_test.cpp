@@ -270,6 +270,42 @@ TEST(RowRuns, NearRunsEqualOpenCVsRectangleDilationOfTheRuns) {
   EXPECT_GT(grown, 20000);
 }
 
+// The consensus: kept where inside >= threshold x seen (and inside > 0), exactly at the
+// threshold's 1/1024 steps, and never for a cell without votes.
+TEST(ConsensusMask, KeepsTheCellsInsideInAtLeastTheThresholdOfTheirVotes) {
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<int> count(0, 40);
+  const int n = 5000;
+  std::vector<uint16_t> ins(n), seen(n);
+  for (int i = 0; i < n; ++i) {
+    seen[i] = static_cast<uint16_t>(count(rng));
+    ins[i] = static_cast<uint16_t>(std::uniform_int_distribution<int>(0, seen[i])(rng));
+  }
+  seen[0] = ins[0] = 0;       // no votes
+  seen[1] = 10, ins[1] = 5;   // exactly half
+  seen[2] = 10, ins[2] = 4;   // just under
+  seen[3] = 60000, ins[3] = 30000;  // large counts do not overflow
+  for (const double threshold : {0.5, 0.3, 0.75}) {
+    std::vector<uint8_t> keep(n, 7);
+    consensusMask(n, ins.data(), seen.data(), threshold, keep.data());
+    const long thr = std::lround(threshold * 1024.0);
+    int kept = 0;
+    for (int i = 0; i < n; ++i) {
+      const bool want = ins[i] > 0 && long(ins[i]) * 1024 >= thr * long(seen[i]);
+      ASSERT_EQ(keep[i], want ? 255 : 0) << "cell " << i << " threshold " << threshold;
+      kept += want;
+    }
+    EXPECT_GT(kept, 500);
+    EXPECT_LT(kept, n - 500);
+  }
+  std::vector<uint8_t> keep(4);
+  consensusMask(4, ins.data(), seen.data(), 0.5, keep.data());
+  EXPECT_EQ(keep[0], 0);
+  EXPECT_EQ(keep[1], 255);
+  EXPECT_EQ(keep[2], 0);
+  EXPECT_EQ(keep[3], 255);
+}
+
 TEST(VoteWithoutView, CountsAndHalvesAsThePlainRule) {
   std::mt19937 rng(9);
   std::uniform_int_distribution<int> mask(0, 2), count(0, 9);

@@ -75,6 +75,10 @@ class ViewRowVoter {
 bool viewFootprint(const ViewCamera& c, const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& t_wc, const Eigen::Vector3d& n,
                    double d, Eigen::Vector2d& lo, Eigen::Vector2d& hi);
 
+/// The consensus of n cells' counts: keep 255 where inside >= threshold x seen and inside > 0,
+/// else 0 (threshold to 1/1024).
+void consensusMask(size_t n, const uint16_t* inside, const uint16_t* seen, double threshold, uint8_t* keep);
+
 /// The vote without a depth view, over n cells: `inside` + 1 where in the frame polygon, `seen`
 /// + 1 where near it (masks 0 / 255, in implies near), both halved where a vote makes `seen`
 /// reach `memory`. Returns the largest `seen` of a voted cell.

@@ -347,18 +347,18 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
       for (int c = std::min(last, n - 1); c >= 0 && e[c]; --c) k[c] = 255;
     }
   }
-  bool only_cut = false;  // eroded cells above z_min exist, but all in cut runs
+  bool only_cut = false;  // the last search found eroded cells above z_min, all in cut runs
   const int ctr = res.half;
   auto nearest = [&](float z_min, int min_layer, int& br, int& bc) {
     long best = std::numeric_limits<long>::max();
     br = bc = -1;
-    only_cut = false;
+    bool saw_cut = false;
     for (int r = 0; r < n; ++r) {
       const uchar* e = res.eroded[r];
       for (int c = 0; c < n; ++c) {
         if (!e[c] || !(res.height(r, c) > z_min) || layer_of(r, c) < min_layer) continue;
         if (cut(r, c)) {
-          only_cut = true;
+          saw_cut = true;
           continue;
         }
         const long d = static_cast<long>(r - ctr) * (r - ctr) + static_cast<long>(c - ctr) * (c - ctr);
@@ -369,7 +369,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
         }
       }
     }
-    if (br >= 0) only_cut = false;
+    only_cut = br < 0 && saw_cut;
     return br >= 0;
   };
   auto makeCandidate = [&](int r, int c) {

@@ -44,10 +44,10 @@ class ViewRowVoter {
                 const uint8_t* in_poly, const uint8_t* near, uint16_t* inside, uint16_t* seen);
 
   /// Votes a block of `rows` rows of n cells, row j's offset q = j b, its masks mask_stride and
-  /// its counts count_stride cells after row j - 1's; the same votes as vote() row by row. The whole block is
-  /// projected first, each pixel's depth prefetched, then voted: the image is a megabyte read at
-  /// scattered pixels, and the loads waiting on memory, row after row, were most of the vote's
-  /// cost.
+  /// its counts count_stride cells after row j - 1's: the same votes as vote() row by row. The
+  /// whole block is projected first, each pixel's depth prefetched, then voted: the image is a
+  /// megabyte read at scattered pixels, and the loads waiting on memory, row after row, were
+  /// much of the vote's cost.
   uint16_t voteBlock(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int n, int rows,
                      const uint8_t* in_poly, const uint8_t* near, size_t mask_stride, uint16_t* inside, uint16_t* seen,
                      size_t count_stride);

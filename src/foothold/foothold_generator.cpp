@@ -285,11 +285,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
       }
     }
   }
-  for (auto& L : res.layers) {
-    L.mask = cv::Mat1b(n, n, uchar(0));
-    L.z_min = std::numeric_limits<double>::infinity();
-    L.z_max = -L.z_min;
-  }
+  for (auto& L : res.layers) L.mask = cv::Mat1b(n, n, uchar(0));  // (z_min, z_max: from the pass below)
   const float dlo = static_cast<float>(z_foot - params_.delta_foot), dhi = static_cast<float>(z_foot + params_.delta_foot);
   constexpr float kInf = std::numeric_limits<float>::infinity();
   std::vector<float> zmin(res.layers.size(), kInf), zmax(res.layers.size(), -kInf);

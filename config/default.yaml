@@ -226,7 +226,7 @@ perception:
   # largest plane distance of a pixel beyond a polygon edge that continues the surface, m [0.0005, 0.1]
   edge_growth_tolerance: 0.005
   # the edge growth steps over at most this many pixels without depth in a row (dropouts), px [0, 64]
-  edge_growth_max_gap: 3
+  edge_growth_max_gap: 8
   # filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth) [0.1, 1]
   processing_scale: 0.5
 

@@ -28,6 +28,12 @@ struct Clock {
 };
 double msSince(double t0) { return Clock::now() - t0; }
 
+// The lower median (reorders v).
+float median(std::vector<float>& v) {
+  std::nth_element(v.begin(), v.begin() + (v.size() - 1) / 2, v.end());
+  return v[(v.size() - 1) / 2];
+}
+
 int factorFor(double scale) { return std::max(1, static_cast<int>(std::lround(1.0 / scale))); }
 
 // Intrinsics of the block-mean image: pixel u' is centred on input pixel f u' + (f - 1) / 2.
@@ -233,7 +239,7 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     const cv::Point2f a = poly[k], e = poly[(k + 1) % n] - poly[k];
     const float len = std::sqrt(e.dot(e));
     const cv::Point2f o = len > 0.0f ? cv::Point2f(side * e.y / len, -side * e.x / len) : cv::Point2f(0.0f, 0.0f);
-    grown_[k] = {0.0f, o};
+    grown_[k] = {0.0f, 0.0f, o};
     if (len < 4.0f) continue;
     // Samples along the middle 70% of the edge (its ends are the corners', shared with the
     // neighbouring edges); per sample the run of on-plane pixels straight out from it.
@@ -256,30 +262,51 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
         if (!(std::abs(r) <= tol)) break;
         run = step;
       }
-      grow_runs_.push_back(run);
+      grow_runs_.push_back(static_cast<float>(run));
     }
-    std::nth_element(grow_runs_.begin(), grow_runs_.begin() + (grow_runs_.size() - 1) / 2, grow_runs_.end());
-    const int shift = grow_runs_[(grow_runs_.size() - 1) / 2];
-    grown_[k].shift = static_cast<float>(shift);
-    any = any || shift > 0;
+    // The run as a straight line along the edge, r(f) = r0 + slope f (f = 0 at the edge's start,
+    // 1 at its end), fitted robustly (Theil-Sen: the median pairwise slope, then the median
+    // intercept): the contour's side can lie at an angle to the surface's edge (a dark tread's
+    // ragged side, the closing rounding a corner), so one shift leaves a corner several cm
+    // inside. Runs all alike give slope 0 and the median run, a plain shift.
+    const int m = static_cast<int>(grow_runs_.size());
+    const auto fAt = [count](int i) { return 0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count); };
+    grow_fit_.clear();
+    for (int i = 0; i < m; ++i)
+      for (int i2 = i + 1; i2 < m; ++i2) grow_fit_.push_back((grow_runs_[i2] - grow_runs_[i]) / (fAt(i2) - fAt(i)));
+    const float slope = median(grow_fit_);
+    grow_fit_.clear();
+    for (int i = 0; i < m; ++i) grow_fit_.push_back(grow_runs_[i] - slope * fAt(i));
+    const float r0 = median(grow_fit_);
+    const float cap = static_cast<float>(max_px);
+    grown_[k].shift0 = std::clamp(r0, 0.0f, cap);
+    grown_[k].shift1 = std::clamp(r0 + slope, 0.0f, cap);
+    any = any || grown_[k].shift0 > 0.0f || grown_[k].shift1 > 0.0f;
   }
   if (!any) return;
-  // Vertex k joins edge k - 1 and edge k: the intersection of the two moved lines
-  // o_j . x = o_j . poly_j + shift_j, or (nearly parallel edges) the mean of the two shifts.
+  // Vertex k joins edge j = k - 1 and edge k: the intersection of the two moved lines (edge j
+  // through poly_j + shift0_j o_j and poly_k + shift1_j o_j, edge k through poly_k + shift0_k o_k
+  // and poly_k+1 + shift1_k o_k), or (nearly parallel edges) the mean of the moved endpoints.
   grow_old_.assign(poly.begin(), poly.end());
   const float cap = 2.0f * static_cast<float>(max_px);
   for (size_t k = 0; k < n; ++k) {
     const size_t j = (k + n - 1) % n;
-    const float s1 = grown_[j].shift, s2 = grown_[k].shift;
-    if (s1 == 0.0f && s2 == 0.0f) continue;
-    const cv::Point2f o1 = grown_[j].normal, o2 = grown_[k].normal;
-    const float det = o1.x * o2.y - o1.y * o2.x;
+    const GrownEdge &gj = grown_[j], &gk = grown_[k];
+    if (gj.shift1 == 0.0f && gk.shift0 == 0.0f && gj.shift0 == 0.0f && gk.shift1 == 0.0f) continue;
+    const cv::Point2f pj = grow_old_[k] + gj.shift1 * gj.normal;  // edge j's moved end
+    const cv::Point2f pk = grow_old_[k] + gk.shift0 * gk.normal;  // edge k's moved start
+    const cv::Point2f dj = pj - (grow_old_[j] + gj.shift0 * gj.normal);
+    const cv::Point2f dk = (grow_old_[(k + 1) % n] + gk.shift1 * gk.normal) - pk;
+    const float lj = std::sqrt(dj.dot(dj)), lk = std::sqrt(dk.dot(dk));
+    const float det = dj.x * dk.y - dj.y * dk.x;
     cv::Point2f delta;
-    if (std::abs(det) < 0.2f) {
-      delta = 0.5f * (s1 * o1 + s2 * o2);
+    if (!(std::abs(det) >= 0.2f * lj * lk)) {
+      delta = 0.5f * (pj + pk) - grow_old_[k];
     } else {
-      // Solve o1 . delta = s1, o2 . delta = s2 (the vertex lies on both original lines).
-      delta = cv::Point2f((s1 * o2.y - s2 * o1.y) / det, (o1.x * s2 - o2.x * s1) / det);
+      // pj + a dj = pk + b dk.
+      const cv::Point2f w = pk - pj;
+      const float a = (w.x * dk.y - w.y * dk.x) / det;
+      delta = pj + a * dj - grow_old_[k];
     }
     const float dl = std::sqrt(delta.dot(delta));
     if (dl > cap) delta *= cap / dl;

@@ -155,7 +155,7 @@ TEST(StairsAccuracy, FourStepsAheadFullScale) {
 // down, noise on), with the tread's front and back edges x1, x2.
 struct TreadVertex {
   int k;
-  double x1, x2;
+  double x1, x2, y1, y2;  // the tread's true extent
   Eigen::Vector3d v;
 };
 
@@ -176,7 +176,7 @@ std::vector<TreadVertex> treadVertices(const PerceptionParams& p, int max_tread,
     if (k < 1 || k > max_tread || std::abs(h - s.height(k)) > 0.005) continue;
     double x1, x2, y1, y2;
     s.treadExtent(k, x1, x2, y1, y2);
-    for (const auto& v : P.vertices) out.push_back({k, x1, x2, v});
+    for (const auto& v : P.vertices) out.push_back({k, x1, x2, y1, y2, v});
   }
   return out;
 }
@@ -267,6 +267,31 @@ TEST(StairsAccuracy, ADarkTreadReachesItsNose) {
   EXPECT_LE(worst_inset[1], 0.005);
   EXPECT_LE(worst_beyond[1], 0.005);
   EXPECT_GT(worst_inset[0], 0.008) << "the effect the gaps remove";
+}
+
+// On a dark staircase the contour's sides are ragged (dropouts along the edge), and its polygon
+// side can lie at an angle to the tread's side: a run grown by one shift per edge left a corner
+// 2-4 cm inside the side (simulated dark_treads, session 15). The growth fits the run as a
+// straight line along the edge, so each corner moves by its own amount. Here (every surface
+// dark, harsher than the scenario) every tread vertex lies within 12 mm of its side (10.8 mm
+// measured; one shift per edge: 14.6 mm) and not beyond it by more than 5 mm.
+TEST(StairsAccuracy, ADarkTreadKeepsItsCorners) {
+  testing::NoiseModel dark;
+  dark.dropout = 0.6;
+  PerceptionParams p;
+  double worst_inside = -1.0, worst_beyond = -1.0;
+  int sides = 0;
+  for (const TreadVertex& t : treadVertices(p, BoxStairs{}.steps - 1, dark)) {
+    const double inside = std::min(t.v.y() - t.y1, t.y2 - t.v.y());  // > 0: inside the side
+    ++sides;
+    worst_inside = std::max(worst_inside, inside);
+    worst_beyond = std::max(worst_beyond, -inside);
+  }
+  std::printf("dark tread corners: worst %.1f mm inside the side, %.1f mm beyond it\n", 1e3 * worst_inside,
+              1e3 * worst_beyond);
+  EXPECT_GE(sides, 8);
+  EXPECT_LE(worst_inside, 0.012);
+  EXPECT_LE(worst_beyond, 0.005);
 }
 
 }  // namespace

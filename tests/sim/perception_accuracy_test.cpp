@@ -301,11 +301,13 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
 // through that gap); that strip, 11 px tall at half resolution, came out a triangle under the 2%
 // Douglas-Peucker epsilon (about its height; Hausdorff 89.7 mm) until the simplification checked
 // the polygon's area against the contour's (17.0 mm now). On dark treads, whose dropouts the
-// fill replaces, up to 2.7 cm.
+// fill replaces, the boundary was up to 3.3 cm (a ragged side's polygon edge at an angle to the
+// tread's side, one corner inside) until the edge growth fitted each edge's run as a line and
+// stepped over gaps of 8 dropouts (session 15): 14.7 mm, asserted.
 TEST(PerceptionSimAccuracy, Stairs4) { runScenario("stairs_4", {0.0, 0.4}, "recall"); }
 TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, ""); }
 TEST(PerceptionSimAccuracy, Nosing) { runScenario("nosing", {0.0, 0.4}, ""); }
-TEST(PerceptionSimAccuracy, DarkTreads) { runScenario("dark_treads", {0.0, 0.4}, "recall boundary"); }
+TEST(PerceptionSimAccuracy, DarkTreads) { runScenario("dark_treads", {0.0, 0.4}, "recall"); }
 
 }  // namespace
 }  // namespace polygmap::sim

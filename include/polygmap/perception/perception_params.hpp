@@ -119,15 +119,16 @@ struct PerceptionParams {
   double vertex_snap = 0.05;
   /// A region's contour runs 2-3 processing pixels inside its surface's edge (the normals next
   /// to an edge are blurred across it, and the edge pixels themselves are no region's): each
-  /// polygon edge is moved outward by the median, over samples along it, of the run of
-  /// full-resolution pixels beyond it whose measured depth still lies on the fitted plane (within
-  /// edge_growth_tolerance), at most this many pixels; 0: off.
+  /// polygon edge is moved outward by a robust straight-line fit (Theil-Sen), over samples along
+  /// it, of the run of full-resolution pixels beyond it whose measured depth still lies on the
+  /// fitted plane (within edge_growth_tolerance), each end at most this many pixels; 0: off.
   int edge_growth_px = 8;
   double edge_growth_tolerance = 0.005;  ///< plane distance of a pixel that continues the surface, m
   /// The run steps over pixels without depth (dropouts: a dark tread returns ~40% of its pixels),
   /// at most this many in a row; it ends at the last on-plane pixel before a longer gap or an
-  /// off-plane one. 0: it ends at the first pixel without depth.
-  int edge_growth_max_gap = 3;
+  /// off-plane one. 0: it ends at the first pixel without depth. At 60% dropouts 4 in a row
+  /// start at 8% of the pixels, so a gap of 3 ended most runs within the first few pixels.
+  int edge_growth_max_gap = 8;
   /// Filter, normals and contours run at this fraction of the input resolution (1 = full). The
   /// diffusion's iterations are scaled by scale^2 (same diffusion time in input pixels), kernel
   /// sizes and areas by scale and scale^2; RANSAC always uses the full-resolution depth.

@@ -111,11 +111,12 @@ class PlaneExtractor {
   // that lie on the plane (PerceptionParams::edge_growth_px).
   void growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& fit);
   struct GrownEdge {
-    float shift = 0.0f;  // px, outward
-    cv::Point2f normal;  // unit, outward
+    float shift0 = 0.0f, shift1 = 0.0f;  // px, outward, at the edge's start and end vertex
+    cv::Point2f normal;                  // unit, outward
   };
   std::vector<GrownEdge> grown_;      // per polygon edge (reused across frames)
-  std::vector<int> grow_runs_;        // per sample along an edge
+  std::vector<float> grow_runs_;      // per sample along an edge
+  std::vector<float> grow_fit_;       // the runs' pairwise slopes, then intercepts
   std::vector<cv::Point2f> grow_old_; // the polygon before the move
   // Region splitting (a region whose edges did not close around one plane).
   const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);

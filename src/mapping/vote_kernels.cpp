@@ -42,8 +42,11 @@ POLYGMAP_KERNEL_CLONES int countVotes(int n, int memory, const uint8_t* __restri
 // in range and in the image (flag 1), at the image border (flag 2), and its depth.
 POLYGMAP_KERNEL_CLONES void projectRow(const ViewCamera& c, const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                        const Eigen::Vector3d& q, int i0, int i1, int* __restrict pix,
-                                       uint8_t* __restrict flags, float* __restrict plane_z) {
-  // (Locals: the compiler cannot tell that the stores leave `c` alone.)
+                                       int32_t* __restrict flags, float* __restrict plane_z) {
+  // (Locals: the compiler cannot tell that the stores leave `c` alone.) The flags are 32-bit like
+  // the pixel and depth outputs: GCC sizes the vector loop by the narrowest type, and with 8-bit
+  // flags that was 32 cells at 256 bits, so a raster row of a few dozen cells ran mostly in the
+  // scalar remainder (BM_MapUpdateWithView/200: 303 -> 271 us with 32-bit flags).
   const int stride = c.stride, width = c.intrinsics.width, height = c.intrinsics.height, bpx = c.border_px;
   const double W = width, H = height, fx = c.intrinsics.fx, fy = c.intrinsics.fy, cx = c.intrinsics.cx, cy = c.intrinsics.cy;
   const double min_range = c.min_range, max_range = c.max_range;
@@ -58,7 +61,7 @@ POLYGMAP_KERNEL_CLONES void projectRow(const ViewCamera& c, const Eigen::Vector3
     const int u = static_cast<int>(ok ? xu : 0.0), w = static_cast<int>(ok ? xw : 0.0);
     const bool at_border = (u < bpx) | (w < bpx) | (u >= width - bpx) | (w >= height - bpx);
     pix[i] = w * stride + u;
-    flags[i] = static_cast<uint8_t>(int(ok) | int(at_border) << 1);
+    flags[i] = int(ok) | int(at_border) << 1;
     plane_z[i] = static_cast<float>(pz);
   }
 }
@@ -66,7 +69,7 @@ POLYGMAP_KERNEL_CLONES void projectRow(const ViewCamera& c, const Eigen::Vector3
 // Cells [i0, i1) with their pixels from projectRow: the depth loads, then the verdicts and the
 // count updates. Returns the largest `seen` of a voted cell.
 POLYGMAP_KERNEL_CLONES int voteInView(const ViewCamera& c, int i0, int i1, const int* __restrict pix,
-                                      const uint8_t* __restrict flags, const float* __restrict plane_z,
+                                      const int32_t* __restrict flags, const float* __restrict plane_z,
                                       float* __restrict measured, const uint8_t* __restrict in_poly,
                                       const uint8_t* __restrict near, uint16_t* __restrict ins, uint16_t* __restrict seen) {
   const float* __restrict depth = c.depth;

@@ -64,7 +64,7 @@ class ViewRowVoter {
   // (1: in view, 2: at the image border), the plane's depth and the measured one (m).
   std::vector<std::pair<int, int>> spans_;
   std::vector<int> pix_;
-  std::vector<uint8_t> flags_;
+  std::vector<int32_t> flags_;
   std::vector<float> plane_z_, measured_;
 };
 

@@ -300,7 +300,7 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     const float lj = std::sqrt(dj.dot(dj)), lk = std::sqrt(dk.dot(dk));
     const float det = dj.x * dk.y - dj.y * dk.x;
     cv::Point2f delta;
-    if (!(std::abs(det) >= 0.2f * lj * lk)) {
+    if (!(lj > 0.0f && lk > 0.0f && std::abs(det) >= 0.2f * lj * lk)) {  // (also a zero-length edge)
       delta = 0.5f * (pj + pk) - grow_old_[k];
     } else {
       // pj + a dj = pk + b dk.

@@ -2,7 +2,8 @@
 // thread, with the per-stage breakdown (medians over the run) printed as counters.
 // Frames: BM_Frame_Stairs10Sim, the `stairs_10` scenario rendered by the simulator (MuJoCo) from
 // the robot's camera at the start pose with the scenario's sensor noise (Gaussian, quantisation,
-// flying pixels) — the frame the target is about, and what the closed loop sees; the
+// flying pixels) — the frame the target is about, and what the closed loop sees;
+// BM_Frame_Stairs10Walk, the frames of a walk up that flight (median and worst frame); the
 // others, an analytic box staircase (10 steps, noise model of tests/perception) for the
 // variants (scale, conductance, fill, 60% dropouts).
 //
@@ -56,42 +57,6 @@ const DepthImage& frame10Dropouts() {
   return img;
 }
 
-#if POLYGMAP_BENCH_SIM_FRAME
-// stairs_10 from the start pose, as tests/sim/perception_accuracy_test renders it.
-struct SimFrame {
-  DepthImage depth;
-  Pose T;
-  CameraIntrinsics K;
-  PerceptionParams params;  // the defaults with the scenario's overrides (none for perception today)
-};
-const SimFrame& stairs10Sim() {
-  static const SimFrame f = [] {
-    using namespace polygmap::sim;
-    const Scenario scn = loadScenario("stairs_10", POLYGMAP_SOURCE_DIR "/scenarios");
-    Config cfg;
-    if (scn.config) applyConfigYaml(cfg, scn.config, scn.path);
-    const Scene scene = buildScene(scn);
-    SimFrame out;
-    out.K = cfg.sim.camera.intrinsics;
-    out.params = cfg.perception;
-    MjcfOptions opt;
-    opt.offwidth = out.K.width;
-    opt.offheight = out.K.height;
-    MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene, opt));
-    DepthRenderer renderer;
-    renderer.setSurfaces(scene.surfaces);
-    DepthNoiseModel noise(cfg.sim.depth_noise, static_cast<std::uint64_t>(scn.seed));
-    const auto min_r = static_cast<float>(cfg.sim.camera.min_range), max_r = static_cast<float>(cfg.sim.camera.max_range);
-    out.T = Pose::fromXYZYaw(scn.start_x, scn.start_y, 0.78, scn.start_yaw) * cameraMountInBase(cfg.sim.camera);
-    cv::Mat1i labels;
-    renderer.render(world, out.T, out.K, min_r, max_r, out.depth, &labels);
-    noise.apply(out.depth, labels, scene.surfaces, min_r, max_r);
-    return out;
-  }();
-  return f;
-}
-#endif
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -131,10 +96,95 @@ void runFrame(benchmark::State& st, double scale, const char* conductance, bool 
 }  // namespace
 
 #if POLYGMAP_BENCH_SIM_FRAME
-// The default configuration (config/default.yaml's perception section) on the simulated frame.
+// The frames of a walk up stairs_10: the start pose, then the base over each surface of the
+// scenario's route in turn (its polygon's centroid, 0.78 m above it) and halfway between
+// consecutive ones (at the lower height), each rendered with the scenario's noise. One
+// iteration = the next frame of the walk; counters: the median over all frames and the worst
+// frame (the largest of the per-frame medians) -- the "never above 3 ms".
+struct SimWalk {
+  std::vector<DepthImage> depth;
+  std::vector<Pose> T;
+  CameraIntrinsics K;
+  PerceptionParams params;  // the defaults with the scenario's overrides (none for perception today)
+};
+const SimWalk& stairs10Walk() {
+  static const SimWalk w = [] {
+    using namespace polygmap::sim;
+    const Scenario scn = loadScenario("stairs_10", POLYGMAP_SOURCE_DIR "/scenarios");
+    Config cfg;
+    if (scn.config) applyConfigYaml(cfg, scn.config, scn.path);
+    const Scene scene = buildScene(scn);
+    SimWalk out;
+    out.K = cfg.sim.camera.intrinsics;
+    out.params = cfg.perception;
+    MjcfOptions opt;
+    opt.offwidth = out.K.width;
+    opt.offheight = out.K.height;
+    MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene, opt));
+    DepthRenderer renderer;
+    renderer.setSurfaces(scene.surfaces);
+    DepthNoiseModel noise(cfg.sim.depth_noise, static_cast<std::uint64_t>(scn.seed));
+    const auto min_r = static_cast<float>(cfg.sim.camera.min_range), max_r = static_cast<float>(cfg.sim.camera.max_range);
+    std::vector<Eigen::Vector3d> stops{{scn.start_x, scn.start_y, 0.0}};
+    for (size_t i = 1; i < scene.route.size(); ++i) {  // route[0] is the floor the robot starts on
+      const Surface* s = scene.findSurface(scene.route[i]);
+      if (!s || s->polygon.vertices.empty()) continue;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& v : s->polygon.vertices) c += v;
+      c /= static_cast<double>(s->polygon.vertices.size());
+      const Eigen::Vector3d& prev = stops.back();
+      stops.push_back({0.5 * (prev.x() + c.x()), 0.5 * (prev.y() + c.y()), std::min(prev.z(), s->height)});
+      stops.push_back({c.x(), c.y(), s->height});
+    }
+    cv::Mat1i labels;
+    for (const Eigen::Vector3d& b : stops) {
+      out.T.push_back(Pose::fromXYZYaw(b.x(), b.y(), b.z() + 0.78, scn.start_yaw) * cameraMountInBase(cfg.sim.camera));
+      out.depth.emplace_back();
+      renderer.render(world, out.T.back(), out.K, min_r, max_r, out.depth.back(), &labels);
+      noise.apply(out.depth.back(), labels, scene.surfaces, min_r, max_r);
+    }
+    return out;
+  }();
+  return w;
+}
+
+static void BM_Frame_Stairs10Walk(benchmark::State& st) {
+  const SimWalk& w = stairs10Walk();
+  const size_t n = w.depth.size();
+  PlaneExtractor ex(w.params, w.K);
+  PerceptionResult r;
+  for (size_t i = 0; i < n; ++i) ex.extract(w.depth[i], w.T[i], r);  // warm up the buffers
+  std::vector<std::vector<double>> per_frame(n);
+  std::vector<double> all, tv, td, tn, tc, tp;
+  size_t i = 0;
+  for (auto _ : st) {
+    ex.extract(w.depth[i], w.T[i], r);
+    benchmark::DoNotOptimize(r.polygons.data());
+    per_frame[i].push_back(r.timings.total);
+    all.push_back(r.timings.total);
+    tv.push_back(r.timings.validity), td.push_back(r.timings.diffusion), tn.push_back(r.timings.normals);
+    tc.push_back(r.timings.contours), tp.push_back(r.timings.planes + r.timings.world);
+    i = (i + 1) % n;
+  }
+  st.counters["validity_ms"] = median(tv);
+  st.counters["diffusion_ms"] = median(td);
+  st.counters["normals_ms"] = median(tn);
+  st.counters["contours_ms"] = median(tc);
+  st.counters["planes_ms"] = median(tp);
+  double worst = 0.0;
+  for (auto& v : per_frame)
+    if (!v.empty()) worst = std::max(worst, median(v));
+  st.counters["frames"] = static_cast<double>(n);
+  st.counters["frame_median_ms"] = median(all);
+  st.counters["worst_frame_ms"] = worst;
+}
+BENCHMARK(BM_Frame_Stairs10Walk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The default configuration (config/default.yaml's perception section) on the walk's first
+// frame, the robot at its start pose (as tests/sim/perception_accuracy_test renders it).
 static void BM_Frame_Stairs10Sim(benchmark::State& st) {
-  const SimFrame& f = stairs10Sim();
-  measure(st, f.params, f.K, f.depth, f.T);
+  const SimWalk& w = stairs10Walk();
+  measure(st, w.params, w.K, w.depth.front(), w.T.front());
 }
 BENCHMARK(BM_Frame_Stairs10Sim)->Unit(benchmark::kMillisecond);
 #endif

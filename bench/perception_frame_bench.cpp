@@ -63,26 +63,37 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Per-stage times of the frames run, reported as their medians.
+struct StageSamples {
+  std::vector<double> validity, diffusion, normals, contours, planes, world;
+  void add(const StageTimings& t) {
+    validity.push_back(t.validity), diffusion.push_back(t.diffusion), normals.push_back(t.normals);
+    contours.push_back(t.contours), planes.push_back(t.planes), world.push_back(t.world);
+  }
+  void report(benchmark::State& st) const {
+    st.counters["validity_ms"] = median(validity);
+    st.counters["diffusion_ms"] = median(diffusion);
+    st.counters["normals_ms"] = median(normals);
+    st.counters["contours_ms"] = median(contours);
+    st.counters["planes_ms"] = median(planes);
+    st.counters["world_ms"] = median(world);
+  }
+};
+
 // One frame, extracted over and over; the stage medians as counters.
 void measure(benchmark::State& st, const PerceptionParams& p, const CameraIntrinsics& K, const DepthImage& frame,
              const Pose& T) {
   PlaneExtractor ex(p, K);
   PerceptionResult r;
   ex.extract(frame, T, r);  // warm up the buffers
-  std::vector<double> tv, td, tn, tc, tp, tw;
+  StageSamples stages;
   for (auto _ : st) {
     ex.extract(frame, T, r);
     benchmark::DoNotOptimize(r.polygons.data());
-    tv.push_back(r.timings.validity), td.push_back(r.timings.diffusion), tn.push_back(r.timings.normals);
-    tc.push_back(r.timings.contours), tp.push_back(r.timings.planes), tw.push_back(r.timings.world);
+    stages.add(r.timings);
   }
   st.counters["polygons"] = static_cast<double>(r.polygons.size());
-  st.counters["validity_ms"] = median(tv);
-  st.counters["diffusion_ms"] = median(td);
-  st.counters["normals_ms"] = median(tn);
-  st.counters["contours_ms"] = median(tc);
-  st.counters["planes_ms"] = median(tp);
-  st.counters["world_ms"] = median(tw);
+  stages.report(st);
 }
 
 void runFrame(benchmark::State& st, double scale, const char* conductance, bool fill = true,
@@ -155,22 +166,18 @@ static void BM_Frame_Stairs10Walk(benchmark::State& st) {
   PerceptionResult r;
   for (size_t i = 0; i < n; ++i) ex.extract(w.depth[i], w.T[i], r);  // warm up the buffers
   std::vector<std::vector<double>> per_frame(n);
-  std::vector<double> all, tv, td, tn, tc, tp;
+  std::vector<double> all;
+  StageSamples stages;
   size_t i = 0;
   for (auto _ : st) {
     ex.extract(w.depth[i], w.T[i], r);
     benchmark::DoNotOptimize(r.polygons.data());
     per_frame[i].push_back(r.timings.total);
     all.push_back(r.timings.total);
-    tv.push_back(r.timings.validity), td.push_back(r.timings.diffusion), tn.push_back(r.timings.normals);
-    tc.push_back(r.timings.contours), tp.push_back(r.timings.planes + r.timings.world);
+    stages.add(r.timings);
     i = (i + 1) % n;
   }
-  st.counters["validity_ms"] = median(tv);
-  st.counters["diffusion_ms"] = median(td);
-  st.counters["normals_ms"] = median(tn);
-  st.counters["contours_ms"] = median(tc);
-  st.counters["planes_ms"] = median(tp);
+  stages.report(st);
   double worst = 0.0;
   for (auto& v : per_frame)
     if (!v.empty()) worst = std::max(worst, median(v));

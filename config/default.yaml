@@ -397,8 +397,6 @@ foothold:
   yaw_tolerance_deg: 0
   # move p* / p** to the middle of their eroded run along the heading (a run the g_range window cuts is then no candidate) true|false
   centre_along_heading: true
-  # with centring: a candidate whose foot keeps less than this from its tread's edge on the map is no candidate, m; 0: any [0, 0.2]
-  min_foot_margin: 0.01
 
 planning:
   # DS: double step (both feet on each tread, plan after a stable stance); SS: single step (alternate feet) {DS, SS}

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 
@@ -441,29 +440,12 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     else res.reason = "higher surfaces exist, but none fits the foot with its margins after erosion";
     return res;
   }
-  // A candidate whose foot keeps less than min_foot_margin from its layer's edge is none (a
-  // wedge's nearest fitting row can barely hold the foot). The raster's margins are multiples of
-  // half a cell: a centred 0.26 m foot on a 0.28 m tread keeps 0.01 m up to rounding. Without
-  // centring (the paper's nearest cell) the heel is on the edge by construction: no check.
-  const auto tooClose = [&](const FootholdCandidate& cand) {
-    return params_.centre_along_heading && cand.foot_margin < params_.min_foot_margin - 1e-6;
-  };
-  const FootholdCandidate first = makeCandidate(r1, c1);
-  if (tooClose(first)) {
-    char why[200];
-    std::snprintf(why, sizeof why,
-                  "the nearest higher surface that fits the foot leaves it %.0f mm from the tread's edge (foothold.min_foot_margin %.0f mm)",
-                  1e3 * std::max(0.0, first.foot_margin), 1e3 * params_.min_foot_margin);
-    res.reason = why;
-    return res;
-  }
-  res.primary = first;
+  res.primary = makeCandidate(r1, c1);
   const Eigen::Vector3d d = res.primary->position - b;
   res.theta_rel = wrapAngle(std::atan2(d.y(), d.x()) - psi);
   int r2 = -1, c2 = -1;
   if (nearest(static_cast<float>(res.height(r1, c1) + params_.delta_foot), layer_of(r1, c1) + 1, r2, c2)) {
-    const FootholdCandidate second = makeCandidate(r2, c2);
-    if (!tooClose(second)) res.secondary = second;
+    res.secondary = makeCandidate(r2, c2);
   }
   return res;
 }

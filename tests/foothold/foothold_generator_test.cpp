@@ -182,36 +182,6 @@ TEST(FootholdGenerator, ASurfaceRunningOnBeyondTheWindowIsNoCandidate) {
   EXPECT_NEAR(nearest.primary->position.x(), 0.63, 1e-9);  // heel on the near edge, 0.13 behind
 }
 
-// A wedge tread (a spiral step): 0.40 m ahead at its front edge, its back edge slanting from
-// 0.62 m at y = -0.5 to 0.72 m at y = +0.5. The nearest cell where the foot fits lies where the
-// wedge barely holds it (its run along the heading one cell long): centred there the foot keeps
-// ~0 mm from the front and back edges. That is no candidate (min_foot_margin 1 cm), and the reason
-// says so; a straight 0.28 m tread, where the centred foot keeps 1 cm, still has one.
-TEST(FootholdGenerator, AFootholdThatLeavesTheFootNoPlayIsNoCandidate) {
-  Polygon3 wedge;
-  wedge.vertices = {{0.40, -0.5, 0.15}, {0.62, -0.5, 0.15}, {0.72, 0.5, 0.15}, {0.40, 0.5, 0.15}};
-  wedge.offset = 0.15;
-  wedge.area = 0.27;
-  const std::vector<Polygon3> map{rect(-3, -3, 0.40, 3, 0.0), wedge};
-  FootholdParams any;
-  any.min_foot_margin = 0.0;
-  const auto loose = FootholdGenerator(any, kFoot).generate(map, kBase, 0.0);
-  ASSERT_TRUE(loose.found()) << loose.reason;
-  EXPECT_LE(loose.primary->foot_margin, 0.005 + 1e-9);  // (to the raster's half cell)
-  // The foot centred there, its worst corner: the heel against the front edge, the toe against
-  // the slanted back edge at the foot's right side.
-  const Eigen::Vector3d& p = loose.primary->position;
-  const double play = std::min(p.x() - 0.5 * kFoot.length - 0.40, 0.67 + 0.1 * (p.y() - 0.5 * kFoot.width) - (p.x() + 0.5 * kFoot.length));
-  EXPECT_LT(play, 0.005) << "the map's margin is the true one here";
-  const auto res = FootholdGenerator({}, kFoot).generate(map, kBase, 0.0);
-  EXPECT_FALSE(res.found());
-  EXPECT_NE(res.reason.find("from the tread's edge"), std::string::npos) << res.reason;
-  const std::vector<Polygon3> straight{rect(-3, -3, 0.40, 3, 0.0), rect(0.40, -0.5, 0.68, 0.5, 0.15)};
-  const auto ok = FootholdGenerator({}, kFoot).generate(straight, kBase, 0.0);
-  ASSERT_TRUE(ok.found()) << ok.reason;
-  EXPECT_GE(ok.primary->foot_margin, 0.01);
-}
-
 TEST(FootholdGenerator, SecondCandidateIsTheNextHigherTread) {
   FootholdParams p;
   p.g_range = 1.2;

@@ -43,13 +43,6 @@ struct FootholdParams {
   double margin_across = 0.03;     ///< footstep-error margin beside the sole, m
   double yaw_tolerance_deg = 0.0;  ///< foot yaw error about the heading the kernel covers, deg
   bool centre_along_heading = true;  ///< move p* / p** to the middle of their eroded run along x (runs the window cuts: no candidate)
-  /// With centring, a candidate whose foot rectangle keeps less than this from its layer's edge
-  /// on the map (FootholdCandidate::foot_margin) is no candidate: the erosion guarantees
-  /// margin_across at the sides but only centring at toe and heel, and on a wedge (spiral) tread
-  /// the nearest cell can lie where the foot barely fits. 1 cm: the play a foot should keep from
-  /// a tread edge; a centred 0.26 m foot on a 0.28 m tread keeps exactly that. 0: any candidate.
-  /// (Without centring, the paper's nearest cell has its heel on the edge by construction.)
-  double min_foot_margin = 0.01;
 };
 
 
@@ -70,8 +63,6 @@ inline void registerParams(const ParamRegistry::Scope& s, FootholdParams& p) {
   s.add("margin_across", &p.margin_across, 0.0, 0.2, "footstep-error margin beside the sole, m");
   s.add("yaw_tolerance_deg", &p.yaw_tolerance_deg, 0.0, 90.0, "foot yaw error about the robot heading covered by the kernel, deg");
   s.add("centre_along_heading", &p.centre_along_heading, "move p* / p** to the middle of their eroded run along the heading (a run the g_range window cuts is then no candidate)");
-  s.add("min_foot_margin", &p.min_foot_margin, 0.0, 0.2,
-        "with centring: a candidate whose foot keeps less than this from its tread's edge on the map is no candidate, m; 0: any");
   s.check([&p] {
     return p.g_range / p.g_res <= 2000.0 ? std::string() : std::string("foothold.g_range / foothold.g_res must be <= 2000");
   });

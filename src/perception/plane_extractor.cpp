@@ -244,9 +244,11 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     // Samples along the middle 70% of the edge (its ends are the corners', shared with the
     // neighbouring edges); per sample the run of on-plane pixels straight out from it.
     const int count = std::clamp(static_cast<int>(len / 4.0f), 2, 24);
+    // Sample i's position along the edge, f = 0 at its start vertex and 1 at its end.
+    const auto fAt = [count](int i) { return 0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count); };
     grow_runs_.clear();
     for (int i = 0; i < count; ++i) {
-      const cv::Point2f p = a + (0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count)) * e;
+      const cv::Point2f p = a + fAt(i) * e;
       int run = 0, gap = 0;
       for (int step = 1; step <= max_px; ++step) {
         const int u = static_cast<int>(std::lround(p.x + static_cast<float>(step) * o.x));
@@ -270,7 +272,6 @@ void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& f
     // ragged side, the closing rounding a corner), so one shift leaves a corner several cm
     // inside. Runs all alike give slope 0 and the median run, a plain shift.
     const int m = static_cast<int>(grow_runs_.size());
-    const auto fAt = [count](int i) { return 0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count); };
     grow_fit_.clear();
     for (int i = 0; i < m; ++i)
       for (int i2 = i + 1; i2 < m; ++i2) grow_fit_.push_back((grow_runs_[i2] - grow_runs_[i]) / (fAt(i2) - fAt(i)));

@@ -280,16 +280,16 @@ TEST(StairsAccuracy, ADarkTreadKeepsItsCorners) {
   dark.dropout = 0.6;
   PerceptionParams p;
   double worst_inside = -1.0, worst_beyond = -1.0;
-  int sides = 0;
+  int vertices = 0;
   for (const TreadVertex& t : treadVertices(p, BoxStairs{}.steps - 1, dark)) {
     const double inside = std::min(t.v.y() - t.y1, t.y2 - t.v.y());  // > 0: inside the side
-    ++sides;
+    ++vertices;
     worst_inside = std::max(worst_inside, inside);
     worst_beyond = std::max(worst_beyond, -inside);
   }
   std::printf("dark tread corners: worst %.1f mm inside the side, %.1f mm beyond it\n", 1e3 * worst_inside,
               1e3 * worst_beyond);
-  EXPECT_GE(sides, 8);
+  EXPECT_GE(vertices, 8);
   EXPECT_LE(worst_inside, 0.012);
   EXPECT_LE(worst_beyond, 0.005);
 }

@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "polygmap/perception/polygon_raster.hpp"
+
 namespace polygmap::perception {
 
 ContourExtractor::ContourExtractor(const ContourParams& p) : params_(p) {}
@@ -50,7 +52,13 @@ Line2 fitRun(const std::vector<cv::Point>& contour, size_t i0, size_t i1) {
 }
 }  // namespace
 
-void chainCorners(const std::vector<cv::Point>& chain, std::vector<cv::Point>& corners) {
+double chainArea(PointSpan contour) {
+  // cv::contourArea on a header over the points (no copy, no allocation).
+  if (contour.empty()) return 0.0;
+  return cv::contourArea(cv::Mat(static_cast<int>(contour.size()), 1, CV_32SC2, const_cast<cv::Point*>(contour.data())));
+}
+
+void chainCorners(PointSpan chain, std::vector<cv::Point>& corners) {
   corners.clear();
   const size_t n = chain.size();
   for (size_t i = 0; n >= 3 && i < n; ++i) {
@@ -59,7 +67,7 @@ void chainCorners(const std::vector<cv::Point>& chain, std::vector<cv::Point>& c
     const cv::Point& r = chain[(i + 1) % n];
     if (q - p != r - q) corners.push_back(q);
   }
-  if (corners.size() < 3) corners = chain;
+  if (corners.size() < 3) corners.assign(chain.begin(), chain.end());
 }
 
 void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
@@ -67,8 +75,13 @@ void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::
   out.assign(poly.begin(), poly.end());
   const size_t n = contour.size(), k = poly.size();
   if (k < 3 || n < 3 * k) return;
-  // Contour index of every vertex (approxPolyDP keeps contour points, in contour order).
-  std::vector<size_t> idx(k);
+  // Contour index of every vertex (approxPolyDP keeps contour points, in contour order). Per-thread
+  // scratch: a warm frame allocates nothing.
+  thread_local std::vector<size_t> idx;
+  thread_local std::vector<Line2> lines;
+  idx.reserve(std::max<size_t>(k, 64));  // (more vertices than Douglas-Peucker leaves a region)
+  lines.reserve(std::max<size_t>(k, 64));
+  idx.resize(k);
   size_t j = 0;
   while (j < n && contour[j] != poly[0]) ++j;
   if (j == n) return;
@@ -79,7 +92,7 @@ void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::
     if (steps == n) return;  // not found: keep the DP polygon
     idx[v] = j;
   }
-  std::vector<Line2> lines(k);
+  lines.resize(k);
   for (size_t v = 0; v < k; ++v) lines[v] = fitRun(contour, idx[v], idx[(v + 1) % k]);
   for (size_t v = 0; v < k; ++v) {
     const Line2& a = lines[(v + k - 1) % k];  // edge ending at vertex v
@@ -97,8 +110,9 @@ void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::
 
 bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
                      std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined) {
+  thread_local PolygonSimplifier simplifier;  // = cv::approxPolyDP, on reused buffers
   double eps = p.approx_epsilon * cv::arcLength(contour, true);
-  cv::approxPolyDP(contour, polygon, eps, true);
+  simplifier.approximate(contour, eps, polygon);
   if (polygon.size() < 3) return false;
   // Douglas-Peucker bounds each contour point's distance to the polygon, not the polygon's shape:
   // on a strip about 2 epsilon thick it may cut a whole corner off (stairs_10's top tread under
@@ -108,7 +122,7 @@ bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area,
   // shape wanted, not a reason to follow every notch.
   while (eps > 1.0 && contour_area - cv::contourArea(polygon) > p.approx_area_tolerance * contour_area) {
     eps = std::max(1.0, 0.5 * eps);
-    cv::approxPolyDP(contour, polygon, eps, true);
+    simplifier.approximate(contour, eps, polygon);
   }
   if (p.refine_corners) {
     refinePolygon(contour, polygon, std::max(2.0, 2.0 * eps), refined);
@@ -137,7 +151,7 @@ double ContourExtractor::minAreaFor(cv::Size size) const {
 
 void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid,
                                std::vector<ImageRegion>& regions) {
-  regions.clear();
+  spare_.shrink(regions, 0);  // last frame's regions, their vectors' memory kept for this frame's
   const int W = colour.cols;
   const int H = colour.rows;
   if (W < 3 || H < 3) return;
@@ -191,20 +205,11 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
 
   // 4. Closing joins broken edges; 5. the frame closes regions at the image border.
   const int k = closingKernelFor(colour.size());
-  if (k != kernel_size_) {
-    kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
-    kernel_size_ = k;
-  }
-  if (k > 1) {
-    // Outside the image neither grows nor erodes (OpenCV's default border value for morphology:
-    // -inf to the dilation, +inf to the erosion). With 0 outside, the erosion erased every edge
-    // within k/2 of the border, and the regions an edge separates joined through that gap
-    // under the 1-px frame (stairs_10's top tread, cut by the image's top edge, into the floor).
-    cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
-                     cv::morphologyDefaultBorderValue());
-  } else {
-    edges_.copyTo(closed_);
-  }
+  // Outside the image neither grows nor erodes (as OpenCV's default border value for morphology:
+  // -inf to the dilation, +inf to the erosion). With 0 outside, the erosion erased every edge
+  // within k/2 of the border, and the regions an edge separates joined through that gap under
+  // the 1-px frame (stairs_10's top tread, cut by the image's top edge, into the floor).
+  morphology_.close(edges_, closed_, k, RectMorphology::Border::Ignore);
   if (params_.border > 0) {
     const int b = std::min({params_.border, W / 2, H / 2});
     closed_.rowRange(0, b).setTo(255);
@@ -217,19 +222,25 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
   // holes (odd depth) — the regions enclosed by edges; a region may contain edge blobs which
   // contain smaller regions. 7. Keep the large holes, simplify them; sorted by decreasing area
   // so that painting them in order leaves every pixel to the innermost region containing it.
-  cv::findContours(closed_, contours_, hierarchy_, cv::RETR_TREE, cv::CHAIN_APPROX_NONE);
+  tracer_.trace(closed_, ContourRetrieval::Tree, contours_);  // = cv::findContours(RETR_TREE, CHAIN_APPROX_NONE)
   const double min_area = minAreaFor(colour.size());
   for (size_t i = 0; i < contours_.size(); ++i) {
     int depth = 0;
-    for (int p = hierarchy_[i][3]; p >= 0; p = hierarchy_[p][3]) ++depth;
+    for (int p = contours_.hierarchy(i)[3]; p >= 0; p = contours_.hierarchy(p)[3]) ++depth;
     if (depth % 2 == 0) continue;  // an outer contour (edge blob), not a region
-    const double area = cv::contourArea(contours_[i]);
+    const PointSpan contour = contours_[i];
+    const double area = chainArea(contour);
     if (area < min_area || area <= 0.0) continue;
-    ImageRegion r;
+    ImageRegion& r = spare_.append(regions);
+    // Room for the longest contour so far (at least one around the whole image), so that the
+    // pool's elements need not each grow to it one frame at a time.
+    longest_contour_ = std::max({longest_contour_, contour.size(), static_cast<size_t>(2 * (W + H))});
+    r.contour.reserve(longest_contour_);
+    r.polygon.reserve(64);  // (more vertices than Douglas-Peucker leaves a region)
+    r.refined.reserve(64);
     r.area_px = area;
-    r.contour = contours_[i];
-    if (!simplifyContour(r.contour, area, params_, r.polygon, r.refined)) continue;
-    regions.push_back(std::move(r));
+    r.contour.assign(contour.begin(), contour.end());
+    if (!simplifyContour(r.contour, area, params_, r.polygon, r.refined)) spare_.shrink(regions, regions.size() - 1);
   }
   std::sort(regions.begin(), regions.end(),
             [](const ImageRegion& a, const ImageRegion& b) { return a.area_px > b.area_px; });

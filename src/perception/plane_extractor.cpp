@@ -12,6 +12,21 @@
 namespace polygmap::perception {
 
 namespace {
+// image = 0: cv::Mat::setTo(0), which allocates a buffer when its block exceeds 1 KB.
+void setZero(cv::Mat1b& image) {
+  for (int v = 0; v < image.rows; ++v) std::fill(image[v], image[v] + image.cols, uint8_t{0});
+}
+
+// labels = 0 where mask != 0: cv::Mat::setTo(0, mask), which allocates a buffer on every call.
+void clearWhere(cv::Mat1b& labels, const cv::Mat1b& mask) {
+  const int rows = labels.rows, cols = labels.cols;  // (locals: a byte store may alias the Mat's fields)
+  for (int v = 0; v < rows; ++v) {
+    uint8_t* lab = labels[v];
+    const uint8_t* m = mask[v];
+    for (int u = 0; u < cols; ++u) lab[u] = m[u] ? 0 : lab[u];
+  }
+}
+
 // Stage timer: wall time (steady clock), or this thread's CPU time, which a loaded machine does
 // not inflate (what the benchmark reports).
 bool g_thread_cpu_clock = false;
@@ -79,7 +94,6 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
   ray_y_.resize(K_.height);
   for (int u = 0; u < K_.width; ++u) ray_x_[u] = static_cast<float>((u - K_.cx) / K_.fx);
   for (int v = 0; v < K_.height; ++v) ray_y_[v] = static_cast<float>((v - K_.cy) / K_.fy);
-  open_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
 }
 
 void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px,
@@ -125,7 +139,7 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   // Pixels of the region (processing scale) within the residual threshold of the plane, from
   // the filtered depth; everything happens inside the region's bounding box (+ 2 px margin).
   split_mask_.create(Kp_.height, Kp_.width);
-  split_mask_.setTo(0);
+  setZero(split_mask_);
   const cv::Rect roi = (cv::boundingRect(regions_[index].contour) + cv::Size(4, 4) - cv::Point(2, 2)) &
                        cv::Rect(0, 0, Kp_.width, Kp_.height);
   const float thr = static_cast<float>(params_.ransac.residual_threshold);
@@ -152,29 +166,27 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   if (count < min_area) return "no part of the region on its plane is large enough";
   // Cut thin bridges, then the largest connected part.
   cv::Mat1b sub = split_mask_(roi);
-  cv::morphologyEx(sub, sub, cv::MORPH_OPEN, open_kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  // Outside the ROI counts as 0 (the mask is 0 there: the same as cv::morphologyEx, which read it).
+  morphology_.open(sub, sub, 3, RectMorphology::Border::Zero);
   // The largest connected part: the external contour enclosing the largest area (cheaper than
   // labelling every component), and the on-plane pixels inside it.
-  split_contours_.clear();
-  cv::findContours(sub, split_contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, roi.tl());
+  tracer_.trace(sub, ContourRetrieval::External, roi.tl(), split_contours_);
   if (split_contours_.empty()) return "no part of the region on its plane is large enough";
   size_t k = 0;
   double k_area = -1.0;
   for (size_t j = 0; j < split_contours_.size(); ++j) {
-    const double a = std::abs(cv::contourArea(split_contours_[j]));
+    const double a = chainArea(split_contours_[j]);
     if (a > k_area) k_area = a, k = j;
   }
   split_part_.create(roi.height, roi.width);
-  split_part_.setTo(0);
+  setZero(split_part_);
   chainCorners(split_contours_[k], corners_);
-  const cv::Point* pts = corners_.data();
-  const int npts = static_cast<int>(corners_.size());
-  cv::fillPoly(split_part_, &pts, &npts, 1, cv::Scalar(255), cv::LINE_8, 0, -roi.tl());
+  filler_.fill(split_part_, corners_, 255, -roi.tl());  // = cv::fillPoly(LINE_8, offset -roi.tl())
   cv::bitwise_and(sub, split_part_, sub);
   const int best_area = cv::countNonZero(sub);
   if (best_area < min_area) return "no part of the region on its plane is large enough";
-  out.contour = split_contours_[k];
-  out.area_px = cv::contourArea(out.contour);
+  out.contour.assign(split_contours_[k].begin(), split_contours_[k].end());
+  out.area_px = chainArea(out.contour);
   if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";
   if (!simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined)) return "degenerate polygon";
   // Full-resolution measurements inside the part.
@@ -340,8 +352,10 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   size_t n_poly = 0;
   size_t n_reg = 0;
   auto finish = [&] {
-    out.polygons.resize(n_poly);
-    out.regions.resize(n_reg);
+    // (Shrunk into pools, not resized: a warm frame allocates nothing when the caller passes
+    // the same result again.)
+    spare_polygons_.shrink(out.polygons, n_poly);
+    spare_reports_.shrink(out.regions, n_reg);
     out.timings.total = msSince(t_start);
   };
   if (frame.empty()) {
@@ -399,22 +413,30 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   // RANSAC + refit, vertices by ray-plane intersection.
   t0 = Clock::now();
   labels_.create(Kp_.height, Kp_.width);
-  labels_.setTo(0);
+  setZero(labels_);
   for (size_t i = 0; i < regions_.size(); ++i) {
     chainCorners(regions_[i].contour, corners_);
-    const cv::Point* pts = corners_.data();
-    const int n = static_cast<int>(corners_.size());
-    cv::fillPoly(labels_, &pts, &n, 1, cv::Scalar(static_cast<double>(i + 1)), cv::LINE_8);
+    filler_.fill(labels_, corners_, static_cast<uint8_t>(i + 1));  // = cv::fillPoly(LINE_8)
   }
-  labels_.setTo(0, contours_.edges());
+  clearWhere(labels_, contours_.edges());
   // Pixels left to each region once the regions inside it are painted over.
-  region_px_.assign(regions_.size(), 0);
-  for (int v = 0; v < labels_.rows; ++v) {
+  // Counted by runs of one label: rows are long runs, and a histogram increment per pixel waits on
+  // the previous one's store.
+  region_px_.assign(regions_.size() + 1, 0);  // [0]: unlabelled pixels (counted, not used)
+  int* px = region_px_.data();
+  const int lrows = labels_.rows, lcols = labels_.cols;
+  for (int v = 0; v < lrows; ++v) {
     const uint8_t* lab = labels_.ptr<uint8_t>(v);
-    for (int u = 0; u < labels_.cols; ++u) {
-      if (lab[u]) ++region_px_[lab[u] - 1];
+    int start = 0;
+    for (int u = 1; u < lcols; ++u) {
+      if (lab[u] != lab[start]) {
+        px[lab[start]] += u - start;
+        start = u;
+      }
     }
+    if (lcols > 0) px[lab[start]] += lcols - start;
   }
+  region_px_.erase(region_px_.begin());  // region i's count at i (shrinks in place)
   if (points_.size() < regions_.size()) points_.resize(regions_.size());
   for (size_t i = 0; i < regions_.size(); ++i) {
     gatherPoints(labels_, static_cast<uint8_t>(i + 1), cv::boundingRect(regions_[i].contour), region_px_[i], frame.depth,
@@ -428,7 +450,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   double world_ms = 0.0;
   // Emits one region's polygon: world frame, tilt test, Polygon3. Returns the status.
   auto emit = [&](const std::vector<cv::Point2f>& refined, double area_px, const PlaneFit& fit) {
-    if (n_reg == out.regions.size()) out.regions.emplace_back();
+    if (n_reg == out.regions.size()) spare_reports_.append(out.regions);
     RegionReport& rep = out.regions[n_reg++];
     rep.polygon_px.clear();
     for (const auto& p : refined) {
@@ -453,7 +475,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     world_ms += msSince(tw);
     growEdges(rep.polygon_px, fit);
     const auto tw2 = Clock::now();
-    if (n_poly == out.polygons.size()) out.polygons.emplace_back();
+    if (n_poly == out.polygons.size()) spare_polygons_.append(out.polygons);
     Polygon3& P = out.polygons[n_poly];
     P.vertices.clear();
     for (size_t k = 0; k < rep.polygon_px.size(); ++k) {
@@ -512,7 +534,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       }
       emit(split_region_.refined, split_region_.area_px, fitter_.fit(split_points_, seed + 1 + part));
       // Remove the part from the region and look for the next plane in what is left.
-      labels_.setTo(0, split_mask_);
+      clearWhere(labels_, split_mask_);
       size_t kept = 0;
       for (size_t j = 0; j < remaining.size(); ++j) {
         const Eigen::Vector3f& q = remaining[j];

@@ -8,7 +8,11 @@
 #include <opencv2/core/types.hpp>
 
 #include "polygmap/perception/canny.hpp"
+#include "polygmap/perception/contour_tracer.hpp"
 #include "polygmap/perception/perception_params.hpp"
+#include "polygmap/perception/point_span.hpp"
+#include "polygmap/perception/rect_morphology.hpp"
+#include "polygmap/perception/spare_pool.hpp"
 
 namespace polygmap::perception {
 
@@ -26,9 +30,12 @@ struct ImageRegion {
 
 /// The corners of a closed 8-connected chain (findContours with CHAIN_APPROX_NONE): runs of equal
 /// steps reduced to their ends. The same polygon — its edges are horizontal, vertical or
-/// diagonal, which rasterise exactly — so cv::fillPoly paints the same pixels, setting up a few
+/// diagonal, which rasterise exactly — so a polygon fill paints the same pixels, setting up a few
 /// dozen edges instead of one per boundary pixel. Chains with fewer than 3 corners are copied.
-void chainCorners(const std::vector<cv::Point>& chain, std::vector<cv::Point>& corners);
+void chainCorners(PointSpan chain, std::vector<cv::Point>& corners);
+
+/// cv::contourArea (unsigned) of a closed contour given as a span, without copying it.
+double chainArea(PointSpan contour);
 
 /// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined).
 void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
@@ -75,10 +82,11 @@ class ContourExtractor {
   CannyEdges canny_;
   std::vector<cv::Point> holes_;  // invalid pixels with no valid normal in their 5x5 window
   cv::Mat1b edges_, closed_;
-  cv::Mat kernel_;
-  int kernel_size_ = -1;
-  std::vector<std::vector<cv::Point>> contours_;
-  std::vector<cv::Vec4i> hierarchy_;
+  RectMorphology morphology_;
+  ContourTracer tracer_;
+  ContourSet contours_;
+  SparePool<ImageRegion> spare_;
+  size_t longest_contour_ = 0;  // points of the longest region contour met
 };
 
 }  // namespace polygmap::perception

@@ -18,6 +18,9 @@
 #include "polygmap/perception/normal_map.hpp"
 #include "polygmap/perception/perception_params.hpp"
 #include "polygmap/perception/plane_fitter.hpp"
+#include "polygmap/perception/polygon_raster.hpp"
+#include "polygmap/perception/rect_morphology.hpp"
+#include "polygmap/perception/spare_pool.hpp"
 
 namespace polygmap::perception {
 
@@ -127,9 +130,13 @@ class PlaneExtractor {
   void gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px, const cv::Mat1f& depth,
                     std::vector<Eigen::Vector3f>& out, const cv::Rect* within = nullptr) const;
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx and (v - cy) / fy at full resolution
-  cv::Mat open_kernel_;
-  std::vector<std::vector<cv::Point>> split_contours_;
-  std::vector<cv::Point> corners_;  // a contour's corners, for fillPoly (chainCorners)
+  RectMorphology morphology_;  // the 3x3 opening of a region's on-plane pixels
+  SparePool<Polygon3> spare_polygons_;     // for PerceptionResult::polygons
+  SparePool<RegionReport> spare_reports_;  // for PerceptionResult::regions
+  ContourTracer tracer_;           // the split's external contours
+  ContourSet split_contours_;
+  std::vector<cv::Point> corners_;  // a contour's corners, for the fill (chainCorners)
+  PolygonFiller filler_;
   const cv::Mat1f* last_depth_ = nullptr;
   cv::Mat1b split_mask_;
   cv::Mat1b split_part_;

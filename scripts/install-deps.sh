@@ -17,8 +17,8 @@ PACKAGES=(
   libpolyclipping-dev
   # io and command line
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; clang and its runtime for the perception libFuzzer test (ASan + UBSan)
+  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # leg kinematics from URDF (KDL chains are built from urdfdom directly: Debian's kdl_parser
   # library pulls in ROS' rosconsole)
   liburdfdom-dev liborocos-kdl-dev

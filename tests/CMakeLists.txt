@@ -52,9 +52,10 @@ foreach(src ${POLYGMAP_TEST_SOURCES})
   endif()
 endforeach()
 
-# The perception libFuzzer target (clang, ASan + UBSan), run briefly: off by default because it
-# compiles the perception and core sources once more with clang.
-option(POLYGMAP_FUZZ "Add a ctest entry that builds and runs the perception fuzzer for POLYGMAP_FUZZ_SECONDS (needs clang++)" OFF)
+# The perception libFuzzer target (clang, ASan + UBSan), run briefly as a test: it compiles the
+# perception and core sources once more with clang (about a minute of one core, plus the run);
+# skipped (passes) where clang++ is absent. Off: -DPOLYGMAP_FUZZ=OFF.
+option(POLYGMAP_FUZZ "Add a ctest entry that builds and runs the perception fuzzer for POLYGMAP_FUZZ_SECONDS (needs clang++)" ON)
 set(POLYGMAP_FUZZ_SECONDS 20 CACHE STRING "Run time of the perception fuzzer test, s")
 if(POLYGMAP_FUZZ)
   add_test(NAME perception_fuzz

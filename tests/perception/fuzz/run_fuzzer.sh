@@ -18,4 +18,6 @@ mkdir -p "$OUT/corpus"
 # A few seeds: a small 16-bit PNG and raw frames.
 cp "$SRC/tests/data/real/tum_fr2_desk/1_depth.png" "$OUT/corpus/seed_png" 2>/dev/null || true
 printf '\030\020\001\020' > "$OUT/corpus/seed_raw"
-exec "$OUT/depth_fuzzer" -max_total_time="$SECS" -max_len=20000 -rss_limit_mb=1024 "$OUT/corpus"
+# A fixed seed, so that a finding in CI can be replayed (crash-* files land in $OUT).
+cd "$OUT"
+exec "$OUT/depth_fuzzer" -seed=1 -max_total_time="$SECS" -max_len=20000 -rss_limit_mb=1024 "$OUT/corpus"

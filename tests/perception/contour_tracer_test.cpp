@@ -4,11 +4,9 @@
 // images (drawn shapes, noise, closed noise, edge images with hundreds of borders so that the
 // 8-bit border labels wrap), the perception stage's edge images of real frames, ROIs and
 // offsets. Then the reuse of the storage: a warm trace
-// allocates nothing (global operator new is replaced in this executable to count).
-#include <atomic>
+// allocates nothing (allocation_counter.hpp interposes the C allocator to count).
 #include <cstdint>
 #include <cstdlib>
-#include <new>
 #include <random>
 #include <sstream>
 #include <string>
@@ -19,26 +17,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "allocation_counter.hpp"
 #include "polygmap/core/depth_image.hpp"
 #include "polygmap/perception/contour_tracer.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Counting replacements of the global allocation functions (std::vector allocates through these).
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return ::operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace polygmap::perception {
 namespace {
@@ -365,7 +347,7 @@ TEST(ContourTracer, RoiOfLargerImageAndOffset) {
 }
 
 // The second trace of an image, into the same set, reuses every buffer: same data pointers and
-// capacities, and no call of the global operator new (which the first, cold, trace does call);
+// capacities, and no heap allocation (which the first, cold, trace does make);
 // so does a smaller image after a larger.
 TEST(ContourTracer, WarmTraceAllocatesNothing) {
   std::mt19937 rng(3);
@@ -377,22 +359,24 @@ TEST(ContourTracer, WarmTraceAllocatesNothing) {
   for (ContourRetrieval mode : {ContourRetrieval::Tree, ContourRetrieval::External}) {
     ContourTracer tracer;
     ContourSet set;
-    g_allocations = 0;
-    g_counting = true;
-    tracer.trace(edges, mode, {0, 0}, set);
-    g_counting = false;
-    EXPECT_GT(g_allocations.load(), 0) << "the counter sees the cold trace's allocations";
+    {
+      testing::AllocationCounter cold;
+      tracer.trace(edges, mode, {0, 0}, set);
+      cold.stop();
+      EXPECT_GT(cold.count(), 0) << "the counter sees the cold trace's allocations";
+    }
     ASSERT_GT(set.size(), 10u);
     const cv::Point* points = set.points.data();
     const TracedContour* contours = set.contours.data();
     const size_t point_capacity = set.points.capacity(), contour_capacity = set.contours.capacity();
     const size_t count = set.size();
 
-    g_allocations = 0;
-    g_counting = true;
-    tracer.trace(edges, mode, {0, 0}, set);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << modeName(mode);
+    {
+      testing::AllocationCounter warm;
+      tracer.trace(edges, mode, {0, 0}, set);
+      warm.stop();
+      EXPECT_EQ(warm.count(), 0) << modeName(mode);
+    }
     EXPECT_EQ(set.size(), count);
     EXPECT_EQ(set.points.data(), points);
     EXPECT_EQ(set.contours.data(), contours);
@@ -400,11 +384,12 @@ TEST(ContourTracer, WarmTraceAllocatesNothing) {
     EXPECT_EQ(set.contours.capacity(), contour_capacity);
     EXPECT_TRUE(sameAsOpenCV(edges, mode, {0, 0}, set));
 
-    g_allocations = 0;
-    g_counting = true;
-    tracer.trace(small, mode, {40, 30}, set);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << modeName(mode);
+    {
+      testing::AllocationCounter smaller;
+      tracer.trace(small, mode, {40, 30}, set);
+      smaller.stop();
+      EXPECT_EQ(smaller.count(), 0) << modeName(mode);
+    }
     EXPECT_EQ(set.points.data(), points);
     EXPECT_TRUE(sameAsOpenCV(small, mode, {40, 30}, set));
   }

@@ -1,90 +1,25 @@
 // The "no heap allocation per frame once warm": heap allocations of PlaneExtractor::extract
-// counted by interposing the C allocator in this executable (every C++ and OpenCV allocation
-// reaches malloc, calloc, realloc, posix_memalign, aligned_alloc or memalign). With
-// POLYGMAP_ALLOC_TRACE set, each counted allocation prints its size and a backtrace to stderr
-// (resolve addresses with addr2line -f -C -e <this executable>).
-#include <execinfo.h>
-#include <malloc.h>
-#include <unistd.h>
-
-#include <atomic>
+// counted by interposing the C allocator (allocation_counter.hpp; POLYGMAP_ALLOC_TRACE=1 prints
+// where each one happens).
 #include <cstdio>
-#include <cstdlib>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
 #include "synthetic_stairs.hpp"
-
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0}, g_bytes{0};
-const bool g_trace = std::getenv("POLYGMAP_ALLOC_TRACE") != nullptr;
-
-void count(size_t n) {
-  if (!g_counting.load(std::memory_order_relaxed)) return;
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  g_bytes.fetch_add(static_cast<long>(n), std::memory_order_relaxed);
-  static thread_local bool tracing = false;  // backtrace() may allocate itself
-  if (g_trace && !tracing) {
-    tracing = true;
-    void* frames[16];
-    const int k = backtrace(frames, 16);
-    char line[64];
-    const int len = std::snprintf(line, sizeof line, "allocation of %zu bytes\n", n);
-    if (write(2, line, static_cast<size_t>(len)) < 0) {}
-    backtrace_symbols_fd(frames + 2, k - 2, 2);
-    tracing = false;
-  }
-}
-}  // namespace
-
-extern "C" {
-void* malloc(size_t n) {
-  count(n);
-  return __libc_malloc(n);
-}
-void* calloc(size_t m, size_t n) {
-  count(m * n);
-  return __libc_calloc(m, n);
-}
-void* realloc(void* p, size_t n) {
-  count(n);
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void** p, size_t a, size_t n) {
-  count(n);
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;  // ENOMEM
-}
-void* aligned_alloc(size_t a, size_t n) {
-  count(n);
-  return __libc_memalign(a, n);
-}
-void* memalign(size_t a, size_t n) {
-  count(n);
-  return __libc_memalign(a, n);
-}
-}
 
 namespace polygmap::perception {
 namespace {
 
 TEST(FrameAllocations, TheCounterSeesAllocations) {
   // The counter itself works: a vector's buffer and an OpenCV image are counted.
-  g_allocations = 0;
-  g_counting = true;
+  testing::AllocationCounter counter;
   std::vector<int>* v = new std::vector<int>(1000);
   cv::Mat1f m(50, 50);
-  g_counting = false;
-  EXPECT_GE(g_allocations.load(), 3);  // the vector object, its buffer, the image
+  counter.stop();
+  EXPECT_GE(counter.count(), 3);  // the vector object, its buffer, the image
   delete v;
 }
 
@@ -116,14 +51,12 @@ TEST(FrameAllocations, AWarmFrameAllocatesNothing) {
   };
   for (int i = 0; i < 3; ++i) round();
   ASSERT_GE(polygons, 9u) << "the frames should show treads";
-  g_allocations = 0;
-  g_bytes = 0;
-  g_counting = true;
+  testing::AllocationCounter counter;
   for (int i = 0; i < 3; ++i) round();
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0) << g_bytes.load() << " bytes in 9 warm frames (POLYGMAP_ALLOC_TRACE=1 shows where)";
-  std::printf("9 warm frames: %ld allocations, %ld bytes; %zu polygons in the last three\n", g_allocations.load(),
-              g_bytes.load(), polygons);
+  counter.stop();
+  EXPECT_EQ(counter.count(), 0) << counter.bytes() << " bytes in 9 warm frames (POLYGMAP_ALLOC_TRACE=1 shows where)";
+  std::printf("9 warm frames: %ld allocations, %ld bytes; %zu polygons in the last three\n", counter.count(),
+              counter.bytes(), polygons);
 }
 
 }  // namespace

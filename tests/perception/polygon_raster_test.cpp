@@ -6,7 +6,6 @@
 #include <malloc.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,65 +18,15 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "allocation_counter.hpp"
 #include "polygmap/perception/polygon_raster.hpp"
-
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void countAllocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(size_t n) {
-  countAllocation();
-  return __libc_malloc(n);
-}
-void* calloc(size_t m, size_t n) {
-  countAllocation();
-  return __libc_calloc(m, n);
-}
-void* realloc(void* p, size_t n) {
-  countAllocation();
-  return __libc_realloc(p, n);
-}
-void* memalign(size_t a, size_t n) {
-  countAllocation();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(size_t a, size_t n) {
-  countAllocation();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, size_t a, size_t n) {
-  countAllocation();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;  // ENOMEM
-}
-}
 
 namespace polygmap::perception {
 namespace {
 
 using Poly = std::vector<cv::Point>;
 
-/// Allocations made while it is alive (this thread's and any other's).
-struct AllocationCounter {
-  AllocationCounter() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~AllocationCounter() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
+using testing::AllocationCounter;
 
 std::string str(const Poly& p) {
   std::ostringstream s;

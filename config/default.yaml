@@ -391,6 +391,8 @@ foothold:
   n_erosion: 13
   # footstep-error margin ahead of the toe and behind the heel, m [0, 0.2]
   margin_along: 0
+  # a layer where the foot fits somewhere with this margin ahead and behind is eroded with it (else margin_along), m [0, 0.2]
+  margin_along_preferred: 0.01
   # footstep-error margin beside the sole, m [0, 0.2]
   margin_across: 0.03
   # foot yaw error about the robot heading covered by the kernel, deg [0, 90]

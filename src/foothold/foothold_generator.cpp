@@ -17,6 +17,64 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr float kNoData = std::numeric_limits<float>::quiet_NaN();
 }  // namespace
 
+namespace {
+// The erosion kernel of a foot whose sole rectangle grows to half-sizes (ax along, ay across),
+// swept over +-tol: 255 where a cell must be in the layer; centre = the foot centre.
+cv::Mat1b footKernel(double ax, double ay, double tol, double g) {
+  if (tol <= 0.0) {
+    // Cells whose centres lie in [-ax, ax] x [-ay, ay] plus the first beyond a fractional edge:
+    // the foot then lies inside the hull of cell centres that are all on the layer.
+    const int kx = static_cast<int>(std::ceil(ax / g - 1e-9)), ky = static_cast<int>(std::ceil(ay / g - 1e-9));
+    return cv::Mat1b(2 * ky + 1, 2 * kx + 1, uchar(255));
+  }
+  // Swept over +-tol in <= 0.5 deg steps; a cell is in when its centre is within one cell
+  // (times sqrt 2, any orientation) of one of the rotated rectangles, plus the chord error
+  // between yaw samples: the foot then lies inside the hull of the kernel's cell centres.
+  const int steps = std::max(1, static_cast<int>(std::ceil(2.0 * tol / (0.5 * kDeg))));
+  const double dth = 2.0 * tol / steps;
+  const double infl = g * std::sqrt(2.0) + std::hypot(ax, ay) * dth * 0.5;
+  const int k = static_cast<int>(std::ceil((std::hypot(ax, ay) + infl) / g));
+  cv::Mat1b kernel(2 * k + 1, 2 * k + 1, uchar(0));
+  for (int dr = -k; dr <= k; ++dr) {
+    for (int dc = -k; dc <= k; ++dc) {
+      const double x = dc * g, y = dr * g;
+      for (int s = 0; s <= steps; ++s) {
+        const double th = -tol + s * dth;
+        const double qx = std::cos(th) * x + std::sin(th) * y, qy = -std::sin(th) * x + std::cos(th) * y;
+        if (std::abs(qx) <= ax + infl && std::abs(qy) <= ay + infl) {
+          kernel(dr + k, dc + k) = 255;
+          break;
+        }
+      }
+    }
+  }
+  return kernel;
+}
+}  // namespace
+
+FootholdGenerator::Kernel::Kernel(cv::Mat1b k) : mask(std::move(k)) {
+  // Decompose the kernel into axis-aligned rectangles (runs of rows with the same column span):
+  // erosion by a union of kernels is the intersection of the erosions, and OpenCV erodes by a
+  // rectangle separably, in O(1) per pixel.
+  const int kr = mask.rows / 2, kc = mask.cols / 2;
+  for (int r = 0; r < mask.rows; ++r) {
+    int c0 = -1, c1 = -1;
+    for (int c = 0; c < mask.cols; ++c) {
+      if (mask(r, c)) {
+        if (c0 < 0) c0 = c;
+        c1 = c;
+      }
+    }
+    if (c0 < 0) continue;
+    for (int c = c0; c <= c1; ++c) mask(r, c) = 255;  // rows made convex (conservative)
+    if (!rects.empty() && rects.back().dc0 == c0 - kc && rects.back().dc1 == c1 - kc && rects.back().dr1 == r - kr - 1) {
+      rects.back().dr1 = r - kr;
+    } else {
+      rects.push_back({r - kr, r - kr, c0 - kc, c1 - kc});
+    }
+  }
+}
+
 FootholdGenerator::FootholdGenerator(const FootholdParams& params, const FootGeometry& foot) : params_(params), foot_(foot) {
   if (!(params_.g_res > 0.0) || !(params_.g_range >= params_.g_res)) {
     throw InputError("FootholdGenerator: needs g_res > 0 and g_range >= g_res");
@@ -24,65 +82,21 @@ FootholdGenerator::FootholdGenerator(const FootholdParams& params, const FootGeo
   const double g = params_.g_res;
   if (params_.erosion == "square") {
     const int n = std::max(0, params_.n_erosion);
-    kernel_ = cv::Mat1b(2 * n + 1, 2 * n + 1, uchar(255));
-  } else {
-    const double ax = 0.5 * foot_.length + params_.margin_along;
-    const double ay = 0.5 * foot_.width + params_.margin_across;
-    const double tol = params_.yaw_tolerance_deg * kDeg;
-    if (tol <= 0.0) {
-      // Cells whose centres lie in [-ax, ax] x [-ay, ay] plus the first beyond a fractional edge:
-      // the foot then lies inside the hull of cell centres that are all on the layer.
-      const int kx = static_cast<int>(std::ceil(ax / g - 1e-9)), ky = static_cast<int>(std::ceil(ay / g - 1e-9));
-      kernel_ = cv::Mat1b(2 * ky + 1, 2 * kx + 1, uchar(255));
-    } else {
-      // Swept over +-tol in <= 0.5 deg steps; a cell is in when its centre is within one cell
-      // (times sqrt 2, any orientation) of one of the rotated rectangles, plus the chord error
-      // between yaw samples: the foot then lies inside the hull of the kernel's cell centres.
-      const int steps = std::max(1, static_cast<int>(std::ceil(2.0 * tol / (0.5 * kDeg))));
-      const double dth = 2.0 * tol / steps;
-      const double infl = g * std::sqrt(2.0) + std::hypot(ax, ay) * dth * 0.5;
-      const int k = static_cast<int>(std::ceil((std::hypot(ax, ay) + infl) / g));
-      kernel_ = cv::Mat1b(2 * k + 1, 2 * k + 1, uchar(0));
-      for (int dr = -k; dr <= k; ++dr) {
-        for (int dc = -k; dc <= k; ++dc) {
-          const double x = dc * g, y = dr * g;
-          for (int s = 0; s <= steps; ++s) {
-            const double th = -tol + s * dth;
-            const double qx = std::cos(th) * x + std::sin(th) * y, qy = -std::sin(th) * x + std::cos(th) * y;
-            if (std::abs(qx) <= ax + infl && std::abs(qy) <= ay + infl) {
-              kernel_(dr + k, dc + k) = 255;
-              break;
-            }
-          }
-        }
-      }
-    }
+    kernel_ = Kernel(cv::Mat1b(2 * n + 1, 2 * n + 1, uchar(255)));
+    return;
   }
-  // Decompose the kernel into axis-aligned rectangles (runs of rows with the same column span):
-  // erosion by a union of kernels is the intersection of the erosions, and OpenCV erodes by a
-  // rectangle separably, in O(1) per pixel.
-  const int kr = kernel_.rows / 2, kc = kernel_.cols / 2;
-  for (int r = 0; r < kernel_.rows; ++r) {
-    int c0 = -1, c1 = -1;
-    for (int c = 0; c < kernel_.cols; ++c) {
-      if (kernel_(r, c)) {
-        if (c0 < 0) c0 = c;
-        c1 = c;
-      }
-    }
-    if (c0 < 0) continue;
-    for (int c = c0; c <= c1; ++c) kernel_(r, c) = 255;  // rows made convex (conservative)
-    if (!rects_.empty() && rects_.back().dc0 == c0 - kc && rects_.back().dc1 == c1 - kc && rects_.back().dr1 == r - kr - 1) {
-      rects_.back().dr1 = r - kr;
-    } else {
-      rects_.push_back({r - kr, r - kr, c0 - kc, c1 - kc});
-    }
+  const double ax = 0.5 * foot_.length + params_.margin_along;
+  const double ay = 0.5 * foot_.width + params_.margin_across;
+  const double tol = params_.yaw_tolerance_deg * kDeg;
+  kernel_ = Kernel(footKernel(ax, ay, tol, g));
+  if (params_.margin_along_preferred > params_.margin_along) {
+    preferred_ = Kernel(footKernel(0.5 * foot_.length + params_.margin_along_preferred, ay, tol, g));
   }
 }
 
-cv::Mat1b FootholdGenerator::erode(const cv::Mat1b& mask) const {
+cv::Mat1b FootholdGenerator::erode(const cv::Mat1b& mask, const Kernel& kernel) {
   cv::Mat1b out, tmp, shifted;
-  for (const Rect& r : rects_) {
+  for (const Rect& r : kernel.rects) {
     const int h = r.dr1 - r.dr0 + 1, w = r.dc1 - r.dc0 + 1;
     const cv::Mat k = cv::Mat::ones(h, w, CV_8U);
     // Outside the raster counts as unsupported (nothing is known beyond g_range).
@@ -316,13 +330,30 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   }
 
   // Step 10: erode each layer by the foot (or N_erosion 3x3), P_eroded = union; the sole-height
-  // layer eroded on its own.
-  for (auto& L : res.layers) {
-    L.eroded = erode(L.mask);
+  // layer eroded on its own. A layer on which the foot fits somewhere with the preferred margin
+  // ahead and behind is eroded with it: its candidates then keep that margin on the map, where
+  // centring alone can leave a run one cell long against an edge (a wedge's oblique front edge
+  // meeting the across margin: the recorded spiral walk's 5 mm). A tread too short for it (the
+  // paper's 0.28 m for a 0.26 m sole and 1 cm) keeps the foot-sized erosion and is centred on.
+  std::vector<int> half_cols(res.layers.size(), kernel_.mask.cols / 2);
+  for (size_t k = 0; k < res.layers.size(); ++k) {
+    FootholdLayer& L = res.layers[k];
+    bool preferred = false;
+    if (!preferred_.rects.empty()) {
+      L.eroded = erode(L.mask, preferred_);
+      preferred = cv::countNonZero(L.eroded) > 0;
+    }
+    if (preferred) {
+      L.margin_along = params_.margin_along_preferred;
+      half_cols[k] = preferred_.mask.cols / 2;
+    } else {
+      L.margin_along = params_.erosion == "square" ? 0.0 : params_.margin_along;
+      L.eroded = erode(L.mask, kernel_);
+    }
     L.eroded_cells = cv::countNonZero(L.eroded);
     cv::bitwise_or(res.eroded, L.eroded, res.eroded);
   }
-  res.sole_layer_eroded = erode(res.sole_layer);
+  res.sole_layer_eroded = erode(res.sole_layer, kernel_);
 
   // Step 11: p* = the eroded cell nearest the base with z > z_foot + Delta_foot; p** = the nearest
   // one in a higher layer with z > z(p*) + Delta_foot.
@@ -335,12 +366,15 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   // planner places walkway steps from the map, not from candidates.
   cv::Mat1b cut(n, n, uchar(0));
   if (params_.centre_along_heading) {
-    const int first = kernel_.cols / 2, last = n - 1 - kernel_.cols / 2;  // the columns a foot centre can have
-    for (int r = 0; r < n; ++r) {
-      const uchar* e = res.eroded[r];
-      uchar* k = cut[r];
-      for (int c = std::max(first, 0); c < n && e[c]; ++c) k[c] = 255;
-      for (int c = std::min(last, n - 1); c >= 0 && e[c]; --c) k[c] = 255;
+    for (size_t l = 0; l < res.layers.size(); ++l) {
+      const int first = half_cols[l], last = n - 1 - half_cols[l];  // the columns a foot centre can have
+      const cv::Mat1b& E = res.layers[l].eroded;
+      for (int r = 0; r < n; ++r) {
+        const uchar* e = E[r];
+        uchar* k = cut[r];
+        for (int c = std::max(first, 0); c < n && e[c]; ++c) k[c] = 255;
+        for (int c = std::min(last, n - 1); c >= 0 && e[c]; --c) k[c] = 255;
+      }
     }
   }
   bool only_cut = false;  // the last search found eroded cells above z_min, all in cut runs

@@ -115,7 +115,9 @@ TEST(FootholdGenerator, RangeFilterMaxHeightAndFootHeightFilter) {
 }
 
 TEST(FootholdGenerator, LayersAndErosionOnOneTread) {
-  FootholdGenerator gen({}, kFoot);
+  FootholdParams foot_sized;
+  foot_sized.margin_along_preferred = 0.0;  // the foot-sized erosion alone (the preferred margin: below)
+  FootholdGenerator gen(foot_sized, kFoot);
   // Floor at the sole height and one tread 0.15 up at x in [0.30, 0.60] (31 cell centres), y in
   // [-0.5, 0.5] (101 centres).
   const auto res = gen.generate({rect(-3, -3, 3, 3, 0.0), rect(0.30, -0.5, 0.60, 0.5, 0.15)}, kBase, 0.0);
@@ -147,6 +149,19 @@ TEST(FootholdGenerator, LayersAndErosionOnOneTread) {
   EXPECT_FALSE(res.sole_layer_eroded(80, 80 + 20));  // toe would be at 0.33, on the tread
   EXPECT_TRUE(res.sole_layer_eroded(80, 80 + 16));   // toe at 0.29
   EXPECT_FALSE(res.sole_layer_eroded(80, 80 - 68));  // heel beyond the raster
+
+  // With the default preferred margin (1 cm ahead and behind) the 0.30 m tread has room for it:
+  // eroded by 14 along, x centres 0.44..0.46; the candidate is the same middle, and the floor
+  // (the sole layer) too is eroded with the foot-sized kernel as before.
+  const auto pref = FootholdGenerator({}, kFoot).generate({rect(-3, -3, 3, 3, 0.0), rect(0.30, -0.5, 0.60, 0.5, 0.15)}, kBase, 0.0);
+  ASSERT_EQ(pref.layers.size(), 2u);
+  EXPECT_DOUBLE_EQ(pref.layers[1].margin_along, 0.01);
+  EXPECT_EQ(pref.layers[1].eroded_cells, 3 * 85);
+  EXPECT_FALSE(pref.layers[1].eroded(80, 80 + 43));
+  EXPECT_TRUE(pref.layers[1].eroded(80, 80 + 44));
+  ASSERT_TRUE(pref.found()) << pref.reason;
+  EXPECT_NEAR(pref.primary->position.x(), 0.45, 1e-9);
+  EXPECT_EQ(cv::countNonZero(pref.sole_layer_eroded != res.sole_layer_eroded), 0);
 }
 
 // A tread the range window cuts (0.50-0.83 m ahead, window to 0.80 m): its eroded run ends where
@@ -179,7 +194,64 @@ TEST(FootholdGenerator, ASurfaceRunningOnBeyondTheWindowIsNoCandidate) {
   p.centre_along_heading = false;
   const auto nearest = FootholdGenerator(p, kFoot).generate(map, kBase, 0.0);
   ASSERT_TRUE(nearest.found()) << nearest.reason;
-  EXPECT_NEAR(nearest.primary->position.x(), 0.63, 1e-9);  // heel on the near edge, 0.13 behind
+  EXPECT_NEAR(nearest.primary->position.x(), 0.64, 1e-9);  // heel 1 cm (the preferred margin) from the near edge
+}
+
+// Smallest distance from the foot rectangle (centre c, along the heading psi) to the boundary of
+// a convex polygon given counter-clockwise; negative when a corner lies outside.
+double footClearance(const Polygon3& poly, const Eigen::Vector3d& c, double psi) {
+  double m = std::numeric_limits<double>::infinity();
+  const size_t n = poly.vertices.size();
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      const double lx = sx * 0.5 * kFoot.length, ly = sy * 0.5 * kFoot.width;
+      const Eigen::Vector2d q(c.x() + std::cos(psi) * lx - std::sin(psi) * ly, c.y() + std::sin(psi) * lx + std::cos(psi) * ly);
+      for (size_t i = 0; i < n; ++i) {
+        const Eigen::Vector2d a = poly.vertices[i].head<2>(), b = poly.vertices[(i + 1) % n].head<2>();
+        const Eigen::Vector2d e = (b - a).normalized();
+        m = std::min(m, e.x() * (q.y() - a.y()) - e.y() * (q.x() - a.x()));  // left of the edge: inside
+      }
+    }
+  }
+  return m;
+}
+
+// A wedge-shaped tread (a spiral's): the back edge square to the heading, the front edge oblique,
+// 0.55 m deep at one side and 0.05 m at the other. Near the robot's line the foot-sized erosion
+// leaves runs one cell long, where the oblique edge meets the 3 cm across margin: the nearest of
+// them is a foothold whose heel is < 1 cm from the back edge (centring has nothing to split).
+// With the preferred 1 cm ahead and behind, the candidate is the nearest cell with that room.
+TEST(FootholdGenerator, AWedgeTreadGivesAFootholdWithRoomAheadAndBehind) {
+  Polygon3 wedge;
+  wedge.vertices = {{0.5, -0.5, 0.15}, {1.05, -0.5, 0.15}, {0.55, 0.5, 0.15}, {0.5, 0.5, 0.15}};
+  wedge.offset = 0.15;
+  wedge.area = 0.3;
+  const std::vector<Polygon3> map{rect(-3, -3, 0.5, 3, 0.0), wedge};
+  const Pose base = Pose::fromXYZYaw(0.3, 0.0, 0.8, 0.0);
+  FootholdParams foot_sized;
+  foot_sized.margin_along_preferred = 0.0;
+  const auto tight = FootholdGenerator(foot_sized, kFoot).generate(map, base, 0.0);
+  ASSERT_TRUE(tight.found()) << tight.reason;
+  EXPECT_LT(footClearance(wedge, tight.primary->position, 0.0), 0.006);
+  const auto roomy = FootholdGenerator({}, kFoot).generate(map, base, 0.0);
+  ASSERT_TRUE(roomy.found()) << roomy.reason;
+  EXPECT_DOUBLE_EQ(roomy.layers.at(roomy.primary->layer).margin_along, 0.01);
+  // 1 cm behind the heel; to the oblique front edge (normal at 26.6 deg to the heading) at least
+  // 1 cm x cos 26.6 deg.
+  EXPECT_GE(footClearance(wedge, roomy.primary->position, 0.0), 0.01 * std::cos(std::atan(0.5)) - 1e-9);
+  EXPECT_GE(roomy.primary->foot_margin, 0.0095);
+  EXPECT_LT(roomy.primary->position.y(), tight.primary->position.y());  // towards the wide end
+}
+
+// The paper's 0.28 m tread has 29 cell centres along the heading: a 0.26 m sole with 1 cm ahead
+// and behind needs 29 around its centre, and the tread at 0.305..0.585 holds only 28 (its centres
+// 0.31..0.58); so the layer keeps the foot-sized erosion and the candidate is centred on it.
+TEST(FootholdGenerator, ATreadTooShortForThePreferredMarginIsCentredOn) {
+  const auto res = FootholdGenerator({}, kFoot).generate({rect(-3, -3, 0.305, 3, 0.0), rect(0.305, -0.5, 0.585, 0.5, 0.13)}, kBase, 0.0);
+  ASSERT_TRUE(res.found()) << res.reason;
+  EXPECT_DOUBLE_EQ(res.layers.at(res.primary->layer).margin_along, 0.0);
+  EXPECT_NEAR(res.primary->position.x(), 0.445, 1e-9);  // the middle of the centres 0.31..0.58
+  EXPECT_GE(footClearance(rect(0.305, -0.5, 0.585, 0.5, 0.13), res.primary->position, 0.0), 0.01 - 1e-9);
 }
 
 TEST(FootholdGenerator, SecondCandidateIsTheNextHigherTread) {

@@ -44,6 +44,9 @@ struct FootholdCandidate {
 struct FootholdLayer {
   double z_min = 0.0, z_max = 0.0;  ///< world z range of its cells, m
   int cells = 0, eroded_cells = 0;
+  /// The margin ahead of the toe and behind the heel its erosion used, m: margin_along_preferred
+  /// when a foot with it fits somewhere on the layer, else margin_along (0 for square erosion).
+  double margin_along = 0.0;
   cv::Mat1b mask;    ///< 255 = cell in the layer
   cv::Mat1b eroded;  ///< 255 = a foot centred here is fully on the layer
 };
@@ -84,16 +87,25 @@ class FootholdGenerator {
 
   /// The foot-sized (or square) erosion kernel: 255 where a cell must be in the layer; centre =
   /// the foot centre; columns along the heading.
-  const cv::Mat1b& kernel() const { return kernel_; }
+  const cv::Mat1b& kernel() const { return kernel_.mask; }
+  /// The same with margin_along_preferred ahead and behind (empty when that is not larger than
+  /// margin_along, or for square erosion).
+  const cv::Mat1b& preferredKernel() const { return preferred_.mask; }
 
  private:
   struct Rect { int dr0, dr1, dc0, dc1; };
-  cv::Mat1b erode(const cv::Mat1b& mask) const;
+  /// An erosion kernel and its decomposition into axis-aligned rectangles.
+  struct Kernel {
+    Kernel() = default;
+    explicit Kernel(cv::Mat1b k);
+    cv::Mat1b mask;
+    std::vector<Rect> rects;
+  };
+  static cv::Mat1b erode(const cv::Mat1b& mask, const Kernel& kernel);
 
   FootholdParams params_;
   FootGeometry foot_;
-  cv::Mat1b kernel_;
-  std::vector<Rect> rects_;  // the kernel as a union of axis-aligned rectangles
+  Kernel kernel_, preferred_;
 };
 
 }  // namespace polygmap::foothold

@@ -18,7 +18,9 @@ namespace polygmap::foothold {
 /// — exactly the reference's 13 erosions — and 8 across (4.8 cm + 3 cm). The along margin is 0
 /// because the paper's 0.28 m tread leaves only 2 cm of play for a 0.26 m sole; the candidate
 /// is instead centred along the heading in its eroded region, which splits that play equally
-/// between toe and heel (1 cm each on a 0.28 m tread). The across margin absorbs lateral
+/// between toe and heel (1 cm each on a 0.28 m tread). Where a layer has room for it, the
+/// erosion keeps `margin_along_preferred` (1 cm) ahead and behind instead, so that the centring
+/// does not depend on the row alone (see FootholdGenerator). The across margin absorbs lateral
 /// footstep error (treads are wide).
 struct FootholdParams {
   double g_res = 0.01;        ///< grid resolution g_res, m (paper: 0.01)
@@ -40,6 +42,10 @@ struct FootholdParams {
   std::string erosion = "foot";
   int n_erosion = 13;              ///< N_erosion for "square" erosion (paper: 13)
   double margin_along = 0.0;       ///< footstep-error margin ahead of the toe and behind the heel, m
+  /// The along margin a layer is eroded with when a foot with it fits somewhere on the layer
+  /// (else margin_along), m: 1 cm on every tread deeper than the sole + 2 cm, centring alone on
+  /// the paper's 0.28 m tread.
+  double margin_along_preferred = 0.01;
   double margin_across = 0.03;     ///< footstep-error margin beside the sole, m
   double yaw_tolerance_deg = 0.0;  ///< foot yaw error about the heading the kernel covers, deg
   bool centre_along_heading = true;  ///< move p* / p** to the middle of their eroded run along x (runs the window cuts: no candidate)
@@ -60,6 +66,8 @@ inline void registerParams(const ParamRegistry::Scope& s, FootholdParams& p) {
         "foot: one erosion by the foot rectangle + margins; square: the paper's n_erosion 3x3 erosions");
   s.add("n_erosion", &p.n_erosion, 0, 200, "N_erosion: 3x3 erosions per layer for square erosion (paper: 13)");
   s.add("margin_along", &p.margin_along, 0.0, 0.2, "footstep-error margin ahead of the toe and behind the heel, m");
+  s.add("margin_along_preferred", &p.margin_along_preferred, 0.0, 0.2,
+        "a layer where the foot fits somewhere with this margin ahead and behind is eroded with it (else margin_along), m");
   s.add("margin_across", &p.margin_across, 0.0, 0.2, "footstep-error margin beside the sole, m");
   s.add("yaw_tolerance_deg", &p.yaw_tolerance_deg, 0.0, 90.0, "foot yaw error about the robot heading covered by the kernel, deg");
   s.add("centre_along_heading", &p.centre_along_heading, "move p* / p** to the middle of their eroded run along the heading (a run the g_range window cuts is then no candidate)");

@@ -33,11 +33,9 @@ struct Inputs {
 
 const Inputs& inputs() {
   static const Inputs in = [] {
-    testing::BoxStairs s;
-    s.steps = 10;
     const CameraIntrinsics K;
-    const Pose T = testing::lookingDown({0.0, 0.0, 1.2}, 50.0);
-    const DepthImage frame = testing::renderStairs(s, K, T, testing::NoiseModel{}, 1);
+    const Pose T = testing::tenStepsCamera();
+    const DepthImage frame = testing::tenStepsFrame(K);
     PerceptionParams p;
     PlaneExtractor ex(p, K);
     ex.extract(frame, T);

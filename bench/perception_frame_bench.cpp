@@ -32,12 +32,7 @@ using namespace polygmap::perception;
 
 namespace {
 const DepthImage& frame10() {
-  static const DepthImage img = [] {
-    testing::BoxStairs s;
-    s.steps = 10;
-    return testing::renderStairs(s, CameraIntrinsics{}, testing::lookingDown({0.0, 0.0, 1.2}, 50.0),
-                                 testing::NoiseModel{}, 1);
-  }();
+  static const DepthImage img = testing::tenStepsFrame();
   return img;
 }
 
@@ -102,7 +97,7 @@ void runFrame(benchmark::State& st, double scale, const char* conductance, bool 
   p.processing_scale = scale;
   p.diffusion.conductance = conductance;
   p.fill.enabled = fill;
-  measure(st, p, CameraIntrinsics{}, frame(), testing::lookingDown({0.0, 0.0, 1.2}, 50.0));
+  measure(st, p, CameraIntrinsics{}, frame(), testing::tenStepsCamera());
 }
 }  // namespace
 

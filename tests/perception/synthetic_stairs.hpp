@@ -124,6 +124,16 @@ inline DepthImage renderStairs(const BoxStairs& s, const CameraIntrinsics& K, co
   return img;
 }
 
+/// The camera of the benches' and kernel tests' standard frame: 1.2 m up, pitched 50 deg down.
+inline Pose tenStepsCamera() { return lookingDown({0.0, 0.0, 1.2}, 50.0); }
+
+/// Their standard frame: a 10-step BoxStairs from tenStepsCamera(), default noise, seed 1.
+inline DepthImage tenStepsFrame(const CameraIntrinsics& K = CameraIntrinsics{}) {
+  BoxStairs s;
+  s.steps = 10;
+  return renderStairs(s, K, tenStepsCamera(), NoiseModel{}, 1);
+}
+
 /// Points of walkable surface k visible from the camera, on a `step` m grid over its extent
 /// (the floor: over [xmin, xmax] x [ymin, ymax] outside the staircase). `total` counts all grid
 /// points of the surface (visible or not).

@@ -338,19 +338,19 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   std::vector<int> half_cols(res.layers.size(), kernel_.mask.cols / 2);
   for (size_t k = 0; k < res.layers.size(); ++k) {
     FootholdLayer& L = res.layers[k];
-    bool preferred = false;
+    L.eroded_cells = 0;
     if (!preferred_.rects.empty()) {
       L.eroded = erode(L.mask, preferred_);
-      preferred = cv::countNonZero(L.eroded) > 0;
+      L.eroded_cells = cv::countNonZero(L.eroded);
     }
-    if (preferred) {
+    if (L.eroded_cells > 0) {
       L.margin_along = params_.margin_along_preferred;
       half_cols[k] = preferred_.mask.cols / 2;
     } else {
       L.margin_along = params_.erosion == "square" ? 0.0 : params_.margin_along;
       L.eroded = erode(L.mask, kernel_);
+      L.eroded_cells = cv::countNonZero(L.eroded);
     }
-    L.eroded_cells = cv::countNonZero(L.eroded);
     cv::bitwise_or(res.eroded, L.eroded, res.eroded);
   }
   res.sole_layer_eroded = erode(res.sole_layer, kernel_);

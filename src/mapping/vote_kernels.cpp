@@ -7,9 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
+#include "polygmap/core/mask.hpp"
 #include "../perception/simd.hpp"
 
 namespace polygmap::mapping {
@@ -222,15 +222,6 @@ void RowRuns::add(int begin, int end) {
   end = std::min(end, width);
   if (begin < end) runs.emplace_back(begin, end);
 }
-
-namespace {
-// mask (re)allocated to h x w and zeroed: memset, not setTo, which fills a 1 KB pattern byte by
-// byte first (most of a small mask's cost).
-void zeroMask(int h, int w, cv::Mat1b& mask) {
-  mask.create(h, w);
-  std::memset(mask.data, 0, mask.total());
-}
-}  // namespace
 
 void paintRuns(const RowRuns& r, cv::Mat1b& mask) {
   zeroMask(r.rows(), r.width, mask);

@@ -8,15 +8,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/core/mask.hpp"
 
 namespace polygmap::perception {
 
 namespace {
-// image = 0: cv::Mat::setTo(0), which allocates a buffer when its block exceeds 1 KB.
-void setZero(cv::Mat1b& image) {
-  for (int v = 0; v < image.rows; ++v) std::fill(image[v], image[v] + image.cols, uint8_t{0});
-}
-
 // labels = 0 where mask != 0: cv::Mat::setTo(0, mask), which allocates a buffer on every call.
 void clearWhere(cv::Mat1b& labels, const cv::Mat1b& mask) {
   const int rows = labels.rows, cols = labels.cols;  // (locals: a byte store may alias the Mat's fields)
@@ -138,8 +134,7 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
   if (!fit.has_plane) return "no plane";
   // Pixels of the region (processing scale) within the residual threshold of the plane, from
   // the filtered depth; everything happens inside the region's bounding box (+ 2 px margin).
-  split_mask_.create(Kp_.height, Kp_.width);
-  setZero(split_mask_);
+  zeroMask(Kp_.height, Kp_.width, split_mask_);
   const cv::Rect roi = (cv::boundingRect(regions_[index].contour) + cv::Size(4, 4) - cv::Point(2, 2)) &
                        cv::Rect(0, 0, Kp_.width, Kp_.height);
   const float thr = static_cast<float>(params_.ransac.residual_threshold);
@@ -178,8 +173,7 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageReg
     const double a = chainArea(split_contours_[j]);
     if (a > k_area) k_area = a, k = j;
   }
-  split_part_.create(roi.height, roi.width);
-  setZero(split_part_);
+  zeroMask(roi.height, roi.width, split_part_);
   chainCorners(split_contours_[k], corners_);
   filler_.fill(split_part_, corners_, 255, -roi.tl());  // = cv::fillPoly(LINE_8, offset -roi.tl())
   cv::bitwise_and(sub, split_part_, sub);
@@ -412,8 +406,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   // 5. A plane per region: label image (edges removed), full-resolution valid depth inside,
   // RANSAC + refit, vertices by ray-plane intersection.
   t0 = Clock::now();
-  labels_.create(Kp_.height, Kp_.width);
-  setZero(labels_);
+  zeroMask(Kp_.height, Kp_.width, labels_);
   for (size_t i = 0; i < regions_.size(); ++i) {
     chainCorners(regions_[i].contour, corners_);
     filler_.fill(labels_, corners_, static_cast<uint8_t>(i + 1));  // = cv::fillPoly(LINE_8)
@@ -534,7 +527,10 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
       }
       emit(split_region_.refined, split_region_.area_px, fitter_.fit(split_points_, seed + 1 + part));
       // Remove the part from the region and look for the next plane in what is left.
-      clearWhere(labels_, split_mask_);
+      // (split_mask_ is 0 outside the part's bounding box.)
+      const cv::Rect part_box = cv::boundingRect(split_region_.contour);
+      cv::Mat1b labels_box = labels_(part_box);
+      clearWhere(labels_box, split_mask_(part_box));
       size_t kept = 0;
       for (size_t j = 0; j < remaining.size(); ++j) {
         const Eigen::Vector3f& q = remaining[j];

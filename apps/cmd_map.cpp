@@ -201,7 +201,7 @@ int runMap(const MapOptions& o) {
   const foothold::FootholdGenerator footholds(cfg.foothold, cfg.robot.foot);
   const HumanoidKinematics kin(cfg.robot);
   nlohmann::json fh = nlohmann::json::array();
-  int frames = 0, perceived = 0, fh_runs = 0, fh_found = 0;
+  int frames = 0, perceived = 0, fh_runs = 0, fh_found = 0, xy_frames = 0;
   // [0]: p*, [1]: p**
   int fh_checked[2] = {0, 0}, fh_unsafe[2] = {0, 0};
   double fh_min_margin[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
@@ -256,7 +256,7 @@ int runMap(const MapOptions& o) {
     view.noise_sigma_a = cfg.perception.ransac.noise_sigma_a;  // the sensor's noise model, as the pipeline passes it
     view.noise_sigma_b = cfg.perception.ransac.noise_sigma_b;
     f.view = view;
-    map.addFrame(f);
+    xy_frames += map.addFrame(f).xy_rank > 0;
     // Footholds from the map, with z_foot from the recorded joint angles (forward kinematics).
     if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
     const auto& q = ds.joints[joint_i].q;
@@ -268,9 +268,11 @@ int runMap(const MapOptions& o) {
     if (o.poses != "groundtruth") {
       if (const auto T_true = poseAtTime(ds.base_groundtruth, t)) odom_to_world = *T_true * T_wb->inverse();
     }
-    // The map's heights are where it first measured them: express the base (and so the soles)
-    // in the map's frame too (the odometry's smoothed height above it, as the pipeline does).
-    T_wb->translation.z() -= map.odometryHeightOffset();
+    // The map's heights are where it first measured them, its outlines a second or two behind
+    // the odometry: express the base (and so the soles) in the map's frame too (the odometry's
+    // smoothed offset against it, as the pipeline does), and the candidates back in the odometry's.
+    const Eigen::Vector3d odom_offset(map.odometryXYOffset().x(), map.odometryXYOffset().y(), map.odometryHeightOffset());
+    T_wb->translation -= odom_offset;
     const Pose left = *T_wb * kin.soleInBase(Side::Left, q.head<6>());
     const Pose right = *T_wb * kin.soleInBase(Side::Right, q.tail<6>());
     const auto res = footholds.generate(map.polygons(), *T_wb, left, right);
@@ -284,7 +286,7 @@ int runMap(const MapOptions& o) {
                         {"foot_margin", c->foot_margin}};
       if (!ds.surfaces.empty()) {
         foothold::FootholdCandidate placed = *c;
-        placed.position = odom_to_world * Eigen::Vector3d(c->position + Eigen::Vector3d(0, 0, map.odometryHeightOffset()));
+        placed.position = odom_to_world * Eigen::Vector3d(c->position + odom_offset);
         placed.yaw = c->yaw + odom_to_world.yaw();
         const auto [id, m] = footMargin(ds.surfaces, placed, cfg.robot.foot);
         cj["true_surface"] = id;
@@ -306,6 +308,9 @@ int runMap(const MapOptions& o) {
   mj["dataset"] = o.dataset;
   mj["poses"] = o.poses;
   mj["frames"] = frames;
+  // The odometry's offset against the map at the end (x, y from the frames' drop-off edges, z
+  // from the height drift), m: what a planner with the current odometry adds to the map.
+  mj["odometry_offset"] = toJson(Eigen::Vector3d(map.odometryXYOffset().x(), map.odometryXYOffset().y(), map.odometryHeightOffset()));
   mj["polygons"] = nlohmann::json::array();
   for (const auto& [id, m] : map.entries()) {
     nlohmann::json pj{{"id", id}, {"normal", toJson(m.polygon.normal)}, {"offset", m.polygon.offset}, {"area", m.polygon.area},
@@ -334,6 +339,8 @@ int runMap(const MapOptions& o) {
               "removed: %d unconfirmed, %d seen through, %d far\n",
               frames, perceived, map.size(), map.polygons().size(), tot.rejected, tot.removed_unconfirmed,
               tot.removed_seen_through, tot.removed_far);
+  std::printf("odometry against the map at the end: %+.1f %+.1f mm in XY (from %d frames' drop-off edges), %+.1f mm in height\n",
+              1e3 * map.odometryXYOffset().x(), 1e3 * map.odometryXYOffset().y(), xy_frames, 1e3 * map.odometryHeightOffset());
 
   // Evaluation against the ground-truth surfaces.
   if (!ds.surfaces.empty()) {

@@ -350,6 +350,26 @@ mapping:
   drift_min_overlap: 0.01
   # no drift removed for this long after the map's first frame, so its height is their average, not the first's, s [0, 100]
   drift_settle_time: 1
+  # estimate the odometry's XY offset against the map from the frames' drop-off edges (what planning adds to the map) true|false
+  estimate_xy_offset: true
+  # frame polygon edges shorter than this are not sampled for the XY offset, m [0, 10]
+  xy_min_edge: 0.06
+  # distance between drop-off edge samples, and from an edge's ends, m [0.001, 1]
+  xy_spacing: 0.02
+  # the plane is probed this far outside an edge for a drop-off, m [0.001, 0.5]
+  xy_probe: 0.03
+  # a drop-off: the probe's depth is farther than the plane by this (and vote_noise_sigmas sigma), m [0, 1]
+  xy_drop_margin: 0.03
+  # a sample's map edge must lie within this along its normal, m [0.001, 0.5]
+  xy_max_offset: 0.04
+  # ... on a map outline edge facing within this of the sample's normal, deg [0, 90]
+  xy_max_angle_deg: 15
+  # an XY direction is observed with this many samples' worth of normals along it [0, 1000000]
+  xy_min_information: 6
+  # samples farther than this from the first XY estimate are dropped, m [0, 1]
+  xy_gate: 0.02
+  # time constant of the odometry's XY offset against the map, s [0, 100]
+  xy_smoothing_time: 0.5
   # time constant of the odometry's height above the map (low-passed drift estimates) that planning adds to the map, s [0, 100]
   drift_smoothing_time: 0.5
   prune:

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/mapping/edge_registration.hpp"
 #include "polygon_map_internal.hpp"
 
 namespace polygmap::mapping {
@@ -44,6 +45,8 @@ void PolygonMap::clear() {
   first_stamp_ = -1.0;
   odometry_offset_ = 0.0;
   offset_stamp_ = -1.0;
+  odometry_xy_offset_ = Eigen::Vector2d::Zero();
+  xy_stamp_ = -1.0;
 }
 
 void PolygonMap::indexInsert(MapPolygon& m) {
@@ -298,6 +301,11 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     });
   }
 
+  // 2b. The odometry's XY offset against the map (not applied to the frame; see odometryXYOffset).
+  if (params_.estimate_xy_offset && frame.view && frame.view->depth && !frame.view->depth->empty()) {
+    estimateXYOffset(obs, pairs, *frame.view, frame.stamp, s);
+  }
+
   // 3. Height drift: minimise sum_k A_k (d_k - delta)^2 over all associated pairs, so
   //    delta = sum A_k d_k / sum A_k; one re-estimate without pairs farther than half the
   //    threshold from the first estimate (a neighbour tread at the edge of the gate). While the
@@ -393,6 +401,43 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   totals_.removed_far += s.removed_far;
   totals_.candidates_examined += s.candidates_examined;
   return s;
+}
+
+void PolygonMap::estimateXYOffset(const std::vector<Obs>& obs, const std::vector<std::vector<Pair>>& pairs,
+                                  const DepthView& v, Timestamp stamp, MapUpdateStats& s) {
+  std::vector<EdgeSample> samples;
+  std::vector<EdgeConstraint> constraints;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (pairs[i].empty()) continue;
+    samples.clear();
+    dropEdgeSamples(obs[i].ring, obs[i].n, obs[i].d, v, params_, samples);
+    for (const EdgeSample& e : samples) {
+      // The nearest facing edge of the map polygons this frame polygon is associated with.
+      double best = 0.0;
+      bool found = false;
+      for (const Pair& pr : pairs[i]) {
+        double off = 0.0;
+        if (offsetToOutline(e, polys_.at(pr.map_id).outline, params_.xy_max_offset, params_.xy_max_angle_deg * kDeg, off) &&
+            (!found || std::abs(off) < std::abs(best))) {
+          best = off;
+          found = true;
+        }
+      }
+      if (found) constraints.push_back({e.n, -best});
+    }
+  }
+  const XYOffsetEstimate est = solveXYOffset(constraints, params_.xy_min_information, params_.xy_gate);
+  s.xy_samples = est.used;
+  s.xy_rank = est.rank;
+  s.xy_estimate = est.t;
+  if (est.rank == 0) return;
+  // Low-pass in the observed directions only: offset += a P (t - offset), P their projector.
+  const double tau = params_.xy_smoothing_time;
+  const Timestamp since = xy_stamp_ >= 0.0 ? xy_stamp_ : first_stamp_;  // from 0 at the map's first frame
+  const double a = tau > 0.0 && since >= 0.0 ? 1.0 - std::exp(-(stamp - since) / tau) : 1.0;
+  const Eigen::Matrix2d V = est.observed.leftCols(est.rank) * est.observed.leftCols(est.rank).transpose();
+  odometry_xy_offset_ += a * V * (est.t - odometry_xy_offset_);
+  xy_stamp_ = stamp;
 }
 
 void PolygonMap::seeThrough(const DepthView& v, MapUpdateStats& s) {

@@ -31,7 +31,7 @@ void Pipeline::setInitialPose(const Pose& T_world_base) { estimator_.setInitialP
 std::optional<double> Pipeline::treadHeight(const Eigen::Vector3d& p) const {
   // The highest confirmed map polygon whose outline contains the contact's xy.
   std::optional<double> best;
-  const Eigen::Vector2d xy = p.head<2>();
+  const Eigen::Vector2d xy = p.head<2>() - map_.odometryXYOffset();  // in the map's XY
   for (const mapping::MapPolygon* m : map_.query(xy, xy)) {
     if (!m->confirmed || !pointInPolygon(m->outline, xy)) continue;
     const double z = m->polygon.heightAt(xy.x(), xy.y());
@@ -208,10 +208,10 @@ foothold::FootholdResult Pipeline::footholdsOn(const std::vector<Polygon3>& poly
 
 std::vector<Polygon3> Pipeline::mapInOdometry() const {
   std::vector<Polygon3> polygons = map_.polygons();
-  const double dz = map_.odometryHeightOffset();
+  const Eigen::Vector3d t(map_.odometryXYOffset().x(), map_.odometryXYOffset().y(), map_.odometryHeightOffset());
   for (Polygon3& p : polygons) {
-    for (Eigen::Vector3d& v : p.vertices) v.z() += dz;
-    p.offset += dz * p.normal.z();  // n . (x - dz e_z) = d  =>  n . x = d + dz n_z
+    for (Eigen::Vector3d& v : p.vertices) v += t;
+    p.offset += p.normal.dot(t);  // n . (x - t) = d  =>  n . x = d + n . t
   }
   return polygons;
 }

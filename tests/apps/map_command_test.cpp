@@ -58,6 +58,12 @@ TEST_F(MapCommand, WritesMapAndFootholdsAndEvaluates) {
   const auto map = nlohmann::json::parse(slurp(out + "/map.json"));
   ASSERT_TRUE(map.contains("polygons"));
   EXPECT_EQ(map["poses"], "groundtruth");
+  // With ground-truth poses the odometry has not drifted: its offset against the map is only the
+  // map's own error (outlines on the 1 cm vote raster, heights within the 5 mm above).
+  EXPECT_NE(r.out.find("odometry against the map at the end: "), std::string::npos) << r.out;
+  ASSERT_EQ(map["odometry_offset"].size(), 3u);
+  EXPECT_LT(std::hypot(map["odometry_offset"][0].get<double>(), map["odometry_offset"][1].get<double>()), 0.005);
+  EXPECT_LT(std::abs(map["odometry_offset"][2].get<double>()), 0.005);
   // From the floor the camera sees the floor and the treads ahead: tread_1 and tread_2 are
   // mapped once each, at their true heights (0.13 and 0.26 m) within 5 mm, IoU >= 0.85.
   int treads_ok = 0;

@@ -11,6 +11,7 @@
 #include "io/dataset.hpp"
 #include "polygmap/core/humanoid_kinematics.hpp"
 #include "polygmap/pipeline/pipeline.hpp"
+#include "../perception/synthetic_stairs.hpp"
 #include "../planning/stair_polygons.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/scenario.hpp"
@@ -250,6 +251,56 @@ TEST(Pipeline, PlanningGetsTheMapAtTheOdometrysHeight) {
   EXPECT_NEAR(planning.front().meanHeight(), drift - 0.0025, 0.0015);
   EXPECT_NEAR(planning.front().meanHeight() - map.front().meanHeight(), p.map().odometryHeightOffset(), 1e-9);
   EXPECT_NEAR(planning.front().heightAt(0.5, 0.0), planning.front().meanHeight(), 1e-6);  // the plane moved too
+}
+
+// A flight ahead of the standing robot; from t = 2 s the odometry is 15 mm behind the camera in
+// x (frames rendered from a camera that much farther forward than the odometry says): the frames
+// see every nosing 15 mm nearer than the map has it. The map's outlines stay (its votes are
+// mostly older frames'); the odometry's XY offset moves by the 15 mm, and what planning gets
+// (mapInOdometry) by the offset.
+TEST(Pipeline, PlanningGetsTheMapWhereTheOdometrySeesIt) {
+  StandingOnFloor s;
+  s.P.mapping.xy_smoothing_time = 0.0;  // the frame's estimate as it is
+  s.P.intrinsics = CameraIntrinsics{};   // 640x480: at 320x240 a far nosing's pixel is ~15 mm deep
+  pipeline::Pipeline p(s.P);
+  p.setInitialPose(Pose::fromXYZYaw(0, 0, 0.72, 0));
+  Feeder f{p, standing(s.P.robot, 0.72)};
+  f.yaw_rate = 0.0;
+  polygmap::testing::BoxStairs stairs;
+  stairs.x0 = 0.7;
+  stairs.width = 0.8;
+  const double ahead = 0.015;
+  // Before the shift the offset is the map's own error against the frames (its outlines lie on
+  // the 1 cm vote raster): about 1 mm here.
+  Eigen::Vector2d before = Eigen::Vector2d::Zero();
+  for (int i = 1; i <= 25; ++i) {
+    const double t = 0.1 * i;
+    f.until(t);
+    Pose T_wc = p.odometry()->odom_fused * s.P.T_base_camera;
+    if (t >= 2.0) T_wc.translation.x() += ahead;
+    DepthImage d = polygmap::testing::renderStairs(stairs, s.P.intrinsics, T_wc, polygmap::testing::NoiseModel{}, i);
+    d.stamp = t + 1e-4;
+    p.onDepth(d);
+    f.until(t + 0.002);
+    if (t > 1.45 && t < 1.95) before += p.map().odometryXYOffset() / 5.0;
+  }
+  f.until(2.6);
+  ASSERT_EQ(p.stats().frames_processed, 25) << p.lastFrame().reason;
+  EXPECT_LT(before.norm(), 0.003);
+  EXPECT_NEAR(p.map().odometryXYOffset().x() - before.x(), -ahead, 0.002);
+  EXPECT_NEAR(p.map().odometryXYOffset().y() - before.y(), 0.0, 0.002);
+  const std::vector<Polygon3> map = p.map().polygons(), planning = p.mapInOdometry();
+  ASSERT_GE(map.size(), 3u);  // the floor and treads
+  ASSERT_EQ(planning.size(), map.size());
+  const Eigen::Vector3d t(p.map().odometryXYOffset().x(), p.map().odometryXYOffset().y(), p.map().odometryHeightOffset());
+  for (size_t k = 0; k < map.size(); ++k) {
+    ASSERT_EQ(planning[k].vertices.size(), map[k].vertices.size());
+    for (size_t v = 0; v < map[k].vertices.size(); ++v) {
+      EXPECT_NEAR((planning[k].vertices[v] - map[k].vertices[v] - t).norm(), 0.0, 1e-12);
+      const Eigen::Vector3d& pv = planning[k].vertices[v];
+      EXPECT_NEAR(planning[k].heightAt(pv.x(), pv.y()), pv.z(), 1e-9);  // the plane moved too
+    }
+  }
 }
 
 TEST(Pipeline, OfflineReplayOfARecordedRunGivesTheLivePlan) {

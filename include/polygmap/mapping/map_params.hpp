@@ -79,6 +79,31 @@ struct MapParams {
   /// estimates), s: each frame's estimate is off by its camera pose's jitter (sd ~5 mm), the
   /// odometry drifts by ~1-2 mm/s; 0.5 s leaves ~1 mm of either.
   double drift_smoothing_time = 0.5;
+  // --- XY offset of the odometry against the map (edge_registration.hpp): the map is not
+  // re-registered in XY (its outlines follow the frames through vote_memory); what the current
+  // frame's drop-off edges say about where the map's edges are is low-passed into
+  // PolygonMap::odometryXYOffset, which consumers add to the map as they add the height offset.
+  bool estimate_xy_offset = true;    ///< estimate PolygonMap::odometryXYOffset (needs the frames' depth view)
+  double xy_min_edge = 0.06;         ///< frame polygon edges shorter than this are not sampled, m
+  double xy_spacing = 0.02;          ///< distance between edge samples (and from an edge's ends), m
+  /// The plane is probed this far outside the edge, m: past the perception outline's own
+  /// boundary error (a few mm) so a nosing's probe lands beyond it, well inside the tread below.
+  double xy_probe = 0.03;
+  /// A drop-off: the probe's measured depth is farther than its plane point by more than this,
+  /// m (and vote_noise_sigmas sigma(z)); a 0.1 m riser puts the tread below >= ~0.1 m farther.
+  double xy_drop_margin = 0.03;
+  double xy_max_offset = 0.04;       ///< a sample's map edge must lie within this along its normal, m
+  double xy_max_angle_deg = 15;      ///< ... on an outline edge facing within this of the sample's normal
+  /// An XY direction is observed when the samples' normals give it at least this information
+  /// (sum of (n . v)^2: samples' worth); others keep their previous offset.
+  double xy_min_information = 6.0;
+  /// Samples farther than this from the first estimate are dropped, m: wider than the spread of
+  /// the treads' own offsets (the voted outlines lie on the vote_res raster, each tread's edge up
+  /// to a cell off; a 1 cm gate dropped whole treads, and which ones changed from frame to frame).
+  double xy_gate = 0.02;
+  /// Time constant of odometryXYOffset (a low-pass of the frames' estimates), s: one frame's
+  /// estimate carries the perception outline's noise and the camera pose's jitter.
+  double xy_smoothing_time = 0.5;
   // --- pruning
   int confirm_observations = 2;      ///< frames a polygon must be seen in to be confirmed
   double confirm_timeout = 1.0;      ///< an unconfirmed polygon older than this is removed, s
@@ -130,6 +155,17 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("drift_min_overlap", &p.drift_min_overlap, 0.0, 10.0, "total associated overlap needed to estimate drift, m^2");
   s.add("drift_settle_time", &p.drift_settle_time, 0.0, 100.0,
         "no drift removed for this long after the map's first frame, so its height is their average, not the first's, s");
+  s.add("estimate_xy_offset", &p.estimate_xy_offset,
+        "estimate the odometry's XY offset against the map from the frames' drop-off edges (what planning adds to the map)");
+  s.add("xy_min_edge", &p.xy_min_edge, 0.0, 10.0, "frame polygon edges shorter than this are not sampled for the XY offset, m");
+  s.add("xy_spacing", &p.xy_spacing, 0.001, 1.0, "distance between drop-off edge samples, and from an edge's ends, m");
+  s.add("xy_probe", &p.xy_probe, 0.001, 0.5, "the plane is probed this far outside an edge for a drop-off, m");
+  s.add("xy_drop_margin", &p.xy_drop_margin, 0.0, 1.0, "a drop-off: the probe's depth is farther than the plane by this (and vote_noise_sigmas sigma), m");
+  s.add("xy_max_offset", &p.xy_max_offset, 0.001, 0.5, "a sample's map edge must lie within this along its normal, m");
+  s.add("xy_max_angle_deg", &p.xy_max_angle_deg, 0.0, 90.0, "... on a map outline edge facing within this of the sample's normal, deg");
+  s.add("xy_min_information", &p.xy_min_information, 0.0, 1e6, "an XY direction is observed with this many samples' worth of normals along it");
+  s.add("xy_gate", &p.xy_gate, 0.0, 1.0, "samples farther than this from the first XY estimate are dropped, m");
+  s.add("xy_smoothing_time", &p.xy_smoothing_time, 0.0, 100.0, "time constant of the odometry's XY offset against the map, s");
   s.add("drift_smoothing_time", &p.drift_smoothing_time, 0.0, 100.0,
         "time constant of the odometry's height above the map (low-passed drift estimates) that planning adds to the map, s");
   const auto pr = s.scope("prune");

@@ -17,6 +17,7 @@
 #include "polygmap/core/param_registry.hpp"
 #include "polygmap/core/polygon.hpp"
 #include "polygmap/core/pose.hpp"
+#include "polygmap/mapping/depth_view.hpp"
 #include "polygmap/mapping/map_params.hpp"
 #include "polygmap/mapping/polygon_ops.hpp"
 
@@ -55,18 +56,6 @@ struct MapPolygon {
   mutable uint64_t mark = 0;
 };
 
-/// What the camera saw in a frame, for the see-through test: a map polygon whose interior is seen
-/// *beyond* its plane (the measured depth is farther than the polygon) was not really there.
-struct DepthView {
-  Pose T_world_cam;              ///< camera optical frame in the world
-  CameraIntrinsics intrinsics;
-  const DepthImage* depth = nullptr;  ///< must outlive the addFrame call
-  float min_range = 0.25f, max_range = 4.0f;
-  /// The depth's axial noise, sigma(z) = noise_sigma_a + noise_sigma_b z^2 (m, z in m): the
-  /// voted outline's depth tests allow MapParams::vote_noise_sigmas of it (0, 0: fixed margins).
-  double noise_sigma_a = 0.0, noise_sigma_b = 0.0;
-};
-
 /// One frame's input: the world polygons perception produced, plus optional context.
 struct MapFrame {
   Timestamp stamp = 0.0;
@@ -83,6 +72,9 @@ struct MapUpdateStats {
   int drift_pairs = 0;
   double drift = 0.0;                ///< height drift removed from the frame, m (frame z - map z)
   double drift_estimate = 0.0;       ///< the frame's estimate (removed unless settling), m
+  int xy_samples = 0;                ///< drop-off edge samples matched to a map edge (XY offset)
+  int xy_rank = 0;                   ///< XY directions they observed (0, 1 or 2)
+  Eigen::Vector2d xy_estimate = Eigen::Vector2d::Zero();  ///< the frame's XY offset (observed part), m
   int removed_unconfirmed = 0, removed_seen_through = 0, removed_far = 0;
   int candidates_examined = 0;       ///< map polygons looked at (O(nearby) witness)
 };
@@ -112,6 +104,13 @@ class PolygonMap {
   /// current odometry poses adds this to the map's heights (else a foot targets a tread as high
   /// as the map saw it, off by all the odometry's vertical drift since).
   double odometryHeightOffset() const { return odometry_offset_; }
+  /// Where the current odometry sees the map's edges minus where the map has them, world XY, m:
+  /// the frames' drop-off edge estimates (edge_registration.hpp) low-passed with
+  /// MapParams::xy_smoothing_time, each direction updated only when a frame observes it (a
+  /// straight flight's nosings say nothing along themselves). The map's outlines are not moved
+  /// (they follow the frames through vote_memory, a second or two behind); a planner working with
+  /// the current odometry poses adds this to the map's XY, as it adds the height offset.
+  const Eigen::Vector2d& odometryXYOffset() const { return odometry_xy_offset_; }
 
   /// Totals since construction.
   const MapUpdateStats& totals() const { return totals_; }
@@ -136,6 +135,8 @@ class PolygonMap {
   void erase(int id);
   void seeThrough(const DepthView& v, MapUpdateStats& s);
   void sweepFar(const Pose& T_world_base, MapUpdateStats& s);
+  void estimateXYOffset(const std::vector<Obs>& obs, const std::vector<std::vector<Pair>>& pairs, const DepthView& v,
+                        Timestamp stamp, MapUpdateStats& s);
 
   MapParams params_;
   std::map<int, MapPolygon> polys_;
@@ -153,6 +154,8 @@ class PolygonMap {
   double frame_drift_ = 0.0;
   Timestamp first_stamp_ = -1.0;  // the map's first frame with polygons (drift settling), < 0: none yet
   double odometry_offset_ = 0.0;  // see odometryHeightOffset()
+  Eigen::Vector2d odometry_xy_offset_ = Eigen::Vector2d::Zero();  // see odometryXYOffset()
+  Timestamp xy_stamp_ = -1.0;     // its latest update, < 0: none yet
   Timestamp offset_stamp_ = -1.0;  // its latest update (from the first frame with polygons)
 };
 

@@ -117,9 +117,9 @@ class Pipeline {
   std::optional<std::array<Pose, 2>> solePoses() const;
 
   const mapping::PolygonMap& map() const { return map_; }
-  /// The confirmed map polygons with their heights in the current odometry frame (the map's own
-  /// plus PolygonMap::odometryHeightOffset): what footholds(), plan() and the stance supports
-  /// use with the odometry's poses.
+  /// The confirmed map polygons in the current odometry frame (the map's own, moved by
+  /// PolygonMap::odometryXYOffset and odometryHeightOffset): what footholds(), plan() and the
+  /// stance supports use with the odometry's poses.
   std::vector<Polygon3> mapInOdometry() const;
   /// Foothold candidates from the map for the latest fused pose and soles (p*, p**).
   foothold::FootholdResult footholds() const;

@@ -1,0 +1,118 @@
+#include "polygmap/mapping/edge_registration.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+namespace polygmap::mapping {
+
+namespace {
+
+// A world point's pixel (rounded) and depth along the optical axis; false outside the image less
+// `border` pixels or outside the range.
+bool pixelOf(const DepthView& v, const Pose& T_cam_world, const Eigen::Vector3d& pw, int border, int& u, int& w,
+             double& z) {
+  const Eigen::Vector3d pc = T_cam_world * pw;
+  z = pc.z();
+  if (!(z >= v.min_range && z <= v.max_range)) return false;
+  const Eigen::Vector2d px = v.intrinsics.project(pc);
+  u = static_cast<int>(std::lround(px.x()));
+  w = static_cast<int>(std::lround(px.y()));
+  return u >= border && w >= border && u < v.intrinsics.width - border && w < v.intrinsics.height - border;
+}
+
+}  // namespace
+
+int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const DepthView& view, const MapParams& p,
+                    std::vector<EdgeSample>& out) {
+  if (!view.depth || view.depth->empty() || view.depth->width() != view.intrinsics.width ||
+      view.depth->height() != view.intrinsics.height || ring.size() < 3 || !(n.z() > 0.0) || !(p.xy_spacing > 0.0)) {
+    return 0;
+  }
+  const DepthImage& img = *view.depth;
+  const Pose T_cam_world = view.T_world_cam.inverse();
+  const auto height = [&](const Eigen::Vector2d& xy) { return (d - n.x() * xy.x() - n.y() * xy.y()) / n.z(); };
+  int added = 0;
+  for (size_t k = 0, prev = ring.size() - 1; k < ring.size(); prev = k++) {
+    const Eigen::Vector2d a = ring[prev], e = ring[k] - ring[prev];
+    const double len = e.norm();
+    if (!(len >= p.xy_min_edge) || len < 2.0 * p.xy_spacing) continue;
+    const Eigen::Vector2d dir = e / len;
+    const Eigen::Vector2d out_n(dir.y(), -dir.x());  // a CCW ring's interior is on the left
+    for (double s = p.xy_spacing; s <= len - p.xy_spacing + 1e-9; s += p.xy_spacing) {
+      const Eigen::Vector2d pe = a + s * dir, pq = pe + p.xy_probe * out_n;
+      int u = 0, w = 0;
+      double z_edge = 0.0, z_probe = 0.0;
+      if (!pixelOf(view, T_cam_world, Eigen::Vector3d(pe.x(), pe.y(), height(pe)), p.vote_border_px, u, w, z_edge)) continue;
+      if (!pixelOf(view, T_cam_world, Eigen::Vector3d(pq.x(), pq.y(), height(pq)), p.vote_border_px, u, w, z_probe)) continue;
+      const float z = img.depth(w, u);
+      if (!DepthImage::isValid(z, view.min_range, view.max_range)) continue;
+      const double sigma = view.noise_sigma_a + view.noise_sigma_b * z_probe * z_probe;
+      if (z > z_probe + std::max(p.xy_drop_margin, p.vote_noise_sigmas * sigma)) {
+        out.push_back({pe, out_n});
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
+bool offsetToOutline(const EdgeSample& e, const Ring2& outline, double max_dist, double max_angle_rad, double& s) {
+  const double cos_max = std::cos(max_angle_rad);
+  bool found = false;
+  for (size_t k = 0, prev = outline.size() - 1; k < outline.size(); prev = k++) {
+    const Eigen::Vector2d a = outline[prev], ab = outline[k] - outline[prev];
+    const double len = ab.norm();
+    if (!(len > 0.0)) continue;
+    const Eigen::Vector2d m_n(ab.y() / len, -ab.x() / len);  // the map edge's outward normal
+    if (m_n.dot(e.n) < cos_max) continue;
+    // p + s n = a + r ab, r in [0, 1]: 2x2 by Cramer's rule (n and ab are far from parallel).
+    const double det = e.n.x() * (-ab.y()) - e.n.y() * (-ab.x());
+    if (std::abs(det) < 1e-12) continue;
+    const Eigen::Vector2d q = a - e.p;
+    const double si = (q.x() * (-ab.y()) - q.y() * (-ab.x())) / det;
+    const double r = (e.n.x() * q.y() - e.n.y() * q.x()) / det;
+    if (r < 0.0 || r > 1.0 || std::abs(si) > max_dist) continue;
+    if (!found || std::abs(si) < std::abs(s)) s = si;
+    found = true;
+  }
+  return found;
+}
+
+XYOffsetEstimate solveXYOffset(const std::vector<EdgeConstraint>& constraints, double min_information, double gate) {
+  XYOffsetEstimate est;
+  auto solve = [&](const Eigen::Vector2d* centre) {
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    int used = 0;
+    for (const EdgeConstraint& c : constraints) {
+      if (centre && std::abs(c.n.dot(*centre) - c.c) > gate) continue;
+      A += c.n * c.n.transpose();
+      b += c.c * c.n;
+      ++used;
+    }
+    // A = V diag(l) V^T; t = sum over observed directions v of (v . b / l) v.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(A);
+    XYOffsetEstimate r;
+    r.used = used;
+    r.observed = Eigen::Matrix2d::Identity();
+    for (int i = 1; i >= 0; --i) {  // eigenvalues ascending: the larger first
+      const double l = eig.eigenvalues()(i);
+      if (!(l >= std::max(min_information, 1e-12))) continue;
+      const Eigen::Vector2d v = eig.eigenvectors().col(i);
+      r.t += (v.dot(b) / l) * v;
+      r.observed.col(r.rank++) = v;
+    }
+    if (r.rank == 1) r.observed.col(1) = Eigen::Vector2d(-r.observed(1, 0), r.observed(0, 0));
+    return r;
+  };
+  est = solve(nullptr);
+  if (est.rank > 0 && gate > 0.0) {
+    const Eigen::Vector2d first = est.t;
+    est = solve(&first);
+  }
+  return est;
+}
+
+}  // namespace polygmap::mapping

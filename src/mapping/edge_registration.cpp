@@ -9,13 +9,9 @@ namespace polygmap::mapping {
 
 namespace {
 
-// A world point's pixel (rounded) and depth along the optical axis; false outside the image less
-// `border` pixels or outside the range.
-bool pixelOf(const DepthView& v, const Pose& T_cam_world, const Eigen::Vector3d& pw, int border, int& u, int& w,
-             double& z) {
-  const Eigen::Vector3d pc = T_cam_world * pw;
-  z = pc.z();
-  if (!(z >= v.min_range && z <= v.max_range)) return false;
+// A camera-frame point's pixel (rounded); false outside the range or the image less `border`.
+bool pixelOf(const DepthView& v, const Eigen::Vector3d& pc, int border, int& u, int& w) {
+  if (!(pc.z() >= v.min_range && pc.z() <= v.max_range)) return false;
   const Eigen::Vector2d px = v.intrinsics.project(pc);
   u = static_cast<int>(std::lround(px.x()));
   w = static_cast<int>(std::lround(px.y()));
@@ -31,8 +27,12 @@ int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const
     return 0;
   }
   const DepthImage& img = *view.depth;
-  const Pose T_cam_world = view.T_world_cam.inverse();
-  const auto height = [&](const Eigen::Vector2d& xy) { return (d - n.x() * xy.x() - n.y() * xy.y()) / n.z(); };
+  const Eigen::Matrix3d Rt = view.T_world_cam.R().transpose();
+  const Eigen::Vector3d& cam = view.T_world_cam.translation;
+  // A point of the plane moved by (dx, dy) in XY moves by (dx, dy, slope . (dx, dy)).
+  const auto onPlane = [&](const Eigen::Vector2d& dxy) {
+    return Eigen::Vector3d(dxy.x(), dxy.y(), -(n.x() * dxy.x() + n.y() * dxy.y()) / n.z());
+  };
   int added = 0;
   for (size_t k = 0, prev = ring.size() - 1; k < ring.size(); prev = k++) {
     const Eigen::Vector2d a = ring[prev], e = ring[k] - ring[prev];
@@ -40,17 +40,18 @@ int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const
     if (!(len >= p.xy_min_edge) || len < 2.0 * p.xy_spacing) continue;
     const Eigen::Vector2d dir = e / len;
     const Eigen::Vector2d out_n(dir.y(), -dir.x());  // a CCW ring's interior is on the left
+    // In the camera frame the edge point and its probe are affine in the arc length s.
+    const Eigen::Vector3d pa = Rt * (Eigen::Vector3d(a.x(), a.y(), (d - n.x() * a.x() - n.y() * a.y()) / n.z()) - cam);
+    const Eigen::Vector3d dpa = Rt * onPlane(dir), probe = Rt * onPlane(p.xy_probe * out_n);
     for (double s = p.xy_spacing; s <= len - p.xy_spacing + 1e-9; s += p.xy_spacing) {
-      const Eigen::Vector2d pe = a + s * dir, pq = pe + p.xy_probe * out_n;
+      const Eigen::Vector3d pe = pa + s * dpa, pq = pe + probe;
       int u = 0, w = 0;
-      double z_edge = 0.0, z_probe = 0.0;
-      if (!pixelOf(view, T_cam_world, Eigen::Vector3d(pe.x(), pe.y(), height(pe)), p.vote_border_px, u, w, z_edge)) continue;
-      if (!pixelOf(view, T_cam_world, Eigen::Vector3d(pq.x(), pq.y(), height(pq)), p.vote_border_px, u, w, z_probe)) continue;
+      if (!pixelOf(view, pe, p.vote_border_px, u, w) || !pixelOf(view, pq, p.vote_border_px, u, w)) continue;
       const float z = img.depth(w, u);
       if (!DepthImage::isValid(z, view.min_range, view.max_range)) continue;
-      const double sigma = view.noise_sigma_a + view.noise_sigma_b * z_probe * z_probe;
-      if (z > z_probe + std::max(p.xy_drop_margin, p.vote_noise_sigmas * sigma)) {
-        out.push_back({pe, out_n});
+      const double sigma = view.noise_sigma_a + view.noise_sigma_b * pq.z() * pq.z();
+      if (z > pq.z() + std::max(p.xy_drop_margin, p.vote_noise_sigmas * sigma)) {
+        out.push_back({a + s * dir, out_n});
         ++added;
       }
     }
@@ -63,6 +64,9 @@ bool offsetToOutline(const EdgeSample& e, const Ring2& outline, double max_dist,
   bool found = false;
   for (size_t k = 0, prev = outline.size() - 1; k < outline.size(); prev = k++) {
     const Eigen::Vector2d a = outline[prev], ab = outline[k] - outline[prev];
+    // The crossing lies within max_dist of p: a segment whose box misses that square cannot hold it.
+    const Eigen::Vector2d lo = a.cwiseMin(outline[k]), hi = a.cwiseMax(outline[k]);
+    if ((lo.array() > e.p.array() + max_dist).any() || (hi.array() < e.p.array() - max_dist).any()) continue;
     const double len = ab.norm();
     if (!(len > 0.0)) continue;
     const Eigen::Vector2d m_n(ab.y() / len, -ab.x() / len);  // the map edge's outward normal

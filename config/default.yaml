@@ -356,6 +356,8 @@ mapping:
   xy_min_edge: 0.06
   # distance between drop-off edge samples, and from an edge's ends, m [0.001, 1]
   xy_spacing: 0.02
+  # at most this many drop-off samples per frame polygon edge, spread evenly [1, 10000]
+  xy_edge_samples: 12
   # the plane is probed this far outside an edge for a drop-off, m [0.001, 0.5]
   xy_probe: 0.03
   # a drop-off: the probe's depth is farther than the plane by this (and vote_noise_sigmas sigma), m [0, 1]

@@ -13,9 +13,14 @@ namespace {
 bool pixelOf(const DepthView& v, const Eigen::Vector3d& pc, int border, int& u, int& w) {
   if (!(pc.z() >= v.min_range && pc.z() <= v.max_range)) return false;
   const Eigen::Vector2d px = v.intrinsics.project(pc);
-  u = static_cast<int>(std::lround(px.x()));
-  w = static_cast<int>(std::lround(px.y()));
-  return u >= border && w >= border && u < v.intrinsics.width - border && w < v.intrinsics.height - border;
+  // rounded to the nearest pixel, which must lie in [border, size - border)
+  if (!(px.x() >= border - 0.5 && px.y() >= border - 0.5 && px.x() < v.intrinsics.width - border - 0.5 &&
+        px.y() < v.intrinsics.height - border - 0.5)) {
+    return false;
+  }
+  u = static_cast<int>(px.x() + 0.5);
+  w = static_cast<int>(px.y() + 0.5);
+  return true;
 }
 
 }  // namespace
@@ -43,7 +48,13 @@ int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const
     // In the camera frame the edge point and its probe are affine in the arc length s.
     const Eigen::Vector3d pa = Rt * (Eigen::Vector3d(a.x(), a.y(), (d - n.x() * a.x() - n.y() * a.y()) / n.z()) - cam);
     const Eigen::Vector3d dpa = Rt * onPlane(dir), probe = Rt * onPlane(p.xy_probe * out_n);
-    for (double s = p.xy_spacing; s <= len - p.xy_spacing + 1e-9; s += p.xy_spacing) {
+    // Samples every xy_spacing from xy_spacing to len - xy_spacing, at most xy_edge_samples of
+    // them spread evenly: along one straight frame edge and its straight map edge more samples
+    // repeat the same offset (they differ by the map's raster steps), and cost depth loads.
+    const int count = std::min(p.xy_edge_samples, static_cast<int>(std::floor((len - 2.0 * p.xy_spacing) / p.xy_spacing + 1e-9)) + 1);
+    const double step = count > 1 ? (len - 2.0 * p.xy_spacing) / (count - 1) : 0.0;
+    for (int j = 0; j < count; ++j) {
+      const double s = p.xy_spacing + j * step;
       const Eigen::Vector3d pe = pa + s * dpa, pq = pe + probe;
       int u = 0, w = 0;
       if (!pixelOf(view, pe, p.vote_border_px, u, w) || !pixelOf(view, pq, p.vote_border_px, u, w)) continue;
@@ -51,7 +62,7 @@ int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const
       if (!DepthImage::isValid(z, view.min_range, view.max_range)) continue;
       const double sigma = view.noise_sigma_a + view.noise_sigma_b * pq.z() * pq.z();
       if (z > pq.z() + std::max(p.xy_drop_margin, p.vote_noise_sigmas * sigma)) {
-        out.push_back({a + s * dir, out_n});
+        out.push_back({a + s * dir, out_n, static_cast<int>(k)});
         ++added;
       }
     }
@@ -59,23 +70,27 @@ int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const
   return added;
 }
 
-bool offsetToOutline(const EdgeSample& e, const Ring2& outline, double max_dist, double max_angle_rad, double& s) {
-  const double cos_max = std::cos(max_angle_rad);
-  bool found = false;
+void facingEdges(const Ring2& outline, const Eigen::Vector2d& n, double min_cos, const Eigen::Vector2d& lo,
+                 const Eigen::Vector2d& hi, std::vector<OutlineEdge>& out) {
   for (size_t k = 0, prev = outline.size() - 1; k < outline.size(); prev = k++) {
-    const Eigen::Vector2d a = outline[prev], ab = outline[k] - outline[prev];
-    // The crossing lies within max_dist of p: a segment whose box misses that square cannot hold it.
-    const Eigen::Vector2d lo = a.cwiseMin(outline[k]), hi = a.cwiseMax(outline[k]);
-    if ((lo.array() > e.p.array() + max_dist).any() || (hi.array() < e.p.array() - max_dist).any()) continue;
+    const Eigen::Vector2d& a = outline[prev];
+    const Eigen::Vector2d& b = outline[k];
+    if ((a.cwiseMin(b).array() > hi.array()).any() || (a.cwiseMax(b).array() < lo.array()).any()) continue;
+    const Eigen::Vector2d ab = b - a;
     const double len = ab.norm();
-    if (!(len > 0.0)) continue;
-    const Eigen::Vector2d m_n(ab.y() / len, -ab.x() / len);  // the map edge's outward normal
-    if (m_n.dot(e.n) < cos_max) continue;
+    // outward normal (ab.y, -ab.x) / len, facing n within the angle
+    if (len > 0.0 && ab.y() * n.x() - ab.x() * n.y() >= min_cos * len) out.push_back({a, b});
+  }
+}
+
+bool offsetAlongNormal(const EdgeSample& e, const std::vector<OutlineEdge>& edges, double max_dist, double& s) {
+  bool found = false;
+  for (const OutlineEdge& g : edges) {
+    const Eigen::Vector2d ab = g.b - g.a, q = g.a - e.p;
     // p + s n = a + r ab, r in [0, 1]: 2x2 by Cramer's rule (n and ab are far from parallel).
-    const double det = e.n.x() * (-ab.y()) - e.n.y() * (-ab.x());
+    const double det = e.n.y() * ab.x() - e.n.x() * ab.y();
     if (std::abs(det) < 1e-12) continue;
-    const Eigen::Vector2d q = a - e.p;
-    const double si = (q.x() * (-ab.y()) - q.y() * (-ab.x())) / det;
+    const double si = (q.y() * ab.x() - q.x() * ab.y()) / det;
     const double r = (e.n.x() * q.y() - e.n.y() * q.x()) / det;
     if (r < 0.0 || r > 1.0 || std::abs(si) > max_dist) continue;
     if (!found || std::abs(si) < std::abs(s)) s = si;

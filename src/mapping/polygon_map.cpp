@@ -405,25 +405,31 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
 
 void PolygonMap::estimateXYOffset(const std::vector<Obs>& obs, const std::vector<std::vector<Pair>>& pairs,
                                   const DepthView& v, Timestamp stamp, MapUpdateStats& s) {
-  std::vector<EdgeSample> samples;
-  std::vector<EdgeConstraint> constraints;
+  std::vector<EdgeSample>& samples = xy_samples_;
+  std::vector<OutlineEdge>& edges = xy_edges_;
+  std::vector<EdgeConstraint>& constraints = xy_constraints_;
+  constraints.clear();
+  const double min_cos = std::cos(params_.xy_max_angle_deg * kDeg), reach = params_.xy_max_offset;
   for (size_t i = 0; i < obs.size(); ++i) {
     if (pairs[i].empty()) continue;
     samples.clear();
     dropEdgeSamples(obs[i].ring, obs[i].n, obs[i].d, v, params_, samples);
-    for (const EdgeSample& e : samples) {
-      // The nearest facing edge of the map polygons this frame polygon is associated with.
-      double best = 0.0;
-      bool found = false;
-      for (const Pair& pr : pairs[i]) {
-        double off = 0.0;
-        if (offsetToOutline(e, polys_.at(pr.map_id).outline, params_.xy_max_offset, params_.xy_max_angle_deg * kDeg, off) &&
-            (!found || std::abs(off) < std::abs(best))) {
-          best = off;
-          found = true;
-        }
+    // Per frame edge (its samples are consecutive): the facing edges of the map polygons this
+    // frame polygon is associated with, near its samples; each sample takes the nearest crossing.
+    for (size_t first = 0, last = 0; first < samples.size(); first = last) {
+      Eigen::Vector2d lo = samples[first].p, hi = lo;
+      for (last = first; last < samples.size() && samples[last].edge == samples[first].edge; ++last) {
+        lo = lo.cwiseMin(samples[last].p), hi = hi.cwiseMax(samples[last].p);
       }
-      if (found) constraints.push_back({e.n, -best});
+      edges.clear();
+      for (const Pair& pr : pairs[i]) {
+        facingEdges(polys_.at(pr.map_id).outline, samples[first].n, min_cos, lo.array() - reach, hi.array() + reach, edges);
+      }
+      if (edges.empty()) continue;
+      for (size_t k = first; k < last; ++k) {
+        double off = 0.0;
+        if (offsetAlongNormal(samples[k], edges, reach, off)) constraints.push_back({samples[k].n, -off});
+      }
     }
   }
   const XYOffsetEstimate est = solveXYOffset(constraints, params_.xy_min_information, params_.xy_gate);

@@ -1,5 +1,6 @@
 #include "polygmap/mapping/edge_registration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -84,24 +85,53 @@ TEST(SolveXYOffset, TheGateDropsOutliers) {
   EXPECT_NEAR(all.t.x(), (30 * 0.004 + 5 * 0.034) / 35.0, 1e-12);
 }
 
-TEST(OffsetToOutline, MeasuresAlongTheNormalToTheEdgeFacingTheSameWay) {
+// The facing edges near a frame edge's samples, then each sample's crossing along its normal.
+bool offsetTo(const EdgeSample& e, const Ring2& outline, double max_dist, double max_angle_deg, double& s) {
+  std::vector<OutlineEdge> edges;
+  facingEdges(outline, e.n, std::cos(max_angle_deg * M_PI / 180), e.p.array() - max_dist, e.p.array() + max_dist, edges);
+  return offsetAlongNormal(e, edges, max_dist, s);
+}
+
+TEST(FacingEdges, KeepsTheEdgesFacingTheSameWayNearTheSamples) {
+  const Ring2 map = rect(0.0, 0.0, 1.0, 0.5);  // edges: bottom (0 -1), right (1 0), top (0 1), left (-1 0)
+  std::vector<OutlineEdge> e;
+  facingEdges(map, {1, 0}, std::cos(0.2), {-10, -10}, {10, 10}, e);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].a, Eigen::Vector2d(1.0, 0.0));
+  EXPECT_EQ(e[0].b, Eigen::Vector2d(1.0, 0.5));
+  e.clear();
+  facingEdges(map, {0, 1}, std::cos(0.2), {-10, -10}, {10, 10}, e);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].a, Eigen::Vector2d(1.0, 0.5));
+  e.clear();
+  facingEdges(map, {1, 0}, std::cos(0.2), {1.1, 0.0}, {1.2, 0.5}, e);  // the right edge is outside the box
+  EXPECT_TRUE(e.empty());
+  facingEdges(map, {std::cos(0.3), std::sin(0.3)}, std::cos(0.2), {-10, -10}, {10, 10}, e);  // 17 deg off every edge
+  EXPECT_TRUE(e.empty());
+}
+
+TEST(OffsetAlongNormal, MeasuresAlongTheNormalToTheEdgeFacingTheSameWay) {
   const Ring2 map = rect(0.0, 0.0, 1.0, 0.5);
   double s = 0.0;
   // A sample on the frame's right edge, 12 mm right of the map's: the map edge is -12 mm along n.
-  ASSERT_TRUE(offsetToOutline({{1.012, 0.2}, {1, 0}}, map, 0.04, 15 * M_PI / 180, s));
+  ASSERT_TRUE(offsetTo({{1.012, 0.2}, {1, 0}}, map, 0.04, 15, s));
   EXPECT_NEAR(s, -0.012, 1e-12);
   // The same point facing left matches no edge (the map's left edge is 1 m away, the right one
   // faces the other way).
-  EXPECT_FALSE(offsetToOutline({{1.012, 0.2}, {-1, 0}}, map, 0.04, 15 * M_PI / 180, s));
+  EXPECT_FALSE(offsetTo({{1.012, 0.2}, {-1, 0}}, map, 0.04, 15, s));
   // Beyond max_dist, or past the end of the edge: none.
-  EXPECT_FALSE(offsetToOutline({{1.05, 0.2}, {1, 0}}, map, 0.04, 15 * M_PI / 180, s));
-  EXPECT_FALSE(offsetToOutline({{1.01, 0.6}, {1, 0}}, map, 0.04, 15 * M_PI / 180, s));
+  EXPECT_FALSE(offsetTo({{1.05, 0.2}, {1, 0}}, map, 0.04, 15, s));
+  EXPECT_FALSE(offsetTo({{1.01, 0.6}, {1, 0}}, map, 0.04, 15, s));
   // An oblique edge (10 deg) within the angle: the crossing along n, not the perpendicular foot.
   const double a = 10 * M_PI / 180;
   const Ring2 tilted = {{0, 0}, {1, 0}, {1 + 0.5 * std::tan(a), 0.5}, {0, 0.5}};
-  ASSERT_TRUE(offsetToOutline({{1.0, 0.25}, {1, 0}}, tilted, 0.1, 15 * M_PI / 180, s));
+  ASSERT_TRUE(offsetTo({{1.0, 0.25}, {1, 0}}, tilted, 0.1, 15, s));
   EXPECT_NEAR(s, 0.25 * std::tan(a), 1e-12);
-  EXPECT_FALSE(offsetToOutline({{1.0, 0.25}, {1, 0}}, tilted, 0.1, 5 * M_PI / 180, s));
+  EXPECT_FALSE(offsetTo({{1.0, 0.25}, {1, 0}}, tilted, 0.1, 5, s));
+  // Two candidates (a notch): the nearer crossing.
+  const std::vector<OutlineEdge> two = {{{1.0, 0.0}, {1.0, 0.5}}, {{1.03, 0.0}, {1.03, 0.5}}};
+  ASSERT_TRUE(offsetAlongNormal({{1.02, 0.2}, {1, 0}}, two, 0.04, s));
+  EXPECT_NEAR(s, 0.01, 1e-12);
 }
 
 // Climbing: a tread's nosing and open sides drop off (the floor or the tread below is seen
@@ -113,12 +143,17 @@ TEST(DropEdgeSamples, AscendingATreadsNosingAndSidesDropOffItsBackDoesNot) {
   polygmap::testing::NoiseModel noise;
   const DepthImage img = polygmap::testing::renderStairs(s, K, T_wc, noise, 3);
   MapParams p;
+  p.xy_edge_samples = 1000;  // every 2 cm
   std::vector<EdgeSample> out;
   const Ring2 ring = treadRing(s, 1);
   const int n = dropEdgeSamples(ring, Eigen::Vector3d::UnitZ(), s.height(1), viewOf(img, K, T_wc), p, out);
   ASSERT_EQ(n, static_cast<int>(out.size()));
   int front = 0, sides = 0;
   for (const EdgeSample& e : out) {
+    EXPECT_NEAR(std::abs((e.p - ring[(e.edge + 3) % 4]).x() * (ring[e.edge] - ring[(e.edge + 3) % 4]).y() -
+                         (e.p - ring[(e.edge + 3) % 4]).y() * (ring[e.edge] - ring[(e.edge + 3) % 4]).x()),
+                0.0, 1e-12)
+        << "a sample off its edge " << e.edge;
     if (e.n.isApprox(Eigen::Vector2d(-1, 0))) {
       ++front;
       EXPECT_NEAR(e.p.x(), ring[0].x(), 1e-12);  // on the nosing
@@ -130,6 +165,19 @@ TEST(DropEdgeSamples, AscendingATreadsNosingAndSidesDropOffItsBackDoesNot) {
   // The 1 m nosing: samples every 2 cm clear of its ends by 2 cm (49), all in view.
   EXPECT_EQ(front, 49);
   EXPECT_GT(sides, 0);
+  // At most 12 per edge, spread evenly from 2 cm to 98 cm along the nosing.
+  p.xy_edge_samples = 12;
+  out.clear();
+  dropEdgeSamples(ring, Eigen::Vector3d::UnitZ(), s.height(1), viewOf(img, K, T_wc), p, out);
+  std::vector<double> ys;
+  for (const EdgeSample& e : out) {
+    if (e.n.isApprox(Eigen::Vector2d(-1, 0))) ys.push_back(e.p.y());
+  }
+  ASSERT_EQ(ys.size(), 12u);
+  std::sort(ys.begin(), ys.end());
+  EXPECT_NEAR(ys.front(), ring[0].y() + 0.02, 1e-9);
+  EXPECT_NEAR(ys.back(), ring[3].y() - 0.02, 1e-9);
+  for (size_t k = 1; k < ys.size(); ++k) EXPECT_NEAR(ys[k] - ys[k - 1], 0.96 / 11, 1e-9);
   // No view: no samples.
   DepthView none = viewOf(img, K, T_wc);
   none.depth = nullptr;
@@ -159,7 +207,7 @@ TEST(DropEdgeSamples, DescendingTheOcclusionEdgeIsNotADropOff) {
     EXPECT_FALSE(e.n.isApprox(Eigen::Vector2d(1, 0))) << "the occlusion edge sampled at " << e.p.transpose();
     nosing += e.n.isApprox(Eigen::Vector2d(-1, 0));
   }
-  EXPECT_GT(nosing, 20);
+  EXPECT_EQ(nosing, MapParams{}.xy_edge_samples);  // all of them
 }
 
 // A standing robot's map of a 4-step flight; then its odometry jumps by d (the frames' polygons

@@ -25,22 +25,34 @@ namespace polygmap::mapping {
 struct EdgeSample {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   Eigen::Vector2d n = Eigen::Vector2d::UnitX();
+  int edge = 0;  ///< index of the ring edge it lies on (the edge ending at ring[edge])
 };
 
 /// Appends the drop-off samples of the frame polygon `ring` (CCW, world XY) on the plane
 /// n . x = d (unit n, n_z > 0): every xy_spacing along each edge of at least xy_min_edge, at
-/// least xy_spacing from its ends, where the edge point and its probe (xy_probe outward, on the
+/// least xy_spacing from its ends (at most xy_edge_samples per edge, spread evenly), where the edge point and its probe (xy_probe outward, on the
 /// plane) project inside the image clear of vote_border_px, and the probe's measured depth is
 /// farther than the plane there by max(xy_drop_margin, vote_noise_sigmas sigma(z)). Returns the
 /// number appended.
 int dropEdgeSamples(const Ring2& ring, const Eigen::Vector3d& n, double d, const DepthView& view, const MapParams& p,
                     std::vector<EdgeSample>& out);
 
+/// A map outline edge a -> b (world XY, m).
+struct OutlineEdge {
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+};
+
+/// Appends the edges of `outline` (CCW) that face the same way as the unit normal n (their
+/// outward normal within acos(min_cos) of it) and whose box meets [lo, hi]: the candidates for
+/// the samples of one frame edge with normal n, [lo, hi] the box of those samples grown by the
+/// largest offset sought.
+void facingEdges(const Ring2& outline, const Eigen::Vector2d& n, double min_cos, const Eigen::Vector2d& lo,
+                 const Eigen::Vector2d& hi, std::vector<OutlineEdge>& out);
+
 /// Signed distance s along the sample's normal from its point to the nearest crossing of the
-/// line p + s n with an edge of `outline` (CCW) that faces the same way (its outward normal
-/// within `max_angle_rad` of n), |s| <= max_dist; false when there is none. The frame's edge
+/// line p + s n with one of `edges`, |s| <= max_dist; false when there is none. The frame's edge
 /// lies -s n from the map's: the sample's constraint is n . t = -s.
-bool offsetToOutline(const EdgeSample& e, const Ring2& outline, double max_dist, double max_angle_rad, double& s);
+bool offsetAlongNormal(const EdgeSample& e, const std::vector<OutlineEdge>& edges, double max_dist, double& s);
 
 /// One constraint n . t = c on the XY offset t.
 struct EdgeConstraint {

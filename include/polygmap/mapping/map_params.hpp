@@ -86,6 +86,7 @@ struct MapParams {
   bool estimate_xy_offset = true;    ///< estimate PolygonMap::odometryXYOffset (needs the frames' depth view)
   double xy_min_edge = 0.06;         ///< frame polygon edges shorter than this are not sampled, m
   double xy_spacing = 0.02;          ///< distance between edge samples (and from an edge's ends), m
+  int xy_edge_samples = 12;          ///< ... at most this many per edge, spread evenly
   /// The plane is probed this far outside the edge, m: past the perception outline's own
   /// boundary error (a few mm) so a nosing's probe lands beyond it, well inside the tread below.
   double xy_probe = 0.03;
@@ -159,6 +160,7 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
         "estimate the odometry's XY offset against the map from the frames' drop-off edges (what planning adds to the map)");
   s.add("xy_min_edge", &p.xy_min_edge, 0.0, 10.0, "frame polygon edges shorter than this are not sampled for the XY offset, m");
   s.add("xy_spacing", &p.xy_spacing, 0.001, 1.0, "distance between drop-off edge samples, and from an edge's ends, m");
+  s.add("xy_edge_samples", &p.xy_edge_samples, 1, 10000, "at most this many drop-off samples per frame polygon edge, spread evenly");
   s.add("xy_probe", &p.xy_probe, 0.001, 0.5, "the plane is probed this far outside an edge for a drop-off, m");
   s.add("xy_drop_margin", &p.xy_drop_margin, 0.0, 1.0, "a drop-off: the probe's depth is farther than the plane by this (and vote_noise_sigmas sigma), m");
   s.add("xy_max_offset", &p.xy_max_offset, 0.001, 0.5, "a sample's map edge must lie within this along its normal, m");

@@ -18,6 +18,7 @@
 #include "polygmap/core/polygon.hpp"
 #include "polygmap/core/pose.hpp"
 #include "polygmap/mapping/depth_view.hpp"
+#include "polygmap/mapping/edge_registration.hpp"
 #include "polygmap/mapping/map_params.hpp"
 #include "polygmap/mapping/polygon_ops.hpp"
 
@@ -156,6 +157,10 @@ class PolygonMap {
   double odometry_offset_ = 0.0;  // see odometryHeightOffset()
   Eigen::Vector2d odometry_xy_offset_ = Eigen::Vector2d::Zero();  // see odometryXYOffset()
   Timestamp xy_stamp_ = -1.0;     // its latest update, < 0: none yet
+  // estimateXYOffset's scratch, reused across frames
+  std::vector<EdgeSample> xy_samples_;
+  std::vector<OutlineEdge> xy_edges_;
+  std::vector<EdgeConstraint> xy_constraints_;
   Timestamp offset_stamp_ = -1.0;  // its latest update (from the first frame with polygons)
 };
 

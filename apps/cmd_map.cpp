@@ -271,7 +271,7 @@ int runMap(const MapOptions& o) {
     // The map's heights are where it first measured them, its outlines a second or two behind
     // the odometry: express the base (and so the soles) in the map's frame too (the odometry's
     // smoothed offset against it, as the pipeline does), and the candidates back in the odometry's.
-    const Eigen::Vector3d odom_offset(map.odometryXYOffset().x(), map.odometryXYOffset().y(), map.odometryHeightOffset());
+    const Eigen::Vector3d odom_offset = map.odometryOffset();
     T_wb->translation -= odom_offset;
     const Pose left = *T_wb * kin.soleInBase(Side::Left, q.head<6>());
     const Pose right = *T_wb * kin.soleInBase(Side::Right, q.tail<6>());
@@ -310,7 +310,7 @@ int runMap(const MapOptions& o) {
   mj["frames"] = frames;
   // The odometry's offset against the map at the end (x, y from the frames' drop-off edges, z
   // from the height drift), m: what a planner with the current odometry adds to the map.
-  mj["odometry_offset"] = toJson(Eigen::Vector3d(map.odometryXYOffset().x(), map.odometryXYOffset().y(), map.odometryHeightOffset()));
+  mj["odometry_offset"] = toJson(map.odometryOffset());
   mj["polygons"] = nlohmann::json::array();
   for (const auto& [id, m] : map.entries()) {
     nlohmann::json pj{{"id", id}, {"normal", toJson(m.polygon.normal)}, {"offset", m.polygon.offset}, {"area", m.polygon.area},
@@ -339,8 +339,9 @@ int runMap(const MapOptions& o) {
               "removed: %d unconfirmed, %d seen through, %d far\n",
               frames, perceived, map.size(), map.polygons().size(), tot.rejected, tot.removed_unconfirmed,
               tot.removed_seen_through, tot.removed_far);
+  const Eigen::Vector3d odom_end = 1e3 * map.odometryOffset();
   std::printf("odometry against the map at the end: %+.1f %+.1f mm in XY (from %d frames' drop-off edges), %+.1f mm in height\n",
-              1e3 * map.odometryXYOffset().x(), 1e3 * map.odometryXYOffset().y(), xy_frames, 1e3 * map.odometryHeightOffset());
+              odom_end.x(), odom_end.y(), xy_frames, odom_end.z());
 
   // Evaluation against the ground-truth surfaces.
   if (!ds.surfaces.empty()) {

@@ -249,6 +249,14 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     throw InputError("PolygonMap::addFrame: stamp " + std::to_string(frame.stamp) + " is before the previous frame's " +
                      std::to_string(last_stamp_));
   }
+  if (frame.view && frame.view->depth && !frame.view->depth->empty()) {
+    const DepthView& v = *frame.view;
+    if (v.depth->width() != v.intrinsics.width || v.depth->height() != v.intrinsics.height) {
+      throw InputError("PolygonMap::addFrame: depth view is " + std::to_string(v.depth->width()) + "x" +
+                       std::to_string(v.depth->height()) + " but the intrinsics say " + std::to_string(v.intrinsics.width) +
+                       "x" + std::to_string(v.intrinsics.height));
+    }
+  }
   last_stamp_ = frame.stamp;
   ++frame_;
   redirect_.clear();
@@ -447,12 +455,7 @@ void PolygonMap::estimateXYOffset(const std::vector<Obs>& obs, const std::vector
 }
 
 void PolygonMap::seeThrough(const DepthView& v, MapUpdateStats& s) {
-  const DepthImage& img = *v.depth;
-  if (img.width() != v.intrinsics.width || img.height() != v.intrinsics.height) {
-    throw InputError("PolygonMap::addFrame: depth view is " + std::to_string(img.width()) + "x" +
-                     std::to_string(img.height()) + " but the intrinsics say " + std::to_string(v.intrinsics.width) +
-                     "x" + std::to_string(v.intrinsics.height));
-  }
+  const DepthImage& img = *v.depth;  // its size checked against the intrinsics by addFrame
   const Pose T_cam_world = v.T_world_cam.inverse();
   const Eigen::Vector2d cam(v.T_world_cam.translation.x(), v.T_world_cam.translation.y());
   const Eigen::Vector2d r = Eigen::Vector2d::Constant(v.max_range);

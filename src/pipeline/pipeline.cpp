@@ -208,7 +208,7 @@ foothold::FootholdResult Pipeline::footholdsOn(const std::vector<Polygon3>& poly
 
 std::vector<Polygon3> Pipeline::mapInOdometry() const {
   std::vector<Polygon3> polygons = map_.polygons();
-  const Eigen::Vector3d t(map_.odometryXYOffset().x(), map_.odometryXYOffset().y(), map_.odometryHeightOffset());
+  const Eigen::Vector3d t = map_.odometryOffset();
   for (Polygon3& p : polygons) {
     for (Eigen::Vector3d& v : p.vertices) v += t;
     p.offset += p.normal.dot(t);  // n . (x - t) = d  =>  n . x = d + n . t

@@ -33,13 +33,7 @@ CameraIntrinsics smallCamera() {
   return K;
 }
 
-DepthView viewOf(const DepthImage& img, const CameraIntrinsics& K, const Pose& T_world_cam) {
-  DepthView v;
-  v.T_world_cam = T_world_cam;
-  v.intrinsics = K;
-  v.depth = &img;
-  return v;
-}
+DepthView viewOf(const DepthImage& img, const CameraIntrinsics& K, const Pose& T_world_cam) { return {T_world_cam, K, &img}; }
 
 }  // namespace
 

@@ -344,6 +344,31 @@ TEST(PolygonMap, BadStampsThrow) {
   EXPECT_THROW(map.addFrame(f), InputError);
 }
 
+// A depth view whose image does not match its intrinsics is refused before the frame changes
+// anything: its polygons are not merged, the stamp is not taken.
+TEST(PolygonMap, AMismatchedDepthViewThrowsAndLeavesTheMapAsItWas) {
+  PolygonMap map;
+  addOne(map, 0.0, horizontal(tread(0), 0.0));
+  DepthImage img;
+  img.depth = cv::Mat1f(240, 320, 1.0f);  // the intrinsics say 640x480
+  MapFrame f;
+  f.stamp = 0.1;
+  f.polygons.push_back(horizontal(tread(1), 0.1));
+  f.view = DepthView{Pose(), CameraIntrinsics{}, &img};
+  try {
+    map.addFrame(f);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("320x240 but the intrinsics say 640x480"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(map.size(), 1u);
+  EXPECT_EQ(map.totals().input, 1);
+  f.view.reset();
+  f.stamp = 0.05;  // still after the last frame taken (0.0)
+  EXPECT_NO_THROW(map.addFrame(f));
+  EXPECT_EQ(map.size(), 2u);
+}
+
 TEST(PolygonMap, UnconfirmedPolygonsExpire) {
   PolygonMap map;  // confirm after 2 frames, within 1 s
   MapFrame f;

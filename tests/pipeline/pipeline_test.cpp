@@ -292,7 +292,9 @@ TEST(Pipeline, PlanningGetsTheMapWhereTheOdometrySeesIt) {
   const std::vector<Polygon3> map = p.map().polygons(), planning = p.mapInOdometry();
   ASSERT_GE(map.size(), 3u);  // the floor and treads
   ASSERT_EQ(planning.size(), map.size());
-  const Eigen::Vector3d t(p.map().odometryXYOffset().x(), p.map().odometryXYOffset().y(), p.map().odometryHeightOffset());
+  const Eigen::Vector3d t = p.map().odometryOffset();
+  EXPECT_EQ(t.head<2>(), p.map().odometryXYOffset());
+  EXPECT_EQ(t.z(), p.map().odometryHeightOffset());
   for (size_t k = 0; k < map.size(); ++k) {
     ASSERT_EQ(planning[k].vertices.size(), map[k].vertices.size());
     for (size_t v = 0; v < map[k].vertices.size(); ++v) {

@@ -112,6 +112,11 @@ class PolygonMap {
   /// (they follow the frames through vote_memory, a second or two behind); a planner working with
   /// the current odometry poses adds this to the map's XY, as it adds the height offset.
   const Eigen::Vector2d& odometryXYOffset() const { return odometry_xy_offset_; }
+  /// Both offsets as one translation (x, y: odometryXYOffset, z: odometryHeightOffset): a point
+  /// of the map is at map + odometryOffset() in the current odometry frame.
+  Eigen::Vector3d odometryOffset() const {
+    return {odometry_xy_offset_.x(), odometry_xy_offset_.y(), odometry_offset_};
+  }
 
   /// Totals since construction.
   const MapUpdateStats& totals() const { return totals_; }

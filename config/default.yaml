@@ -472,7 +472,7 @@ planning:
   # height differences below this are level ground, m [0, 0.1]
   level_tolerance: 0.02
   # foothold candidates are used only when theta_rel is within this, deg (else the path's tread stations) [0, 180]
-  max_candidate_turn_deg: 30
+  max_candidate_turn_deg: 10
   # largest sideways torso-path adjustment resolving a foot overlap, m [0, 0.3]
   max_overlap_shift: 0.08
   # hip-to-ankle distance at most thigh + shank - this, m [0, 0.2]

@@ -382,7 +382,7 @@ TEST(Planner, FeetOnTheFootholdCandidates) {
 }
 
 TEST(Planner, AFootholdCandidateFarAsideIsNotUsed) {
-  // theta_rel beyond max_candidate_turn_deg (30): p* lies far off the walking line (a spiral
+  // theta_rel beyond max_candidate_turn_deg (10): p* lies far off the walking line (a spiral
   // wedge's deep outer end); the path's own tread stations place the feet, square to the path,
   // exactly as without candidates; so with p* on no surface along the path (a turning stair).
   // Within the limit the feet turn to theta_rel.
@@ -420,6 +420,16 @@ TEST(Planner, AFootholdCandidateFarAsideIsNotUsed) {
   const Plan turned = planner.plan(polys, start, {}, 2, &fh);
   ASSERT_TRUE(turned.ok) << turned.message();
   EXPECT_NEAR(turned.steps[0].footstep.yaw, fh.theta_rel, 1e-12);
+  // 20 deg, p* where it was (a candidate close beside the base bears that much off a straight
+  // flight): beyond the limit, the path's stations, square to the path.
+  fh.theta_rel = 20.0 * M_PI / 180.0;
+  const Plan bearing = planner.plan(polys, start, {}, 2, &fh);
+  ASSERT_TRUE(bearing.ok) << bearing.message();
+  ASSERT_EQ(bearing.steps.size(), plain.steps.size());
+  for (size_t i = 0; i < bearing.steps.size(); ++i) {
+    EXPECT_LT((bearing.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << i;
+    EXPECT_NEAR(bearing.steps[i].footstep.yaw, 0.0, 1e-12) << i;
+  }
 }
 
 TEST(Planner, OverlappingFeetAdjustTheTorsoPath) {

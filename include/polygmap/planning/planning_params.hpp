@@ -61,8 +61,14 @@ struct PlanningParams {
   /// Foothold candidates are used only when theta_rel (the turn towards p*) is at most this, deg:
   /// on a tread too short for the eroded foot along the walking line, p* is where the tread is
   /// deep enough (a spiral wedge's outer end, 50 deg aside), and turning the feet to it leaves
-  /// the torso path. Beyond it the path's own tread stations place the feet.
-  double max_candidate_turn_deg = 30.0;
+  /// the torso path. Beyond it the path's own tread stations place the feet. 10, not 30: theta_rel
+  /// is the bearing of p* from the base, and a p* close beside the base (the nearest safe cell of a
+  /// tread just ahead) bears 20-30 deg off a straight flight; the feet turned that much (the
+  /// generator's erosion assumed the robot's heading) and the next step came out too narrow in
+  /// the turned stance foot's frame (suite n200 seed 1 case 143: -27.6 deg, then "step too narrow
+  /// (0.11 m < 0.12 m)", a safe stop). The cost: a spiral walked on the straight default path no
+  /// longer turns its feet to a candidate 10-30 deg aside (case 24: one step 81% on its tread, was 100%).
+  double max_candidate_turn_deg = 10.0;
   double reach_margin = 0.01;     ///< hip-to-ankle distance at most thigh + shank - this, m
   double path_length = 6.0;       ///< default torso path: straight ahead this far, m
   int max_steps = 40;             ///< footsteps planned at most

@@ -398,23 +398,22 @@ TEST(Planner, AFootholdCandidateFarAsideIsNotUsed) {
   ASSERT_TRUE(plain.ok) << plain.message();
   fh.theta_rel = 50.0 * M_PI / 180.0;
   fh.primary->position.y() += 0.35;
-  const Plan aside = planner.plan(polys, start, {}, 2, &fh);
-  ASSERT_TRUE(aside.ok) << aside.message();
-  ASSERT_EQ(aside.steps.size(), plain.steps.size());
-  for (size_t i = 0; i < aside.steps.size(); ++i) {
-    EXPECT_LT((aside.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << i;
-    EXPECT_NEAR(aside.steps[i].footstep.yaw, 0.0, 1e-12) << i;
-  }
+  // The plan with the candidate `f` is the plan without candidates, step for step.
+  auto expectThePathsStations = [&](const foothold::FootholdResult& f, const char* what) {
+    const Plan p = planner.plan(polys, start, {}, 2, &f);
+    ASSERT_TRUE(p.ok) << what << ": " << p.message();
+    ASSERT_EQ(p.steps.size(), plain.steps.size()) << what;
+    for (size_t i = 0; i < p.steps.size(); ++i) {
+      EXPECT_LT((p.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << what << " " << i;
+      EXPECT_NEAR(p.steps[i].footstep.yaw, 0.0, 1e-12) << what << " " << i;
+    }
+  };
+  expectThePathsStations(fh, "50 deg aside");
   // A candidate on no surface along the path (within the turn limit): unused as well.
   auto off_path = fh;
   off_path.theta_rel = 0.0;
   off_path.primary->position.y() = 5.0;
-  const Plan off = planner.plan(polys, start, {}, 2, &off_path);
-  ASSERT_TRUE(off.ok) << off.message();
-  ASSERT_EQ(off.steps.size(), plain.steps.size());
-  for (size_t i = 0; i < off.steps.size(); ++i) {
-    EXPECT_LT((off.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << i;
-  }
+  expectThePathsStations(off_path, "on no surface along the path");
   fh.theta_rel = 10.0 * M_PI / 180.0;
   fh.primary->position.y() -= 0.35;
   const Plan turned = planner.plan(polys, start, {}, 2, &fh);
@@ -423,13 +422,7 @@ TEST(Planner, AFootholdCandidateFarAsideIsNotUsed) {
   // 20 deg, p* where it was (a candidate close beside the base bears that much off a straight
   // flight): beyond the limit, the path's stations, square to the path.
   fh.theta_rel = 20.0 * M_PI / 180.0;
-  const Plan bearing = planner.plan(polys, start, {}, 2, &fh);
-  ASSERT_TRUE(bearing.ok) << bearing.message();
-  ASSERT_EQ(bearing.steps.size(), plain.steps.size());
-  for (size_t i = 0; i < bearing.steps.size(); ++i) {
-    EXPECT_LT((bearing.steps[i].footstep.position - plain.steps[i].footstep.position).norm(), 1e-12) << i;
-    EXPECT_NEAR(bearing.steps[i].footstep.yaw, 0.0, 1e-12) << i;
-  }
+  expectThePathsStations(fh, "20 deg");
 }
 
 TEST(Planner, OverlappingFeetAdjustTheTorsoPath) {

@@ -19,6 +19,9 @@ double planeHeight(const Eigen::Vector3d& n, double d, const Eigen::Vector2d& xy
 // Gradient of the plane height z(x, y).
 Eigen::Vector2d planeSlope(const Eigen::Vector3d& n) { return Eigen::Vector2d(-n.x() / n.z(), -n.y() / n.z()); }
 
+// Gain of a first-order low-pass with time constant tau over dt (tau <= 0: none, take the input).
+double lowPassGain(double dt, double tau) { return tau > 0.0 ? 1.0 - std::exp(-dt / tau) : 1.0; }
+
 bool boxesMeet(const Eigen::Vector2d& alo, const Eigen::Vector2d& ahi, const Eigen::Vector2d& blo, const Eigen::Vector2d& bhi) {
   return alo.x() <= bhi.x() && blo.x() <= ahi.x() && alo.y() <= bhi.y() && blo.y() <= ahi.y();
 }
@@ -249,13 +252,13 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     throw InputError("PolygonMap::addFrame: stamp " + std::to_string(frame.stamp) + " is before the previous frame's " +
                      std::to_string(last_stamp_));
   }
-  if (frame.view && frame.view->depth && !frame.view->depth->empty()) {
-    const DepthView& v = *frame.view;
-    if (v.depth->width() != v.intrinsics.width || v.depth->height() != v.intrinsics.height) {
-      throw InputError("PolygonMap::addFrame: depth view is " + std::to_string(v.depth->width()) + "x" +
-                       std::to_string(v.depth->height()) + " but the intrinsics say " + std::to_string(v.intrinsics.width) +
-                       "x" + std::to_string(v.intrinsics.height));
-    }
+  // The frame's depth view when it has an image (the see-through test and the XY offset use it),
+  // refused before anything changes when its size is not the intrinsics'.
+  const DepthView* view = frame.view && frame.view->depth && !frame.view->depth->empty() ? &*frame.view : nullptr;
+  if (view && (view->depth->width() != view->intrinsics.width || view->depth->height() != view->intrinsics.height)) {
+    throw InputError("PolygonMap::addFrame: depth view is " + std::to_string(view->depth->width()) + "x" +
+                     std::to_string(view->depth->height()) + " but the intrinsics say " + std::to_string(view->intrinsics.width) +
+                     "x" + std::to_string(view->intrinsics.height));
   }
   last_stamp_ = frame.stamp;
   ++frame_;
@@ -310,9 +313,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   }
 
   // 2b. The odometry's XY offset against the map (not applied to the frame; see odometryXYOffset).
-  if (params_.estimate_xy_offset && frame.view && frame.view->depth && !frame.view->depth->empty()) {
-    estimateXYOffset(obs, pairs, *frame.view, frame.stamp, s);
-  }
+  if (params_.estimate_xy_offset && view) estimateXYOffset(obs, pairs, *view, frame.stamp, s);
 
   // 3. Height drift: minimise sum_k A_k (d_k - delta)^2 over all associated pairs, so
   //    delta = sum A_k d_k / sum A_k; one re-estimate without pairs farther than half the
@@ -342,7 +343,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
       // The odometry frame's height above the map, low-passed: the frames' estimates carry the
       // camera pose's jitter (~5 mm each), the drift itself moves by mm per second.
       const double tau = params_.drift_smoothing_time;
-      const double a = tau > 0.0 ? 1.0 - std::exp(-(frame.stamp - offset_stamp_) / tau) : 1.0;
+      const double a = lowPassGain(frame.stamp - offset_stamp_, tau);
       odometry_offset_ += a * (s.drift_estimate - odometry_offset_);
       offset_stamp_ = frame.stamp;
       const double delta = settling ? 0.0 : s.drift_estimate;
@@ -355,7 +356,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     }
   }
 
-  frame_view_ = frame.view ? &*frame.view : nullptr;
+  frame_view_ = view;
   frame_drift_ = s.drift;
   // 4. Merge or create, one frame polygon at a time (a polygon can join several map polygons,
   //    which are then fused; polygons created earlier in this frame are candidates too).
@@ -384,7 +385,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
 
   frame_view_ = nullptr;
   // 5. Pruning: see-through contradictions, unconfirmed timeout, far behind the robot.
-  if (frame.view && frame.view->depth && !frame.view->depth->empty()) seeThrough(*frame.view, s);
+  if (view) seeThrough(*view, s);
   while (!tentative_.empty() && tentative_.front().second + params_.confirm_timeout < frame.stamp) {
     auto it = polys_.find(tentative_.front().first);
     if (it != polys_.end() && !it->second.confirmed) {
@@ -448,7 +449,7 @@ void PolygonMap::estimateXYOffset(const std::vector<Obs>& obs, const std::vector
   // Low-pass in the observed directions only: offset += a P (t - offset), P their projector.
   const double tau = params_.xy_smoothing_time;
   const Timestamp since = xy_stamp_ >= 0.0 ? xy_stamp_ : first_stamp_;  // from 0 at the map's first frame
-  const double a = tau > 0.0 && since >= 0.0 ? 1.0 - std::exp(-(stamp - since) / tau) : 1.0;
+  const double a = since >= 0.0 ? lowPassGain(stamp - since, tau) : 1.0;
   const Eigen::Matrix2d V = est.observed.leftCols(est.rank) * est.observed.leftCols(est.rank).transpose();
   odometry_xy_offset_ += a * V * (est.t - odometry_xy_offset_);
   xy_stamp_ = stamp;

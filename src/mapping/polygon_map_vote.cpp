@@ -127,9 +127,8 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   // every cell it can see (a cell seen through is voted out wherever it is): the box of the
   // plane's footprint in the view, padded by 2 cells against rounding (outside both no cell gets
   // a vote). Without a view the box's rows are taken whole, one contiguous run.
-  const DepthView* v = frame_view_;
-  const bool have_view = v && v->depth && !v->depth->empty() && v->depth->width() == v->intrinsics.width &&
-                         v->depth->height() == v->intrinsics.height;
+  const DepthView* v = frame_view_;  // with an image of the intrinsics' size (addFrame checks), or null
+  const bool have_view = v != nullptr;
   // Per cell: at `memory` votes both counts are halved (their fraction kept), so the newest
   // memory / 2 .. memory votes carry at least half the weight.
   const uint16_t memory = params_.vote_memory > 0 ? static_cast<uint16_t>(std::min(params_.vote_memory, int(kMaxCount))) : kMaxCount;

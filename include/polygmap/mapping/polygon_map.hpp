@@ -155,18 +155,19 @@ class PolygonMap {
   mutable uint64_t query_mark_ = 0;
   int sweep_cursor_ = 0;
   Timestamp last_stamp_ = -1.0;
-  // The frame being added (for the votes' visibility test): its depth view, and its removed drift.
+  // The frame being added (for the votes' visibility test): its depth view (null without an image),
+  // and its removed drift.
   const DepthView* frame_view_ = nullptr;
   double frame_drift_ = 0.0;
   Timestamp first_stamp_ = -1.0;  // the map's first frame with polygons (drift settling), < 0: none yet
   double odometry_offset_ = 0.0;  // see odometryHeightOffset()
+  Timestamp offset_stamp_ = -1.0;  // its latest update (from the first frame with polygons)
   Eigen::Vector2d odometry_xy_offset_ = Eigen::Vector2d::Zero();  // see odometryXYOffset()
   Timestamp xy_stamp_ = -1.0;     // its latest update, < 0: none yet
   // estimateXYOffset's scratch, reused across frames
   std::vector<EdgeSample> xy_samples_;
   std::vector<OutlineEdge> xy_edges_;
   std::vector<EdgeConstraint> xy_constraints_;
-  Timestamp offset_stamp_ = -1.0;  // its latest update (from the first frame with polygons)
 };
 
 }  // namespace polygmap::mapping

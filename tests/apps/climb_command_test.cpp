@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -45,7 +46,7 @@ Csv readCsv(const std::string& path) {
 }
 
 int run(const std::string& args, std::string* out = nullptr) {
-  const std::string log = ::testing::TempDir() + "/climb_cmd_log.txt";
+  const std::string log = ::testing::TempDir() + "/climb_cmd_log_" + std::to_string(::getpid()) + ".txt";
   const int st = std::system((std::string(POLYGMAP_BINARY) + " " + args + " > " + log + " 2>&1").c_str());
   if (out) {
     std::ifstream in(log);
@@ -133,7 +134,9 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   for (const auto& row : tr.rows) {
     const int h = std::stoi(row[ch]);
     ASSERT_TRUE(h == 0 || h == 1) << row[ch];
-    if (seen) EXPECT_EQ(h, 1) << "t " << row[0];
+    if (seen) {
+      EXPECT_EQ(h, 1) << "t " << row[0];
+    }
     seen = seen || h == 1;
   }
   EXPECT_TRUE(seen);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -27,7 +28,7 @@ const fs::path kTemplate = kBuild / "report" / "report_template.html";
 const fs::path kArtifacts = kBuild / "tests" / "report" / "artifacts";
 
 int sh(const std::string& cmd, std::string* out = nullptr) {
-  const std::string log = ::testing::TempDir() + "/report_test_log.txt";
+  const std::string log = ::testing::TempDir() + "/report_test_log_" + std::to_string(::getpid()) + ".txt";
   const int st = std::system((cmd + " > " + log + " 2>" + log + ".err").c_str());
   if (out) {
     std::ifstream in(log), err(log + ".err");

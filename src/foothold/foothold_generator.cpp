@@ -50,6 +50,28 @@ cv::Mat1b footKernel(double ax, double ay, double tol, double g) {
   }
   return kernel;
 }
+// The span [xl, xr] of a convex hull (base_yaw XY) along the row y; false when the row misses
+// it. Edges within 1e-9 m of the row count (a cell centre on the hull's edge is inside, whatever
+// the rounding of the world-to-base rotation).
+bool hullSpan(const std::vector<Eigen::Vector2d>& hull, double y, double& xl, double& xr) {
+  xl = 1e300, xr = -1e300;
+  for (size_t k = 0; k < hull.size(); ++k) {
+    const auto& a = hull[k];
+    const auto& c = hull[(k + 1) % hull.size()];
+    constexpr double eps = 1e-9;
+    if (y < std::min(a.y(), c.y()) - eps || y > std::max(a.y(), c.y()) + eps) continue;
+    if (std::abs(a.y() - c.y()) < 1e-12) {
+      xl = std::min({xl, a.x(), c.x()});
+      xr = std::max({xr, a.x(), c.x()});
+    } else {
+      const double t = std::clamp((y - a.y()) / (c.y() - a.y()), 0.0, 1.0);
+      const double x = a.x() + t * (c.x() - a.x());
+      xl = std::min(xl, x);
+      xr = std::max(xr, x);
+    }
+  }
+  return xl <= xr;
+}
 }  // namespace
 
 FootholdGenerator::Kernel::Kernel(cv::Mat1b k) : mask(std::move(k)) {
@@ -155,6 +177,12 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   // moved to the base frame and range-filtered |x|, |y| <= g_range: sampling straight in base
   // cells does all three at once), height from the polygon's plane, and the per-cell maximum.
   res.height = cv::Mat1f(n, n, kNoData);
+  // Per cell the polygon whose surface is its height (index into `hulls` / `surfaces`; kept when
+  // the cell is removed for its height): where a layer's run of cells ends, the hulls give the
+  // exact end between two cell centres (the candidate's centring below).
+  cv::Mat1i owner(n, n, -1);
+  std::vector<std::vector<Eigen::Vector2d>> hulls;
+  std::vector<const Polygon3*> surfaces;
   std::vector<Eigen::Vector2d> hull_b;
   for (const Polygon3& p : polygons) {
     if (!p.validate().empty() || !(p.normal.z() > 0.1)) {
@@ -180,38 +208,27 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     const int r0 = std::max(0, static_cast<int>(std::ceil(ymin / g + half - 1e-9)));
     const int r1 = std::min(n - 1, static_cast<int>(std::floor(ymax / g + half + 1e-9)));
     bool used = false;
+    const int id = static_cast<int>(hulls.size());
     for (int r = r0; r <= r1; ++r) {
       const double y = (r - half) * g;
-      double xl = 1e300, xr = -1e300;
-      for (size_t k = 0; k < hull_b.size(); ++k) {
-        const auto& a = hull_b[k];
-        const auto& c = hull_b[(k + 1) % hull_b.size()];
-        // Edges within 1e-9 m of the row count (a cell centre on the hull's edge is inside,
-        // whatever the rounding of the world-to-base rotation).
-        constexpr double eps = 1e-9;
-        if (y < std::min(a.y(), c.y()) - eps || y > std::max(a.y(), c.y()) + eps) continue;
-        if (std::abs(a.y() - c.y()) < 1e-12) {
-          xl = std::min({xl, a.x(), c.x()});
-          xr = std::max({xr, a.x(), c.x()});
-        } else {
-          const double t = std::clamp((y - a.y()) / (c.y() - a.y()), 0.0, 1.0);
-          const double x = a.x() + t * (c.x() - a.x());
-          xl = std::min(xl, x);
-          xr = std::max(xr, x);
-        }
-      }
-      if (xl > xr) continue;
+      double xl, xr;
+      if (!hullSpan(hull_b, y, xl, xr)) continue;
       const int c0 = std::max(0, static_cast<int>(std::ceil(xl / g + half - 1e-9)));
       const int c1 = std::min(n - 1, static_cast<int>(std::floor(xr / g + half + 1e-9)));
       float* row = res.height[r];
+      int* own = owner[r];
       for (int c = c0; c <= c1; ++c) {
         const double x = (c - half) * g;
         const float zc = static_cast<float>(p.heightAt(b.x() + cs * x - sn * y, b.y() + sn * x + cs * y));
-        if (!(row[c] >= zc)) row[c] = zc;  // NaN-aware max
+        if (!(row[c] >= zc)) row[c] = zc, own[c] = id;  // NaN-aware max
         used = true;
       }
     }
-    if (used) ++res.polygons_used;
+    if (used) {
+      ++res.polygons_used;
+      hulls.push_back(std::move(hull_b));
+      surfaces.push_back(&p);
+    }
   }
 
   // Step 7-8: z_foot given; remove cells above z_foot + g_z.
@@ -335,7 +352,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   // centring alone can leave a run one cell long against an edge (a wedge's oblique front edge
   // meeting the across margin: the recorded spiral walk's 5 mm). A tread too short for it (the
   // paper's 0.28 m for a 0.26 m sole and 1 cm) keeps the foot-sized erosion and is centred on.
-  std::vector<int> half_cols(res.layers.size(), kernel_.mask.cols / 2);
+  std::vector<const Kernel*> kernel_of(res.layers.size(), &kernel_);
   for (size_t k = 0; k < res.layers.size(); ++k) {
     FootholdLayer& L = res.layers[k];
     L.eroded_cells = 0;
@@ -345,7 +362,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     }
     if (L.eroded_cells > 0) {
       L.margin_along = params_.margin_along_preferred;
-      half_cols[k] = preferred_.mask.cols / 2;
+      kernel_of[k] = &preferred_;
     } else {
       L.margin_along = params_.erosion == "square" ? 0.0 : params_.margin_along;
       L.eroded = erode(L.mask, kernel_);
@@ -367,7 +384,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   cv::Mat1b cut(n, n, uchar(0));
   if (params_.centre_along_heading) {
     for (size_t l = 0; l < res.layers.size(); ++l) {
-      const int first = half_cols[l], last = n - 1 - half_cols[l];  // the columns a foot centre can have
+      const int first = kernel_of[l]->mask.cols / 2, last = n - 1 - first;  // the columns a foot centre can have
       const cv::Mat1b& E = res.layers[l].eroded;
       for (int r = 0; r < n; ++r) {
         const uchar* e = E[r];
@@ -402,6 +419,49 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     only_cut = br < 0 && saw_cut;
     return br >= 0;
   };
+  // Centring on cells alone is off by up to half a cell: the run's end cells are the last
+  // centres inside the layer, its surface ends anywhere up to the next centre. Where the layer
+  // ends between two centres of a row (the hull of the cell's polygon ends, or a higher polygon's
+  // begins), the hulls tell exactly. The foot centred on eroded cells (c0 .. c1) of row r needs
+  // the kernel's rows r - kr .. r + kr from column c0 - kc to c1 + kc: its heel must clear the
+  // latest of those rows' exact starts and its toe the earliest of their exact ends; the shift
+  // moves the centre from the cells' middle to the middle of those (less than half a cell; 0
+  // for a kernel that is not one centred rectangle, e.g. swept over a yaw tolerance).
+  auto runEnd = [&](int r, int c_in, int step) {
+    const int c_out = c_in + step;
+    const double x_in = (c_in - half) * g, x_out = (c_out - half) * g, mid = 0.5 * (x_in + x_out);
+    const int o_in = owner(r, c_in), o_out = c_out >= 0 && c_out < n ? owner(r, c_out) : -1;
+    if (c_out < 0 || c_out >= n || o_in < 0) return mid;  // the window's edge: nothing known beyond
+    const double y = (r - half) * g;
+    double xl, xr;
+    if (!hullSpan(hulls[o_in], y, xl, xr)) return mid;
+    double e = step > 0 ? xr : xl;
+    const Eigen::Vector2d w(b.x() + cs * x_out - sn * y, b.y() + sn * x_out + cs * y);
+    if (o_out >= 0 && o_out != o_in && surfaces[o_out]->heightAt(w.x(), w.y()) > surfaces[o_in]->heightAt(w.x(), w.y()) &&
+        hullSpan(hulls[o_out], y, xl, xr)) {
+      e = step > 0 ? std::min(e, xl) : std::max(e, xr);  // a higher surface takes over first
+    }
+    // Anything else (the cell beyond removed or layered apart though its polygon goes on) keeps
+    // the cell boundary, as the raster has it.
+    return (e - x_in) * step >= -1e-9 && (x_out - e) * step >= -1e-9 ? e : mid;  // (1e-9: the raster's edge rule)
+  };
+  auto subCellShift = [&](int r, int c0, int c1, int k) {
+    const Kernel& K = *kernel_of[k];
+    if (K.rects.size() != 1 || K.rects.front().dc0 != -K.rects.front().dc1) return 0.0;
+    const Rect& q = K.rects.front();
+    const cv::Mat1b& M = res.layers[k].mask;
+    double heel = -std::numeric_limits<double>::infinity(), toe = std::numeric_limits<double>::infinity();
+    for (int rr = std::max(0, r + q.dr0); rr <= std::min(n - 1, r + q.dr1); ++rr) {
+      int a = c0 + q.dc0, z = c1 + q.dc1;
+      if (a < 0 || z >= n || !M(rr, a) || !M(rr, z)) return 0.0;  // (erosion guarantees them)
+      while (a > 0 && M(rr, a - 1)) --a;
+      while (z < n - 1 && M(rr, z + 1)) ++z;
+      heel = std::max(heel, runEnd(rr, a, -1));
+      toe = std::min(toe, runEnd(rr, z, +1));
+    }
+    const double cells = (0.5 * (c0 + c1) - half) * g;
+    return std::clamp(0.5 * (heel + toe) - cells, -0.5 * g, 0.5 * g);
+  };
   auto makeCandidate = [&](int r, int c) {
     FootholdCandidate cand;
     const int k = layer_of(r, c);
@@ -418,7 +478,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
       int c0 = c, c1 = c;
       while (c0 > 0 && L.eroded(r, c0 - 1)) --c0;
       while (c1 < n - 1 && L.eroded(r, c1 + 1)) ++c1;
-      x = (0.5 * (c0 + c1) - half) * g;
+      x = (0.5 * (c0 + c1) - half) * g + subCellShift(r, c0, c1, k);
       cc = (c0 + c1) / 2;
     }
     cand.position_base = Eigen::Vector2d(x, cell.y());

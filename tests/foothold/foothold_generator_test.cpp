@@ -254,6 +254,35 @@ TEST(FootholdGenerator, ATreadTooShortForThePreferredMarginIsCentredOn) {
   EXPECT_GE(footClearance(rect(0.305, -0.5, 0.585, 0.5, 0.13), res.primary->position, 0.0), 0.01 - 1e-9);
 }
 
+// The candidate is the middle of the tread, not of its cell centres (up to half a cell apart):
+// a tread at any sub-cell offset, in a base frame at any heading, gives the foot the same room
+// ahead and behind — on the paper's 0.28 m tread exactly 1 cm each. A higher tread overlapping
+// the back of the lower one ends it where the higher begins; the floor under both ends nothing.
+TEST(FootholdGenerator, ACandidateIsCentredOnTheTreadNotOnItsCells) {
+  const FootholdGenerator gen({}, kFoot);
+  for (double psi : {0.0, 0.7}) {
+    const double bx = 1.0, by = -2.0;
+    const Pose base = Pose::fromXYZYaw(bx, by, 0.8, psi);
+    for (double depth : {0.28, 0.30, 0.333}) {
+      for (int k = 0; k < 10; ++k) {
+        const double x0 = 0.3 + 0.001 * k + 0.0003;
+        const Polygon3 tread = inFrame(rect(x0, -0.5, x0 + depth, 0.5, 0.13), bx, by, psi);
+        const Polygon3 floor = inFrame(rect(-3, -3, 3, 3, 0.0), bx, by, psi);
+        const auto res = gen.generate({floor, tread}, base, 0.0);
+        ASSERT_TRUE(res.found()) << res.reason << " " << depth << " " << x0;
+        EXPECT_NEAR(res.primary->position_base.x(), x0 + 0.5 * depth, 1e-9) << depth << " " << x0 << " " << psi;
+        EXPECT_NEAR(footClearance(tread, res.primary->position, psi), 0.5 * (depth - kFoot.length), 1e-9);  // (the sides: 0.45 m)
+        // The next tread 0.13 higher begins 4 mm before the lower one's polygon ends.
+        const double x1 = x0 + depth - 0.004;
+        const Polygon3 next = inFrame(rect(x1, -0.5, x1 + 0.3, 0.5, 0.26), bx, by, psi);
+        const auto two = gen.generate({floor, tread, next}, base, 0.0);
+        ASSERT_TRUE(two.found()) << two.reason;
+        EXPECT_NEAR(two.primary->position_base.x(), 0.5 * (x0 + x1), 1e-9) << depth << " " << x0 << " " << psi;
+      }
+    }
+  }
+}
+
 TEST(FootholdGenerator, SecondCandidateIsTheNextHigherTread) {
   FootholdParams p;
   p.g_range = 1.2;
@@ -264,11 +293,12 @@ TEST(FootholdGenerator, SecondCandidateIsTheNextHigherTread) {
   ASSERT_TRUE(res.found()) << res.reason;
   ASSERT_TRUE(res.secondary.has_value());
   // Shared edges: the cell centred on x = 0.60 belongs to the higher tread (per-cell maximum),
-  // so tread 1 holds centres 0.30..0.59 and its middle is 0.445; tread 2 holds 0.60..0.89
-  // (0.90 is tread 3, above z_foot + g_z, removed).
-  EXPECT_NEAR(res.primary->position.x(), 0.445, 1e-9);
+  // so tread 1 holds centres 0.30..0.59 (their middle 0.445), tread 2 0.60..0.89 (0.90 is tread
+  // 3, above z_foot + g_z, removed); but tread 1's surface ends where tread 2's begins, at 0.60,
+  // and tread 2's where tread 3's does: the candidates are the treads' middles.
+  EXPECT_NEAR(res.primary->position.x(), 0.45, 1e-9);
   EXPECT_NEAR(res.primary->position.z(), 0.10, 1e-6);
-  EXPECT_NEAR(res.secondary->position.x(), 0.745, 1e-9);
+  EXPECT_NEAR(res.secondary->position.x(), 0.75, 1e-9);
   EXPECT_NEAR(res.secondary->position.z(), 0.20, 1e-6);
   EXPECT_EQ(res.layers.size(), 3u);  // 0.30 > z_foot + g_z is removed
 }

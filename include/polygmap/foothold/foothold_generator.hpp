@@ -5,7 +5,9 @@
 /// height layers, erode every layer by the foot, and pick p* (nearest the base, higher than
 /// z_foot + delta_foot) and p** (the next higher one).
 ///
-/// With centring along the heading (the default), a run of eroded cells that the range window
+/// With centring along the heading (the default), p* moves along the heading to the middle of its
+/// run of eroded cells, refined to the polygons' exact edges (not the run's cell centres, up to
+/// half a cell inside them). A run of eroded cells that the range window
 /// |x|, |y| <= g_range cuts is no candidate: the window is not a tread edge, so that run's middle
 /// is not the surface's.
 ///

@@ -332,6 +332,8 @@ mapping:
     max_cells: 1000000
     # a cell's counts are halved when it has this many votes, so the outline follows the latest frames (XY drift); 0: keep all [0, 30000]
     memory: 30
+    # move each outline edge to where the cells' fraction inside crosses the threshold between cell centres (else the cells' outer edges) true|false
+    subcell: true
   # merged outline: vertices this close to a straight line are dropped, m [0, 0.05]
   simplify_distance: 0.003
   # published outlines are shrunk by this (the union of noisy outlines grows by the noise's extreme), m [0, 0.1]

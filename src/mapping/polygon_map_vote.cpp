@@ -32,6 +32,7 @@
 
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/mapping/vote_kernels.hpp"
+#include "polygmap/mapping/vote_outline.hpp"
 #include "polygon_map_internal.hpp"
 
 namespace polygmap::mapping {
@@ -72,6 +73,7 @@ void rescale(VoteRaster& r) {
 }
 
 constexpr uint16_t kMaxCount = 60000;
+constexpr int kSubCellSamples = 4;  // per outline edge (one per 5 cells, a 1 m nosing: one per 25 cm)
 
 // The frame's depth view as the vote kernels read it.
 ViewCamera viewCamera(const DepthView& v, const MapParams& p, int memory) {
@@ -206,7 +208,8 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
 
   // Consensus: cells inside in >= threshold of their votes; the largest 8-connected region,
   // traced through its boundary cells' centres, simplified, then grown by half a cell to the
-  // cells' outer edges.
+  // cells' outer edges, and (vote_subcell) each edge moved to where the fraction crosses the
+  // threshold between cell centres (vote_outline.hpp).
   cv::Mat1b keep(R.height, R.width);  // (every cell written below)
   consensusMask(R.inside.size(), R.inside.data(), R.seen.data(), params_.vote_threshold, keep.ptr(0));
   std::vector<std::vector<cv::Point>> contours;
@@ -228,7 +231,9 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   ring.reserve(simple.size());
   for (const auto& q : simple) ring.emplace_back((R.x0 + q.x + 0.5) * res, (R.y0 + q.y + 0.5) * res);
   if (signedArea(ring) < 0.0) std::reverse(ring.begin(), ring.end());
-  return offsetXY(ring, 0.5 * res);
+  ring = offsetXY(ring, 0.5 * res);
+  if (params_.vote_subcell) ring = subCellOutline(ring, R, res, params_.vote_threshold, kSubCellSamples);
+  return ring;
 }
 
 }  // namespace polygmap::mapping

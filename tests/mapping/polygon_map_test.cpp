@@ -624,6 +624,31 @@ TEST(PolygonMap, VotedOutlineIsTheConsensusOfNoisyEdges) {
   }
 }
 
+TEST(PolygonMap, VotedOutlineEdgesLieBetweenCellCentres) {
+  // A tread whose edges fall between the 1 cm cells' edges (3-4 mm from the nearest), each edge
+  // of every frame moved by U(-4, 4) mm: on the cells' outer edges the outline is 3-4 mm off;
+  // placed where the cells' fractions cross the threshold, within 2 mm (1.2-1.9 mm: the fraction
+  // interpolated linearly between two cell centres 1 cm apart, over a profile 8 mm wide).
+  const double x0 = 0.6037, x1 = 0.8968, y0 = -0.4961, y1 = 0.5028;
+  for (const bool subcell : {true, false}) {
+    MapParams p;
+    p.vote_subcell = subcell;
+    PolygonMap map(p);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> u(-0.004, 0.004);
+    for (int f = 0; f < 40; ++f) addOne(map, 0.05 * f, horizontal(rect(x0 + u(rng), y0 + u(rng), x1 + u(rng), y1 + u(rng)), treadZ(2)));
+    const MapPolygon* m = only(map);
+    ASSERT_NE(m, nullptr);
+    const double err = std::max({std::abs(minX(m->outline) - x0), std::abs(maxX(m->outline) - x1),
+                                 std::abs(minY(m->outline) - y0), std::abs(maxY(m->outline) - y1)});
+    if (subcell) {
+      EXPECT_LT(err, 0.002);
+    } else {
+      EXPECT_GT(err, 0.003);
+    }
+  }
+}
+
 TEST(PolygonMap, VotedOutlineFollowsTheLatestFramesUnderXYDrift) {
   // 60 frames of tread 2, then 30 frames seeing it 2 cm further on (the odometry drifted in XY):
   // the current pose sees the tread at [0.62, 0.92]. Keeping every vote, the 60 old frames outvote

@@ -57,6 +57,10 @@ struct MapParams {
   /// history lies where the older frames saw the tread, up to centimetres from where the current
   /// pose sees it, and the feet are placed by the current pose.
   int vote_memory = 30;
+  /// Each outline edge is moved to where the cells' fraction inside crosses vote_threshold
+  /// between cell centres (src/mapping/vote_outline.cpp), instead of lying on the cells' outer
+  /// edges (up to half a cell off).
+  bool vote_subcell = true;
   double simplify_distance = 0.003;  ///< merged outline: drop vertices within this of a straight line, m
   int max_weight_frames = 30;        ///< a map plane weighs at most this many frames' worth of area
   /// Published outlines are shrunk by this, m: the union of many noisy outlines is biased
@@ -144,6 +148,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   vo.add("max_cells", &p.vote_max_cells, 100, 100000000, "vote rasters larger than this fall back to the union");
   vo.add("memory", &p.vote_memory, 0, 30000,
          "a cell's counts are halved when it has this many votes, so the outline follows the latest frames (XY drift); 0: keep all");
+  vo.add("subcell", &p.vote_subcell,
+         "move each outline edge to where the cells' fraction inside crosses the threshold between cell centres (else the cells' outer edges)");
   vo.check([&p] { return p.vote_memory != 1 ? std::string() : std::string("map.vote.memory must be 0 (keep all) or >= 2"); });
   s.add("simplify_distance", &p.simplify_distance, 0.0, 0.05, "merged outline: vertices this close to a straight line are dropped, m");
   s.add("publish_shrink", &p.publish_shrink, 0.0, 0.1,

@@ -170,6 +170,8 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   const double psi = T_world_base.yaw();
   res.T_world_base_yaw = Pose::fromXYZYaw(b.x(), b.y(), b.z(), psi);
   const double cs = std::cos(psi), sn = std::sin(psi);
+  // A point (x, y) of base_yaw in the world's XY.
+  auto worldXY = [&](double x, double y) { return Eigen::Vector2d(b.x() + cs * x - sn * y, b.y() + sn * x + cs * y); };
   const double half = res.half;
 
   // Steps 1-6: per polygon the XY convex hull H_i (vertex z dropped), the cells of base_yaw
@@ -219,7 +221,8 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
       int* own = owner[r];
       for (int c = c0; c <= c1; ++c) {
         const double x = (c - half) * g;
-        const float zc = static_cast<float>(p.heightAt(b.x() + cs * x - sn * y, b.y() + sn * x + cs * y));
+        const Eigen::Vector2d w = worldXY(x, y);
+        const float zc = static_cast<float>(p.heightAt(w.x(), w.y()));
         if (!(row[c] >= zc)) row[c] = zc, own[c] = id;  // NaN-aware max
         used = true;
       }
@@ -424,19 +427,19 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
   // ends between two centres of a row (the hull of the cell's polygon ends, or a higher polygon's
   // begins), the hulls tell exactly. The foot centred on eroded cells (c0 .. c1) of row r needs
   // the kernel's rows r - kr .. r + kr from column c0 - kc to c1 + kc: its heel must clear the
-  // latest of those rows' exact starts and its toe the earliest of their exact ends; the shift
-  // moves the centre from the cells' middle to the middle of those (less than half a cell; 0
-  // for a kernel that is not one centred rectangle, e.g. swept over a yaw tolerance).
+  // latest of those rows' exact starts and its toe the earliest of their exact ends; the centre
+  // moves from the cells' middle to the middle of those (by less than half a cell; not for a
+  // kernel that is not one centred rectangle, e.g. swept over a yaw tolerance).
   auto runEnd = [&](int r, int c_in, int step) {
     const int c_out = c_in + step;
     const double x_in = (c_in - half) * g, x_out = (c_out - half) * g, mid = 0.5 * (x_in + x_out);
-    const int o_in = owner(r, c_in), o_out = c_out >= 0 && c_out < n ? owner(r, c_out) : -1;
-    if (c_out < 0 || c_out >= n || o_in < 0) return mid;  // the window's edge: nothing known beyond
+    if (c_out < 0 || c_out >= n || owner(r, c_in) < 0) return mid;  // the window's edge: nothing known beyond
+    const int o_in = owner(r, c_in), o_out = owner(r, c_out);
     const double y = (r - half) * g;
     double xl, xr;
     if (!hullSpan(hulls[o_in], y, xl, xr)) return mid;
     double e = step > 0 ? xr : xl;
-    const Eigen::Vector2d w(b.x() + cs * x_out - sn * y, b.y() + sn * x_out + cs * y);
+    const Eigen::Vector2d w = worldXY(x_out, y);
     if (o_out >= 0 && o_out != o_in && surfaces[o_out]->heightAt(w.x(), w.y()) > surfaces[o_in]->heightAt(w.x(), w.y()) &&
         hullSpan(hulls[o_out], y, xl, xr)) {
       e = step > 0 ? std::min(e, xl) : std::max(e, xr);  // a higher surface takes over first
@@ -445,22 +448,22 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     // the cell boundary, as the raster has it.
     return (e - x_in) * step >= -1e-9 && (x_out - e) * step >= -1e-9 ? e : mid;  // (1e-9: the raster's edge rule)
   };
-  auto subCellShift = [&](int r, int c0, int c1, int k) {
+  auto centreBetweenEdges = [&](int r, int c0, int c1, int k) {
+    const double cells = (0.5 * (c0 + c1) - half) * g;  // the middle of the run's cell centres
     const Kernel& K = *kernel_of[k];
-    if (K.rects.size() != 1 || K.rects.front().dc0 != -K.rects.front().dc1) return 0.0;
+    if (K.rects.size() != 1 || K.rects.front().dc0 != -K.rects.front().dc1) return cells;
     const Rect& q = K.rects.front();
     const cv::Mat1b& M = res.layers[k].mask;
     double heel = -std::numeric_limits<double>::infinity(), toe = std::numeric_limits<double>::infinity();
     for (int rr = std::max(0, r + q.dr0); rr <= std::min(n - 1, r + q.dr1); ++rr) {
       int a = c0 + q.dc0, z = c1 + q.dc1;
-      if (a < 0 || z >= n || !M(rr, a) || !M(rr, z)) return 0.0;  // (erosion guarantees them)
+      if (a < 0 || z >= n || !M(rr, a) || !M(rr, z)) return cells;  // (erosion guarantees them)
       while (a > 0 && M(rr, a - 1)) --a;
       while (z < n - 1 && M(rr, z + 1)) ++z;
       heel = std::max(heel, runEnd(rr, a, -1));
       toe = std::min(toe, runEnd(rr, z, +1));
     }
-    const double cells = (0.5 * (c0 + c1) - half) * g;
-    return std::clamp(0.5 * (heel + toe) - cells, -0.5 * g, 0.5 * g);
+    return cells + std::clamp(0.5 * (heel + toe) - cells, -0.5 * g, 0.5 * g);
   };
   auto makeCandidate = [&](int r, int c) {
     FootholdCandidate cand;
@@ -468,7 +471,8 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
     cand.layer = k;
     const FootholdLayer& L = res.layers[k];
     auto toWorld = [&](double x, double y, double zc) {
-      return Eigen::Vector3d(b.x() + cs * x - sn * y, b.y() + sn * x + cs * y, zc);
+      const Eigen::Vector2d w = worldXY(x, y);
+      return Eigen::Vector3d(w.x(), w.y(), zc);
     };
     const Eigen::Vector2d cell = res.cellCentre(r, c);
     cand.nearest_cell = toWorld(cell.x(), cell.y(), res.height(r, c));
@@ -478,7 +482,7 @@ FootholdResult FootholdGenerator::generate(const std::vector<Polygon3>& polygons
       int c0 = c, c1 = c;
       while (c0 > 0 && L.eroded(r, c0 - 1)) --c0;
       while (c1 < n - 1 && L.eroded(r, c1 + 1)) ++c1;
-      x = (0.5 * (c0 + c1) - half) * g + subCellShift(r, c0, c1, k);
+      x = centreBetweenEdges(r, c0, c1, k);
       cc = (c0 + c1) / 2;
     }
     cand.position_base = Eigen::Vector2d(x, cell.y());

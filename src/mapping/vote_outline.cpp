@@ -45,7 +45,8 @@ Ring2 subCellOutline(const Ring2& ring, const VoteRaster& votes, double res, dou
   for (size_t k = 0; k < n; ++k) {
     const Eigen::Vector2d a = ring[k], d = ring[(k + 1) % n] - a;
     const double len = d.norm();
-    normal[k] = len > 0.0 ? Eigen::Vector2d(Eigen::Vector2d(d.y(), -d.x()) / len) : Eigen::Vector2d(0.0, 0.0);
+    normal[k] = Eigen::Vector2d(d.y(), -d.x());
+    if (len > 0.0) normal[k] /= len;
     if (len < 2.0 * res) continue;
     // Points spread over the edge less a cell at either end, where the corner's other edge's
     // cells meet these; one per kSpacing cells.

@@ -376,6 +376,8 @@ mapping:
   xy_smoothing_time: 0.5
   # time constant of the odometry's height above the map (low-passed drift estimates) that planning adds to the map, s [0, 100]
   drift_smoothing_time: 0.5
+  # the odometry's height offset: the pairs' plane fit at the robot, its tilt shrunk by var/(var + this^2) (var: their spread, m^2), m (0: their mean) [0, 100]
+  drift_tilt_scale: 0.2
   prune:
     # frames a polygon must be seen in to be confirmed [1, 1000]
     confirm_observations: 2

@@ -31,6 +31,7 @@ struct PolygonMap::Pair {
   int map_id = -1;
   double area = 0.0;   // XY overlap area
   double dz = 0.0;     // mean height difference over the overlap, frame - map
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();  // the overlap's centroid (where dz is exact)
 };
 
 PolygonMap::PolygonMap(const MapParams& params) : params_(params) {
@@ -120,6 +121,7 @@ bool PolygonMap::associate(const Obs& o, const MapPolygon& m, double max_dz, Pai
   out.map_id = m.id;
   out.area = ov.area;
   out.dz = dz;
+  out.at = ov.centroid;
   return true;
 }
 
@@ -338,13 +340,37 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     int count = 0;
     if (auto d0 = estimate(0.0, params_.merge_dis_thresh, count)) {
       auto d1 = estimate(*d0, 0.5 * params_.merge_dis_thresh, count);
+      // The pairs the estimate used: within half the threshold of the first estimate, or all.
+      const double centre = d1 ? *d0 : 0.0, gate = d1 ? 0.5 * params_.merge_dis_thresh : params_.merge_dis_thresh;
       s.drift_estimate = std::clamp(d1 ? *d1 : *d0, -params_.max_drift, params_.max_drift);
       s.drift_pairs = count;
-      // The odometry frame's height above the map, low-passed: the frames' estimates carry the
-      // camera pose's jitter (~5 mm each), the drift itself moves by mm per second.
+      s.drift_at_robot = s.drift_estimate;
+      if (frame.T_world_base && params_.drift_tilt_scale > 0.0) {
+        // The same pairs as a plane about the robot:
+        // minimise sum A_k (d_k - a - g . (p_k - r))^2 + (sum A_k) scale^2 |g|^2; a is the
+        // difference under the robot, where a camera attitude error vanishes.
+        const Eigen::Vector2d r = frame.T_world_base->translation.head<2>();
+        Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d b = Eigen::Vector3d::Zero();
+        for (const auto& v : pairs) {
+          for (const auto& pr : v) {
+            if (std::abs(pr.dz - centre) > gate) continue;
+            const Eigen::Vector3d j(1.0, pr.at.x() - r.x(), pr.at.y() - r.y());
+            N += pr.area * j * j.transpose();
+            b += pr.area * pr.dz * j;
+          }
+        }
+        const double prior = N(0, 0) * params_.drift_tilt_scale * params_.drift_tilt_scale;
+        N(1, 1) += prior;
+        N(2, 2) += prior;
+        const Eigen::Vector3d x = N.ldlt().solve(b);
+        if (x.allFinite()) s.drift_at_robot = std::clamp(x.x(), -params_.max_drift, params_.max_drift);
+      }
+      // The odometry frame's height above the map where the robot is, low-passed: the frames'
+      // estimates carry the camera pose's jitter (~5 mm each), the drift moves by mm per second.
       const double tau = params_.drift_smoothing_time;
       const double a = lowPassGain(frame.stamp - offset_stamp_, tau);
-      odometry_offset_ += a * (s.drift_estimate - odometry_offset_);
+      odometry_offset_ += a * (s.drift_at_robot - odometry_offset_);
       offset_stamp_ = frame.stamp;
       const double delta = settling ? 0.0 : s.drift_estimate;
       s.drift = delta;

@@ -82,10 +82,11 @@ TEST_F(MapCommand, WritesMapAndFootholdsAndEvaluates) {
   // the whole stairs_10 walk 9 knee tops 0.5 m above the treads did without the cut.)
   EXPECT_EQ(map["evaluation"]["spurious"], 0);
 
-  // Every chosen foothold p*: the foot rectangle lies entirely on the true tread. stairs_4's
-  // tread is 0.28 m and the foot 0.26 m: 1 cm per side if perfectly centred, so ">= 1 cm to
-  // spare" leaves no play at all. What is tested here is the achievable part: no overhang
-  // (margin >= 0). Measured on this recording: 2.0-4.4 mm; on the whole 30 Hz walk 0.0-10 mm.
+  // Every chosen foothold p*: the foot rectangle lies entirely on the true tread, centred within
+  // 5 mm. stairs_4's tread is 0.28 m and the foot 0.26 m: 1 cm per side if perfectly centred, so
+  // ">= 1 cm to spare" leaves no play at all; what is tested is the achievable part, >= 5 mm.
+  // Measured on this recording: 7.4-9.8 mm (2.0-4.4 before the footholds and the voted outlines
+  // went between cell centres, session 18); on the whole 30 Hz walk min 8.7, median 9.2 mm.
   const auto fh = nlohmann::json::parse(slurp(out + "/footholds.json"))["footholds"];
   int checked = 0;
   for (const auto& f : fh) {
@@ -94,7 +95,7 @@ TEST_F(MapCommand, WritesMapAndFootholdsAndEvaluates) {
       continue;
     }
     ASSERT_TRUE(f["primary"].contains("true_margin"));
-    EXPECT_GE(f["primary"]["true_margin"].get<double>(), 0.0) << "t = " << f["t"];
+    EXPECT_GE(f["primary"]["true_margin"].get<double>(), 0.005) << "t = " << f["t"];
     ++checked;
   }
   EXPECT_GE(checked, 3);
@@ -116,7 +117,7 @@ TEST_F(MapCommand, FusedPosesRunTheStateEstimator) {
   int checked = 0;
   for (const auto& f : fh) {
     if (!f.contains("primary") || !f["primary"].contains("true_margin")) continue;
-    EXPECT_GE(f["primary"]["true_margin"].get<double>(), 0.0) << "t = " << f["t"];
+    EXPECT_GE(f["primary"]["true_margin"].get<double>(), 0.005) << "t = " << f["t"];
     ++checked;
   }
   EXPECT_GE(checked, 3);

@@ -236,6 +236,48 @@ TEST(PolygonMap, ATiltedPartialViewMovesTheHeightOnlyByWhatItMeasures) {
   EXPECT_NEAR(only(map)->polygon.heightAt(0.15, 0.5), 0.2, 2e-4);  // 0.13 mm (0.73 before)
 }
 
+// A frame 1 cm above the map and pitched 0.57 deg (10 mm/m) about the robot at x = 0, seeing
+// treads 2-5 (centroids 0.75-1.65 m ahead; what a descent's camera sees): the pairs' mean is the
+// difference 1.2 m ahead (22 mm), where the pitch error is. The plane fit about the robot,
+// minimise sum A (d - a - g u)^2 + (sum A) s^2 g^2, has for equal areas g = theta var(u) /
+// (var(u) + s^2) and a = c + theta mean(u) s^2 / (var(u) + s^2): the 1 cm under the robot as
+// s -> 0, the mean for s = 0 (switched off) or without a base pose.
+TEST(PolygonMap, TheHeightOffsetIsTakenWhereTheRobotStands) {
+  const double c = 0.01, th = 0.01;
+  auto run = [&](double scale, bool with_base) {
+    MapParams p;
+    p.merge_shape = "union";  // outlines exactly the treads, so each overlap's centroid is its tread's
+    p.drift_tilt_scale = scale;
+    PolygonMap map(p);
+    MapFrame f0;
+    for (int k = 2; k <= 5; ++k) f0.polygons.push_back(horizontal(tread(k), treadZ(k)));
+    map.addFrame(f0);
+    MapFrame f1;
+    f1.stamp = 0.1;
+    if (with_base) f1.T_world_base = Pose::fromXYZYaw(0.0, 0.0, 0.7, 0.0);
+    for (int k = 2; k <= 5; ++k) {
+      Polygon3 q;
+      q.normal = Eigen::Vector3d(-th, 0.0, 1.0).normalized();
+      for (const auto& v : tread(k)) q.vertices.emplace_back(v.x(), v.y(), treadZ(k) + c + th * v.x());
+      q.offset = q.normal.dot(q.vertices.front());
+      q.area = std::abs(signedArea(tread(k)));
+      f1.polygons.push_back(q);
+    }
+    return map.addFrame(f1);
+  };
+  const double mean_u = 1.2, var_u = 0.1125;  // u = 0.75, 1.05, 1.35, 1.65
+  const MapUpdateStats off = run(0.0, true);
+  EXPECT_EQ(off.drift_pairs, 4);
+  EXPECT_NEAR(off.drift_estimate, c + th * mean_u, 1e-9);
+  EXPECT_EQ(off.drift_at_robot, off.drift_estimate);
+  EXPECT_EQ(run(0.2, false).drift_at_robot, off.drift_estimate);
+  for (double s : {0.2, 0.4, 0.001}) {
+    const MapUpdateStats st = run(s, true);
+    EXPECT_NEAR(st.drift_estimate, off.drift_estimate, 1e-12) << "the frame's own correction stays the mean";
+    EXPECT_NEAR(st.drift_at_robot, c + th * mean_u * s * s / (var_u + s * s), 1e-9) << "scale " << s;
+  }
+}
+
 TEST(PolygonMap, DriftCorrectionCanBeSwitchedOff) {
   MapParams p;
   p.correct_drift = false;

@@ -83,6 +83,15 @@ struct MapParams {
   /// estimates), s: each frame's estimate is off by its camera pose's jitter (sd ~5 mm), the
   /// odometry drifts by ~1-2 mm/s; 0.5 s leaves ~1 mm of either.
   double drift_smoothing_time = 0.5;
+  /// PolygonMap::odometryHeightOffset is the frame-minus-map height where the robot stands, not
+  /// the pairs' mean: the difference is fitted as a plane, offset + tilt about the robot's XY
+  /// (a camera pitch or roll error of 0.2 deg is 3.5-7 mm at the 1-2 m where a descent's flight
+  /// is seen, nothing at the feet), minimising sum A_k r_k^2 + (sum A_k) scale^2 |tilt|^2: the
+  /// fitted tilt is the pairs' own times var / (var + scale^2) (var: their area-weighted spread
+  /// along it, m^2), half of it where their sd is `scale` (m), none for one pair (the mean). 0: the pairs' area-weighted mean (the reference's constant). The
+  /// frame's own correction stays the mean, which is what matching it to the map needs. Suite
+  /// n200 seed 1 sole height error max 5.54 mm -> 3.77 (0.4) / 3.43 (0.2), docs/perception.md.
+  double drift_tilt_scale = 0.2;
   // --- XY offset of the odometry against the map (edge_registration.hpp): the map is not
   // re-registered in XY (its outlines follow the frames through vote_memory); what the current
   // frame's drop-off edges say about where the map's edges are is low-passed into
@@ -176,6 +185,8 @@ inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("xy_smoothing_time", &p.xy_smoothing_time, 0.0, 100.0, "time constant of the odometry's XY offset against the map, s");
   s.add("drift_smoothing_time", &p.drift_smoothing_time, 0.0, 100.0,
         "time constant of the odometry's height above the map (low-passed drift estimates) that planning adds to the map, s");
+  s.add("drift_tilt_scale", &p.drift_tilt_scale, 0.0, 100.0,
+        "the odometry's height offset: the pairs' plane fit at the robot, its tilt shrunk by var/(var + this^2) (var: their spread, m^2), m (0: their mean)");
   const auto pr = s.scope("prune");
   pr.add("confirm_observations", &p.confirm_observations, 1, 1000, "frames a polygon must be seen in to be confirmed");
   pr.add("confirm_timeout", &p.confirm_timeout, 0.0, 1000.0, "unconfirmed polygons older than this are removed, s");

@@ -73,6 +73,9 @@ struct MapUpdateStats {
   int drift_pairs = 0;
   double drift = 0.0;                ///< height drift removed from the frame, m (frame z - map z)
   double drift_estimate = 0.0;       ///< the frame's estimate (removed unless settling), m
+  /// The frame's difference where the robot stands (MapParams::drift_tilt_scale; without a base
+  /// pose or with scale 0 the estimate above): what odometryHeightOffset low-passes, m
+  double drift_at_robot = 0.0;
   int xy_samples = 0;                ///< drop-off edge samples matched to a map edge (XY offset)
   int xy_rank = 0;                   ///< XY directions they observed (0, 1 or 2)
   Eigen::Vector2d xy_estimate = Eigen::Vector2d::Zero();  ///< the frame's XY offset (observed part), m

@@ -254,6 +254,9 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     throw InputError("PolygonMap::addFrame: stamp " + std::to_string(frame.stamp) + " is before the previous frame's " +
                      std::to_string(last_stamp_));
   }
+  if (frame.T_world_base && !frame.T_world_base->isFinite()) {
+    throw InputError("PolygonMap::addFrame: non-finite base pose at stamp " + std::to_string(frame.stamp));
+  }
   // The frame's depth view when it has an image (the see-through test and the XY offset use it),
   // refused before anything changes when its size is not the intrinsics'.
   const DepthView* view = frame.view && frame.view->depth && !frame.view->depth->empty() ? &*frame.view : nullptr;

@@ -384,6 +384,17 @@ TEST(PolygonMap, BadStampsThrow) {
   EXPECT_THROW(map.addFrame(f), InputError);
   f.stamp = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(map.addFrame(f), InputError);
+  // A non-finite base pose (it places the height offset and the far-behind sweep) is refused
+  // before anything changes: the next frame at 2.5 s is still in order.
+  f.stamp = 3.0;
+  f.T_world_base = Pose::fromXYZYaw(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.7, 0.0);
+  f.polygons.push_back(horizontal(tread(1), treadZ(1)));
+  EXPECT_THROW(map.addFrame(f), InputError);
+  EXPECT_EQ(map.size(), 0u);
+  f.stamp = 2.5;
+  f.T_world_base = Pose::fromXYZYaw(0.0, 0.0, 0.7, 0.0);
+  EXPECT_NO_THROW(map.addFrame(f));
+  EXPECT_EQ(map.size(), 1u);
 }
 
 // A depth view whose image does not match its intrinsics is refused before the frame changes

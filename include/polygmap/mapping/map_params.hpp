@@ -88,9 +88,10 @@ struct MapParams {
   /// (a camera pitch or roll error of 0.2 deg is 3.5-7 mm at the 1-2 m where a descent's flight
   /// is seen, nothing at the feet), minimising sum A_k r_k^2 + (sum A_k) scale^2 |tilt|^2: the
   /// fitted tilt is the pairs' own times var / (var + scale^2) (var: their area-weighted spread
-  /// along it, m^2), half of it where their sd is `scale` (m), none for one pair (the mean). 0: the pairs' area-weighted mean (the reference's constant). The
-  /// frame's own correction stays the mean, which is what matching it to the map needs. Suite
-  /// n200 seed 1 sole height error max 5.54 mm -> 3.77 (0.4) / 3.43 (0.2), docs/perception.md.
+  /// along it, m^2), half of it where their sd is `scale` (m), none for one pair (the mean).
+  /// 0: the pairs' area-weighted mean (the reference's constant). The frame's own correction
+  /// stays the mean, which is what matching it to the map needs. Suite n200 seed 1 sole height
+  /// error max 5.54 mm -> 3.77 (0.4) / 3.43 (0.2), docs/perception.md.
   double drift_tilt_scale = 0.2;
   // --- XY offset of the odometry against the map (edge_registration.hpp): the map is not
   // re-registered in XY (its outlines follow the frames through vote_memory); what the current

@@ -102,7 +102,8 @@ class PolygonMap {
   /// Map polygons whose bounding box meets the XY box (via the spatial index).
   std::vector<const MapPolygon*> query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
 
-  /// Height of the frames' (odometry) frame above the map's, m: the frames' drift estimates
+  /// Height of the frames' (odometry) frame above the map's where the robot stands, m: the
+  /// frames' differences at the robot (MapUpdateStats::drift_at_robot, MapParams::drift_tilt_scale)
   /// low-passed with MapParams::drift_smoothing_time (0 before any). The map keeps its heights
   /// where it first measured them and moves each frame onto them; a planner that works with the
   /// current odometry poses adds this to the map's heights (else a foot targets a tread as high

@@ -1,9 +1,12 @@
 // `polygmap estimate --dataset DIR`: replays a recording's IMU, joint, contact and LIO streams
 // through the state estimator and compares odom_base, odom_lidar and odom_fused with the base
 // ground truth (the paper's Fig. 4): RMSE, 2 Hz high-pass jitter, final drift, height error.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "apps/commands.hpp"
@@ -90,15 +93,25 @@ void run(const EstimateOptions& o) {
   if (!o.trajectory.empty()) {
     std::ofstream tr(o.trajectory);
     if (!tr) throw InputError(o.trajectory + ": cannot write");
-    tr << "t,base_x,base_y,base_z,lidar_x,lidar_y,lidar_z,fused_x,fused_y,fused_z,gt_x,gt_y,gt_z\n";
+    // Roll and pitch (Z-Y-X Euler, rad) of the fused base and the truth: a camera attitude error
+    // is a height error growing with range in the map.
+    auto rollPitch = [](const Pose& P) {
+      const Eigen::Matrix3d R = P.R();
+      return Eigen::Vector2d(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)));
+    };
+    tr << "t,base_x,base_y,base_z,lidar_x,lidar_y,lidar_z,fused_x,fused_y,fused_z,gt_x,gt_y,gt_z,"
+          "fused_roll,fused_pitch,gt_roll,gt_pitch\n";
     for (const auto& x : out) {
-      const Eigen::Vector3d g = ds.base_groundtruth.empty() ? Eigen::Vector3d::Constant(NAN)
-                                                            : estimation::interpolatePose(ds.base_groundtruth, x.t).translation;
+      const std::optional<Pose> G =
+          ds.base_groundtruth.empty() ? std::nullopt : std::optional<Pose>(estimation::interpolatePose(ds.base_groundtruth, x.t));
+      const Eigen::Vector3d g = G ? G->translation : Eigen::Vector3d::Constant(NAN);
+      const Eigen::Vector2d gr = G ? rollPitch(*G) : Eigen::Vector2d::Constant(NAN), fr = rollPitch(x.odom_fused);
       const Eigen::Vector3d l = x.has_lidar ? x.odom_lidar.translation : Eigen::Vector3d::Constant(NAN);
-      char line[512];
-      std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", x.t,
+      char line[640];
+      std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.7f,%.7f,%.7f,%.7f\n", x.t,
                     x.odom_base.translation.x(), x.odom_base.translation.y(), x.odom_base.translation.z(), l.x(), l.y(), l.z(),
-                    x.odom_fused.translation.x(), x.odom_fused.translation.y(), x.odom_fused.translation.z(), g.x(), g.y(), g.z());
+                    x.odom_fused.translation.x(), x.odom_fused.translation.y(), x.odom_fused.translation.z(), g.x(), g.y(), g.z(),
+                    fr.x(), fr.y(), gr.x(), gr.y());
       tr << line;
     }
   }
@@ -138,7 +151,7 @@ void addEstimateCommand(CLI::App& app) {
   o->config.addTo(*cmd);
   cmd->add_option("--dataset", o->dataset, "dataset folder (imu.csv, joints.csv, contacts.csv, lio.csv, base_groundtruth.txt)");
   cmd->add_option("--csv", o->csv, "where the metrics table goes as CSV")->capture_default_str();
-  cmd->add_option("--trajectory", o->trajectory, "also write the three odometries and the ground truth per IMU sample (CSV)");
+  cmd->add_option("--trajectory", o->trajectory, "also write the three odometries and the ground truth per IMU sample, with the fused and true roll and pitch (CSV)");
   cmd->add_flag("--gt-treads", o->gt_treads, "use treads.json as the tread heights under the feet (stand-in for the polygon map)");
   cmd->add_flag("--print-urdf", o->print_urdf, "print the URDF of the configured humanoid (urdf/humanoid.urdf) and exit");
   cmd->callback([o] { run(*o); });

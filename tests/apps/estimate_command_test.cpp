@@ -6,6 +6,8 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -72,6 +74,30 @@ TEST(EstimateCommand, TableAndCsvForASyntheticRecording) {
   EXPECT_LT(rows["odom_fused"][3], rows["odom_lidar"][3] / 5.0);  // jitter
   EXPECT_NEAR(rows["odom_lidar"][1], 20.0, 0.1);    // LIO evaluated at its own rate
   EXPECT_GT(slurp(traj).size(), 4000u * 50);
+  // The trajectory: positions, then the fused and true roll and pitch (the synthetic base stays
+  // level; the fused attitude within 0.5 deg of it throughout).
+  {
+    std::ifstream t(traj);
+    std::getline(t, line);
+    EXPECT_EQ(line, "t,base_x,base_y,base_z,lidar_x,lidar_y,lidar_z,fused_x,fused_y,fused_z,gt_x,gt_y,gt_z,"
+                    "fused_roll,fused_pitch,gt_roll,gt_pitch");
+    int n = 0;
+    double worst = 0.0;
+    while (std::getline(t, line)) {
+      std::vector<double> v;
+      std::stringstream ls(line);
+      std::string f;
+      while (std::getline(ls, f, ',')) v.push_back(std::stod(f));
+      ASSERT_EQ(v.size(), 17u) << line;
+      EXPECT_NEAR(v[15], 0.0, 1e-9);
+      EXPECT_NEAR(v[16], 0.0, 1e-9);
+      worst = std::max({worst, std::abs(v[13] - v[15]), std::abs(v[14] - v[16])});
+      ++n;
+    }
+    EXPECT_GT(n, 4000);
+    EXPECT_LT(worst, 0.5 * M_PI / 180.0);
+    EXPECT_GT(worst, 0.0);  // the estimate is not the truth copied
+  }
 
   // Bad input: a missing folder exits 2 with one line.
   const Result bad = runCli("estimate --dataset '" + (tmp / "nope").string() + "'", tmp);

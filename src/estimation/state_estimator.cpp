@@ -228,6 +228,7 @@ void StateEstimator::processLio(const LioSample& s) {
     // No initial pose: the first LIO sample fixes the world frame for both channels.
     T_fused = T_lio;
     aligned_ = true;
+    lio_averaged_ = 1;
     const Pose C = T_fused * T_kf.inverse();
     applyCorrection(base_, C.R(), C.translation);
   } else {
@@ -246,7 +247,20 @@ void StateEstimator::processLio(const LioSample& s) {
       gate_since_ = -1.0;
     }
     const double dt = t_lio_used_ < 0 ? params_.fusion.max_dt : std::clamp(s.t - t_lio_used_, 1e-6, params_.fusion.max_dt);
-    const double alpha = complementaryAlpha(params_.fusion.tau, dt);
+    double alpha = complementaryAlpha(params_.fusion.tau, dt);
+    // Aligned on one LIO sample, the fused pose carries that sample's error (the LIO's own noise,
+    // mm); the filter then forgets it with time constant tau. Until the complementary weight
+    // takes over, the k-th sample after the alignment gets weight 1/(k+1) instead: the fused pose
+    // follows the running mean of the samples (the exponential filter started as an average),
+    // so the world frame is their average, not the first one's error. Not after an initial pose,
+    // which is taken as exact.
+    const double averaging = lio_averaged_ / (lio_averaged_ + 1.0);
+    if (lio_averaged_ > 0 && averaging < alpha) {
+      alpha = averaging;
+      ++lio_averaged_;
+    } else {
+      lio_averaged_ = 0;  // handed over to the complementary weight for good
+    }
     T_fused = complementaryBlend(T_kf, T_lio, alpha);
     // Clip the correction step (a glitch that passes the gate never moves the output far).
     Eigen::Vector3d cp = T_fused.translation - T_kf.translation;

@@ -285,6 +285,34 @@ TEST(StateEstimator, FirstLioAlignsWithoutInitialPose) {
   EXPECT_LT(baseError(res.out.back(), r), 0.02);
 }
 
+// Aligned on its first LIO sample, the fused pose starts with that sample's error. Here the first
+// sample is 8 mm high and every later one exact: the fused height follows the samples' running
+// mean (8 mm / k after the k-th) until the complementary weight takes over (k ~ tau / dt = 10),
+// where an exponential filter started on the first sample keeps 8 mm x alpha^k (3.1 mm after 10).
+TEST(StateEstimator, WithoutInitialPoseTheFirstLioSamplesAreAveraged) {
+  SyntheticRobot r;
+  r.slip = 0.0;
+  EstimationParams p;
+  p.fusion.max_step = 0.05;  // no clipping of the 4 mm correction of the second sample
+  LioOptions lo;
+  lo.noise = 0.0;
+  Streams s = makeStreams(r, 3.0, lo, lidarExtrinsic(p.fusion));
+  ASSERT_GT(s.lio.size(), 20u);
+  s.lio.front().T_world_lidar.translation.z() += 0.008;
+  const RunResult res = run(s, p, r, /*initial_pose=*/false);
+  auto errorAt = [&](double t) {
+    const auto it = std::lower_bound(res.out.begin(), res.out.end(), t, [](const Odometry& o, double x) { return o.t < x; });
+    return it == res.out.end() ? std::numeric_limits<double>::quiet_NaN() : it->odom_fused.translation.z() - r.basePos(it->t).z();
+  };
+  // Just after the k-th sample has been blended (arrival = stamp + latency; k = 1 is the first).
+  for (int k : {2, 4, 8}) {
+    const double t = s.lio[k - 1].t_arrival + 0.003;
+    EXPECT_NEAR(errorAt(t), 0.008 / k, 0.0008) << "after sample " << k;
+  }
+  EXPECT_LT(std::abs(errorAt(s.lio[9].t_arrival + 0.003)), 0.0012);
+  EXPECT_LT(std::abs(errorAt(2.5)), 0.0005);
+}
+
 TEST(OrientationEstimator, TiltConvergesFromAccelerometer) {
   OrientationParams p;
   p.tilt_gain = 2.0;

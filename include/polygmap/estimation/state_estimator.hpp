@@ -128,6 +128,9 @@ class StateEstimator {
   Timestamp t_lio_used_ = -1.0;      ///< latest LIO measurement time blended
   Timestamp gate_since_ = -1.0;      ///< start of the current run of gated samples (-1: none)
   bool aligned_ = false;             ///< an initial pose or a first LIO sample fixed the world frame
+  /// LIO samples averaged into the fused pose since a LIO sample aligned it (0: aligned by an
+  /// initial pose, or not yet): see processLio.
+  int lio_averaged_ = 0;
   bool has_lidar_ = false;
   Timestamp t_lidar_ = 0.0;
   Pose odom_lidar_;

@@ -327,46 +327,46 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   if (first_stamp_ < 0.0 && !obs.empty()) first_stamp_ = offset_stamp_ = frame.stamp;
   const bool settling = frame.stamp < first_stamp_ + params_.drift_settle_time;
   if (params_.correct_drift) {
-    auto estimate = [&](double centre, double gate, int& count) {
-      double wa = 0.0, wd = 0.0;
-      count = 0;
+    // One pass per gate gathers the normal equations of the plane fit about the robot (r; the
+    // origin without a base pose): minimise sum A_k (d_k - a - g . (p_k - r))^2, j_k = (1, p_k - r).
+    // Their first row is the mean's: delta = sum A_k d_k / sum A_k = b(0) / N(0, 0).
+    struct Sums {
+      Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      int count = 0;
+    };
+    const Eigen::Vector2d r = frame.T_world_base ? Eigen::Vector2d(frame.T_world_base->translation.head<2>()) : Eigen::Vector2d::Zero();
+    auto sums = [&](double centre, double gate) {
+      Sums S;
       for (const auto& v : pairs) {
         for (const auto& pr : v) {
           if (std::abs(pr.dz - centre) > gate) continue;
-          wa += pr.area;
-          wd += pr.area * pr.dz;
-          ++count;
+          const Eigen::Vector3d j(1.0, pr.at.x() - r.x(), pr.at.y() - r.y());
+          S.N += pr.area * j * j.transpose();
+          S.b += pr.area * pr.dz * j;
+          ++S.count;
         }
       }
-      return wa >= std::max(params_.drift_min_overlap, 1e-12) ? std::optional<double>(wd / wa) : std::nullopt;
+      return S;
     };
-    int count = 0;
-    if (auto d0 = estimate(0.0, params_.merge_dis_thresh, count)) {
-      auto d1 = estimate(*d0, 0.5 * params_.merge_dis_thresh, count);
-      // The pairs the estimate used: within half the threshold of the first estimate, or all.
-      const double centre = d1 ? *d0 : 0.0, gate = d1 ? 0.5 * params_.merge_dis_thresh : params_.merge_dis_thresh;
+    auto mean = [&](const Sums& S) {
+      return S.N(0, 0) >= std::max(params_.drift_min_overlap, 1e-12) ? std::optional<double>(S.b(0) / S.N(0, 0)) : std::nullopt;
+    };
+    Sums S0 = sums(0.0, params_.merge_dis_thresh);
+    if (auto d0 = mean(S0)) {
+      Sums S1 = sums(*d0, 0.5 * params_.merge_dis_thresh);
+      const auto d1 = mean(S1);
       s.drift_estimate = std::clamp(d1 ? *d1 : *d0, -params_.max_drift, params_.max_drift);
-      s.drift_pairs = count;
+      s.drift_pairs = S1.count;
       s.drift_at_robot = s.drift_estimate;
       if (frame.T_world_base && params_.drift_tilt_scale > 0.0) {
-        // The same pairs as a plane about the robot:
-        // minimise sum A_k (d_k - a - g . (p_k - r))^2 + (sum A_k) scale^2 |g|^2; a is the
-        // difference under the robot, where a camera attitude error vanishes.
-        const Eigen::Vector2d r = frame.T_world_base->translation.head<2>();
-        Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
-        Eigen::Vector3d b = Eigen::Vector3d::Zero();
-        for (const auto& v : pairs) {
-          for (const auto& pr : v) {
-            if (std::abs(pr.dz - centre) > gate) continue;
-            const Eigen::Vector3d j(1.0, pr.at.x() - r.x(), pr.at.y() - r.y());
-            N += pr.area * j * j.transpose();
-            b += pr.area * pr.dz * j;
-          }
-        }
-        const double prior = N(0, 0) * params_.drift_tilt_scale * params_.drift_tilt_scale;
-        N(1, 1) += prior;
-        N(2, 2) += prior;
-        const Eigen::Vector3d x = N.ldlt().solve(b);
+        // The same pairs' plane (+ (sum A_k) scale^2 |g|^2): a is the difference under the robot,
+        // where a camera attitude error vanishes.
+        Sums& S = d1 ? S1 : S0;
+        const double prior = S.N(0, 0) * params_.drift_tilt_scale * params_.drift_tilt_scale;
+        S.N(1, 1) += prior;
+        S.N(2, 2) += prior;
+        const Eigen::Vector3d x = S.N.ldlt().solve(S.b);
         if (x.allFinite()) s.drift_at_robot = std::clamp(x.x(), -params_.max_drift, params_.max_drift);
       }
       // The odometry frame's height above the map where the robot is, low-passed: the frames'

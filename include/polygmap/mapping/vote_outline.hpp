@@ -15,12 +15,12 @@ namespace polygmap::mapping {
 /// `res` traced along its cells' outer edges) with every edge at least two cells long moved along
 /// its normal to where the cells' fraction inside / seen, bilinear between cell centres (0 where
 /// no vote), crosses `threshold`: per edge the median crossing of up to `max_samples` points
-/// spread along it (one per 5 cells) (each searched within one cell inward and outward; a point whose profile does
-/// not cross there is not counted), at most 3/4 of a cell. Vertices move to where their edges'
-/// moved lines meet (at most two cells; the mean of the two shifts where the edges are within 30
-/// deg of parallel or of folding back). The ring as it was when the moved one is not simple, and
-/// for rings of more than kSubCellMaxVertices (a far floor's outline, hundreds of vertices: the
-/// simplicity check is quadratic; treads have up to ~40).
+/// spread along it, one per 5 cells (each searched within one cell inward and outward; a point
+/// whose profile does not cross there is not counted), at most 3/4 of a cell. Vertices move to
+/// where their edges' moved lines meet (at most two cells; the mean of the two shifts where the
+/// edges are within 30 deg of parallel or of folding back). Returns the ring unchanged when the
+/// moved one is not simple, and for rings of more than kSubCellMaxVertices (a far floor's
+/// outline, hundreds of vertices: the simplicity check is quadratic; treads have up to ~40).
 constexpr size_t kSubCellMaxVertices = 64;
 Ring2 subCellOutline(const Ring2& ring, const VoteRaster& votes, double res, double threshold, int max_samples);
 

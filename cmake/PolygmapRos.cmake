@@ -1,5 +1,6 @@
 # ROS 1 (Debian 12's Noetic-era roscpp 1.15 and message packages): the polygmap node, the sim
-# bridge, and the `polygmap replay` / `polygmap export` commands.
+# bridge, the `polygmap replay` / `polygmap export` commands and `polygmap plan --format
+# kuavo-bag`, and the KUAVO message package ros/kuavo_msgs (cmake/PolygmapRosMsgs.cmake).
 #
 # POLYGMAP_ROS=AUTO (default) builds them when ROS 1 is found, ON fails the configure when it is
 # not, OFF never builds them. Sets POLYGMAP_HAVE_ROS and the target polygmap::ros (include dirs and
@@ -8,6 +9,7 @@
 set(POLYGMAP_ROS AUTO CACHE STRING "Build the ROS 1 node, sim bridge and bag commands: AUTO, ON or OFF")
 set_property(CACHE POLYGMAP_ROS PROPERTY STRINGS AUTO ON OFF)
 set(POLYGMAP_HAVE_ROS OFF)
+include(${CMAKE_CURRENT_LIST_DIR}/PolygmapRosMsgs.cmake)
 
 if(NOT POLYGMAP_ROS STREQUAL "OFF")
   set(_why "")
@@ -29,6 +31,7 @@ if(NOT POLYGMAP_ROS STREQUAL "OFF")
         list(APPEND POLYGMAP_ROSBAG_EXTRA_INCLUDES /usr/include/${pkg})
       endif()
     endforeach()
+    polygmap_find_message_generators()
     find_path(POLYGMAP_ROS_MSGS_INCLUDE NAMES sensor_msgs/Image.h nav_msgs/Odometry.h visualization_msgs/MarkerArray.h
               diagnostic_msgs/DiagnosticArray.h)
     if(NOT POLYGMAP_ROSPKG_FOUND)
@@ -39,6 +42,8 @@ if(NOT POLYGMAP_ROS STREQUAL "OFF")
       set(_why "pluginlib headers not found (pluginlib-dev)")
     elseif(NOT POLYGMAP_ROS_MSGS_INCLUDE)
       set(_why "message headers (sensor_msgs, nav_msgs, visualization_msgs, diagnostic_msgs) not found")
+    elseif(NOT POLYGMAP_ROS_MSGGEN_WHY STREQUAL "")
+      set(_why "${POLYGMAP_ROS_MSGGEN_WHY}")
     endif()
   endif()
   if(_why STREQUAL "")
@@ -61,11 +66,14 @@ function(polygmap_add_ros_targets)
     return()
   endif()
   set(dir ${PROJECT_SOURCE_DIR}/ros)
+  polygmap_kuavo_messages()
   # The adapter library: message conversions, the input merger, the pipeline driver, bag I/O.
   add_library(polygmap_ros ${dir}/conversions.cpp ${dir}/input_merger.cpp ${dir}/pipeline_driver.cpp ${dir}/bag_io.cpp
               ${dir}/node_adapter.cpp ${dir}/offline.cpp)
   target_include_directories(polygmap_ros PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(polygmap_ros PUBLIC polygmap_pipeline polygmap_io polygmap_sim polygmap::ros)
+  target_include_directories(polygmap_ros SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/ros_msgs/include)
+  add_dependencies(polygmap_ros polygmap_kuavo_msgs)
   add_executable(polygmap_node ${dir}/polygmap_node.cpp)
   target_link_libraries(polygmap_node PRIVATE polygmap_ros)
   add_executable(polygmap_sim_bridge ${dir}/sim_bridge.cpp)
@@ -78,6 +86,25 @@ function(polygmap_add_ros_targets)
   target_compile_definitions(polygmap_node PRIVATE POLYGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_definitions(polygmap_sim_bridge PRIVATE POLYGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   polygmap_ros_package()
+endfunction()
+
+# ros/kuavo_msgs generated: the current KUAVO messages as C++ package kuavo_msgs (Python module in
+# <build>/ros_python) and the previous footPoseTargetTrajectories (without swingHeightTrajectory)
+# as C++ package kuavo_msgs_previous (wire type kuavo_msgs/..., ros/kuavo_msg.hpp) with its Python
+# module, package kuavo_msgs, in <build>/ros_python_previous. rospack finds kuavo_msgs with
+# <build>/ros_msgs/share on ROS_PACKAGE_PATH.
+function(polygmap_kuavo_messages)
+  set(src ${PROJECT_SOURCE_DIR}/ros/kuavo_msgs)
+  set(nested ${src}/msg/footPose.msg ${src}/msg/footPoses.msg)
+  set(out)
+  polygmap_generate_messages(PACKAGE kuavo_msgs MANIFEST ${src}/package.xml PYTHON_DIR ${CMAKE_BINARY_DIR}/ros_python
+                             MSGS ${nested} ${src}/msg/footPoseTargetTrajectories.msg ${src}/msg/footPose6D.msg
+                                  ${src}/msg/footPoses6D.msg ${src}/msg/footPose6DTargetTrajectories.msg
+                             OUTPUTS out)
+  polygmap_generate_messages(PACKAGE kuavo_msgs_previous PYTHON_PACKAGE kuavo_msgs
+                             PYTHON_DIR ${CMAKE_BINARY_DIR}/ros_python_previous
+                             MSGS ${nested} ${src}/previous/footPoseTargetTrajectories.msg OUTPUTS out)
+  add_custom_target(polygmap_kuavo_msgs ALL DEPENDS ${out})
 endfunction()
 
 # <build>/ros_package: package.xml, launch/, rviz/ and the two executables, so that with

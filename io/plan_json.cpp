@@ -1,5 +1,7 @@
 #include "io/plan_json.hpp"
 
+#include "io/kuavo_targets.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -16,41 +18,19 @@ namespace {
 json pose4(const Eigen::Vector3d& p, double yaw) { return json::array({p.x(), p.y(), p.z(), yaw}); }
 json pose4(const planning::TorsoPose& t) { return pose4(t.position, t.yaw); }
 
-/// Trajectory samples of the swing of step k (t in [t_liftoff, t_touchdown]).
-template <class F>
-void forSwingSamples(const Plan& plan, const planning::PlannedStep& s, F&& f) {
-  if (plan.trajectory.empty() || !(plan.dt > 0)) return;
-  const long i0 = std::lround(s.footstep.t_liftoff / plan.dt), i1 = std::lround(s.footstep.t_touchdown / plan.dt);
-  for (long i = std::max(0L, i0); i <= i1 && i < static_cast<long>(plan.trajectory.size()); ++i) {
-    const auto& smp = plan.trajectory[i];
-    const bool left = s.footstep.side == Side::Left;
-    f(smp.t, left ? smp.left : smp.right, left ? smp.left_yaw : smp.right_yaw);
-  }
-}
-
 }  // namespace
 
 json planToKuavoJson(const Plan& plan, bool swing_waypoints) {
-  json time = json::array(), index = json::array(), poses = json::array(), heights = json::array(), extra = json::array();
-  for (const auto& s : plan.steps) {
-    time.push_back(s.footstep.t_touchdown);
-    index.push_back(static_cast<int>(s.footstep.side));
-    poses.push_back({{"footPose", pose4(s.footstep.position, s.footstep.yaw)}, {"torsoPose", pose4(s.torso)}});
-    heights.push_back(s.swing.lift);
+  const KuavoTargets k = kuavoTargets(plan, swing_waypoints);
+  json poses = json::array(), extra = json::array();
+  for (size_t i = 0; i < k.size(); ++i) {
+    poses.push_back({{"footPose", k.foot_pose[i]}, {"torsoPose", k.torso_pose[i]}});
     json wp = json::array();
-    if (swing_waypoints) {
-      forSwingSamples(plan, s, [&](double, const Eigen::Vector3d& p, double yaw) { wp.push_back({{"footPose", pose4(p, yaw)}}); });
-    }
+    for (const KuavoPose& p : k.swing_waypoints[i]) wp.push_back({{"footPose", p}});
     extra.push_back({{"data", wp}});
-    if (s.t_transfer > 0) {
-      time.push_back(s.footstep.t_touchdown + s.t_transfer);
-      index.push_back(2);
-      poses.push_back({{"footPose", pose4(s.footstep.position, s.footstep.yaw)}, {"torsoPose", pose4(s.torso)}});
-      heights.push_back(0.0);
-      extra.push_back({{"data", json::array()}});
-    }
   }
-  json j = {{"timeTrajectory", time}, {"footIndexTrajectory", index}, {"footPoseTrajectory", poses}, {"swingHeightTrajectory", heights}};
+  json j = {{"timeTrajectory", k.time}, {"footIndexTrajectory", k.foot_index}, {"footPoseTrajectory", poses},
+            {"swingHeightTrajectory", k.swing_height}};
   if (swing_waypoints) j["additionalFootPoseTrajectory"] = extra;
   return j;
 }
@@ -59,7 +39,13 @@ json planToStepListJson(const Plan& plan) {
   json steps = json::array();
   for (const auto& s : plan.steps) {
     json wp = json::array();
-    forSwingSamples(plan, s, [&](double t, const Eigen::Vector3d& p, double yaw) { wp.push_back({t, p.x(), p.y(), p.z(), yaw}); });
+    const auto [first, end] = swingSampleRange(plan, s);
+    const bool left = s.footstep.side == Side::Left;
+    for (size_t i = first; i < end; ++i) {
+      const auto& smp = plan.trajectory[i];
+      const Eigen::Vector3d& p = left ? smp.left : smp.right;
+      wp.push_back({smp.t, p.x(), p.y(), p.z(), left ? smp.left_yaw : smp.right_yaw});
+    }
     steps.push_back({{"index", s.index},
                      {"side", toString(s.footstep.side)},
                      {"sole_pose", pose4(s.footstep.position, s.footstep.yaw)},

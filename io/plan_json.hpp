@@ -9,6 +9,7 @@
 /// `additionalFootPoseTrajectory` (per entry the swing waypoints [{"footPose": [...]}] at every
 /// dt, empty for double support). One swing entry at each touchdown (the swing foot's target)
 /// and one double-support entry at the end of its weight transfer (torso target). World frame.
+/// The entries are io/kuavo_targets.hpp's KuavoTargets, as the ROS messages' are.
 ///
 /// Per-step list (the `steps` object): {"ok", "reason", "gait", "dt", "duration", "steps": [{
 /// "index", "side", "sole_pose": [x, y, z, yaw], "tread_id", "swing_height", "apex_z",

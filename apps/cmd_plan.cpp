@@ -10,6 +10,9 @@
 #include "polygmap/core/error.hpp"
 #include "polygmap/planning/footstep_planner.hpp"
 #include "polygmap/planning/torso_path.hpp"
+#ifdef POLYGMAP_HAVE_ROS
+#include "ros/offline.hpp"
+#endif
 
 namespace polygmap::apps {
 
@@ -17,7 +20,8 @@ namespace {
 
 struct PlanOptions {
   ConfigOptions config;
-  std::string map, from, feet, gait, out;
+  std::string map, from, feet, gait, out, format = "json", kuavo_msg = "current";
+  bool kuavo_waypoints = false;
   int steps = -1;
 };
 
@@ -69,7 +73,13 @@ void addPlanCommand(CLI::App& app) {
                   "start soles \"lx ly lz lyaw rx ry rz ryaw\" (m, rad; default: side by side under the torso)");
   cmd->add_option("--gait", o->gait, "DS (double step) or SS (single step); default: planning.gait")->check(CLI::IsMember({"DS", "SS"}));
   cmd->add_option("--steps", o->steps, "footsteps at most; default: planning.max_steps")->check(CLI::Range(1, 1000));
-  cmd->add_option("--out", o->out, "plan JSON: {\"kuavo\": foot-pose targets, \"steps\": per-step list}")->required();
+  cmd->add_option("--out", o->out, "plan JSON: {\"kuavo\": foot-pose targets, \"steps\": per-step list}; with --format kuavo-bag a rosbag")->required();
+  cmd->add_option("--format", o->format,
+                  "json (default) or kuavo-bag: the plan as KUAVO's footstep message on its controller's topic, for rosbag play")
+      ->check(CLI::IsMember({"json", "kuavo-bag"}));
+  cmd->add_option("--kuavo-msg", o->kuavo_msg, "kuavo-bag message version: current (default), previous (no swingHeightTrajectory) or 6d")
+      ->check(CLI::IsMember({"current", "previous", "6d"}));
+  cmd->add_flag("--kuavo-waypoints", o->kuavo_waypoints, "kuavo-bag: the swing waypoints at every dt (additionalFootPoseTrajectory)");
   cmd->callback([o] {
     Config cfg = o->config.load();
     if (!o->gait.empty()) cfg.planning.gait = o->gait;
@@ -84,12 +94,21 @@ void addPlanCommand(CLI::App& app) {
     // As the pipeline plans: a turning staircase's torso path follows the map's treads.
     const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, cfg.planning);
     const planning::Plan plan = planner.plan(polygons, start, path, o->steps, nullptr, feet ? &*feet : nullptr);
-    writePlanJson(plan, o->out);
     std::printf("polygmap plan: %s gait, %zu polygons, from (%.3f, %.3f, %.3f, yaw %.3f)\n", cfg.planning.gait.c_str(),
                 polygons.size(), start.position.x(), start.position.y(), start.position.z(), start.yaw);
-    if (!plan.ok) throw InputError(plan.message() + " (written to " + o->out + ")");
+    std::string wrote = o->out;
+    if (o->format == "kuavo-bag") {
+#ifdef POLYGMAP_HAVE_ROS
+      wrote += " (" + o->kuavo_msg + " message on " + ros1::writeKuavoPlanBag(plan, o->out, o->kuavo_msg, o->kuavo_waypoints) + ")";
+#else
+      throw InputError("--format kuavo-bag: this polygmap was built without ROS 1 (POLYGMAP_ROS)");
+#endif
+    } else {
+      writePlanJson(plan, o->out);
+      if (!plan.ok) throw InputError(plan.message() + " (written to " + o->out + ")");
+    }
     printTable(plan);
-    std::printf("%zu steps, %.2f s; wrote %s\n", plan.steps.size(), plan.duration, o->out.c_str());
+    std::printf("%zu steps, %.2f s; wrote %s\n", plan.steps.size(), plan.duration, wrote.c_str());
   });
 }
 

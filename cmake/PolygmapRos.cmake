@@ -69,7 +69,7 @@ function(polygmap_add_ros_targets)
   polygmap_kuavo_messages()
   # The adapter library: message conversions, the input merger, the pipeline driver, bag I/O.
   add_library(polygmap_ros ${dir}/conversions.cpp ${dir}/input_merger.cpp ${dir}/pipeline_driver.cpp ${dir}/bag_io.cpp
-              ${dir}/node_adapter.cpp ${dir}/offline.cpp)
+              ${dir}/node_adapter.cpp ${dir}/offline.cpp ${dir}/kuavo_msg.cpp)
   target_include_directories(polygmap_ros PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(polygmap_ros PUBLIC polygmap_pipeline polygmap_io polygmap_sim polygmap::ros)
   target_include_directories(polygmap_ros SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/ros_msgs/include)

@@ -83,6 +83,10 @@ NodeSettings settingsFromParams(const ::ros::NodeHandle& pnh) {
   pnh.param("max_wait", s.max_wait, s.max_wait);
   pnh.param("diagnostics_period", s.diagnostics_period, s.diagnostics_period);
   pnh.param("kuavo_swing_waypoints", s.kuavo_swing_waypoints, s.kuavo_swing_waypoints);
+  pnh.param("kuavo_msg_version", s.kuavo_msg_version, s.kuavo_msg_version);
+  pnh.param("kuavo_max_delay", s.kuavo_max_delay, s.kuavo_max_delay);
+  if (!s.kuavo_msg_version.empty()) (void)kuavoMsgVersion(s.kuavo_msg_version, "~kuavo_msg_version");
+  if (!(s.kuavo_max_delay > 0.0)) throw InputError("~kuavo_max_delay: must be > 0");
   if (s.gait != "DS" && s.gait != "SS") throw InputError("~gait: must be DS or SS, not '" + s.gait + "'");
   if (s.depth_topic.empty() || s.imu_topic.empty()) throw InputError("~depth_topic, ~imu_topic: must not be empty");
   if (!(s.silent_after > 0.0) || !(s.max_wait > 0.0)) throw InputError("~silent_after, ~max_wait: must be > 0");
@@ -121,6 +125,10 @@ NodeAdapter::NodeAdapter(::ros::NodeHandle nh, ::ros::NodeHandle pnh)
   path_pub_ = nh_.advertise<nav_msgs::Path>("plan/path", 50);
   steps_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("plan/footsteps", 5);
   kuavo_pub_ = nh_.advertise<std_msgs::String>("plan/kuavo", 50);
+  if (!s_.kuavo_msg_version.empty()) {
+    const KuavoMsgVersion v = kuavoMsgVersion(s_.kuavo_msg_version, "~kuavo_msg_version");
+    controller_pub_.emplace(nh_, kuavoTopic(v), v, 10);
+  }
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 5);
 
   // Queues deep enough for seconds of 500 Hz streams: inputs are never dropped by ROS while the
@@ -279,10 +287,29 @@ void NodeAdapter::publishFrame(const FrameOutput& f) {
   std_msgs::String kuavo;
   kuavo.data = kuavoPlanMessage(f, s_.kuavo_swing_waypoints, fr);
   kuavo_pub_.publish(kuavo);
+  publishToController(f);
   ++frames_published_;
   if (f.plan.ok) ++plans_ok_;
   last_plan_reason_ = f.plan.message();
   if (last_depth_wall_) latency_sum_ += wallNow() - *last_depth_wall_, ++latency_n_;
+}
+
+void NodeAdapter::publishToController(const FrameOutput& f) {
+  // Only a plan the planner accepted, and only while it is fresh: a failed or stale plan leaves
+  // the controller with what it has (its reason is on plan/kuavo and in the diagnostics).
+  if (!controller_pub_ || !f.plan.ok || f.plan.steps.empty()) return;
+  const double now = ::ros::Time::now().toSec();
+  const std::optional<double> delay = kuavoPublishDelay(f.plan_stamp, now, s_.kuavo_max_delay);
+  if (!delay) {
+    ++kuavo_withheld_;
+    ROS_WARN_THROTTLE(1.0, "polygmap_node: plan of %.3f not sent to %s: %.3f s from its start to now (> ~kuavo_max_delay %.2f s; "
+                           "clocks of the sensor stamps and of this node differ?)",
+                      f.plan_stamp, controller_pub_->publisher().getTopic().c_str(), now - f.plan_stamp, s_.kuavo_max_delay);
+    return;
+  }
+  controller_pub_->publish(kuavoTargets(f.plan, s_.kuavo_swing_waypoints), *delay);
+  kuavo_last_delay_ = *delay;
+  ++kuavo_sent_;
 }
 
 void NodeAdapter::publishDiagnostics(const ::ros::WallTimerEvent&) {
@@ -333,6 +360,12 @@ void NodeAdapter::publishDiagnostics(const ::ros::WallTimerEvent&) {
   kv(out, "frame rate (Hz, wall)", std::to_string((frames_published_ - last_frames_) / dt));
   kv(out, "plans ok", std::to_string(plans_ok_));
   kv(out, "last plan", last_plan_reason_);
+  if (controller_pub_) {
+    kv(out, "controller topic", controller_pub_->publisher().getTopic() + " (" + toString(controller_pub_->version()) + ")");
+    kv(out, "plans sent to the controller", std::to_string(kuavo_sent_));
+    kv(out, "plans withheld (stale)", std::to_string(kuavo_withheld_));
+    kv(out, "last plan delay to publication (ms)", std::to_string(1e3 * kuavo_last_delay_));
+  }
   if (const pipeline::Pipeline* p = driver_.pipeline(); p && p->stats().frames_processed > 0) {
     kv(out, "perception mean (ms)", std::to_string(p->stats().perception_ms_total / p->stats().frames_processed));
   }

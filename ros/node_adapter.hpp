@@ -21,6 +21,7 @@
 
 #include "io/config.hpp"
 #include "ros/conversions.hpp"
+#include "ros/kuavo_msg.hpp"
 #include "ros/pipeline_driver.hpp"
 
 namespace polygmap::ros1 {
@@ -41,7 +42,11 @@ struct NodeSettings {
   double camera_tf_timeout = 2.0;      ///< wall s to wait for tf base_frame <- camera frame
   double silent_after = 0.5, max_wait = 0.5;  ///< InputMerger::Params
   double diagnostics_period = 1.0;     ///< wall s
-  bool kuavo_swing_waypoints = false;  ///< include the per-dt swing waypoints in plan/kuavo
+  bool kuavo_swing_waypoints = false;  ///< include the per-dt swing waypoints in plan/kuavo and the controller's message
+  /// The controller's message version ("current", "previous", "6d"; ros/kuavo_msg.hpp), published
+  /// on kuavoTopic(version) (remappable); "" publishes none.
+  std::string kuavo_msg_version = "current";
+  double kuavo_max_delay = 0.5;  ///< s: an ok plan older than this at publication is not sent to the controller
 };
 
 /// Reads the library config from the node's parameters (see the file comment). Throws InputError.
@@ -67,6 +72,7 @@ class NodeAdapter {
   void tryStart();
   void publishOdometry(const estimation::Odometry& o);
   void publishFrame(const FrameOutput& f);
+  void publishToController(const FrameOutput& f);
   void publishDiagnostics(const ::ros::WallTimerEvent&);
   /// Runs a conversion; a throw is counted and logged (throttled), never propagated.
   template <class F>
@@ -83,6 +89,7 @@ class NodeAdapter {
   ::ros::Publisher odom_pub_, markers_pub_, polygons_pub_, candidates_pub_, eroded_pub_, path_pub_, steps_pub_,
       kuavo_pub_, diag_pub_;
   ::ros::WallTimer tick_timer_, diag_timer_;
+  std::optional<KuavoTargetsPublisher> controller_pub_;  ///< the plan as the robot's message (none when disabled)
 
   std::optional<CameraIntrinsics> intrinsics_;
   std::string camera_frame_;
@@ -90,6 +97,8 @@ class NodeAdapter {
   std::optional<double> camera_info_wall_;
   bool tf_missing_ = false;
   long invalid_ = 0, frames_published_ = 0, plans_ok_ = 0;
+  long kuavo_sent_ = 0, kuavo_withheld_ = 0;  ///< ok plans sent to the controller / withheld as stale
+  double kuavo_last_delay_ = 0.0;             ///< s from the last sent plan's start to its publication
   // For the rates in diagnostics: counts at the previous diagnostics tick.
   std::array<long, kNumStreams> last_counts_{};
   long last_frames_ = 0;

@@ -3,6 +3,9 @@
 #include "io/plan_json.hpp"
 #include "polygmap/core/error.hpp"
 #include "ros/bag_io.hpp"
+#include "ros/kuavo_msg.hpp"
+
+#include <rosbag/bag.h>
 #include "sim/closed_loop.hpp"
 
 namespace polygmap::ros1 {
@@ -43,6 +46,23 @@ std::string kuavoPlanMessage(const FrameOutput& f, bool swing_waypoints, const s
   k["reason"] = f.plan.reason;
   k["frame_id"] = frame_id;
   return k.dump();
+}
+
+std::string writeKuavoPlanBag(const planning::Plan& plan, const std::string& path, const std::string& version,
+                              bool swing_waypoints) {
+  const KuavoMsgVersion v = kuavoMsgVersion(version, "--kuavo-msg");
+  if (!plan.ok) throw InputError(plan.message() + " (no bag written to " + path + ")");
+  if (plan.steps.empty()) throw InputError("the plan has no steps (no bag written to " + path + ")");
+  const std::string topic = kuavoTopic(v);
+  rosbag::Bag bag;
+  try {
+    bag.open(path, rosbag::bagmode::Write);
+    writeKuavoTargets(bag, topic, ::ros::Time(0, 1), kuavoTargets(plan, swing_waypoints), v);
+    bag.close();
+  } catch (const rosbag::BagException& e) {
+    throw InputError(path + ": cannot write the bag (" + e.what() + ")");
+  }
+  return topic;
 }
 
 size_t exportBag(const std::string& dataset_dir, const std::string& bag_path) {

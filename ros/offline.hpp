@@ -36,6 +36,14 @@ ReplayResult replayBag(const std::string& bag, const Config& cfg, const ReplayOp
 /// ok, reason, frame_id): what the node publishes and `polygmap replay --out` writes.
 std::string kuavoPlanMessage(const FrameOutput& f, bool swing_waypoints, const std::string& frame_id);
 
+/// Writes `plan` as one KUAVO footstep message (ros/kuavo_msg.hpp) of `version` ("current",
+/// "previous" or "6d") on the controller's topic into a new bag at `path`, so that `rosbag play`
+/// sends it to the robot: record time 1 ns (published as playback starts), times from the plan's
+/// start (= from publication), poses in the plan's frame. Throws InputError (bad version, a plan
+/// that is not ok or has no steps, cannot write). Returns the topic.
+std::string writeKuavoPlanBag(const planning::Plan& plan, const std::string& path, const std::string& version,
+                              bool swing_waypoints);
+
 /// Writes the dataset folder `dataset_dir` as a bag on the node's topics (see exportDatasetBag).
 /// Returns the number of depth frames written. Throws InputError.
 size_t exportBag(const std::string& dataset_dir, const std::string& bag_path);

@@ -6,6 +6,13 @@
 //  - each frame's published map polygons and plan equal what the library computes on the same
 //    inputs (the recorded messages through the same conversions, PipelineDriver offline);
 //  - `polygmap replay` on the recorded bag gives the node's last plan;
+//  - every ok plan reaches a subscriber built from KUAVO's message definitions (ros/kuavo_msgs)
+//    on the controller's topic /humanoid_mpc_foot_pose_target_trajectories: roscpp's handshake
+//    carries MD5 1ead1f233650869a3c090250fbdd7b77, the literal in the controller that reads the
+//    topic (LejuRobotics/kuavo-ros-opensource, commit 0330875fa4f499f3f9003362017d671ea0d9c0fb,
+//    installed/lib/libhumanoid_interface.so), and its footsteps are the library's plan (times
+//    from publication: the plan's times less one delay per message); `rostopic echo` prints it
+//    by field name;
 // and stops everything it started (process groups, also on failure).
 #include <gtest/gtest.h>
 
@@ -24,6 +31,7 @@
 #include "io/config.hpp"
 #include "io/plan_json.hpp"
 #include "ros/bag_io.hpp"
+#include "ros/kuavo_msg.hpp"
 #include "ros/offline.hpp"
 #include "sim/closed_loop.hpp"
 #include "ros_test_support.hpp"
@@ -45,6 +53,8 @@ struct Recorder {
   std::vector<double> poly_wall, plan_wall;
   long paths = 0, markers = 0, candidates = 0, odom = 0, depth = 0;
   std::map<std::string, std::string> diag;
+  std::vector<kuavo_msgs::footPoseTargetTrajectories> controller;  ///< what the robot's controller would receive
+  std::string controller_md5, controller_type;                     ///< from the connection header
 
   template <class M>
   void record(const std::string& topic, const M& m, const ros::Time& t) {
@@ -111,6 +121,14 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
                                                       ++n;
                                                     })));
   };
+  using KuavoEvent = ros::MessageEvent<const kuavo_msgs::footPoseTargetTrajectories>;
+  subs.push_back(nh.subscribe<kuavo_msgs::footPoseTargetTrajectories>(
+      "/humanoid_mpc_foot_pose_target_trajectories", 1000, boost::function<void(const KuavoEvent&)>([&](const KuavoEvent& e) {
+        std::lock_guard<std::mutex> l(rec.mu);
+        rec.controller.push_back(*e.getConstMessage());
+        rec.controller_md5 = e.getConnectionHeader().at("md5sum");
+        rec.controller_type = e.getConnectionHeader().at("type");
+      })));
   counter("plan/path", rec.paths, static_cast<nav_msgs::Path*>(nullptr));
   counter("map/markers", rec.markers, static_cast<visualization_msgs::MarkerArray*>(nullptr));
   counter("footholds/candidates", rec.candidates, static_cast<sensor_msgs::PointCloud2*>(nullptr));
@@ -126,10 +144,16 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
 
   const std::string bin = rostest::binaryDir();
   // max_wait 10 s: on a loaded machine the merger must never release by wall-clock timeout (that
-  // would reorder inputs); the stamp-based rules alone order them.
+  // would reorder inputs); the stamp-based rules alone order them. kuavo_max_delay 1000 s: a
+  // starved node lags the bridge's clock by seconds, and every ok plan is to be compared here.
   rostest::Child node({bin + "/polygmap_node", "_lio_latency:=" + std::to_string(kLioLatency), "_wait_for_initial_pose:=true",
-                       "_max_wait:=10.0", "_camera_tf_timeout:=20.0", "_diagnostics_period:=0.5"},
+                       "_max_wait:=10.0", "_camera_tf_timeout:=20.0", "_diagnostics_period:=0.5", "_kuavo_max_delay:=1000"},
                       dir + "/node.log");
+  // rostopic, as a KUAVO owner would look at the controller's topic: the generated Python module
+  // and the package's manifest (rospack must find kuavo_msgs).
+  ::setenv("PYTHONPATH", (bin + "/ros_python").c_str(), 1);
+  ::setenv("ROS_PACKAGE_PATH", (bin + "/ros_msgs/share").c_str(), 1);
+  rostest::Child echo({"/usr/bin/rostopic", "echo", "-n", "1", "/humanoid_mpc_foot_pose_target_trajectories"}, dir + "/echo.log");
   // Every output of the node connected to this test before any frame flows: ROS drops what is
   // published to a subscriber whose connection is still being set up, and on a loaded machine
   // that took long enough to lose the first 13 of 91 plan/path messages (CI, session 11).
@@ -157,6 +181,7 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // a diagnostics message after the last frame
+  const int echo_rc = echo.wait(30.0);
   spinner.stop();
   const double wall_total = wallNow() - wall0;
   node.stop();
@@ -221,6 +246,41 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
   std::printf("[ outputs  ] %ld of %zu plans ok, up to %zu map polygons; last plan: %s\n", ok, n_frames, max_polygons,
               rec.plans.back()["ok"].get<bool>() ? "ok" : rec.plans.back()["reason"].get<std::string>().c_str());
   EXPECT_GT(max_polygons, 0u) << "the map stayed empty";
+
+  // --- the controller's message: every ok plan, MD5 as the robot's, footsteps as the library's ---
+  EXPECT_EQ(rec.controller_md5, "1ead1f233650869a3c090250fbdd7b77");
+  EXPECT_EQ(rec.controller_type, "kuavo_msgs/footPoseTargetTrajectories");
+  std::vector<const ros1::FrameOutput*> sent;
+  for (const auto& f : ref)
+    if (f.plan.ok && !f.plan.steps.empty()) sent.push_back(&f);
+  ASSERT_GT(sent.size(), 0u) << "no ok plan to send";
+  ASSERT_EQ(rec.controller.size(), sent.size());
+  double max_delay = 0.0;
+  for (size_t i = 0; i < sent.size(); ++i) {
+    SCOPED_TRACE("controller message " + std::to_string(i) + " (frame " + std::to_string(sent[i]->stamp) + ")");
+    const KuavoTargets want = kuavoTargets(sent[i]->plan, false);
+    const KuavoTargets got = ros1::targetsFromMsg(rec.controller[i]);
+    EXPECT_EQ(got.foot_index, want.foot_index);
+    EXPECT_EQ(got.foot_pose, want.foot_pose);
+    EXPECT_EQ(got.torso_pose, want.torso_pose);
+    EXPECT_EQ(got.swing_height, want.swing_height);
+    EXPECT_EQ(got.swing_waypoints, want.swing_waypoints);  // one empty list per target (~kuavo_swing_waypoints false)
+    ASSERT_EQ(got.time.size(), want.time.size());
+    const double delay = want.time[0] - got.time[0];  // plan start to publication, sim s
+    EXPECT_GE(delay, 0.0);
+    for (size_t e = 0; e < got.time.size(); ++e) EXPECT_NEAR(want.time[e] - got.time[e], delay, 1e-9);
+    max_delay = std::max(max_delay, delay);
+  }
+  std::printf("[ kuavo    ] %zu ok plans sent to the controller's topic, MD5 %s; plan start to publication <= %.3f s (sim)\n",
+              rec.controller.size(), rec.controller_md5.c_str(), max_delay);
+  EXPECT_EQ(rec.diag["plans sent to the controller"], std::to_string(sent.size()));
+  EXPECT_EQ(rec.diag["plans withheld (stale)"], "0");
+  ASSERT_EQ(echo_rc, 0) << rostest::readText(dir + "/echo.log");
+  const std::string echoed = rostest::readText(dir + "/echo.log");
+  for (const char* field : {"timeTrajectory:", "footIndexTrajectory:", "footPoseTrajectory:", "footPose:", "torsoPose:",
+                            "additionalFootPoseTrajectory:", "swingHeightTrajectory:"}) {
+    EXPECT_NE(echoed.find(field), std::string::npos) << field << " not in rostopic's output:\n" << echoed;
+  }
 
   // --- `polygmap replay` on the recorded bag gives the node's last plan -----------------------
   const std::string out = dir + "/replayed.json";

@@ -29,8 +29,12 @@ PACKAGES=(
   chromium
 )
 # ROS 1 (roscpp, messages, tf2, rosbag, roscore): the polygmap node, sim bridge, replay/export
-# commands and tests/ros. Installed unless --no-ros is given (then POLYGMAP_ROS=AUTO skips them).
-ROS_PACKAGES=(ros-core-dev libtf2-ros-dev librosbag-storage-dev)
+# commands and tests/ros; genmsg / gencpp / genpy generate ros/kuavo_msgs at build time, rostopic
+# and rosbag's player run in tests/ros (all also pulled in by ros-core-dev; named because the build
+# and the tests call them directly). Installed unless --no-ros is given (then POLYGMAP_ROS=AUTO
+# skips them).
+ROS_PACKAGES=(ros-core-dev libtf2-ros-dev librosbag-storage-dev python3-genmsg python3-gencpp python3-genpy
+              python3-rostopic python3-rosbag)
 [[ " $* " == *" --no-ros "* ]] || PACKAGES+=("${ROS_PACKAGES[@]}")
 
 missing=()

@@ -1,6 +1,7 @@
 // The ROS adapter's parts without a robot: message conversions round-trip, the input merger's
 // order does not depend on the interleaving of the topics, and polygmap_node stops with the
-// config loader's one-line error (exit 2) on an invalid parameter.
+// config loader's one-line error (exit 2) on an invalid parameter (also the controller message's
+// version and delay).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -198,6 +199,16 @@ TEST(RosNode, InvalidConfigStopsTheNodeWithTheLoadersError) {
   rostest::Child gait({node, "_gait:=XX"}, dir + "/gait.log");
   EXPECT_EQ(gait.wait(60.0), 2) << rostest::readText(dir + "/gait.log");
   EXPECT_NE(rostest::readText(dir + "/gait.log").find("~gait: must be DS or SS"), std::string::npos);
+  // Own node names: private parameters stay on the master after a node exits.
+  rostest::Child version({node, "__name:=polygmap_version", "_kuavo_msg_version:=v2"}, dir + "/version.log");
+  EXPECT_EQ(version.wait(60.0), 2) << rostest::readText(dir + "/version.log");
+  EXPECT_NE(rostest::readText(dir + "/version.log").find("~kuavo_msg_version: must be current, previous or 6d, not 'v2'"),
+            std::string::npos)
+      << rostest::readText(dir + "/version.log");
+  rostest::Child delay({node, "__name:=polygmap_delay", "_kuavo_max_delay:=0"}, dir + "/delay.log");
+  EXPECT_EQ(delay.wait(60.0), 2) << rostest::readText(dir + "/delay.log");
+  EXPECT_NE(rostest::readText(dir + "/delay.log").find("~kuavo_max_delay: must be > 0"), std::string::npos)
+      << rostest::readText(dir + "/delay.log");
   roscore.stop();
   std::filesystem::remove_all(dir);
 }

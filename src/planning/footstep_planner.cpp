@@ -687,7 +687,8 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     if (!ps.swing.ok) return ps.swing.reason;
     const double T = ps.request.t_lift + ps.request.t_land;
     const double t_step = (1.0 - ps.swing.rho) * T;
-    ps.max_speed_bound = std::hypot((target.pos - sw.pos).head<2>().norm() / t_step, ps.swing.profile.maxVerticalSpeed());
+    ps.max_speed_bound =
+        std::hypot(kSwingPeakSpeedRatio * (target.pos - sw.pos).head<2>().norm() / t_step, ps.swing.profile.maxVerticalSpeed());
     ps.start = sw.pos;
     ps.yaw_start = sw.yaw;
     ps.footstep.side = side;

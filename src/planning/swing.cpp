@@ -17,14 +17,40 @@ Eigen::Vector3d footFromTorso(const TorsoPose& torso, Side side, double y_b, dou
   return torso.position + rotZ(torso.yaw) * b_f;
 }
 
+namespace {
+
+/// The quarter sine's time warp: h(u) = u^2 / (2 u_b) for u < u_b, u - u_b / 2 beyond, scaled so
+/// that h(1) = 1 (h' = 0 at u = 0, continuous everywhere).
+double warp(double u, double& dh) {
+  constexpr double ub = SwingProfile::kBlend;
+  const double scale = 1.0 / (1.0 - 0.5 * ub);
+  if (u < ub) {
+    dh = scale * u / ub;
+    return scale * 0.5 * u * u / ub;
+  }
+  dh = scale;
+  return scale * (u - 0.5 * ub);
+}
+
+/// g(u) = sin(pi/2 h(u)): 0 -> 1 over u in [0, 1], g'(0) = g'(1) = 0.
+double rise(double u, double& dg) {
+  double dh;
+  const double h = warp(std::clamp(u, 0.0, 1.0), dh);
+  dg = 0.5 * M_PI * std::cos(0.5 * M_PI * h) * dh;
+  return std::sin(0.5 * M_PI * h);
+}
+
+}  // namespace
+
 void SwingProfile::affine(double t, double& alpha, double& beta) const {
   const double T = duration();
   t = std::clamp(t, 0.0, T);
+  double dg;
   if (t <= t_lift) {
-    beta = std::sin(M_PI * t / (2.0 * t_lift));
+    beta = rise(t / t_lift, dg);
     alpha = z_start * (1.0 - beta);
   } else {
-    beta = std::cos(M_PI * (t - t_lift) / (2.0 * t_land));
+    beta = rise((T - t) / t_land, dg);
     alpha = z_land * (1.0 - beta);
   }
 }
@@ -38,12 +64,20 @@ double SwingProfile::z(double t) const {
 double SwingProfile::zdot(double t) const {
   const double T = duration();
   if (t < 0.0 || t > T) return 0.0;
-  if (t <= t_lift) return (z_apex - z_start) * M_PI / (2.0 * t_lift) * std::cos(M_PI * t / (2.0 * t_lift));
-  return -(z_apex - z_land) * M_PI / (2.0 * t_land) * std::sin(M_PI * (t - t_lift) / (2.0 * t_land));
+  double dg;
+  if (t <= t_lift) {
+    rise(t / t_lift, dg);
+    return (z_apex - z_start) * dg / t_lift;
+  }
+  rise((T - t) / t_land, dg);
+  return -(z_apex - z_land) * dg / t_land;
 }
 
 double SwingProfile::maxVerticalSpeed() const {
-  return 0.5 * M_PI * std::max(std::abs(z_apex - z_start) / t_lift, std::abs(z_apex - z_land) / t_land);
+  // g' peaks at the end of the blend, u = kBlend: pi/2 cos(pi/2 h(u_b)) / (1 - u_b / 2).
+  constexpr double ub = kBlend;
+  const double peak = 0.5 * M_PI * std::cos(0.25 * M_PI * ub / (1.0 - 0.5 * ub)) / (1.0 - 0.5 * ub);
+  return peak * std::max(std::abs(z_apex - z_start) / t_lift, std::abs(z_apex - z_land) / t_land);
 }
 
 double swingProgress(double t, double t_lift, double t_land, double rho) {
@@ -51,7 +85,14 @@ double swingProgress(double t, double t_lift, double t_land, double rho) {
   const double t_step = t_lift + t_land - rho * (t_lift + t_land);
   if (t <= t0) return 0.0;
   if (t >= t0 + t_step) return 1.0;
-  return (t - t0) / t_step;
+  const double f = (t - t0) / t_step;
+  return f * f * (3.0 - 2.0 * f);
+}
+
+double swingProgressFraction(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  // The root in [0, 1] of 3s^2 - 2s^3 = u.
+  return 0.5 - std::sin(std::asin(1.0 - 2.0 * u) / 3.0);
 }
 
 std::array<Eigen::Vector2d, 4> RotatingRectangle::corners() const {

@@ -69,6 +69,22 @@ double swingYaw(const SwingRequest& req, const SwingSolution& sol, double t) {
 
 namespace {
 
+/// Progress values at which the swing is checked: N equal steps of the horizontal path and N
+/// equal steps of time (swingProgress's smoothstep is slow near both ends, where the foot still
+/// rises or already descends steeply per unit of path), merged in order.
+std::vector<double> progressSamples(int N) {
+  std::vector<double> u;
+  u.reserve(2 * static_cast<size_t>(N));
+  for (int j = 1; j < N; ++j) {
+    const double f = static_cast<double>(j) / N;
+    u.push_back(f);
+    u.push_back(f * f * (3.0 - 2.0 * f));
+  }
+  std::sort(u.begin(), u.end());
+  u.erase(std::unique(u.begin(), u.end(), [](double a, double b) { return b - a < 1e-12; }), u.end());
+  return u;
+}
+
 /// The geometry of one footprint sample against the nearby surfaces.
 struct SampleGeometry {
   double u = 0.0;
@@ -231,10 +247,11 @@ SwingSolution SwingClearanceSolver::solve(const StairTerrain& terrain, const Swi
   const double dyaw = std::remainder(req.yaw_end - req.yaw_start, 2.0 * M_PI);
   const double travel = (req.end.head<2>() - req.start.head<2>()).norm() + std::abs(dyaw) * 0.5 * foot_.length;
   const int N = std::max(8, static_cast<int>(std::ceil(travel / params_.sample_spacing)));
-  std::vector<SampleGeometry> samples(N - 1);
-  for (int j = 1; j < N; ++j) {
-    SampleGeometry& g = samples[j - 1];
-    g.u = static_cast<double>(j) / N;
+  const std::vector<double> us = progressSamples(N);
+  std::vector<SampleGeometry> samples(us.size());
+  for (size_t j = 0; j < us.size(); ++j) {
+    SampleGeometry& g = samples[j];
+    g.u = us[j];
     const Eigen::Vector2d p = req.start.head<2>() + g.u * (req.end.head<2>() - req.start.head<2>());
     const RotatingRectangle r = footprint(foot_, p, req.yaw_start + g.u * dyaw);
     visit(
@@ -253,13 +270,13 @@ SwingSolution SwingClearanceSolver::solve(const StairTerrain& terrain, const Swi
   for (double rho : params_.rho_candidates) {
     const double t0 = rho * req.t_lift, t_step = (1.0 - rho) * (req.t_lift + req.t_land);
     if (!(t_step > 0)) continue;
-    if (rho > 0.0 && travel > params_.max_horizontal_speed * t_step) continue;
+    if (rho > 0.0 && kSwingPeakSpeedRatio * travel > params_.max_horizontal_speed * t_step) continue;
     SwingProfile prof = sol.profile;
     iv.clear();
     double a = a_min;
     for (const auto& g : samples) {
       double al, be;
-      prof.affine(t0 + g.u * t_step, al, be);
+      prof.affine(t0 + swingProgressFraction(g.u) * t_step, al, be);
       if (be < 1e-9) {  // at an end: z fixed; the constraint cannot be met by lifting
         bool bad = al < g.lower;
         for (const auto& b : g.bands) bad = bad || (al > b.first && al < b.second);
@@ -307,9 +324,8 @@ double SwingClearanceSolver::clearanceOf(const StairTerrain& terrain, const Swin
   const double t0 = sol.rho * req.t_lift, t_step = (1.0 - sol.rho) * T;
   double best = 1e9;
   int best_id = -1;
-  for (int j = 1; j < N; ++j) {
-    const double u = static_cast<double>(j) / N;
-    const double z = sol.profile.z(t0 + u * t_step);
+  for (const double u : progressSamples(N)) {
+    const double z = sol.profile.z(t0 + swingProgressFraction(u) * t_step);
     const Eigen::Vector2d p = req.start.head<2>() + u * (req.end.head<2>() - req.start.head<2>());
     const RotatingRectangle r = footprint(foot_, p, req.yaw_start + u * dyaw);
     visit(

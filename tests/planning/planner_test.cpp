@@ -65,7 +65,7 @@ void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, do
 }
 
 /// Positions continuous: between consecutive samples no point moves more than v_max dt, with
-/// v_max the largest per-step bound hypot(L / t_step, pi/2 max(dz / t_lift, dz / t_land)).
+/// v_max the largest per-step bound hypot(1.5 L / t_step, pi/2 max(dz / t_lift, dz / t_land)).
 void expectContinuousAndBounded(const Plan& plan) {
   double vmax = 0.0;
   for (const auto& s : plan.steps) vmax = std::max(vmax, s.max_speed_bound);

@@ -124,7 +124,7 @@ TEST(SwingClearance, EverySwingClearsTheNosingByTheClearance) {
   }
 }
 
-TEST(SwingClearance, FlatGroundUsesThePapersProfileAtTheMinimumLift) {
+TEST(SwingClearance, FlatGroundNeedsNoLiftDelayAndTheMinimumLift) {
   const std::vector<Polygon3> floor{test::rect(-3, 3, -3, 3, 0.0, 1)};
   const StairTerrain terrain(floor);
   ClearanceParams cp;
@@ -135,7 +135,7 @@ TEST(SwingClearance, FlatGroundUsesThePapersProfileAtTheMinimumLift) {
   const SwingSolution sol = solver.solve(terrain, req);
   ASSERT_TRUE(sol.ok) << sol.reason;
   EXPECT_NEAR(sol.lift, cp.min_lift, 1e-12);
-  EXPECT_EQ(sol.rho, 0.0);  // x_f linear over the whole swing, as printed
+  EXPECT_EQ(sol.rho, 0.0);  // the horizontal motion spans the whole swing
   EXPECT_EQ(sol.nearest_surface, -1);  // no edge near
 }
 

@@ -1,4 +1,4 @@
-// The paper's footstep-planning equations, one test each.
+// The paper's footstep-planning equations (and where the swing departs from them), one test each.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -23,60 +23,93 @@ TEST(FootOffset, PaperEquationAtZeroAndNinetyDegrees) {
   EXPECT_NEAR((footFromTorso(t, Side::Left, 0.1, 0.72) - t.position).norm(), std::hypot(0.1, 0.72), 1e-12);
 }
 
+namespace {
+/// The documented rise g(u) = sin(pi/2 h(u)) with its blend b.
+double documentedRise(double u) {
+  const double b = SwingProfile::kBlend;
+  const double h = (u < b ? u * u / (2 * b) : u - b / 2) / (1 - b / 2);
+  return std::sin(M_PI / 2 * h);
+}
+}  // namespace
+
 TEST(SwingProfile, ValuesAtTheCharacteristicTimes) {
   SwingProfile p{0.13, 0.26, 0.33, 0.3, 0.4};
   EXPECT_DOUBLE_EQ(p.duration(), 0.7);
   EXPECT_NEAR(p.z(0.0), 0.13, 1e-12);
   EXPECT_NEAR(p.z(0.3), 0.33, 1e-12);
   EXPECT_NEAR(p.z(0.7), 0.26, 1e-12);
-  // Half way through the lift: z_s + (z_a - z_s) sin(pi/4).
-  EXPECT_NEAR(p.z(0.15), 0.13 + 0.20 * std::sin(M_PI / 4), 1e-12);
-  // Half way through the landing: z_l + (z_a - z_l) cos(pi/4).
-  EXPECT_NEAR(p.z(0.5), 0.26 + 0.07 * std::cos(M_PI / 4), 1e-12);
+  // Half way through the lift (past the blend): z_s + (z_a - z_s) sin(pi/2 (0.5 - b/2) / (1 - b/2)).
+  EXPECT_NEAR(p.z(0.15), 0.13 + 0.20 * std::sin(M_PI / 2 * (0.5 - SwingProfile::kBlend / 2) / (1 - SwingProfile::kBlend / 2)), 1e-12);
+  // In the landing's blend, 2 % of t_land before touchdown: z_l + (z_a - z_l) g(0.02).
+  EXPECT_NEAR(p.z(0.7 - 0.008), 0.26 + 0.07 * documentedRise(0.02), 1e-12);
+  for (double t = 0.0; t <= 0.3; t += 0.01) EXPECT_NEAR(p.z(t), 0.13 + 0.20 * documentedRise(t / 0.3), 1e-12) << t;
 }
 
-TEST(SwingProfile, EqualsThePapersFormWhenStartAndLandingAreAtZero) {
-  const double zmax = 0.1, tl = 0.25, td = 0.35;
-  SwingProfile p{0.0, 0.0, zmax, tl, td};
-  for (double t = 0.0; t <= tl + td; t += 0.01) {
-    const double paper = t <= tl ? zmax * std::sin(M_PI * t / (2 * tl)) : zmax * std::cos(M_PI * (t - tl) / (2 * td)) + 0.0;
-    EXPECT_NEAR(p.z(t), paper, 1e-12) << t;
-  }
-}
-
-TEST(SwingProfile, ContinuousWhereThePrintedFormulaJumps) {
-  // The printed formula jumps by z0 at t_lift; the continuous form does not, and its velocity
-  // is 0 from both sides of the apex.
+TEST(SwingProfile, LeavesPassesTheApexAndLandsAtRest) {
+  // The paper's quarter waves leave and meet the ground at their largest vertical speed; this
+  // profile does so at rest, passes the apex at rest, and its velocity is continuous.
   SwingProfile p{0.0, 0.13, 0.25, 0.3, 0.3};
   const double e = 1e-7;
+  EXPECT_NEAR(p.zdot(e), 0.0, 1e-4);
+  EXPECT_NEAR(p.zdot(0.6 - e), 0.0, 1e-4);
   EXPECT_NEAR(p.z(0.3 - e), p.z(0.3 + e), 1e-6);
   EXPECT_NEAR(p.zdot(0.3 - e), 0.0, 1e-5);
   EXPECT_NEAR(p.zdot(0.3 + e), 0.0, 1e-5);
-  // Finite differences match zdot; |zdot| never exceeds the stated bound.
+  const double tb = SwingProfile::kBlend * 0.3;  // the end of the lift's blend
+  EXPECT_NEAR(p.zdot(tb - e), p.zdot(tb + e), 1e-4);
+  // Monotone up, then monotone down.
+  for (double t = 0.001; t < 0.3; t += 0.001) EXPECT_GE(p.z(t + 0.001), p.z(t)) << t;
+  for (double t = 0.301; t < 0.599; t += 0.001) EXPECT_LE(p.z(t + 0.001), p.z(t)) << t;
+}
+
+TEST(SwingProfile, SpeedBoundAndAffineInTheApex) {
+  SwingProfile p{0.0, 0.13, 0.25, 0.3, 0.3};
+  // Finite differences match zdot; |zdot| never exceeds the stated bound, which is reached at
+  // the end of the lift's blend (the larger rise).
   double worst = 0.0;
-  for (double t = 0.001; t < 0.599; t += 0.001) {
-    const double fd = (p.z(t + 1e-6) - p.z(t - 1e-6)) / 2e-6;
-    EXPECT_NEAR(fd, p.zdot(t), 1e-4) << t;
+  for (double t = 0.0005; t < 0.5995; t += 0.0005) {
+    const double fd = (p.z(t + 1e-7) - p.z(t - 1e-7)) / 2e-7;
+    EXPECT_NEAR(fd, p.zdot(t), 2e-4) << t;
     worst = std::max(worst, std::abs(p.zdot(t)));
   }
   EXPECT_LE(worst, p.maxVerticalSpeed() + 1e-12);
-  EXPECT_NEAR(p.maxVerticalSpeed(), 0.5 * M_PI * 0.25 / 0.3, 1e-12);
+  EXPECT_NEAR(std::abs(p.zdot(SwingProfile::kBlend * 0.3)), p.maxVerticalSpeed(), 1e-9);
   // Affine in the apex: z = alpha + beta z_apex.
   double a, b;
   p.affine(0.1, a, b);
   EXPECT_NEAR(a + b * p.z_apex, p.z(0.1), 1e-12);
-  EXPECT_NEAR(b, std::sin(M_PI * 0.1 / 0.6), 1e-12);
+  EXPECT_NEAR(b, documentedRise(0.1 / 0.3), 1e-12);
 }
 
-TEST(SwingProgress, LinearOverTStepAfterTheLiftDelay) {
-  // rho = 0: the paper's x_f(t) = x_s + (x_e - x_s) t / t_step with t_step = T.
-  EXPECT_DOUBLE_EQ(swingProgress(0.15, 0.3, 0.3, 0.0), 0.25);
+TEST(SwingProgress, SmoothstepOverTStepAfterTheLiftDelay) {
+  auto smooth = [](double f) { return f * f * (3.0 - 2.0 * f); };
+  // rho = 0: over the whole swing T = 0.6 s.
+  EXPECT_NEAR(swingProgress(0.15, 0.3, 0.3, 0.0), smooth(0.25), 1e-12);
+  EXPECT_NEAR(swingProgress(0.3, 0.3, 0.3, 0.0), 0.5, 1e-12);
   EXPECT_DOUBLE_EQ(swingProgress(0.6, 0.3, 0.3, 0.0), 1.0);
-  // rho = 0.5: still for 0.15 s, linear over t_step = 0.3 s, still for the last 0.15 s.
+  // rho = 0.5: still for 0.15 s, a smoothstep over t_step = 0.3 s, still for the last 0.15 s.
   EXPECT_DOUBLE_EQ(swingProgress(0.1, 0.3, 0.3, 0.5), 0.0);
   EXPECT_NEAR(swingProgress(0.30, 0.3, 0.3, 0.5), 0.5, 1e-12);
-  EXPECT_NEAR(swingProgress(0.25, 0.3, 0.3, 0.5), (0.25 - 0.15) / 0.3, 1e-12);
+  EXPECT_NEAR(swingProgress(0.25, 0.3, 0.3, 0.5), smooth((0.25 - 0.15) / 0.3), 1e-12);
   EXPECT_DOUBLE_EQ(swingProgress(0.5, 0.3, 0.3, 0.5), 1.0);
+}
+
+TEST(SwingProgress, StartsAndStopsAtRestWithThePeakSpeedRatio) {
+  // Finite-difference speed of the progress (per unit of t_step = 0.6 s, rho = 0).
+  const double h = 1e-6, T = 0.6;
+  auto speed = [&](double t) { return (swingProgress(t + h, 0.3, 0.3, 0.0) - swingProgress(t - h, 0.3, 0.3, 0.0)) / (2 * h) * T; };
+  EXPECT_NEAR(speed(1e-5), 0.0, 1e-3);
+  EXPECT_NEAR(speed(T - 1e-5), 0.0, 1e-3);
+  EXPECT_NEAR(speed(0.5 * T), kSwingPeakSpeedRatio, 1e-6);  // the mean speed is 1 per t_step
+}
+
+TEST(SwingProgress, FractionInvertsTheProgress) {
+  for (double f : {0.0, 0.01, 0.2, 0.5, 0.77, 0.99, 1.0}) {
+    const double u = swingProgress(f * 0.6, 0.3, 0.3, 0.0);
+    EXPECT_NEAR(swingProgressFraction(u), f, 1e-9) << f;
+  }
+  EXPECT_NEAR(swingProgressFraction(-0.5), 0.0, 1e-12);
+  EXPECT_NEAR(swingProgressFraction(2.0), 1.0, 1e-12);
 }
 
 TEST(RotatingRectangle, OverlapTest) {

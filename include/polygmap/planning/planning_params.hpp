@@ -76,7 +76,7 @@ struct PlanningParams {
   double box_height = 0.04;       ///< foot box height above the sole (toe cap, heel counter), m
   double min_lift = 0.02;         ///< swing apex at least this above the higher end, m
   double max_lift = 0.30;         ///< ... at most this (else no plan), m
-  double max_swing_speed = 2.0;   ///< horizontal swing-foot speed limit for the lift delay, m/s
+  double max_swing_speed = 3.0;   ///< peak horizontal swing-foot speed (bounds the lift delay), m/s
 };
 
 inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
@@ -118,7 +118,7 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("box_height", &p.box_height, 0.0, 0.2, "swing-foot box height above the sole (toe cap, heel counter), m");
   s.add("min_lift", &p.min_lift, 0.0, 0.2, "swing apex at least this above the higher end of the swing, m");
   s.add("max_lift", &p.max_lift, 0.02, 0.6, "swing apex at most this above the higher end (else no plan), m");
-  s.add("max_swing_speed", &p.max_swing_speed, 0.1, 10.0, "horizontal swing-foot speed limit (bounds the vertical lift delay), m/s");
+  s.add("max_swing_speed", &p.max_swing_speed, 0.1, 10.0, "peak horizontal swing-foot speed (bounds the vertical lift delay), m/s");
   s.check([&p] {
     return p.min_step_width <= p.max_step_width ? std::string() : std::string("planning.min_step_width must be <= planning.max_step_width");
   });

@@ -32,36 +32,55 @@ Eigen::Vector3d footFromTorso(const TorsoPose& torso, Side side, double y_b, dou
 ///
 /// The paper prints z(t) = z_max sin(pi t / 2 t_lift) for the lift and
 /// z_max cos(pi (t - t_lift) / 2 t_land) + z0 for the landing, which jumps by z0 at t_lift
-/// whenever the landing height z0 differs from the start (0). The continuous form used here
-/// keeps the paper's sine / cosine shapes but scales each half between its own end heights:
+/// whenever the landing height z0 differs from the start (0), and leaves and meets the ground at
+/// its largest vertical speed. The form used here keeps the quarter sine shapes but scales each
+/// half between its own end heights, and starts each quarter wave through a short time warp, so
+/// that the foot leaves and meets the ground at rest (a physical foot lifted at the paper's speed
+/// needs an impulse: a 600 m/s^2 reference step at lift-off; one landing at it hits the tread):
 ///
-///   z(t) = z_s + (z_a - z_s) sin(pi t / (2 t_lift))                 0 <= t <= t_lift
-///   z(t) = z_l + (z_a - z_l) cos(pi (t - t_lift) / (2 t_land))     t_lift < t <= T
+///   z(t) = z_s + (z_a - z_s) g(t / t_lift)              0 <= t <= t_lift
+///   z(t) = z_l + (z_a - z_l) g((T - t) / t_land)        t_lift < t <= T
+///   g(u) = sin(pi/2 h(u)),  h(u) = (u^2 / (2 b) for u < b, u - b/2 beyond) / (1 - b/2)
 ///
-/// with z_s the start (lift-off) sole height, z_l the landing height (the paper's z0) and z_a
-/// the apex (the paper's z_max, here absolute). z(0) = z_s, z(t_lift) = z_a from both sides
-/// (position continuous; the velocity is 0 there from both sides, so C1 at the apex), z(T) = z_l.
-/// For z_s = z_l = 0 it is exactly the paper's profile. |dz/dt| <= pi/2 * max((z_a - z_s) /
-/// t_lift, (z_a - z_l) / t_land), reached at lift-off and touchdown.
+/// with z_s the start (lift-off) sole height, z_l the landing height (the paper's z0), z_a the
+/// apex (the paper's z_max, here absolute) and b = kBlend the blend's share of each half. z(0) =
+/// z_s, z(t_lift) = z_a, z(T) = z_l; dz/dt = 0 at all three and continuous (C1). Past the blend
+/// it is the paper's sine, a little faster (the warp makes up the blend's lost time). (A raised
+/// cosine, also at rest at both ends, rises too slowly early on: a spiral's two-tread SS stride
+/// found no apex clearing the intermediate nose within max_lift.)
 struct SwingProfile {
+  /// The share of each half (lift, landing) over which the foot's vertical velocity builds up
+  /// from (or decays to) zero.
+  static constexpr double kBlend = 0.2;
   double z_start = 0.0, z_land = 0.0, z_apex = 0.0;  ///< world z, m (z_apex >= both ends)
   double t_lift = 0.3, t_land = 0.3;                  ///< s
 
   double duration() const { return t_lift + t_land; }
   double z(double t) const;
   double zdot(double t) const;
-  /// The largest |dz/dt| over the swing (at lift-off or touchdown).
+  /// The largest |dz/dt| over the swing (at the end of the lift's blend, or the start of the landing's).
   double maxVerticalSpeed() const;
   /// z(t) = alpha + beta * z_apex: the profile is affine in the apex (beta in [0, 1]).
   void affine(double t, double& alpha, double& beta) const;
 };
 
-/// Horizontal progress of the swing, the paper's x_f(t) = x_start + (x_end - x_start) t / t_step,
-/// linear over t_step; here the horizontal motion may start after a vertical lift delay t0 =
-/// rho * t_lift and end rho * t_land before touchdown (t_step = T - rho (t_lift + t_land)), so
-/// the foot can rise past a riser before moving towards it. rho = 0 is the paper's profile.
-/// Returns u in [0, 1] (0 before t0, 1 after t0 + t_step).
+/// Horizontal progress of the swing. The paper's x_f(t) = x_start + (x_end - x_start) t / t_step
+/// is linear over t_step; here (1) the horizontal motion may start after a vertical lift delay
+/// t0 = rho * t_lift and end rho * t_land before touchdown (t_step = T - rho (t_lift + t_land)),
+/// so the foot can rise past a riser before moving towards it, and (2) it follows the smoothstep
+/// u = 3s^2 - 2s^3 of the linear fraction s = (t - t0) / t_step, so the foot starts and stops
+/// with zero horizontal velocity: the linear law's velocity steps at both ends are what a
+/// physical swing foot overshoots (19 mm past a tread's target at a 0.9 m/s stop). Its peak
+/// speed is kSwingPeakSpeedRatio times the mean. Returns u in [0, 1] (0 before t0, 1 after
+/// t0 + t_step).
 double swingProgress(double t, double t_lift, double t_land, double rho);
+
+/// The inverse of swingProgress's smoothstep: the fraction s of t_step at which the progress is
+/// u (u clamped to [0, 1]).
+double swingProgressFraction(double u);
+
+/// Peak over mean horizontal speed of swingProgress (the smoothstep's slope at s = 1/2).
+constexpr double kSwingPeakSpeedRatio = 1.5;
 
 /// The paper's rotating rectangle R_f(centre, width w, height h, theta): a foot's footprint.
 struct RotatingRectangle {

@@ -17,7 +17,7 @@ Pipeline::Pipeline(const PipelineParams& params)
       estimator_(params.estimation, std::make_shared<estimation::AnalyticLegKinematics>(params.robot)),
       extractor_(params.perception, params.intrinsics),
       map_(params.mapping),
-      footholds_(params.foothold, params.robot.foot),
+      planner_(params.foothold, params.planning, params.robot),
       self_filter_(params.intrinsics, params.min_range, params.max_range) {
   if (!params.T_base_camera.isFinite()) throw InputError("pipeline: camera extrinsic is not finite");
   if (!(params.pose_buffer > 0.0)) throw InputError("pipeline: pose_buffer must be > 0");
@@ -203,7 +203,7 @@ foothold::FootholdResult Pipeline::footholdsOn(const std::vector<Polygon3>& poly
     r.reason = "no odometry or joint sample yet";
     return r;
   }
-  return footholds_.generate(polygons, odom_->odom_fused, (*soles)[0], (*soles)[1]);
+  return planner_.footholds(polygons, odom_->odom_fused, (*soles)[0], (*soles)[1]);
 }
 
 std::vector<Polygon3> Pipeline::mapInOdometry() const {
@@ -325,32 +325,7 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
     return p;
   }
   plan_stamp_ = odom_->t;
-  planning::PlanningParams pp = params_.planning;
-  pp.gait = gait;
-  const planning::FootstepPlanner planner(pp, params_.robot);
-  planning::TorsoPose start;
-  start.position = odom_->odom_fused.translation;
-  start.yaw = odom_->odom_fused.yaw();
-  // The candidates guide the plan when the generator found p*; without one (the top of the
-  // stairs, a landing) the planner works on the map alone.
-  std::vector<Polygon3> polygons = mapInOdometry();
-  const foothold::FootholdResult f = footholdsOn(polygons);
-  joinStanceSupports(polygons, stanceSupports(), pp.level_tolerance);
-  // Start from the estimated soles, not feet derived side by side from the torso: after a
-  // truncated SS plan the feet are staggered (one a tread ahead).
-  std::optional<planning::StartFeet> feet;
-  if (const auto soles = solePoses()) {
-    feet = planning::StartFeet{(*soles)[0].translation, (*soles)[1].translation, (*soles)[0].yaw(), (*soles)[1].yaw()};
-  }
-  // A turning staircase (spiral): the torso path follows the map's treads; straight stairs keep
-  // the planner's straight path (stairTorsoPath returns none). Once a plan has followed the turn,
-  // the next ones keep following it down to min_turn_continued.
-  planning::StairPathOptions so;
-  so.foot = params_.robot.foot;
-  if (stairs_turn_) so.min_turn = so.min_turn_continued;
-  const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, pp, so);
-  stairs_turn_ = !path.empty();
-  p = planner.plan(polygons, start, path, max_steps, f.found() ? &f : nullptr, feet ? &*feet : nullptr);
+  p = planner_.plan(mapInOdometry(), stanceSupports(), odom_->odom_fused, solePoses(), gait, max_steps);
   if (!p.ok) ++stats_.plans_failed;
   return p;
 }

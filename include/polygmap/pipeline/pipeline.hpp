@@ -20,6 +20,7 @@
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
 #include "polygmap/perception/self_filter.hpp"
+#include "polygmap/pipeline/map_planner.hpp"
 #include "polygmap/planning/footstep_planner.hpp"
 
 namespace polygmap::pipeline {
@@ -161,7 +162,7 @@ class Pipeline {
   estimation::StateEstimator estimator_;
   perception::PlaneExtractor extractor_;
   mapping::PolygonMap map_;
-  foothold::FootholdGenerator footholds_;
+  MapPlanner planner_;
 
   std::optional<estimation::Odometry> odom_;
   std::deque<StampedPose> poses_;
@@ -172,7 +173,6 @@ class Pipeline {
   DepthImage cut_;  // the frame with the robot's body removed (reused)
   Timestamp t_imu_ = -1e300, t_joints_ = -1e300, t_contacts_ = -1e300, t_lio_ = -1e300, t_frame_ = -1e300;
   Timestamp plan_stamp_ = 0.0;
-  bool stairs_turn_ = false;  // the last plan followed a turning flight (stairTorsoPath)
   perception::PerceptionResult perception_;
   FrameReport last_frame_;
   PipelineStats stats_;

@@ -33,6 +33,8 @@ namespace {
 struct ClimbCmd {
   std::string scenario = "stairs_10";
   std::string gait;  // empty: the config's planning.gait
+  std::string robot = "kinematic";
+  bool map_from_truth = false;
   std::string out;
   std::vector<std::string> config_files;
   bool quiet = false;
@@ -52,7 +54,10 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
   j["scenario"] = sc.name;
   j["scenario_path"] = sc.path;
   j["gait"] = gait;
+  j["robot"] = r.robot;
+  j["map_from_truth"] = r.map_from_truth;
   j["success"] = r.success;
+  j["fall"] = r.fall;
   j["safe_stop"] = r.safe_stop;
   j["reason"] = r.reason;
   j["table1"] = {{"T_s", r.sim_time}, {"steps", r.steps}, {"perception_fps", r.perception_hz}, {"e_m_mm", r.e_m * 1e3}};
@@ -72,7 +77,22 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
                   {"goal_surface", r.goal_surface},
                   {"refused_out_of_order", r.pipeline_stats.refused_out_of_order},
                   {"frames_no_pose", r.pipeline_stats.frames_no_pose},
-                  {"frame_records_missed", r.frame_records_missed}};
+                  {"frame_records_missed", r.frame_records_missed},
+                  {"edge_contact_steps", r.edge_contact_steps}};
+  if (r.robot == "physics") {
+    const sim::PhysicsStats& p = r.physics;
+    j["physics"] = {{"max_torque_ratio", p.max_torque_ratio},
+                    {"max_demand_ratio", p.max_demand_ratio},
+                    {"max_torque_joint", p.max_torque_joint},
+                    {"max_sole_penetration_mm", p.max_penetration * 1e3},
+                    {"edge_contact_ticks", p.edge_contact_ticks},
+                    {"touchdowns", p.touchdowns},
+                    {"early_touchdowns", p.early_touchdowns},
+                    {"late_touchdowns", p.late_touchdowns},
+                    {"max_touchdown_delay_ms", p.max_touchdown_delay * 1e3},
+                    {"physics_steps", p.sim_steps},
+                    {"timestep_s", cfg.physics.timestep}};
+  }
   j["settings"] = {{"seed", cfg.sim.seed},
                    {"camera", {{"width", cfg.sim.camera.intrinsics.width}, {"height", cfg.sim.camera.intrinsics.height}, {"rate_hz", cfg.sim.camera.rate_hz}}},
                    {"landing_sigma", cfg.loop.landing_sigma},
@@ -82,13 +102,14 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
 
   std::ofstream st(dir + "/steps.csv");
   st << "index,plan,side,t_liftoff,t_touchdown,planned_x,planned_y,planned_z,planned_yaw,executed_x,executed_y,executed_z,"
-        "executed_yaw,error_mm,support,surface_id,planned_height,true_height,max_penetration_mm,apex_z,failure\n";
+        "executed_yaw,error_mm,support,surface_id,planned_height,true_height,max_penetration_mm,apex_z,edge_contacts,edge_contact,failure\n";
   for (const auto& s : r.step_records) {
     char b[1024];
-    std::snprintf(b, sizeof b, "%d,%d,%s,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%d,%.5f,%.5f,%.3f,%.4f,\"%s\"\n",
+    std::snprintf(b, sizeof b, "%d,%d,%s,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%d,%.5f,%.5f,%.3f,%.4f,%d,\"%s\",\"%s\"\n",
                   s.index, s.plan, toString(s.side), s.t_liftoff, s.t_touchdown, s.planned.x(), s.planned.y(), s.planned.z(),
                   s.planned_yaw, s.executed.x(), s.executed.y(), s.executed.z(), s.executed_yaw, s.error * 1e3, s.support,
-                  s.surface_id, s.planned_height, s.true_height, s.max_penetration * 1e3, s.apex, s.failure.c_str());
+                  s.surface_id, s.planned_height, s.true_height, s.max_penetration * 1e3, s.apex, s.edge_contacts,
+                  s.edge_contact.c_str(), s.failure.c_str());
     st << b;
   }
   std::ofstream tr(dir + "/trajectories.csv");
@@ -120,6 +141,27 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
     fr << b;
   }
   writePolygonsJson(r.final_map, dir + "/map.json");
+  if (r.robot == "physics") {
+    // The physical run every 10 ms: the controller's ZMP reference and the measured centre of
+    // pressure (from the soles' forces), the true and the reference CoM, the soles' normal
+    // forces and the joints' torques.
+    std::ofstream ph(dir + "/physics.csv");
+    ph << "t,zmp_ref_x,zmp_ref_y,cop_x,cop_y,com_x,com_y,com_z,com_ref_x,com_ref_y,force_left,force_right";
+    for (const char* n : kLegJointNames) ph << ",tau_" << n;
+    ph << "\n";
+    for (const auto& p : r.physics_samples) {
+      char b[256];
+      std::snprintf(b, sizeof b, "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.2f,%.2f", p.t, p.zmp_reference.x(),
+                    p.zmp_reference.y(), p.zmp_measured.x(), p.zmp_measured.y(), p.com.x(), p.com.y(), p.com.z(),
+                    p.com_reference.x(), p.com_reference.y(), p.foot_force[0], p.foot_force[1]);
+      ph << b;
+      for (int i = 0; i < kNumLegJoints; ++i) {
+        std::snprintf(b, sizeof b, ",%.2f", p.torque[i]);
+        ph << b;
+      }
+      ph << "\n";
+    }
+  }
 }
 
 int climb(const ClimbCmd& o) {
@@ -133,11 +175,13 @@ int climb(const ClimbCmd& o) {
   const sim::Scene scene = sim::buildScene(sc);
   sim::ClimbOptions opt;
   opt.gait = gait;
+  opt.robot = o.robot;
+  opt.map_from_truth = o.map_from_truth;
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   if (!o.quiet) {
-    std::fprintf(stderr, "polygmap climb: scenario %s (%s), gait %s, camera %dx%d at %.0f Hz\n", sc.name.c_str(),
-                 sc.description.c_str(), gait.c_str(), cfg.sim.camera.intrinsics.width, cfg.sim.camera.intrinsics.height,
-                 cfg.sim.camera.rate_hz);
+    std::fprintf(stderr, "polygmap climb: scenario %s (%s), gait %s, %s robot%s, camera %dx%d at %.0f Hz\n", sc.name.c_str(),
+                 sc.description.c_str(), gait.c_str(), o.robot.c_str(), o.map_from_truth ? " on the true treads" : "",
+                 cfg.sim.camera.intrinsics.width, cfg.sim.camera.intrinsics.height, cfg.sim.camera.rate_hz);
     opt.progress = [tty](const sim::ClimbProgress& p) {
       std::fprintf(stderr, "%sstep %d/%d  t %.1f s  perception %.1f Hz  wall %.1f s%s", tty ? "\r" : "", p.step,
                    p.steps_planned, p.t, p.perception_hz, p.wall, tty ? "   " : "\n");
@@ -146,8 +190,8 @@ int climb(const ClimbCmd& o) {
   }
   const sim::ClimbResult r = sim::runClimb(scene, Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw), cfg, opt);
   if (!o.quiet && tty) std::fprintf(stderr, "\n");
-  std::printf("Table I  %-12s %-3s | T (s) %6.1f | steps %3d | perception FPS %5.1f | e_m (mm) %5.1f\n", sc.name.c_str(),
-              gait.c_str(), r.sim_time, r.steps, r.perception_hz, r.e_m * 1e3);
+  std::printf("Table I  %-12s %-3s %-9s | T (s) %6.1f | steps %3d | perception FPS %5.1f | e_m (mm) %5.1f\n", sc.name.c_str(),
+              gait.c_str(), o.robot.c_str(), r.sim_time, r.steps, r.perception_hz, r.e_m * 1e3);
   std::printf("%s: %s (simulated %.1f s in %.1f s wall, %.2fx real time; perception %.0f FPS wall)\n",
               r.success ? "SUCCESS" : "FAILURE", r.reason.c_str(), r.sim_time, r.wall_time,
               r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.perception_fps);
@@ -327,6 +371,10 @@ void addClimbCommands(CLI::App& app) {
     auto* cmd = app.add_subcommand("climb", "Simulated closed-loop stair climb on the robot's own perception (Table I)");
     cmd->add_option("--scenario", o->scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml (default stairs_10)");
     cmd->add_option("--gait", o->gait, "DS (double step) or SS (single step); default: planning.gait");
+    cmd->add_option("--robot", o->robot, "kinematic (moved along the plan) or physics (MuJoCo dynamics, walking controller)")
+        ->check(CLI::IsMember({"kinematic", "physics"}));
+    cmd->add_flag("--map-from-truth", o->map_from_truth,
+                  "plan on the scene's true treads from the true pose (judges the robot apart from perception)");
     cmd->add_option("--out", o->out, "folder for run.json, steps.csv, trajectories.csv, map.json");
     cmd->add_option("--config", o->config_files, "YAML file(s) overriding config/default.yaml and the scenario, in order");
     cmd->add_flag("--quiet", o->quiet, "no progress on stderr");

@@ -14,6 +14,9 @@
 #include <unistd.h>
 
 #include "apps/commands.hpp"
+#include "polygmap/core/humanoid_kinematics.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/physics/robot_model.hpp"
 #include "io/dataset.hpp"
 #include "polygmap/core/error.hpp"
 #include "sim/depth_noise.hpp"
@@ -221,15 +224,34 @@ void addSimCommands(CLI::App& app) {
   sim_cmd->require_subcommand(1);
 
   {
-    auto* cmd = sim_cmd->add_subcommand("mjcf", "Print a scenario's scene as MJCF (MuJoCo XML)");
+    auto* cmd = sim_cmd->add_subcommand("mjcf", "Print a scenario's scene with the robot as MJCF (MuJoCo XML)");
     auto* scenario = new std::string();
+    auto* robot = new std::string("kinematic");
     auto* opts = new ConfigOptions();
     cmd->add_option("--scenario", *scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml")->required();
+    cmd->add_option("--robot", *robot, "kinematic (mocap links) or physics (the dynamic humanoid, standing at the start: keyframe 'stance')")
+        ->check(CLI::IsMember({"kinematic", "physics"}));
     opts->addTo(*cmd);
-    cmd->callback([scenario, opts] {
+    cmd->callback([scenario, robot, opts] {
       const SimSetup s = loadSetup(*scenario, opts->files);
-      const std::string xml = sim::toMjcf(s.scene, mjcfOptions(s.config));
-      std::fputs(xml.c_str(), stdout);
+      sim::MjcfOptions o = mjcfOptions(s.config);
+      if (*robot == "physics") {
+        const sim::InitialStance st = sim::initialStance(s.scene, startPose(s.scenario), s.config);
+        sim::RobotStance stance{st.base, LegJointVector::Zero()};
+        const HumanoidKinematics kin(s.config.robot);
+        for (Side side : {Side::Left, Side::Right}) {
+          LegAngles q;
+          if (!kin.inverse(side, st.base.inverse() * st.soles[static_cast<int>(side)], q)) {
+            throw InputError("sim mjcf: the legs cannot reach the initial stance (planning.torso_height too high?)");
+          }
+          stance.q.segment<6>(6 * static_cast<int>(side)) = q;
+        }
+        o.robot_bodies.clear();
+        sim::addPhysicsRobot(o, s.config.robot, s.config.physics,
+                             sim::RobotMounts{sim::cameraMountInBase(s.config.sim.camera), sim::LioModel::lidarInBase(s.config.sim.lio)},
+                             &stance);
+      }
+      std::fputs(sim::toMjcf(s.scene, o).c_str(), stdout);
     });
   }
   {

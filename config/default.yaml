@@ -27,6 +27,99 @@ robot:
     shank_radius: 0.045
     # the foot's top above the sole (self-filter, simulator), m [0, 0.3]
     foot_top: 0.05
+  upper:
+    # physics robot: torso box top above the base, m [0.1, 1.5]
+    torso_top: 0.6
+    # physics robot: torso box depth along x, m [0.05, 0.5]
+    torso_depth: 0.16
+    # physics robot: torso box width along y, m [0.05, 0.8]
+    torso_width: 0.3
+    # physics robot: head sphere radius, m [0.03, 0.3]
+    head_radius: 0.11
+    # physics robot: gap between torso top and head sphere, m [0, 0.5]
+    neck: 0.12
+    # physics robot: distance between the shoulders, m [0.1, 1]
+    shoulder_width: 0.42
+    # physics robot: shoulder to hand, m [0.1, 1.2]
+    arm_length: 0.55
+    # physics robot: arm capsule radius, m [0.01, 0.2]
+    arm_radius: 0.04
+  mass:
+    # pelvis (base link) mass, kg [0.1, 100]
+    pelvis: 7
+    # torso mass (rigid on the pelvis), kg [0.1, 100]
+    torso: 12
+    # head mass, kg [0.1, 20]
+    head: 2.5
+    # mass of each arm (rigid on the torso), kg [0.1, 20]
+    arm: 2.5
+    # hip yaw link mass, each leg, kg [0.05, 20]
+    hip_yaw_link: 0.8
+    # hip roll link mass, each leg, kg [0.05, 20]
+    hip_roll_link: 1.2
+    # thigh mass, each leg, kg [0.1, 30]
+    thigh: 3.5
+    # shank mass, each leg, kg [0.1, 30]
+    shank: 2.2
+    # ankle pitch link mass, each leg, kg [0.05, 10]
+    ankle_link: 0.3
+    # foot mass, each leg, kg [0.05, 10]
+    foot: 1
+  joints:
+    hip_yaw:
+      # lower limit of the hip_yaw joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      lower: -0.8
+      # upper limit of the hip_yaw joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      upper: 0.8
+      # torque limit of the hip_yaw joint, N m [1, 2000]
+      max_torque: 150
+      # speed limit of the hip_yaw joint, rad/s [0.1, 100]
+      max_velocity: 15
+    hip_roll:
+      # lower limit of the hip_roll joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      lower: -0.3
+      # upper limit of the hip_roll joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      upper: 0.6
+      # torque limit of the hip_roll joint, N m [1, 2000]
+      max_torque: 150
+      # speed limit of the hip_roll joint, rad/s [0.1, 100]
+      max_velocity: 15
+    hip_pitch:
+      # lower limit of the hip_pitch joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      lower: -2
+      # upper limit of the hip_pitch joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      upper: 1
+      # torque limit of the hip_pitch joint, N m [1, 2000]
+      max_torque: 150
+      # speed limit of the hip_pitch joint, rad/s [0.1, 100]
+      max_velocity: 15
+    knee:
+      # lower limit of the knee joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      lower: 0
+      # upper limit of the knee joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      upper: 2.6
+      # torque limit of the knee joint, N m [1, 2000]
+      max_torque: 150
+      # speed limit of the knee joint, rad/s [0.1, 100]
+      max_velocity: 15
+    ankle_pitch:
+      # lower limit of the ankle_pitch joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      lower: -1.2
+      # upper limit of the ankle_pitch joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      upper: 1
+      # torque limit of the ankle_pitch joint, N m [1, 2000]
+      max_torque: 80
+      # speed limit of the ankle_pitch joint, rad/s [0.1, 100]
+      max_velocity: 15
+    ankle_roll:
+      # lower limit of the ankle_roll joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      lower: -0.5
+      # upper limit of the ankle_roll joint (left leg; right mirrored for yaw and roll), rad [-3.2, 3.2]
+      upper: 0.5
+      # torque limit of the ankle_roll joint, N m [1, 2000]
+      max_torque: 80
+      # speed limit of the ankle_roll joint, rad/s [0.1, 100]
+      max_velocity: 15
 
 sim:
   # random seed of every simulated noise source [0, 2147483647]
@@ -493,8 +586,8 @@ planning:
   min_lift: 0.02
   # swing apex at most this above the higher end (else no plan), m [0.02, 0.6]
   max_lift: 0.3
-  # horizontal swing-foot speed limit (bounds the vertical lift delay), m/s [0.1, 10]
-  max_swing_speed: 2
+  # peak horizontal swing-foot speed (bounds the vertical lift delay), m/s [0.1, 10]
+  max_swing_speed: 3
 
 loop:
   # executor landing error sigma per horizontal axis, m [0, 0.1]
@@ -523,3 +616,112 @@ loop:
   max_time: 150
   # rows per second of the trajectories CSV, Hz [1, 500]
   trajectory_rate: 50
+
+physics:
+  # physical robot: joint zero offset sigma after kinematic calibration, rad (its encoders otherwise as sim.encoders) [0, 0.05]
+  encoder_calibration_sigma: 0.001
+  # MuJoCo timestep, s (1 ms or finer) [0.0001, 0.002]
+  timestep: 0.001
+  # MuJoCo integrator {implicit, Euler, RK4}
+  integrator: implicit
+  contact:
+    # contact solref time constant, s (>= 2 timesteps) [0.0001, 0.1]
+    timeconst: 0.005
+    # contact solref damping ratio [0.1, 10]
+    dampratio: 1
+    # contact solimp [dmin, dmax, width m] [0, 1]
+    solimp: [0.95, 0.99, 0.001]
+    # sole sliding friction coefficient [0.05, 3]
+    friction: 1
+    # friction-to-normal contact impedance ratio (elliptic cone) [1, 100]
+    impratio: 10
+    # MuJoCo noslip solver iterations (0 = off) [0, 100]
+    noslip_iterations: 4
+  contact_detection:
+    # foot loaded above this normal force (after delay), N [1, 2000]
+    on_force: 60
+    # foot unloaded below this normal force (after delay), N [0, 2000]
+    off_force: 30
+    # force sensor filtering and debounce, s [0, 0.2]
+    delay: 0.005
+  controller:
+    # walking controller rate, Hz [100, 10000]
+    rate_hz: 1000
+    # ZMP preview horizon, s [0.2, 5]
+    preview_time: 1.6
+    # ZMP preview control period, s [0.001, 0.05]
+    preview_dt: 0.005
+    # ZMP preview: weight of the ZMP error [1e-06, 1000000]
+    preview_q: 1
+    # ZMP preview: weight of the CoM jerk [1e-12, 1]
+    preview_r: 1e-06
+    # from rest: the ZMP reference holds still this long before the weight shift, s [0, 5]
+    start_hold_time: 1
+    # from rest: the weight shift to the first stance foot before a plan's first lift-off, s [0, 5]
+    weight_shift_time: 0.6
+    # stabiliser: CoM reference shift per m of divergent-component error [0, 20]
+    dcm_gain: 0
+    # late touchdown: descent speed while searching for the tread, m/s [0.01, 1]
+    search_speed: 0.15
+    # late touchdown: deepest search below the planned landing, m [0, 0.2]
+    search_depth: 0.04
+    # attitude: gyro integration pulled towards the stance soles' kinematics, 1/s [0, 100]
+    attitude_gain: 2
+    # attitude: roll and pitch from the accelerometer (else from the soles' kinematics) true|false
+    tilt_from_imu: false
+    # attitude: accelerometer tilt correction gain, 1/s [0, 100]
+    tilt_gain: 0.5
+    # attitude: skip the tilt correction when the compensated specific force is this far from g, m/s^2 [0, 20]
+    tilt_gate: 1.5
+    # foot force counts as the landing after this fraction of the swing [0, 1]
+    early_contact_phase: 0.5
+    # pelvis position PD (desired base acceleration), 1/s^2 [0, 100000]
+    base_kp: 40
+    # pelvis velocity gain, 1/s [0, 1000]
+    base_kd: 10
+    # torso attitude PD (desired angular acceleration), 1/s^2 [0, 100000]
+    attitude_kp: 100
+    # torso angular rate gain, 1/s [0, 1000]
+    attitude_kd: 20
+    # swing leg joint PD (desired joint acceleration), 1/s^2 [0, 100000]
+    swing_kp: 900
+    # swing leg joint rate gain, 1/s [0, 1000]
+    swing_kd: 60
+    # centre of pressure kept within this of the sole centre along the sole, m [0, 0.3]
+    cop_half_length: 0.05
+    # centre of pressure kept within this of the sole centre across the sole, m [0, 0.2]
+    cop_half_width: 0.03
+    # a stance foot's planned wrench pushes at least this hard, N [0, 500]
+    min_foot_force: 10
+    hip:
+      # hip joints: reflected rotor inertia, kg m^2 [0, 5]
+      armature: 0.05
+      # hip joints: viscous joint friction, N m s/rad [0, 100]
+      damping: 0.5
+      # hip joints: PD position gain on the IK target, N m/rad [0, 100000]
+      kp: 100
+      # hip joints: PD velocity gain, N m s/rad [0, 10000]
+      kd: 4
+    knee:
+      # knee joints: reflected rotor inertia, kg m^2 [0, 5]
+      armature: 0.05
+      # knee joints: viscous joint friction, N m s/rad [0, 100]
+      damping: 0.5
+      # knee joints: PD position gain on the IK target, N m/rad [0, 100000]
+      kp: 100
+      # knee joints: PD velocity gain, N m s/rad [0, 10000]
+      kd: 4
+    ankle:
+      # ankle joints: reflected rotor inertia, kg m^2 [0, 5]
+      armature: 0.03
+      # ankle joints: viscous joint friction, N m s/rad [0, 100]
+      damping: 0.3
+      # ankle joints: PD position gain on the IK target, N m/rad [0, 100000]
+      kp: 50
+      # ankle joints: PD velocity gain, N m s/rad [0, 10000]
+      kd: 2
+  fall:
+    # fall: base below this above the lower sole, m [0, 2]
+    min_base_height: 0.45
+    # fall: torso tilt beyond this, deg [1, 90]
+    max_tilt_deg: 30

@@ -21,6 +21,7 @@ void registerConfig(ParamRegistry& reg, Config& cfg) {
   foothold::registerParams(root.scope("foothold"), cfg.foothold);
   planning::registerParams(root.scope("planning"), cfg.planning);
   sim::registerParams(root.scope("loop"), cfg.loop);
+  sim::registerParams(root.scope("physics"), cfg.physics);
 }
 
 namespace {

@@ -19,6 +19,7 @@
 #include "polygmap/estimation/estimation_params.hpp"
 #include "polygmap/planning/planning_params.hpp"
 #include "sim/loop_params.hpp"
+#include "sim/physics/physics_params.hpp"
 #include "sim/sim_params.hpp"
 
 namespace polygmap {
@@ -34,6 +35,7 @@ struct Config {
   foothold::FootholdParams foothold;    ///< "foothold": foothold generation from the map
   planning::PlanningParams planning;    ///< "planning": footsteps and swing trajectories
   sim::LoopParams loop;                 ///< "loop": the simulated closed-loop climb (executor errors, step judge)
+  sim::PhysicsParams physics;           ///< "physics": the physical robot (MuJoCo settings, walking controller)
 
   Config() = default;
   Config(const Config&) = default;

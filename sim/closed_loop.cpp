@@ -12,193 +12,28 @@
 #include "sim/depth_noise.hpp"
 #include "sim/depth_renderer.hpp"
 #include "sim/humanoid_body.hpp"
+#include "sim/judge.hpp"
+#include "sim/kinematic_executor.hpp"
 #include "sim/mujoco_world.hpp"
 #include "sim/sensor_models.hpp"
 
 namespace polygmap::sim {
 
 
-// --- RobotMotion -------------------------------------------------------------------------------
-
-namespace {
-/// Quintic smoothstep s(u) = 10u^3 - 15u^4 + 6u^5: s' = s'' = 0 at both ends (C2 joins).
-double smoothstep(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
-}
-Pose yawOnly(const Pose& T) { return Pose::fromXYZYaw(T.translation.x(), T.translation.y(), T.translation.z(), T.yaw()); }
-}  // namespace
-
-RobotMotion::RobotMotion(const HumanoidDimensions& dims, const Pose& base0, const std::array<Pose, 2>& soles0)
-    : kin_(dims), base0_(yawOnly(base0)), soles0_(soles0) {}
-
-void RobotMotion::addBaseMove(Timestamp t0, Timestamp t1, const Pose& to) {
-  if (!base_.empty() && t0 < base_.back().t1 - 1e-9) throw InputError("RobotMotion: base moves overlap");
-  base_.push_back({t0, std::max(t1, t0 + 1e-6), base(t0), yawOnly(to)});
-}
-
-void RobotMotion::addSwing(Side side, Timestamp t0, const planning::SwingRequest& req, const planning::SwingSolution& sol) {
-  auto& v = swings_[static_cast<int>(side)];
-  const Timestamp t1 = t0 + sol.profile.duration();
-  if (!v.empty() && t0 < v.back().t1 - 1e-9) throw InputError("RobotMotion: swings of one foot overlap");
-  v.push_back({t0, t1, req, sol});
-}
-
-Pose RobotMotion::base(Timestamp t) const {
-  // The last move starting at or before t.
-  auto it = std::upper_bound(base_.begin(), base_.end(), t, [](Timestamp x, const BaseMove& m) { return x < m.t0; });
-  if (it == base_.begin()) return base0_;
-  const BaseMove& m = *(it - 1);
-  if (t >= m.t1) return m.to;
-  const double s = smoothstep((t - m.t0) / (m.t1 - m.t0));
-  const Eigen::Vector3d p = m.from.translation + s * (m.to.translation - m.from.translation);
-  const double yaw = m.from.yaw() + s * wrapAngle(m.to.yaw() - m.from.yaw());
-  return Pose::fromXYZYaw(p.x(), p.y(), p.z(), yaw);
-}
-
-Pose RobotMotion::sole(Side side, Timestamp t) const {
-  const auto& v = swings_[static_cast<int>(side)];
-  auto it = std::upper_bound(v.begin(), v.end(), t, [](Timestamp x, const Swing& s) { return x < s.t0; });
-  if (it == v.begin()) return soles0_[static_cast<int>(side)];
-  const Swing& s = *(it - 1);
-  const double ts = std::min(t - s.t0, s.t1 - s.t0);
-  const Eigen::Vector3d p = planning::swingPosition(s.req, s.sol, ts);
-  return Pose::fromXYZYaw(p.x(), p.y(), p.z(), planning::swingYaw(s.req, s.sol, ts));
-}
-
-bool RobotMotion::swinging(Side side, Timestamp t) const {
-  for (const Swing& s : swings_[static_cast<int>(side)]) {
-    if (t > s.t0 && t < s.t1) return true;
-  }
-  return false;
-}
-
-bool RobotMotion::legAngles(Timestamp t, LegJointVector& q) const {
-  const Pose B = base(t);
-  bool ok = true;
+InitialStance initialStance(const Scene& scene, const Pose& start, const Config& cfg) {
+  const SolidChecker solids(scene);
+  const double yaw = start.yaw();
+  const auto floor = solids.top(start.translation.head<2>());
+  if (!floor) throw InputError("climb: no ground under the start pose");
+  const double zf = floor->first;
+  InitialStance st;
+  st.base = Pose::fromXYZYaw(start.translation.x(), start.translation.y(), zf + cfg.planning.torso_height, yaw);
   for (Side s : {Side::Left, Side::Right}) {
-    LegAngles qs = q.segment<kJointsPerLeg>(kJointsPerLeg * static_cast<int>(s));
-    if (!kin_.inverse(s, B.inverse() * sole(s, t), qs)) ok = false;
-    q.segment<kJointsPerLeg>(kJointsPerLeg * static_cast<int>(s)) = qs;
+    const Eigen::Vector3d p = planning::footFromTorso({st.base.translation, yaw}, s, cfg.planning.y_b, cfg.planning.torso_height);
+    st.soles[static_cast<int>(s)] = Pose::fromXYZYaw(p.x(), p.y(), zf, yaw);
   }
-  return ok;
+  return st;
 }
-
-RobotState RobotMotion::at(Timestamp t, bool* reachable) const {
-  constexpr double h = 1e-3;
-  RobotState s;
-  s.t = t;
-  const Pose Bm = base(t - h), B0 = base(t), Bp = base(t + h);
-  s.T_world_base = B0;
-  s.v_world = (Bp.translation - Bm.translation) / (2 * h);
-  s.a_world = (Bp.translation - 2 * B0.translation + Bm.translation) / (h * h);
-  const double yr = wrapAngle(Bp.yaw() - Bm.yaw()) / (2 * h);
-  const double ya = (wrapAngle(Bp.yaw() - B0.yaw()) - wrapAngle(B0.yaw() - Bm.yaw())) / (h * h);
-  s.omega_world = Eigen::Vector3d(0, 0, yr);
-  s.omega_body = B0.R().transpose() * s.omega_world;
-  s.alpha_world = Eigen::Vector3d(0, 0, ya);
-  for (Side side : {Side::Left, Side::Right}) {
-    const int i = static_cast<int>(side);
-    s.T_world_sole[i] = sole(side, t);
-    s.v_sole_world[i] = (sole(side, t + h).translation - sole(side, t - h).translation) / (2 * h);
-    s.in_contact[i] = !swinging(side, t);
-  }
-  LegJointVector qm = LegJointVector::Zero(), qp = LegJointVector::Zero();
-  bool ok = legAngles(t, s.q);
-  qm = s.q;
-  qp = s.q;
-  ok = legAngles(t - h, qm) && ok;
-  ok = legAngles(t + h, qp) && ok;
-  s.dq = (qp - qm) / (2 * h);
-  if (reachable) *reachable = ok;
-  return s;
-}
-
-// --- ground truth queries ----------------------------------------------------------------------
-
-namespace {
-
-/// The scene's solids as point-in-solid tests (how deep a point is inside, and which solid).
-class SolidChecker {
- public:
-  explicit SolidChecker(const Scene& scene) : scene_(scene) {
-    z_top_ = 0.0;
-    for (const auto& b : scene.boxes) z_top_ = std::max(z_top_, b.pose.translation.z() + b.half_size.norm());
-    for (const auto& p : scene.prisms) z_top_ = std::max(z_top_, p.z_top);
-  }
-  /// Depth of p inside the deepest solid (<= 0: outside); `name` = that solid.
-  double depth(const Eigen::Vector3d& p, const std::string** name) const {
-    double best = -1.0;
-    for (const auto& b : scene_.boxes) {
-      const Eigen::Vector3d l = b.pose.rotation.conjugate() * (p - b.pose.translation);
-      const Eigen::Vector3d d = b.half_size - l.cwiseAbs();
-      const double dd = d.minCoeff();
-      if (dd > best) {
-        best = dd;
-        if (name) *name = &b.name;
-      }
-    }
-    for (const auto& pr : scene_.prisms) {
-      double dd = std::min(p.z() - pr.z_bottom, pr.z_top - p.z());
-      const size_t n = pr.footprint.size();
-      for (size_t i = 0; i < n && dd > best; ++i) {
-        const Eigen::Vector2d a = pr.footprint[i], e = pr.footprint[(i + 1) % n] - a;
-        const Eigen::Vector2d w = p.head<2>() - a;
-        dd = std::min(dd, (e.x() * w.y() - e.y() * w.x()) / e.norm());  // CCW: inside = left
-      }
-      if (dd > best) {
-        best = dd;
-        if (name) *name = &pr.name;
-      }
-    }
-    return best;
-  }
-  /// Height of the topmost solid surface under (x, y) and its surface id (nullopt: nothing).
-  std::optional<std::pair<double, int>> top(const Eigen::Vector2d& xy) const {
-    const Eigen::Vector3d o(xy.x(), xy.y(), z_top_ + 1.0);
-    const auto hit = raycast(scene_, o, Eigen::Vector3d(0, 0, -1));
-    if (!hit) return std::nullopt;
-    return std::make_pair(o.z() - hit->distance, hit->surface_id);
-  }
-
- private:
-  const Scene& scene_;
-  double z_top_ = 0.0;
-};
-
-/// Sole-frame sample points of the sole rectangle (nx along, ny across), its edges included.
-std::vector<Eigen::Vector3d> soleGrid(const FootGeometry& f, int nx, int ny, double z) {
-  std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < nx; ++i) {
-    for (int j = 0; j < ny; ++j) {
-      const double x = -f.ankleToHeel() + f.length * i / (nx - 1);
-      const double y = -0.5 * f.width + f.width * j / (ny - 1);
-      pts.emplace_back(x, y, z);
-    }
-  }
-  return pts;
-}
-
-/// The centres of an nx x ny partition of the sole into equal cells: the fraction of them on a
-/// surface is the fraction of the sole's area on it (to one cell).
-std::vector<Eigen::Vector3d> soleCells(const FootGeometry& f, int nx, int ny) {
-  std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < nx; ++i) {
-    for (int j = 0; j < ny; ++j) {
-      pts.emplace_back(-f.ankleToHeel() + f.length * (i + 0.5) / nx, -0.5 * f.width + f.width * (j + 0.5) / ny, 0.0);
-    }
-  }
-  return pts;
-}
-
-Eigen::Vector3d soleCentre(const FootGeometry& f, const Pose& sole) {
-  return sole * Eigen::Vector3d(f.ankle_to_toe - 0.5 * f.length, 0, 0);
-}
-
-/// xorshift-free Gaussian for the executor: the sensor models' stream type, its own id.
-constexpr uint64_t kExecutorStream = 0x4558454355ull;
-
-}  // namespace
 
 pipeline::PipelineParams pipelineParams(const Config& cfg) {
   pipeline::PipelineParams p;
@@ -226,35 +61,24 @@ class ClimbRun {
  public:
   ClimbRun(const Scene& scene, const Pose& start, const Config& cfg, const ClimbOptions& opt)
       : scene_(scene), cfg_(cfg), opt_(opt), lp_(cfg.loop), foot_(cfg.robot.foot), solids_(scene),
-        pipe_(pipelineParams(cfg)), motion_(cfg.robot, Pose(), {}), body_(cfg.robot),
-        imu_(cfg.sim.imu, seed()), enc_(cfg.sim.encoders, seed()), lio_(cfg.sim.lio, seed()),
-        noise_(cfg.sim.depth_noise, seed() * 8 + 1), exec_rng_(seed(), kExecutorStream),
-        T_base_cam_(cameraMountInBase(cfg.sim.camera)) {
+        pipe_(pipelineParams(cfg)), lio_(cfg.sim.lio, seed()), noise_(cfg.sim.depth_noise, seed() * 8 + 1),
+        T_base_cam_(cameraMountInBase(cfg.sim.camera)), truth_planner_(cfg.foothold, cfg.planning, cfg.robot) {
     if (opt.gait != "DS" && opt.gait != "SS") throw InputError("climb: gait must be DS or SS, not '" + opt.gait + "'");
+    if (opt.robot != "kinematic" && opt.robot != "physics") {
+      throw InputError("climb: robot must be kinematic or physics, not '" + opt.robot + "'");
+    }
     if (scene.route.empty()) throw InputError("climb: the scene has no route");
     goal_ = scene.route.back();
-    // Initial stance: base at the start pose, torso_height above the floor, feet +-y_b beside.
-    const double yaw = start.yaw();
-    const auto floor = solids_.top(start.translation.head<2>());
-    if (!floor) throw InputError("climb: no ground under the start pose");
-    const double zf = floor->first;
-    const Pose base0 = Pose::fromXYZYaw(start.translation.x(), start.translation.y(), zf + cfg.planning.torso_height, yaw);
-    std::array<Pose, 2> soles;
-    for (Side s : {Side::Left, Side::Right}) {
-      const Eigen::Vector3d p = planning::footFromTorso({base0.translation, yaw}, s, cfg.planning.y_b, cfg.planning.torso_height);
-      soles[static_cast<int>(s)] = Pose::fromXYZYaw(p.x(), p.y(), zf, yaw);
+    const InitialStance st = initialStance(scene, start, cfg);
+    const Pose& base0 = st.base;
+    const std::array<Pose, 2>& soles = st.soles;
+    if (opt.robot == "physics") {
+      physics_ = new PhysicsExecutor(scene, cfg, base0, soles);
+      ex_.reset(physics_);
+    } else {
+      ex_ = std::make_unique<KinematicExecutor>(scene, cfg, base0, soles);
     }
-    motion_ = RobotMotion(cfg.robot, base0, soles);
-    bool ok = true;
-    motion_.at(0.0, &ok);
-    if (!ok) throw InputError("climb: the legs cannot reach the initial stance (planning.torso_height too high?)");
     pipe_.setInitialPose(base0);
-
-    MjcfOptions mo;
-    mo.robot_bodies = body_.mjcf();
-    mo.offwidth = std::max(mo.offwidth, cfg.sim.camera.intrinsics.width);
-    mo.offheight = std::max(mo.offheight, cfg.sim.camera.intrinsics.height);
-    world_ = std::make_unique<MujocoWorld>(MujocoWorld::fromXml(toMjcf(scene, mo)));
     if (!opt.record_dir.empty()) {
       io::DatasetCamera cam;
       cam.intrinsics = cfg.sim.camera.intrinsics;
@@ -266,6 +90,7 @@ class ClimbRun {
       writer_ = std::make_unique<io::DatasetWriter>(opt.record_dir, cam, true);
       writer_->setSurfaces(scene.surfaces);
     }
+    for (const auto& surface : scene.surfaces) true_polygons_.push_back(surface.polygon);
     wall0_ = std::chrono::steady_clock::now();
   }
 
@@ -274,16 +99,16 @@ class ClimbRun {
  private:
   uint64_t seed() const { return static_cast<uint64_t>(cfg_.sim.seed); }
   double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count(); }
-  /// Runs every sensor and the camera over (now, t_end].
+  /// Runs every sensor and the camera over (now, t_end], the robot moving on with them.
   void advance(Timestamp t_end);
   void frame(Timestamp t);
   /// After an input that may have processed frames (depth, IMU): records them.
   void recordFrames();
-  bool atGoal(Timestamp t) const;
-  /// Executes planned step `ps` of `plan` (times relative to t0); fills rec; false on failure.
-  bool executeStep(const planning::PlannedStep& ps, Timestamp t0, const Pose& corr, StepRecord& rec);
+  bool atGoal(Timestamp t);
+  /// A plan from the pipeline (its map and odometry) or, with map_from_truth, on the true treads
+  /// from the true pose; DS: the next pair, SS: the longest of 8, 4, 2, 1 steps.
+  planning::Plan makePlan();
   void report(int planned_total);
-  void finish(ClimbResult& r);
 
   const Scene& scene_;
   const Config& cfg_;
@@ -292,17 +117,15 @@ class ClimbRun {
   FootGeometry foot_;
   SolidChecker solids_;
   pipeline::Pipeline pipe_;
-  RobotMotion motion_;
-  HumanoidBody body_;
-  ImuModel imu_;
-  EncoderModel enc_;
+  std::unique_ptr<RobotExecutor> ex_;
+  PhysicsExecutor* physics_ = nullptr;  ///< ex_ when it is the physical robot
   LioModel lio_;
   DepthNoiseModel noise_;
-  GaussianStream exec_rng_;
   Pose T_base_cam_;
-  std::unique_ptr<MujocoWorld> world_;
   DepthRenderer renderer_;
   std::unique_ptr<io::DatasetWriter> writer_;
+  pipeline::MapPlanner truth_planner_;
+  std::vector<Polygon3> true_polygons_;
   int goal_ = 0;
 
   Timestamp now_ = 0.0;
@@ -314,6 +137,7 @@ class ClimbRun {
   // The plan being executed (for the trajectories' planned columns).
   const planning::Plan* plan_ = nullptr;
   Timestamp plan_t0_ = 0.0;
+  Timestamp plan_stamp_ = 0.0;  ///< the odometry time the last plan started from
   int plans_ = 0;
   DepthImage depth_;
   cv::Mat1i labels_;
@@ -341,14 +165,11 @@ void ClimbRun::recordFrames() {
 }
 
 void ClimbRun::frame(Timestamp t) {
-  bool ok = true;
-  const RobotState s = motion_.at(t, &ok);
-  body_.apply(*world_, s.T_world_base, s.q);  // the camera sees the robot's own legs and feet
-  world_->forward();
-  const Pose T_world_cam = s.T_world_base * T_base_cam_ * noise_.jitter();
+  Pose T_world_cam = ex_->prepareFrame(t);
+  if (ex_->jitterCamera()) T_world_cam = T_world_cam * noise_.jitter();
   const auto& c = cfg_.sim.camera;
   const auto zmin = static_cast<float>(c.min_range), zmax = static_cast<float>(c.max_range);
-  renderer_.render(*world_, T_world_cam, c.intrinsics, zmin, zmax, depth_, &labels_);
+  renderer_.render(ex_->world(), T_world_cam, c.intrinsics, zmin, zmax, depth_, &labels_);
   noise_.apply(depth_, labels_, scene_.surfaces, zmin, zmax);
   depth_.stamp = t;
   // The sensor delivers millimetres (as the dataset stores them): live and replay see the same.
@@ -377,10 +198,11 @@ void ClimbRun::advance(Timestamp t_end) {
     consider(n_row_ / lp_.trajectory_rate, kRow);
     if (best.t > t_end + 1e-12) break;
     const Timestamp t = best.t;
+    ex_->advanceTo(t);
     now_ = std::max(now_, t);
     switch (best.prio) {
       case kImu: {
-        const ImuSample s = imu_.sample(motion_.at(t));
+        const ImuSample s = ex_->imu(t);
         if (writer_) writer_->addImu(s);
         pipe_.onImu(s);
         recordFrames();
@@ -388,9 +210,9 @@ void ClimbRun::advance(Timestamp t_end) {
         break;
       }
       case kEncoders: {
-        const RobotState st = motion_.at(t);
-        const JointSample j = enc_.sample(st);
-        const ContactSample c = contactSample(st);
+        const JointSample j = ex_->joints(t);
+        const ContactSample c = ex_->contacts(t);
+        const RobotState st = ex_->state(t);
         if (writer_) {
           writer_->addBasePose({t, st.T_world_base});
           writer_->addJoints(j);
@@ -402,7 +224,7 @@ void ClimbRun::advance(Timestamp t_end) {
         break;
       }
       case kLioMeasure: {
-        lio_pending_.push_back(lio_.sample(motion_.at(t)));
+        lio_pending_.push_back(lio_.sample(ex_->state(t)));
         ++n_lio_;
         break;
       }
@@ -420,8 +242,9 @@ void ClimbRun::advance(Timestamp t_end) {
       case kRow: {
         TrajectoryRow r;
         r.t = t;
-        r.true_base = motion_.base(t);
-        r.true_sole = {motion_.sole(Side::Left, t), motion_.sole(Side::Right, t)};
+        const RobotState st = ex_->state(t);
+        r.true_base = st.T_world_base;
+        r.true_sole = st.T_world_sole;
         if (plan_ && !plan_->trajectory.empty()) {
           const long i = std::clamp<long>(std::lround((t - plan_t0_) / plan_->dt), 0, static_cast<long>(plan_->trajectory.size()) - 1);
           const planning::TrajectorySample& ts = plan_->trajectory[static_cast<size_t>(i)];
@@ -446,131 +269,37 @@ void ClimbRun::advance(Timestamp t_end) {
       default: break;
     }
   }
+  ex_->advanceTo(t_end);
   now_ = t_end;
 }
 
-bool ClimbRun::atGoal(Timestamp t) const {
+bool ClimbRun::atGoal(Timestamp t) {
+  const RobotState st = ex_->state(t);
   for (Side s : {Side::Left, Side::Right}) {
-    const auto top = solids_.top(soleCentre(foot_, motion_.sole(s, t)).head<2>());
+    const auto top = solids_.top(soleCentre(foot_, st.T_world_sole[static_cast<int>(s)]).head<2>());
     if (!top || top->second != goal_) return false;
   }
   return true;
 }
 
-bool ClimbRun::executeStep(const planning::PlannedStep& ps, Timestamp t0, const Pose& corr, StepRecord& rec) {
-  const Side side = ps.footstep.side;
-  const Timestamp t_lift = t0 + ps.footstep.t_liftoff;
-  const double T = ps.swing.profile.duration();
-  const Timestamp t_touch = t_lift + T;
-  const Timestamp t_end = t0 + ps.footstep.t_touchdown + ps.t_transfer;
-  rec.side = side;
-  rec.t_liftoff = t_lift;
-  rec.t_touchdown = t_touch;
-  rec.planned = ps.footstep.position;
-  rec.planned_yaw = ps.footstep.yaw;
-
-  // The controller tracks the plan in its odometry frame: the true target is corr * planned,
-  // plus the landing error (bias along / across the heading, white Gaussian per step).
-  const double corr_yaw = corr.yaw();
-  const double yaw_true = wrapAngle(ps.footstep.yaw + corr_yaw + lp_.landing_yaw_sigma_deg * M_PI / 180.0 * exec_rng_());
-  Eigen::Vector3d target = corr * ps.footstep.position;
-  const Eigen::Vector2d e_local(lp_.landing_bias_x + lp_.landing_sigma * exec_rng_(), lp_.landing_bias_y + lp_.landing_sigma * exec_rng_());
-  target.head<2>() += Eigen::Rotation2Dd(yaw_true) * e_local;
-  // The foot comes down until it touches: the highest true surface under the sole.
-  const Pose sole_xy = Pose::fromXYZYaw(target.x(), target.y(), 0.0, yaw_true);
-  double z_land = -std::numeric_limits<double>::infinity();
-  const auto grid = soleGrid(foot_, 9, 5, 0.0);
-  for (const auto& g : grid) {
-    if (const auto top = solids_.top((sole_xy * g).head<2>())) z_land = std::max(z_land, top->first);
-  }
-  if (!std::isfinite(z_land)) {
-    rec.failure = "no ground under the landing foot";
-    return false;
-  }
-  target.z() = z_land;
-  // Support: the sole's area on a surface within support_tolerance of the landing height, on
-  // 1 x 1.2 cm cells (26 x 8 for the 26 x 9.6 cm foot).
-  const auto cells = soleCells(foot_, std::max(2, static_cast<int>(std::lround(foot_.length / 0.01))),
-                               std::max(2, static_cast<int>(std::lround(foot_.width / 0.012))));
-  int supported = 0;
-  for (const auto& c : cells) {
-    const auto t = solids_.top((sole_xy * c).head<2>());
-    supported += (t && t->first >= z_land - lp_.support_tolerance) ? 1 : 0;
-  }
-  rec.support = static_cast<double>(supported) / static_cast<double>(cells.size());
-  const auto centre_top = solids_.top(soleCentre(foot_, Pose::fromXYZYaw(target.x(), target.y(), z_land, yaw_true)).head<2>());
-  rec.surface_id = centre_top ? centre_top->second : 0;
-  rec.executed = target;
-  rec.executed_yaw = yaw_true;
-  rec.executed_odom = corr.inverse() * target;
-  rec.error = (rec.executed_odom - rec.planned).head<2>().norm();
-  rec.planned_height = (corr * ps.footstep.position).z();
-  rec.true_height = z_land;
-
-  // The executed swing: the plan's profile and lift delay between the true ends.
-  const Pose start = motion_.sole(side, t_lift);
-  planning::SwingRequest req = ps.request;
-  req.start = start.translation;
-  req.yaw_start = start.yaw();
-  req.end = target;
-  req.yaw_end = yaw_true;
-  planning::SwingSolution sol = ps.swing;
-  sol.profile.z_start = req.start.z();
-  sol.profile.z_land = z_land;
-  sol.profile.z_apex = std::max(ps.swing.profile.z_apex + (corr * ps.start).z() - ps.start.z(),
-                                std::max(req.start.z(), z_land) + 1e-3);
-  rec.apex = sol.profile.z_apex;
-  motion_.addSwing(side, t_lift, req, sol);
-  const Eigen::Vector3d& tp = ps.torso.position;
-  motion_.addBaseMove(t_lift, t_end, corr * Pose::fromXYZYaw(tp.x(), tp.y(), tp.z(), ps.torso.yaw));
-
-  // Judge the swing: the swept sole box against the true solids (toe/heel vs riser/nosing).
-  const double box_h = cfg_.planning.box_height;
-  std::vector<Eigen::Vector3d> box = soleGrid(foot_, 7, 3, 0.0);
-  for (const auto& p : soleGrid(foot_, 7, 3, 0.5 * box_h)) box.push_back(p);
-  for (const auto& p : soleGrid(foot_, 7, 3, box_h)) box.push_back(p);
-  std::string fail;
-  for (double ts = 0.0; ts <= T + 1e-9 && fail.empty(); ts += 0.005) {
-    const Pose S = motion_.sole(side, t_lift + ts);
-    for (const auto& p : box) {
-      const std::string* name = nullptr;
-      const double d = solids_.depth(S * p, &name);
-      rec.max_penetration = std::max(rec.max_penetration, d);
-      if (d > lp_.collision_tolerance) {
-        char b[256];
-        std::snprintf(b, sizeof b, "%s of the %s foot hit '%s' during the swing (%.1f mm deep, %.2f s after lift-off)",
-                      p.x() > 0 ? "toe" : "heel", toString(side), name ? name->c_str() : "?", d * 1e3, ts);
-        fail = b;
-        break;
-      }
+planning::Plan ClimbRun::makePlan() {
+  // DS: the next pair only (lead + trail, ending in the stable stance); the map ahead keeps
+  // improving, so the far treads are planned when the robot is closer. SS: the longest plan
+  // the current map allows (its far end may lie on treads still seen poorly), up to 8 steps.
+  const std::vector<int> lengths = opt_.gait == "DS" ? std::vector<int>{2} : std::vector<int>{8, 4, 2, 1};
+  planning::Plan p;
+  for (int n : lengths) {
+    if (opt_.map_from_truth) {
+      const RobotState st = ex_->state(now_);
+      plan_stamp_ = now_;
+      p = truth_planner_.plan(true_polygons_, {}, st.T_world_base, st.T_world_sole, opt_.gait, n);
+    } else {
+      p = pipe_.plan(opt_.gait, n);
+      plan_stamp_ = pipe_.planStamp();
     }
+    if (p.ok) break;
   }
-  rec.max_penetration = std::max(rec.max_penetration, 0.0);
-  // Reach: IK of both legs along the whole step.
-  for (double t = t_lift; t <= t_end + 1e-9 && fail.empty(); t += 0.02) {
-    bool ok = true;
-    motion_.at(t, &ok);
-    if (!ok) {
-      char b[160];
-      std::snprintf(b, sizeof b, "legs cannot reach the executed poses (IK) at t = %.2f s", t);
-      fail = b;
-    }
-  }
-  if (fail.empty() && rec.support < lp_.min_support) {
-    char b[200];
-    std::snprintf(b, sizeof b, "%s foot landed with %.0f%% of the sole on surface %d (< %.0f%%)", toString(side),
-                  rec.support * 100, rec.surface_id, lp_.min_support * 100);
-    fail = b;
-  }
-  if (fail.empty() && std::abs(rec.planned_height - rec.true_height) > lp_.tread_height_tolerance) {
-    char b[200];
-    std::snprintf(b, sizeof b, "planned tread height %.3f m vs true %.3f m (error %.0f mm)", rec.planned_height,
-                  rec.true_height, (rec.planned_height - rec.true_height) * 1e3);
-    fail = b;
-  }
-  advance(fail.empty() ? t_end : t_touch);
-  rec.failure = fail;
-  return fail.empty();
+  return p;
 }
 
 void ClimbRun::report(int planned_total) {
@@ -609,30 +338,24 @@ ClimbResult ClimbRun::run() {
       end(false, false, "time limit reached");
       break;
     }
-    // DS: the next pair only (lead + trail, ending in the stable stance); the map ahead keeps
-    // improving, so the far treads are planned when the robot is closer. SS: the longest plan
-    // the current map allows (its far end may lie on treads still seen poorly), up to 8 steps.
-    if (opt_.gait == "DS") {
-      plans.push_back(std::make_unique<planning::Plan>(pipe_.plan("DS", 2)));
-    } else {
-      // SS plans online: at every touchdown, from the current (staggered) feet, the longest plan
-      // the map allows; only its first step is executed before the next replan.
-      for (int n : {8, 4, 2, 1}) {
-        plans.push_back(std::make_unique<planning::Plan>(pipe_.plan("SS", n)));
-        if (plans.back()->ok) break;
-      }
+    if (const std::string why = ex_->failure(now_); !why.empty()) {
+      r.fall = why.rfind("fall", 0) == 0;
+      end(false, false, why);
+      break;
     }
+    plans.push_back(std::make_unique<planning::Plan>(makePlan()));
     const planning::Plan& plan = *plans.back();
     ++plans_;
     if (plans_ == 1) {
       r.first_plan = plan;
-      r.first_plan_stamp = pipe_.planStamp();
+      r.first_plan_stamp = plan_stamp_;
       if (writer_) {
         writer_->finish();
         writer_.reset();
       }
     }
     if (!plan.ok || plan.steps.empty()) {
+      ex_->stop(now_);
       advance(now_ + 0.5);  // the robot stands still
       // ... and plans again from the map its camera keeps improving, for up to replan_wait.
       if (!waiting_since) waiting_since = now_ - 0.5;
@@ -641,12 +364,19 @@ ClimbResult ClimbRun::run() {
       break;
     }
     waiting_since.reset();
-    // The plan's odometry frame -> the true world, at the plan's stamp.
+    // The plan's frame -> the true world, at the plan's stamp (identity for plans on the true treads).
     const Timestamp t0 = now_;
-    const auto o = pipe_.odometry();
-    const Pose corr = motion_.base(o->t) * o->odom_fused.inverse();
+    Pose corr, T_plan_base;
+    if (opt_.map_from_truth) {
+      T_plan_base = ex_->state(now_).T_world_base;
+    } else {
+      const auto o = pipe_.odometry();
+      corr = ex_->state(o->t).T_world_base * o->odom_fused.inverse();
+      T_plan_base = o->odom_fused;
+    }
     plan_ = &plan;
     plan_t0_ = t0;
+    ex_->startPlan(plan, corr, T_plan_base, t0);
     // DS: the first pair (lead + trail, ending in the stable stance), then replan.
     // SS: the first step, then replan at its touchdown (after the weight transfer) from the
     // estimated soles (Pipeline::plan), walking without stops.
@@ -656,10 +386,16 @@ ClimbResult ClimbRun::run() {
       StepRecord rec;
       rec.index = static_cast<int>(records_.size());
       rec.plan = plans_ - 1;
-      const bool ok = executeStep(plan.steps[i], t0, corr, rec);
+      Timestamp t_next = ex_->startStep(i, rec);
+      for (;;) {
+        if (t_next > now_) advance(t_next);
+        if (ex_->stepDone(i, now_, rec, t_next)) break;
+      }
+      const bool ok = rec.failure.empty();
       records_.push_back(rec);
       report(static_cast<int>(records_.size() + (plan.steps.size() - i - 1)));
       if (!ok) {
+        r.fall = rec.failure.rfind("fall", 0) == 0;
         end(false, false, "step " + std::to_string(rec.index + 1) + " failed: " + rec.failure);
         failed = true;
         break;
@@ -689,6 +425,13 @@ ClimbResult ClimbRun::run() {
     r.max_penetration = std::max(r.max_penetration, s.max_penetration);
   }
   r.final_map = pipe_.map().polygons();
+  r.robot = opt_.robot;
+  r.map_from_truth = opt_.map_from_truth;
+  for (const auto& s : records_) r.edge_contact_steps += s.edge_contacts > 0 ? 1 : 0;
+  if (physics_) {
+    r.physics = physics_->stats();
+    r.physics_samples = physics_->samples();
+  }
   plan_ = nullptr;
   if (writer_) {
     writer_->finish();

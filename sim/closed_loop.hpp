@@ -1,8 +1,9 @@
 #pragma once
-/// @file The simulated closed-loop climb: the kinematic humanoid executes the plans of the
-/// `Pipeline` (which sees the world only through the simulated depth camera, IMU, encoders,
-/// contacts and LIO), with a landing-error model, and every step is judged against the scene's
-/// ground truth.
+/// @file The simulated closed-loop climb: a robot (the kinematic one, moved along the plan with
+/// a landing-error model, or the physical one, MuJoCo dynamics under a walking controller;
+/// sim/robot_executor.hpp) executes the plans of the `Pipeline`, which sees the world only
+/// through the simulated depth camera, IMU, encoders, contacts and LIO; every step is judged
+/// against the scene's ground truth.
 
 #include <array>
 #include <functional>
@@ -16,62 +17,13 @@
 #include "polygmap/pipeline/pipeline.hpp"
 #include "polygmap/planning/footstep_planner.hpp"
 #include "sim/loop_params.hpp"
+#include "sim/physics/physics_executor.hpp"
+#include "sim/robot_executor.hpp"
 #include "sim/scene.hpp"
 #include "sim/scripted_walk.hpp"
 
 namespace polygmap::sim {
 
-
-/// The executed (true) motion of the kinematic robot, world frame: base moves (quintic
-/// smoothstep between poses, so velocity and acceleration are continuous for the IMU), swings
-/// (the plan's swing profile between the true start and the true landing) and rests. Joint
-/// angles by closed-form IK; rates and accelerations by central differences (h = 1 ms).
-class RobotMotion {
- public:
-  RobotMotion(const HumanoidDimensions& dims, const Pose& base0, const std::array<Pose, 2>& soles0);
-
-  /// Moves the base from its pose at t0 to `to` (roll and pitch dropped) over [t0, t1].
-  void addBaseMove(Timestamp t0, Timestamp t1, const Pose& to);
-  /// A swing of `side` over [t0, t0 + duration of sol.profile] from req.start to req.end.
-  void addSwing(Side side, Timestamp t0, const planning::SwingRequest& req, const planning::SwingSolution& sol);
-
-  Pose base(Timestamp t) const;
-  Pose sole(Side side, Timestamp t) const;
-  bool swinging(Side side, Timestamp t) const;
-  /// Full state; `reachable` (optional) false when IK failed for a leg (q holds the last solution).
-  RobotState at(Timestamp t, bool* reachable = nullptr) const;
-
- private:
-  struct BaseMove { Timestamp t0, t1; Pose from, to; };
-  struct Swing { Timestamp t0, t1; planning::SwingRequest req; planning::SwingSolution sol; };
-  bool legAngles(Timestamp t, LegJointVector& q) const;
-
-  HumanoidKinematics kin_;
-  Pose base0_;
-  std::array<Pose, 2> soles0_;
-  std::vector<BaseMove> base_;
-  std::array<std::vector<Swing>, 2> swings_;
-};
-
-/// One executed footstep and its judgement (world = the scene's true frame; "odom" = the frame
-/// the plan was made in, the fused odometry's).
-struct StepRecord {
-  int index = 0;          ///< executed step number, from 0
-  int plan = 0;           ///< which plan it came from
-  Side side = Side::Left;
-  Timestamp t_liftoff = 0.0, t_touchdown = 0.0;
-  Eigen::Vector3d planned = Eigen::Vector3d::Zero();   ///< planned sole origin, odom frame
-  Eigen::Vector3d executed = Eigen::Vector3d::Zero();  ///< landed sole origin, true world
-  Eigen::Vector3d executed_odom = Eigen::Vector3d::Zero();  ///< the same in the plan's odom frame
-  double planned_yaw = 0.0, executed_yaw = 0.0;
-  double error = 0.0;          ///< |executed_odom - planned| in xy: footstep error, m
-  double support = 0.0;        ///< fraction of the sole area on the surface it rests on
-  int surface_id = 0;          ///< true surface under the sole centre
-  double planned_height = 0.0, true_height = 0.0;  ///< planned sole z (in world) vs true tread height
-  double max_penetration = 0.0;  ///< deepest swept-box point inside a solid during the swing, m
-  double apex = 0.0;           ///< executed swing apex (world z), m
-  std::string failure;         ///< empty = the step passed
-};
 
 /// One row of the trajectories file.
 struct TrajectoryRow {
@@ -102,6 +54,12 @@ struct ClimbProgress {
 /// How to run.
 struct ClimbOptions {
   std::string gait = "DS";
+  /// "kinematic" (moved along the plan) or "physics" (MuJoCo dynamics, walking controller).
+  std::string robot = "kinematic";
+  /// Plan on the scene's true treads from the true base pose and soles instead of the map and
+  /// the odometry (the pipeline still runs): judges the robot and its controller apart from
+  /// perception and estimation.
+  bool map_from_truth = false;
   std::function<void(const ClimbProgress&)> progress;
   /// When set: every sensor input up to the first plan is written as a dataset here (for the
   /// offline replay test), and `first_plan` of the result holds that plan.
@@ -111,6 +69,9 @@ struct ClimbOptions {
 /// The run's outcome and metrics.
 struct ClimbResult {
   bool success = false;
+  bool fall = false;           ///< the physical robot fell (the reason says how and when)
+  std::string robot;           ///< "kinematic" or "physics"
+  bool map_from_truth = false;
   bool safe_stop = false;      ///< ended standing because no safe plan was found
   std::string reason;          ///< why it ended (success: "reached the goal surface ...")
   std::string gait;
@@ -133,7 +94,20 @@ struct ClimbResult {
   /// pipeline process several waiting frames (only the newest is visible then).
   std::vector<FrameRecord> frame_records;
   long frame_records_missed = 0;  ///< frames perception ran on that have no record (0 normally)
+  /// The physical robot only: what the physics saw, and samples for the report's plots.
+  PhysicsStats physics;
+  std::vector<PhysicsSample> physics_samples;
+  int edge_contact_steps = 0;  ///< steps with a contact other than a sole on a tread's top (physics)
 };
+
+/// The robot's initial stance for a start pose (x, y and yaw) in a scene (world frame): the base
+/// planning.torso_height above the ground under the start, the soles +-planning.y_b beside it.
+struct InitialStance {
+  Pose base;
+  std::array<Pose, 2> soles;  ///< [left, right]
+};
+/// @throws InputError when there is no ground under the start.
+InitialStance initialStance(const Scene& scene, const Pose& start, const Config& cfg);
 
 /// The pipeline's parameters from the config (camera mount and intrinsics from sim.camera).
 pipeline::PipelineParams pipelineParams(const Config& cfg);

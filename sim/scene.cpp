@@ -354,6 +354,7 @@ std::string toMjcf(const Scene& scene, const MjcfOptions& o) {
   std::ostringstream x;
   x << "<mujoco model=\"" << sanitize(scene.name.empty() ? std::string("polygmap_scene") : scene.name) << "\">\n";
   x << "  <compiler angle=\"radian\"/>\n";
+  if (!o.option.empty()) x << o.option << "\n";
   // extent = 1 makes the relative znear/zfar absolute distances in metres.
   x << "  <statistic extent=\"1\" center=\"" << num(centre.x()) << " " << num(centre.y()) << " " << num(centre.z()) << "\"/>\n";
   x << "  <visual>\n";
@@ -395,6 +396,7 @@ std::string toMjcf(const Scene& scene, const MjcfOptions& o) {
   }
   if (!o.robot_bodies.empty()) x << o.robot_bodies << "\n";
   x << "  </worldbody>\n";
+  if (!o.sections.empty()) x << o.sections << "\n";
   x << "</mujoco>\n";
   return x.str();
 }

@@ -68,8 +68,13 @@ struct MjcfOptions {
   /// relative <map znear/zfar> are these distances in metres.
   double znear = 0.05;
   double zfar = 15.0;
-  /// MJCF `<body>` elements inserted verbatim in `<worldbody>` (the robot's mocap links).
+  /// MJCF `<body>` elements inserted verbatim in `<worldbody>` (the robot's links).
   std::string robot_bodies;
+  /// An `<option>` element inserted verbatim (the physics robot's timestep, integrator, contact
+  /// softness); empty: MuJoCo's defaults.
+  std::string option;
+  /// Elements inserted verbatim after `<worldbody>` (the physics robot's `<actuator>`, `<sensor>`).
+  std::string sections;
 };
 
 /// The scene as an MJCF document that MuJoCo 2.2.2 loads: one material per SurfaceMaterial

@@ -61,18 +61,34 @@ ImuModel::ImuModel(const ImuParams& params, uint64_t seed) : p_(params), rng_(se
 
 ImuSample ImuModel::sample(const RobotState& s) {
   checkState(s, t_last_, "imu model");
+  // Specific force: what an accelerometer reads, the reaction to gravity included.
+  const Eigen::Matrix3d R = s.T_world_base.R();
+  return corrupt(s.t, R.transpose() * (s.a_world + Eigen::Vector3d(0, 0, kGravity)), s.omega_body);
+}
+
+ImuSample ImuModel::measure(Timestamp t, const Eigen::Vector3d& specific_force, const Eigen::Vector3d& rate) {
+  if (!isValidTimestamp(t) || !specific_force.allFinite() || !rate.allFinite()) {
+    throw InputError("imu model: reading is not finite or has a negative time");
+  }
+  if (t <= t_last_) {
+    std::ostringstream os;
+    os << "imu model: sample time " << t << " s is not after the previous " << t_last_ << " s";
+    throw InputError(os.str());
+  }
+  return corrupt(t, specific_force, rate);
+}
+
+ImuSample ImuModel::corrupt(Timestamp t, const Eigen::Vector3d& specific_force, const Eigen::Vector3d& rate) {
   if (t_last_ >= 0.0) {
-    const double sq = std::sqrt(s.t - t_last_);
+    const double sq = std::sqrt(t - t_last_);
     b_a_ += p_.accel_bias_walk * sq * rng_.vec3();
     b_g_ += p_.gyro_bias_walk * sq * rng_.vec3();
   }
-  t_last_ = s.t;
+  t_last_ = t;
   ImuSample out;
-  out.t = s.t;
-  const Eigen::Matrix3d R = s.T_world_base.R();
-  // Specific force: what an accelerometer reads, the reaction to gravity included.
-  out.accel = R.transpose() * (s.a_world + Eigen::Vector3d(0, 0, kGravity)) + b_a_ + p_.accel_noise * rng_.vec3();
-  out.gyro = s.omega_body + b_g_ + p_.gyro_noise * rng_.vec3();
+  out.t = t;
+  out.accel = specific_force + b_a_ + p_.accel_noise * rng_.vec3();
+  out.gyro = rate + b_g_ + p_.gyro_noise * rng_.vec3();
   return out;
 }
 
@@ -195,15 +211,32 @@ JointSample EncoderModel::sample(const RobotState& s) {
       q_motor.segment<6>(6 * side) -= kin_.soleJacobian(sd, ql).transpose() * wrench / p_.joint_stiffness;
     }
   }
+  return read(s.t, q_motor, slipped_.dq);
+}
+
+JointSample EncoderModel::measure(Timestamp t, const LegJointVector& q, const LegJointVector& dq) {
+  if (!isValidTimestamp(t) || !q.allFinite() || !dq.allFinite()) throw InputError("encoder model: reading is not finite or has a negative time");
+  if (t < t_last_) {
+    std::ostringstream os;
+    os << "encoder model: sample time " << t << " s is before the previous " << t_last_ << " s";
+    throw InputError(os.str());
+  }
+  t_last_ = t;
+  slipped_.t = t;
+  slipped_.q = q;
+  slipped_.dq = dq;
+  return read(t, q, dq);
+}
+
+JointSample EncoderModel::read(Timestamp t, const LegJointVector& q_motor, const LegJointVector& rate) {
   if (!started_) motor_ = q_motor;  // the play starts centred
   started_ = true;
-
   JointSample out;
-  out.t = s.t;
+  out.t = t;
   const double rate_sigma = std::sqrt(2.0) * p_.noise * p_.rate_hz;
   const double half_play = 0.5 * p_.backlash;
   for (int i = 0; i < kNumLegJoints; ++i) {
-    double motor_rate = slipped_.dq[i];
+    double motor_rate = rate[i];
     if (half_play > 0.0) {
       const double before = motor_[i];
       motor_[i] = std::clamp(motor_[i], q_motor[i] - half_play, q_motor[i] + half_play);

@@ -46,10 +46,15 @@ class ImuModel {
   /// The next sample, for a state at a time after the previous call's. Throws InputError for a
   /// non-finite state or a time going backwards.
   ImuSample sample(const RobotState& state);
+  /// The next sample from the true specific force (m/s^2) and angular rate (rad/s) in the IMU
+  /// frame (e.g. a physics engine's accelerometer and gyro), with this model's bias and noise.
+  /// Throws InputError for non-finite readings or a time not after the previous sample's.
+  ImuSample measure(Timestamp t, const Eigen::Vector3d& specific_force, const Eigen::Vector3d& rate);
   const Eigen::Vector3d& accelBias() const { return b_a_; }
   const Eigen::Vector3d& gyroBias() const { return b_g_; }
 
  private:
+  ImuSample corrupt(Timestamp t, const Eigen::Vector3d& specific_force, const Eigen::Vector3d& rate);
   ImuParams p_;
   GaussianStream rng_;
   Eigen::Vector3d b_a_ = Eigen::Vector3d::Zero(), b_g_ = Eigen::Vector3d::Zero();
@@ -85,6 +90,10 @@ class EncoderModel {
   /// The reading for a state at or after the previous call's. Throws InputError for a
   /// non-finite state or a time going backwards.
   JointSample sample(const RobotState& state);
+  /// The reading of joints whose true (output) angles and rates are q, dq (a physics engine's:
+  /// its contacts slip and its loads act for real, so the synthesised slip and compliance are not
+  /// added): backlash, calibration and white noise only. Same time rule as sample().
+  JointSample measure(Timestamp t, const LegJointVector& q, const LegJointVector& dq);
   /// The calibration offsets δ added to every angle reading, rad (zero when calibration_sigma = 0).
   const LegJointVector& calibrationOffsets() const { return offsets_; }
   /// The current slip of a sole away from the ground truth's sole, world, m.
@@ -108,6 +117,8 @@ class EncoderModel {
   void updateSlip(const RobotState& s);
   void slipJoints(const RobotState& s, LegJointVector& q, LegJointVector& dq) const;
   void updateLoad(const RobotState& s);
+  /// Backlash, calibration and noise on the motor-side angles and the joints' rates.
+  JointSample read(Timestamp t, const LegJointVector& q_motor, const LegJointVector& rate);
 
   EncoderParams p_;
   HumanoidKinematics kin_;

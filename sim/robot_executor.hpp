@@ -5,6 +5,7 @@
 /// sim/kinematic_executor.hpp) and the physical one (MuJoCo dynamics under a walking
 /// controller, sim/physics/physics_executor.hpp).
 
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -38,6 +39,7 @@ struct StepRecord {
   double apex = 0.0;           ///< executed swing apex (world z), m
   int edge_contacts = 0;       ///< physics: control ticks in which a foot touched a riser, nosing or side (not a tread's top)
   std::string edge_contact;    ///< the first such contact, described
+  std::optional<Eigen::Vector3d> edge_point;  ///< ... and where it was (world)
   std::string failure;         ///< empty = the step passed
 };
 

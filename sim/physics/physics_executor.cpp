@@ -184,6 +184,7 @@ void PhysicsExecutor::judgeContacts() {
       std::snprintf(b, sizeof b, "%s against '%s' at (%.3f %.3f %.3f) normal (%.2f %.2f %.2f) %.1f mm deep at t = %.3f s",
                     part.c_str(), wn ? wn : "?", con.pos[0], con.pos[1], con.pos[2], n_up.x(), n_up.y(), n_up.z(), pen * 1e3, t_);
       step_edge_ = b;
+      step_edge_point_ = Eigen::Vector3d(con.pos[0], con.pos[1], con.pos[2]);
     }
   }
   if (edge) {
@@ -264,6 +265,7 @@ Timestamp PhysicsExecutor::startStep(size_t k, StepRecord& rec) {
   rec.planned_height = (corr_ * ps.footstep.position).z();
   step_edge_ticks_ = 0;
   step_edge_.clear();
+  step_edge_point_.reset();
   step_penetration_ = 0.0;
   step_apex_ = -1e9;
   return t_ + dt_;
@@ -273,6 +275,7 @@ bool PhysicsExecutor::stepDone(size_t k, Timestamp now, StepRecord& rec, Timesta
   const planning::PlannedStep& ps = plan_->steps[k];
   rec.edge_contacts = step_edge_ticks_;
   rec.edge_contact = step_edge_;
+  rec.edge_point = step_edge_point_;
   rec.max_penetration = step_penetration_;
   rec.apex = step_apex_;
   std::string why;

@@ -125,6 +125,7 @@ class PhysicsExecutor : public RobotExecutor {
   std::vector<Landing> landings_;     ///< per step of the current plan
   int step_edge_ticks_ = 0;           ///< edge contacts since the current step started
   std::string step_edge_;             ///< the first one
+  std::optional<Eigen::Vector3d> step_edge_point_;
   double step_penetration_ = 0.0;     ///< deepest edge-contact penetration in the current step, m
   double step_apex_ = -1e9;
 

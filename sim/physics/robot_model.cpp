@@ -133,20 +133,16 @@ RobotMjcf physicsRobotMjcf(const HumanoidDimensions& d, const PhysicsParams& p, 
       << "            <body name=\"" << r << "foot\">\n"
       << "              " << joint(5, "1 0 0") << "\n              " << inertial(findLink(links, s + "foot")) << "\n";
     const double top = std::max(d.body.foot_top, 0.01);
-    // The foot box collides from kPadRadius / 2 above the sole: the sole's pads carry it. A box
-    // meets a box (a straight tread) at several points, but a convex mesh (a spiral's wedge)
-    // at one, which neither holds a moment nor a twist: stance feet slipped 4 mm and 1 deg per
-    // step on the spiral.
-    const double lift = 0.5 * kPadRadius;
+    // The foot box's bottom is the sole; under it ten small spheres (pads, two rows of five
+    // along the sole, their bottoms on the sole) add contacts: a box meets a box (a straight
+    // tread) at several points, but a convex mesh (a spiral's wedge) at one, which neither holds
+    // a moment nor a twist (stance feet slipped 4 mm and 1 deg per step on the spiral).
     b << "              <geom name=\"" << r << "foot_geom\" type=\"box\" pos=\""
-      << vec(f.ankle_to_toe - 0.5 * f.length, 0, -f.sole_height + 0.5 * (top + lift)) << "\" size=\""
-      << vec(0.5 * f.length, 0.5 * f.width, 0.5 * (top - lift)) << "\" friction=\"" << num(p.contact.friction)
-      << " 0.005 0.0001\" rgba=\"" << kRgba << "\" " << kCollide << "/>\n";
-    // Pads: small spheres just inside the sole's corners and the middles of its long edges, their
-    // bottoms on the sole.
-    for (int ix = 0; ix < 3; ++ix) {
+      << vec(f.ankle_to_toe - 0.5 * f.length, 0, -f.sole_height + 0.5 * top) << "\" size=\"" << vec(0.5 * f.length, 0.5 * f.width, 0.5 * top)
+      << "\" friction=\"" << num(p.contact.friction) << " 0.005 0.0001\" rgba=\"" << kRgba << "\" " << kCollide << "/>\n";
+    for (int ix = 0; ix < 5; ++ix) {
       for (int iy = 0; iy < 2; ++iy) {
-        const double x = -f.ankleToHeel() + kPadRadius + ix * 0.5 * (f.length - 2 * kPadRadius);
+        const double x = -f.ankleToHeel() + kPadRadius + ix * 0.25 * (f.length - 2 * kPadRadius);
         const double y = (iy == 0 ? 1.0 : -1.0) * (0.5 * f.width - kPadRadius);
         b << "              <geom name=\"" << r << "foot_pad_" << ix << iy << "\" type=\"sphere\" size=\"" << num(kPadRadius)
           << "\" pos=\"" << vec(x, y, -f.sole_height + kPadRadius) << "\" friction=\"" << num(p.contact.friction)

@@ -11,7 +11,7 @@
 /// by a torque motor limited to the joint's max_torque. The feet are boxes over the sole
 /// rectangle (26 x 9.6 cm by default) from the sole up to `body.foot_top`; thighs and shanks are
 /// the capsules of `BodyEnvelope` (what the camera's self-filter expects to see); under each sole
-/// six small spheres (pads, at its corners and the middles of its long edges) carry the contact.
+/// ten small spheres (pads, two rows of five along its long edges) add contact points.
 /// Robot geoms collide with the world, never with each other.
 ///
 /// Sites: `robot_imu` (base origin, base axes: the IMU), `robot_camera` (the depth camera's

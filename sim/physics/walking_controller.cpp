@@ -212,9 +212,20 @@ void WalkingController::setPlan(const KuavoTargets& msg, const Pose& T_plan_base
   // on the controller's estimate of it now.
   const Pose est = yawOnly(T_base_);
   T_ctrl_plan_ = est * yawOnly(T_plan_base).inverse();
-  // Continuing (SS replanning) when the old plan still has swings to come: the CoM is on its way
-  // and the new plan's first swing is the one the old plan would have made; else from rest.
-  const bool from_rest = !schedule_ || swing_ >= static_cast<int>(schedule_->swings().size()) || status_ != ControllerStatus::Walking;
+  // Continuing (SS replanning) when the old plan still has swings to come and the new plan's
+  // first swing is the foot the old plan would have swung next: the CoM is already on its way to
+  // the other foot. Else from rest: the ZMP first goes to the new first stance foot (a plan
+  // that swings the foot just landed on, with the CoM moving onto it, would lift it from under
+  // the robot: the SS planner picks the leg by the turn when the feet are side by side).
+  const int new_first = msg.foot_index.empty() ? -1 : [&] {
+    for (int idx : msg.foot_index) {
+      if (idx == 0 || idx == 1) return idx;
+    }
+    return -1;
+  }();
+  const bool continuing = schedule_ && status_ == ControllerStatus::Walking && swing_ < static_cast<int>(schedule_->swings().size()) &&
+                          new_first == static_cast<int>(schedule_->swings()[static_cast<size_t>(swing_)].side);
+  const bool from_rest = !continuing;
   const double t_start = from_rest ? -(p_.controller.start_hold_time + p_.controller.weight_shift_time) : 0.0;
   // A swing in progress (a plan arriving mid-swing) finishes on the old plan's target first;
   // the loop sends plans at touchdowns, so this does not happen in the closed loop.

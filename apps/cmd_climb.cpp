@@ -33,12 +33,13 @@ namespace {
 struct ClimbCmd {
   std::string scenario = "stairs_10";
   std::string gait;  // empty: the config's planning.gait
-  std::string robot = "kinematic";
+  std::string robot = "physics";
   bool map_from_truth = false;
   std::string out;
   std::vector<std::string> config_files;
   bool quiet = false;
-  bool report = false;  // also write OUT/report.html
+  bool report = false;     // --report: OUT/report.html, and fail when it cannot be written
+  bool no_report = false;  // --no-report: no page (else one is written when the template exists)
 };
 
 Config loadClimbConfig(const sim::Scenario& sc, const std::vector<std::string>& files) {
@@ -102,13 +103,16 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
 
   std::ofstream st(dir + "/steps.csv");
   st << "index,plan,side,t_liftoff,t_touchdown,planned_x,planned_y,planned_z,planned_yaw,executed_x,executed_y,executed_z,"
-        "executed_yaw,error_mm,support,surface_id,planned_height,true_height,max_penetration_mm,apex_z,edge_contacts,edge_contact,failure\n";
+        "executed_yaw,error_mm,support,surface_id,planned_height,true_height,max_penetration_mm,apex_z,edge_contacts,edge_x,edge_y,"
+        "edge_z,edge_contact,failure\n";
   for (const auto& s : r.step_records) {
     char b[1024];
-    std::snprintf(b, sizeof b, "%d,%d,%s,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%d,%.5f,%.5f,%.3f,%.4f,%d,\"%s\",\"%s\"\n",
+    char edge[96] = ",,";
+    if (s.edge_point) std::snprintf(edge, sizeof edge, "%.4f,%.4f,%.4f", s.edge_point->x(), s.edge_point->y(), s.edge_point->z());
+    std::snprintf(b, sizeof b, "%d,%d,%s,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%d,%.5f,%.5f,%.3f,%.4f,%d,%s,\"%s\",\"%s\"\n",
                   s.index, s.plan, toString(s.side), s.t_liftoff, s.t_touchdown, s.planned.x(), s.planned.y(), s.planned.z(),
                   s.planned_yaw, s.executed.x(), s.executed.y(), s.executed.z(), s.executed_yaw, s.error * 1e3, s.support,
-                  s.surface_id, s.planned_height, s.true_height, s.max_penetration * 1e3, s.apex, s.edge_contacts,
+                  s.surface_id, s.planned_height, s.true_height, s.max_penetration * 1e3, s.apex, s.edge_contacts, edge,
                   s.edge_contact.c_str(), s.failure.c_str());
     st << b;
   }
@@ -169,8 +173,19 @@ int climb(const ClimbCmd& o) {
   Config cfg = loadClimbConfig(sc, o.config_files);
   const std::string gait = o.gait.empty() ? cfg.planning.gait : o.gait;
   if (gait != "DS" && gait != "SS") throw InputError("--gait: must be DS or SS, not '" + gait + "'");
+  if (o.report && o.no_report) throw InputError("--report and --no-report: give one");
   if (o.report && o.out.empty()) throw InputError("--report: needs --out DIR (the report is DIR/report.html)");
   if (o.report) checkReportTemplate();  // refuse before the climb, not after it
+  // Without --report the page comes when it can: an output folder and a bundled template.
+  bool report = o.report;
+  if (!o.report && !o.no_report && !o.out.empty()) {
+    try {
+      checkReportTemplate();
+      report = true;
+    } catch (const InputError&) {
+      if (!o.quiet) std::fprintf(stderr, "polygmap climb: no report page (its template was not built: node/npm missing)\n");
+    }
+  }
   cfg.planning.gait = gait;
   const sim::Scene scene = sim::buildScene(sc);
   sim::ClimbOptions opt;
@@ -200,7 +215,7 @@ int climb(const ClimbCmd& o) {
     // For the run report (apps/report.hpp): the true scene and the eroded foothold regions.
     writeSceneJson(o.out, scene, cfg);
     writeFootholdsJson(o.out, r, cfg);
-    if (o.report) std::printf("report: %s\n", writeReport(o.out).c_str());
+    if (report) std::printf("report: %s\n", writeReport(o.out).c_str());
   }
   return r.success ? 0 : 1;
 }
@@ -208,6 +223,7 @@ int climb(const ClimbCmd& o) {
 // --- suite ------------------------------------------------------------------------------------
 
 struct SuiteCmd {
+  std::string robot = "physics";
   int n = 200;
   int seed = 1;
   int jobs = 0;
@@ -226,6 +242,22 @@ std::string fmtNum(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.4f", v);
   return b;
+}
+
+/// The class of a failed run (from its run.json): fall, refused plan, missed or short step, edge
+/// contact, estimator divergence (a tread planned off its true height: the map and odometry
+/// disagree with the world), or other.
+std::string failureClass(const nlohmann::json& j) {
+  const std::string why = j.value("reason", std::string());
+  auto has = [&why](const char* s) { return why.find(s) != std::string::npos; };
+  if (j.value("fall", false) || has("fall:")) return "fall";
+  if (j.value("safe_stop", false) || has("no plan")) return "refused plan";
+  if (has("collision") || has(" hit ")) return "edge contact";
+  if (has("planned tread height")) return "estimator divergence";
+  if (has("of the sole on surface") || has("no support under") || has("did not complete") || has("no ground under")) {
+    return "missed or short step";
+  }
+  return "other";
 }
 
 SuiteCase makeCase(int base_seed, int i) {
@@ -291,7 +323,8 @@ int suite(const SuiteCmd& o) {
     const std::string cdir = dir + "/case_" + std::to_string(c.index);
     fs::create_directories(cdir);
     std::ofstream(cdir + "/scenario.yaml") << c.yaml;
-    std::vector<std::string> args{exe, "climb", "--scenario", cdir + "/scenario.yaml", "--gait", c.gait, "--out", cdir, "--quiet"};
+    std::vector<std::string> args{exe, "climb", "--scenario", cdir + "/scenario.yaml", "--gait", c.gait, "--robot", o.robot,
+                                  "--out", cdir, "--quiet", "--no-report"};
     for (const auto& f : o.config_files) args.insert(args.end(), {"--config", f});
     const pid_t pid = ::fork();
     if (pid == 0) {
@@ -326,6 +359,7 @@ int suite(const SuiteCmd& o) {
   int ok = 0;
   std::vector<double> em, fps;
   std::vector<std::string> failures;
+  std::map<std::string, int> by_class;
   for (const auto& c : cases) {
     const std::string cdir = dir + "/case_" + std::to_string(c.index);
     std::ifstream in(cdir + "/run.json");
@@ -333,7 +367,8 @@ int suite(const SuiteCmd& o) {
       std::ifstream log(cdir + "/log.txt");
       std::string line, last;
       while (std::getline(log, line)) if (!line.empty()) last = line;
-      failures.push_back("case " + std::to_string(c.index) + " seed " + std::to_string(c.seed) + " [" + c.desc + "]: crashed or refused: " + last);
+      failures.push_back("case " + std::to_string(c.index) + " seed " + std::to_string(c.seed) + " [" + c.desc + "] crashed or refused: " + last);
+      ++by_class["crashed or refused"];
       continue;
     }
     const nlohmann::json j = nlohmann::json::parse(in);
@@ -342,13 +377,21 @@ int suite(const SuiteCmd& o) {
     if (j["success"].get<bool>()) {
       ++ok;
     } else {
-      failures.push_back("case " + std::to_string(c.index) + " seed " + std::to_string(c.seed) + " [" + c.desc +
-                         "]: " + j["reason"].get<std::string>() + "  (rerun: " + cdir + "/scenario.yaml)");
+      const std::string cls = failureClass(j);
+      ++by_class[cls];
+      failures.push_back("case " + std::to_string(c.index) + " seed " + std::to_string(c.seed) + " [" + c.desc + "] " + cls +
+                         ": " + j["reason"].get<std::string>() + "  (rerun: polygmap climb --scenario " + cdir +
+                         "/scenario.yaml --gait " + c.gait + " --robot " + o.robot + ")");
     }
   }
   const auto pct = &suitePercentile;  // the rule suite.json uses too
-  std::printf("suite: %d/%d succeeded (%.1f%%), seed %d, %d jobs, results in %s\n", ok, o.n, 100.0 * ok / o.n, o.seed, jobs,
-              dir.c_str());
+  std::printf("suite: %d/%d succeeded (%.1f%%), %s robot, seed %d, %d jobs, results in %s\n", ok, o.n, 100.0 * ok / o.n,
+              o.robot.c_str(), o.seed, jobs, dir.c_str());
+  if (!by_class.empty()) {
+    std::printf("failures by class:");
+    for (const auto& [cls, count] : by_class) std::printf("  %s %d", cls.c_str(), count);
+    std::printf("\n");
+  }
   std::printf("e_m (mm): p50 %.1f  p90 %.1f  p99 %.1f  max %.1f;  perception (frames per sim s): p50 %.1f  min %.1f\n",
               pct(em, 0.5), pct(em, 0.9), pct(em, 0.99), pct(em, 1.0), pct(fps, 0.5), pct(fps, 0.0));
   for (const auto& f : failures) std::printf("FAIL %s\n", f.c_str());
@@ -371,14 +414,15 @@ void addClimbCommands(CLI::App& app) {
     auto* cmd = app.add_subcommand("climb", "Simulated closed-loop stair climb on the robot's own perception (Table I)");
     cmd->add_option("--scenario", o->scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml (default stairs_10)");
     cmd->add_option("--gait", o->gait, "DS (double step) or SS (single step); default: planning.gait");
-    cmd->add_option("--robot", o->robot, "kinematic (moved along the plan) or physics (MuJoCo dynamics, walking controller)")
+    cmd->add_option("--robot", o->robot, "physics (MuJoCo dynamics, walking controller; default) or kinematic (moved along the plan, fast)")
         ->check(CLI::IsMember({"kinematic", "physics"}));
     cmd->add_flag("--map-from-truth", o->map_from_truth,
                   "plan on the scene's true treads from the true pose (judges the robot apart from perception)");
     cmd->add_option("--out", o->out, "folder for run.json, steps.csv, trajectories.csv, map.json");
     cmd->add_option("--config", o->config_files, "YAML file(s) overriding config/default.yaml and the scenario, in order");
     cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
-    cmd->add_flag("--report", o->report, "also write OUT/report.html (one self-contained web page, see `polygmap report`)");
+    cmd->add_flag("--report", o->report, "write OUT/report.html (the default when the page template was built); fail if it cannot");
+    cmd->add_flag("--no-report", o->no_report, "do not write OUT/report.html");
     cmd->callback([o] {
       const int rc = climb(*o);
       if (rc != 0) std::exit(rc);
@@ -387,6 +431,7 @@ void addClimbCommands(CLI::App& app) {
   {
     auto* o = new SuiteCmd();
     auto* cmd = app.add_subcommand("suite", "Randomised staircases in parallel: success rate, e_m percentiles, failures");
+    cmd->add_option("--robot", o->robot, "physics (default) or kinematic, as climb --robot")->check(CLI::IsMember({"kinematic", "physics"}));
     cmd->add_option("--n", o->n, "number of runs (default 200)");
     cmd->add_option("--seed", o->seed, "suite seed (each case's seed derives from it)");
     cmd->add_option("--jobs", o->jobs, "parallel runs (default: all cores)");

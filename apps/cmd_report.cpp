@@ -65,6 +65,8 @@ nlohmann::json reportData(const std::string& run_dir) {
       if (fs::is_regular_file(dir / f)) files[f] = readText(dir / f);
       else missing.push_back(f);
     }
+    // The physical robot's samples (ZMP, forces, torques): only a physics run has them.
+    if (fs::is_regular_file(dir / "physics.csv")) files["physics.csv"] = readText(dir / "physics.csv");
     d["files"] = files;
     for (const char* f : {"map", "scene", "footholds"}) {
       const fs::path p = dir / (std::string(f) + ".json");

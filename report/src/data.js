@@ -66,6 +66,7 @@ export function runModel(data) {
     steps: csv('steps.csv'),
     traj: csv('trajectories.csv'),
     frames: csv('frames.csv'),
+    physics: csv('physics.csv'),
     map: data.map || null,
     scene,
     footholds: data.footholds || null,

@@ -4,7 +4,7 @@
 import './style.css';
 import { readEmbedded, runModel, fmt } from './data.js';
 import { createView } from './view3d.js';
-import { odometryPlots, footTrackingPlots, stepErrorPlot, perceptionPlot, linePlot } from './plots.js';
+import { odometryPlots, footTrackingPlots, stepErrorPlot, perceptionPlot, physicsPlots, linePlot } from './plots.js';
 
 const h = (tag, attrs = {}, ...children) => {
   const el = document.createElement(tag);
@@ -48,7 +48,8 @@ function renderRun(app, data) {
   document.title = `polygmap report: ${r.scenario} ${r.gait}`;
   app.append(h('header', {},
     h('h1', {}, 'polygmap climb: ', h('span', { 'data-key': 'scenario' }, r.scenario), ' · gait ',
-      h('span', { 'data-key': 'gait' }, r.gait)),
+      h('span', { 'data-key': 'gait' }, r.gait), ' · ', h('span', { 'data-key': 'robot' }, r.robot || 'kinematic'), ' robot',
+      r.map_from_truth ? ' · planned on the true treads' : ''),
     h('p', { class: r.success ? 'ok' : 'fail' },
       h('strong', {}, r.success ? 'SUCCESS' : r.safe_stop ? 'FAILURE (safe stop)' : 'FAILURE'), ' — ',
       h('span', { 'data-key': 'reason' }, r.reason))));
@@ -120,6 +121,18 @@ function renderRun(app, data) {
   app.append(section('Footstep error per step', stepHost));
   if (m.steps && m.steps.length) stepErrorPlot(stepHost, m.steps); else stepHost.append(note('no executed steps'));
 
+  if (r.robot === 'physics') {
+    const ph = r.physics || {};
+    const physHost = h('div', { class: 'plots', id: 'physics-plots' });
+    app.append(section('Physical robot: balance, forces and torques',
+      table(['largest torque / limit', 'demanded / limit', 'at joint', 'sole sinkage (mm)', 'edge-contact ticks', 'steps with edge contacts', 'touchdowns (early, late)', 'longest touchdown wait (ms)'], [[
+        cell(r, 'physics.max_torque_ratio', 2), cell(r, 'physics.max_demand_ratio', 2), cell(r, 'physics.max_torque_joint'),
+        cell(r, 'physics.max_sole_penetration_mm', 2), cell(r, 'physics.edge_contact_ticks', 0), cell(r, 'metrics.edge_contact_steps', 0),
+        `${ph.touchdowns ?? '–'} (${ph.early_touchdowns ?? '–'}, ${ph.late_touchdowns ?? '–'})`, cell(r, 'physics.max_touchdown_delay_ms', 0)]], 'physics'),
+      physHost));
+    if (m.physics && m.physics.length) physicsPlots(physHost, m.physics); else physHost.append(note('physics.csv missing'));
+  }
+
   const percHost = h('div', { class: 'plots', id: 'perception-plots' });
   app.append(section('Perception time per frame, by stage', percHost));
   const mean = r.metrics && r.metrics.perception_fps_wall > 0 ? 1000 / r.metrics.perception_fps_wall : NaN;
@@ -129,7 +142,8 @@ function renderRun(app, data) {
   // steps table
   if (m.steps && m.steps.length) {
     const s = m.steps;
-    const cols = ['index', 'plan', 'side', 't_touchdown', 'error_mm', 'support', 'surface_id', 'planned_height', 'true_height', 'failure'];
+    const cols = ['index', 'plan', 'side', 't_touchdown', 'error_mm', 'support', 'surface_id', 'planned_height', 'true_height', 'edge_contacts', 'failure']
+      .filter((c) => s.has(c));
     const rows = [];
     for (let i = 0; i < s.length; ++i) {
       rows.push(cols.map((c) => {

@@ -106,3 +106,26 @@ export function perceptionPlot(host, frames) {
     stages.map((c, i) => ({ label: c.replace(/_ms$/, ''), values: frames.num(c), colour: PALETTE[i % PALETTE.length],
       width: c === 'total_ms' ? 2.5 : 1.2 })), { yLabel: 'ms' });
 }
+
+/** The physical robot (physics.csv): the ZMP reference against the measured centre of pressure
+ * (x and y), the soles' normal forces, and the joints' torques (hip pitch, knee, ankle pitch). */
+export function physicsPlots(host, ph) {
+  const t = ph.num('t');
+  const plots = [];
+  for (const axis of ['x', 'y']) {
+    plots.push(linePlot(host, `ZMP ${axis}: the controller's reference vs the measured centre of pressure (m)`, t, [
+      { label: 'ZMP reference', values: ph.num(`zmp_ref_${axis}`), colour: '#1f77b4', dash: [6, 4] },
+      { label: 'measured CoP', values: ph.num(`cop_${axis}`), colour: '#d62728' },
+      { label: 'CoM', values: ph.num(`com_${axis}`), colour: '#222222', width: 1 },
+    ], { yLabel: `${axis} (m)` }));
+  }
+  plots.push(linePlot(host, 'normal force per sole (N)', t, [
+    { label: 'left', values: ph.num('force_left'), colour: '#2ca02c' },
+    { label: 'right', values: ph.num('force_right'), colour: '#1f77b4' },
+  ], { yLabel: 'N' }));
+  const joints = ['l_hip_pitch', 'l_knee', 'l_ankle_pitch', 'r_hip_pitch', 'r_knee', 'r_ankle_pitch'];
+  plots.push(linePlot(host, 'joint torques (N m)', t,
+    joints.filter((j) => ph.has(`tau_${j}`)).map((j, i) => ({ label: j, values: ph.num(`tau_${j}`), colour: PALETTE[(i + 1) % PALETTE.length] })),
+    { yLabel: 'N m' }));
+  return plots;
+}

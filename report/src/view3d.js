@@ -201,6 +201,18 @@ export function createView(canvasHost, layersHost, model) {
       stepObjs.push({ t: tl[i], executed: ex });
     }
   }
+  // Contacts of the physical robot with a riser, a nosing or a side (the first of each step).
+  const edgeGroup = group('edges', 'edge contacts');
+  if (st && st.has('edge_x')) {
+    const X = st.num('edge_x'), Y = st.num('edge_y'), Z = st.num('edge_z'), tl = st.num('t_touchdown');
+    for (let i = 0; i < st.length; ++i) {
+      if (!Number.isFinite(X[i])) continue;
+      const m = new THREE.Mesh(new THREE.SphereGeometry(0.015, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff0000 }));
+      m.position.set(X[i], Y[i], Z[i]);
+      edgeGroup.add(m);
+      stepObjs.push({ t: tl[i], executed: m });
+    }
+  }
 
   // --- trajectories and the robot at time t -------------------------------------------------
   const trajGroup = group('trajectories', 'trajectories');
@@ -310,6 +322,7 @@ export function createView(canvasHost, layersHost, model) {
     { colour: '#ff00ff', label: 'failed step' }, { colour: '#2ca02c', label: 'eroded foothold region (step at t)' },
     { colour: '#222222', label: 'true base path' }, { colour: '#9467bd', label: 'odom_fused base path (dashed)' },
   ];
+  if (edgeGroup.children.length) legend.push({ colour: '#ff0000', label: 'edge contact (physical robot)' });
   for (const id of new Set(route)) {
     const s = surfaces.find((q) => q.id === id);
     if (s) legend.push({ colour: '#' + surfaceColour(id).getHexString(), label: s.name });

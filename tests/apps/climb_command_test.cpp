@@ -59,7 +59,7 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   const std::string dir = ::testing::TempDir() + "/climb_stairs4_ds";
   std::filesystem::remove_all(dir);
   std::string out;
-  ASSERT_EQ(run("climb --scenario stairs_4 --gait DS --quiet --out " + dir, &out), 0) << out;
+  ASSERT_EQ(run("climb --scenario stairs_4 --gait DS --robot kinematic --no-report --quiet --out " + dir, &out), 0) << out;
   EXPECT_NE(out.find("Table I"), std::string::npos) << out;
   EXPECT_NE(out.find("SUCCESS"), std::string::npos) << out;
   std::ifstream in(dir + "/run.json");
@@ -148,7 +148,7 @@ TEST(ClimbCommand, Stairs4SingleStepReplansAtEveryTouchdown) {
   const std::string dir = ::testing::TempDir() + "/climb_stairs4_ss";
   std::filesystem::remove_all(dir);
   std::string out;
-  ASSERT_EQ(run("climb --scenario stairs_4 --gait SS --quiet --out " + dir, &out), 0) << out;
+  ASSERT_EQ(run("climb --scenario stairs_4 --gait SS --robot kinematic --no-report --quiet --out " + dir, &out), 0) << out;
   EXPECT_NE(out.find("SUCCESS"), std::string::npos) << out;
   std::ifstream in(dir + "/run.json");
   ASSERT_TRUE(in);
@@ -183,7 +183,7 @@ TEST(ClimbCommand, NoPlanMeansStandingAndReplanningThenASafeStopWithTheReason) {
   std::ofstream(yaml) << "name: too_high\ndescription: risers too high to climb\nscene:\n  steps: 3\n  rise: 0.25\n"
                          "  run: 0.30\n  width: 1.0\nstart: {x: -0.8, y: 0.0, yaw_deg: 0.0}\nseed: 3\n";
   std::string out;
-  ASSERT_EQ(run("climb --scenario " + yaml + " --gait DS --quiet --out " + dir + "/run", &out), 1) << out;
+  ASSERT_EQ(run("climb --scenario " + yaml + " --gait DS --robot kinematic --no-report --quiet --out " + dir + "/run", &out), 1) << out;
   std::ifstream in(dir + "/run/run.json");
   ASSERT_TRUE(in) << out;
   const auto j = nlohmann::json::parse(in);

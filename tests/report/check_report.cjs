@@ -4,7 +4,7 @@
 // TRUTH.json is the run.json (or suite.json) the page was made from; every element with
 // data-key="<dotted path>" is compared with TRUTH[path] to the decimals the page shows.
 // Output: {errors, requests, ready, checked, mismatches, missingKeys, plots, canvas: {w, h, mean,
-// std, colours}, canvasAfterSlider: {...}, sliderChanged, perception: [{series, legend}]}
+// std, colours}, canvasAfterSlider: {...}, sliderChanged, perception: [{series, legend}], physicsPlots}
 'use strict';
 const path = require('node:path');
 const fs = require('node:fs');
@@ -88,6 +88,7 @@ async function imageStats(page, png) {
       if (m) out.mismatches.push(m);
     }
     out.plots = await page.$$eval('.uplot', (els) => els.length);
+    out.physicsPlots = await page.$$eval('#physics-plots .uplot', (els) => els.length);
     // The per-frame perception plot: its series (one per stage) and the points of each drawn.
     out.perception = await page.$$eval('#perception-plots .plot', (els) => els.map((e) => ({
       series: Number(e.dataset.series), legend: [...e.querySelectorAll('.u-legend .u-label')]

@@ -132,6 +132,10 @@ TEST(ReportPage, ClimbReportInHeadlessChromium) {
   EXPECT_GE(r.value("checked", 0), 20);
   // Fig. 4 (x, y, z), Fig. 8 (x, z, error), per-step error, per-frame perception time.
   EXPECT_GE(r.value("plots", 0), 8);
+  // The physical robot (climb's default): its ZMP / CoP / CoM, sole forces and joint torques.
+  ASSERT_EQ(run["robot"], "physics");
+  EXPECT_TRUE(hasKey(r, "physics.max_torque_ratio"));
+  EXPECT_GE(r.value("physicsPlots", 0), 3);
   // The perception plot draws frames.csv: one series per stage column (*_ms), labelled by stage:
   // perception's stages and total, and the map update.
   ASSERT_TRUE(fs::exists(dir / "frames.csv"));

@@ -17,15 +17,14 @@ double smoothstep(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
 }
-Pose yawOnly(const Pose& T) { return Pose::fromXYZYaw(T.translation.x(), T.translation.y(), T.translation.z(), T.yaw()); }
 }  // namespace
 
 RobotMotion::RobotMotion(const HumanoidDimensions& dims, const Pose& base0, const std::array<Pose, 2>& soles0)
-    : kin_(dims), base0_(yawOnly(base0)), soles0_(soles0) {}
+    : kin_(dims), base0_(base0.yawOnly()), soles0_(soles0) {}
 
 void RobotMotion::addBaseMove(Timestamp t0, Timestamp t1, const Pose& to) {
   if (!base_.empty() && t0 < base_.back().t1 - 1e-9) throw InputError("RobotMotion: base moves overlap");
-  base_.push_back({t0, std::max(t1, t0 + 1e-6), base(t0), yawOnly(to)});
+  base_.push_back({t0, std::max(t1, t0 + 1e-6), base(t0), to.yawOnly()});
 }
 
 void RobotMotion::addSwing(Side side, Timestamp t0, const planning::SwingRequest& req, const planning::SwingSolution& sol) {

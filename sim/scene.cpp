@@ -531,4 +531,18 @@ std::optional<RayHit> raycast(const Scene& scene, const Eigen::Vector3d& origin,
   return hit;
 }
 
+Scene floorScene(double half_length, double half_width) {
+  Scene s;
+  s.name = "floor";
+  SceneBox b;
+  b.name = "floor";
+  b.pose = Pose::fromXYZYaw(0, 0, -0.05, 0);
+  b.half_size = Eigen::Vector3d(half_length, half_width, 0.05);
+  b.surface_id = 1;
+  s.boxes.push_back(b);
+  computeSurfaces(s);
+  s.route = {1};
+  return s;
+}
+
 }  // namespace polygmap::sim

@@ -118,4 +118,8 @@ Scene sceneFromMjcfFile(const std::string& path);
 /// removed from the route.
 void computeSurfaces(Scene& scene);
 
+/// A flat floor (one matte box, its top at world z = 0, centred on the origin) as a scene with
+/// one walkable surface (id 1) and that route: for walking tests and benchmarks.
+Scene floorScene(double half_length, double half_width);
+
 }  // namespace polygmap::sim

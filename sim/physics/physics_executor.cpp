@@ -133,21 +133,15 @@ void PhysicsExecutor::tick() {
   if (t_ >= next_sample_ - 1e-9) {
     PhysicsSample p;
     p.t = t_;
-    p.zmp_reference = controller_->zmpReference();
-    const auto f = robot_->cornerForces();
-    double fz = 0.0;
-    Eigen::Vector2d cop = Eigen::Vector2d::Zero();
-    const auto corners = foot_.corners();
-    for (int i = 0; i < kNumContacts; ++i) {
-      const Side s = i < 4 ? Side::Left : Side::Right;
-      // The quadrant's load acts at the quadrant's centre (half way to its corner from the sole centre).
-      const Eigen::Vector3d c = 0.5 * (corners[i % 4] + Eigen::Vector3d(foot_.ankle_to_toe - 0.5 * foot_.length, 0, 0));
-      cop += f[i] * (robot_->solePose(s) * c).head<2>();
-      fz += f[i];
-    }
-    p.zmp_measured = fz > 1.0 ? Eigen::Vector2d(cop / fz) : Eigen::Vector2d(robot_->centreOfMass().head<2>());
+    // The controller's references are in its own frame (its base estimate); to world by where
+    // its estimate is against the true base now (heading and position), to put them beside the
+    // true CoP and CoM.
+    const Pose world_from_ctrl = robot_->basePose().yawOnly() * controller_->baseEstimate().yawOnly().inverse();
+    const Eigen::Vector2d zr = controller_->zmpReference();
+    p.zmp_reference = (world_from_ctrl * Eigen::Vector3d(zr.x(), zr.y(), 0.0)).head<2>();
     p.com = robot_->centreOfMass();
-    p.com_reference = controller_->comReference();
+    p.zmp_measured = robot_->centreOfPressure().value_or(Eigen::Vector2d(p.com.head<2>()));
+    p.com_reference = world_from_ctrl * controller_->comReference();
     p.foot_force = force;
     p.torque = tau_;
     samples_.push_back(p);

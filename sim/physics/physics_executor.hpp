@@ -53,10 +53,10 @@ struct PhysicsStats {
 /// One sample of the physical run, for the report's plots (ZMP, forces, torques).
 struct PhysicsSample {
   Timestamp t = 0.0;
-  Eigen::Vector2d zmp_reference = Eigen::Vector2d::Zero();  ///< the preview's ZMP reference (controller frame)
-  Eigen::Vector2d zmp_measured = Eigen::Vector2d::Zero();   ///< centre of pressure of the true sole forces (world)
+  Eigen::Vector2d zmp_reference = Eigen::Vector2d::Zero();  ///< the preview's ZMP reference (world, through the controller's estimate error)
+  Eigen::Vector2d zmp_measured = Eigen::Vector2d::Zero();   ///< centre of pressure of the sole contacts (world; the CoM's xy when airborne)
   Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< true centre of mass (world)
-  Eigen::Vector3d com_reference = Eigen::Vector3d::Zero();  ///< the controller's CoM reference (controller frame)
+  Eigen::Vector3d com_reference = Eigen::Vector3d::Zero();  ///< the controller's CoM reference (world, as the ZMP reference)
   std::array<double, 2> foot_force{0.0, 0.0};               ///< normal force per sole, N
   LegJointVector torque = LegJointVector::Zero();           ///< applied joint torques, N m
 };

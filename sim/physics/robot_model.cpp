@@ -327,6 +327,31 @@ double PhysicsRobot::footForce(Side side) const {
   return f[o] + f[o + 1] + f[o + 2] + f[o + 3];
 }
 
+std::optional<Eigen::Vector2d> PhysicsRobot::centreOfPressure(double* total_force) const {
+  const mjModel* m = world_.model();
+  const mjData* d = world_.data();
+  Eigen::Vector2d moment = Eigen::Vector2d::Zero();
+  double fz = 0.0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool foot1 = isFootGeom(c.geom1, Side::Left) || isFootGeom(c.geom1, Side::Right);
+    const bool foot2 = isFootGeom(c.geom2, Side::Left) || isFootGeom(c.geom2, Side::Right);
+    if (foot1 == foot2) continue;  // neither (or both: robot geoms never collide with each other)
+    mjtNum f[6];
+    mj_contactForce(m, d, i, f);
+    // The force in the contact frame (rows of c.frame: normal, then the two tangents) to world;
+    // its vertical part on the sole is positive whichever geom the sole is.
+    double z = 0.0;
+    for (int k = 0; k < 3; ++k) z += f[k] * c.frame[3 * k + 2];
+    z = std::abs(z);
+    moment += z * Eigen::Vector2d(c.pos[0], c.pos[1]);
+    fz += z;
+  }
+  if (total_force) *total_force = fz;
+  if (fz < 1.0) return std::nullopt;
+  return Eigen::Vector2d(moment / fz);
+}
+
 void PhysicsRobot::setTorques(const LegJointVector& tau) {
   for (int i = 0; i < kNumLegJoints; ++i) world_.data()->ctrl[actuator_[i]] = tau[i];
 }

@@ -22,6 +22,7 @@
 /// sensor per quadrant (8).
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -93,6 +94,10 @@ class PhysicsRobot {
   std::array<double, kNumContacts> cornerForces() const;
   /// Total normal force on a sole, N.
   double footForce(Side side) const;
+  /// The centre of pressure of every sole contact (world xy: the vertical contact forces'
+  /// weighted mean position, from MuJoCo's contact list) and their total vertical force (N);
+  /// nullopt when no sole carries 1 N. The truth, for the judge and the plots.
+  std::optional<Eigen::Vector2d> centreOfPressure(double* total_force = nullptr) const;
   /// Writes the 12 joint torques (N m) to the motors (clamped by MuJoCo to their ranges).
   void setTorques(const LegJointVector& tau);
   /// The robot's centre of mass, world (as of the last mj_forward / mj_step).

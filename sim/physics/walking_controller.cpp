@@ -52,9 +52,6 @@ Eigen::Vector2d closestInConvex(const mapping::Ring2& poly, const Eigen::Vector2
   return best;
 }
 
-Eigen::Matrix3d yawRotation(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
-Pose yawOnly(const Pose& T) { return Pose::fromXYZYaw(T.translation.x(), T.translation.y(), T.translation.z(), T.yaw()); }
 
 }  // namespace
 
@@ -160,9 +157,9 @@ WalkingController::WalkingController(const HumanoidDimensions& dims, const Physi
                params.controller.preview_r) {
   if (!T_base0.isFinite() || !q0.allFinite()) throw InputError("walking controller: non-finite initial state");
   T_base_ = T_base0;
-  T_base_ref_ = yawOnly(T_base0);
+  T_base_ref_ = T_base0.yawOnly();
   q_ref_ = q0;
-  for (Side s : {Side::Left, Side::Right}) anchor_[static_cast<int>(s)] = yawOnly(T_base0 * kin_.soleInBase(s, q0.segment<6>(6 * static_cast<int>(s))));
+  for (Side s : {Side::Left, Side::Right}) anchor_[static_cast<int>(s)] = (T_base0 * kin_.soleInBase(s, q0.segment<6>(6 * static_cast<int>(s)))).yawOnly();
   // The pendulum height: the model's CoM above the soles in the initial posture.
   com_offset_ = model_->comOffset(T_base0, q0);
   com_ = T_base0.translation + com_offset_;
@@ -210,8 +207,8 @@ void WalkingController::setPlan(const KuavoTargets& msg, const Pose& T_plan_base
   if (!T_plan_base.isFinite()) throw InputError("walking controller: non-finite plan base pose");
   // The plan's frame -> the controller's: the yaw and translation that put the plan's base pose
   // on the controller's estimate of it now.
-  const Pose est = yawOnly(T_base_);
-  T_ctrl_plan_ = est * yawOnly(T_plan_base).inverse();
+  const Pose est = T_base_.yawOnly();
+  T_ctrl_plan_ = est * T_plan_base.yawOnly().inverse();
   // Continuing (SS replanning) when the old plan still has swings to come and the new plan's
   // first swing is the foot the old plan would have swung next: the CoM is already on its way to
   // the other foot. Else from rest: the ZMP first goes to the new first stance foot (a plan
@@ -243,7 +240,7 @@ void WalkingController::setPlan(const KuavoTargets& msg, const Pose& T_plan_base
 
 void WalkingController::stop(Timestamp now) {
   if (status_ == ControllerStatus::Failed || swinging_) return;
-  setPlan(KuavoTargets(), Pose::fromXYZYaw(T_base_.translation.x(), T_base_.translation.y(), T_base_.translation.z(), T_base_.yaw()), now);
+  setPlan(KuavoTargets(), T_base_.yawOnly(), now);
 }
 
 void WalkingController::estimate(const ControllerSensors& in) {
@@ -366,7 +363,7 @@ void WalkingController::advancePlan(const ControllerSensors& in) {
     if (contact) {
       // Touchdown: the foot is anchored where the kinematics put it (level, its yaw).
       const Pose sole = T_base_ * kin_.soleInBase(s.side, in.q.segment<6>(6 * i));
-      anchor_[i] = Pose::fromXYZYaw(sole.translation.x(), sole.translation.y(), sole.translation.z(), sole.yaw());
+      anchor_[i] = sole.yawOnly();
       stance_[i] = true;
       swinging_ = false;
       TouchdownEvent e;

@@ -47,6 +47,18 @@ TEST(Pose, ComposeInverse) {
   EXPECT_NEAR(Pose::fromXYZYaw(0, 0, 0, 2.0).yaw(), 2.0, 1e-12);
 }
 
+TEST(Pose, YawOnlyKeepsPositionAndHeadingAndDropsTilt) {
+  const Pose a = Pose::fromXYZRPY(1, -2, 0.5, 0.2, -0.15, 0.7);
+  const Pose y = a.yawOnly();
+  EXPECT_LT((y.translation - a.translation).norm(), 1e-15);
+  EXPECT_NEAR(y.yaw(), a.yaw(), 1e-12);
+  // Its z axis is world z: no roll or pitch left.
+  EXPECT_LT((y.R() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  // The heading of a tilted body: its x axis projected on the floor.
+  const Eigen::Vector3d x = a.R() * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(y.yaw(), std::atan2(x.y(), x.x()), 1e-12);
+}
+
 TEST(Pose, InterpolateAndWrap) {
   const Pose a = Pose::fromXYZYaw(0, 0, 0, 0.0);
   const Pose b = Pose::fromXYZYaw(2, 0, 0, 1.0);

@@ -19,20 +19,6 @@ using namespace polygmap::sim;
 
 namespace {
 
-Scene floorScene() {
-  Scene s;
-  s.name = "floor";
-  SceneBox b;
-  b.name = "floor";
-  b.pose = Pose::fromXYZYaw(0, 0, -0.05, 0);
-  b.half_size = Eigen::Vector3d(5, 5, 0.05);
-  b.surface_id = 1;
-  s.boxes.push_back(b);
-  computeSurfaces(s);
-  s.route = {1};
-  return s;
-}
-
 struct Rig {
   Config cfg = Config();
   MujocoWorld world;
@@ -53,7 +39,7 @@ struct Rig {
   static MujocoWorld build(const Config& c) {
     MjcfOptions mo;
     addPhysicsRobot(mo, c.robot, c.physics, RobotMounts{cameraMountInBase(c.sim.camera), LioModel::lidarInBase(c.sim.lio)});
-    return MujocoWorld::fromXml(toMjcf(floorScene(), mo));
+    return MujocoWorld::fromXml(toMjcf(floorScene(5, 5), mo));
   }
 };
 
@@ -118,6 +104,13 @@ TEST(PhysicsRobot, AStandingFootSinksLessThanTwoMillimetresAndTheSensorsCarryThe
   for (int i = 0; i < kNumContacts; ++i) EXPECT_GT(f[i], 0.05 * weight / 2) << i;
   // At rest the accelerometer reads +g along the base's z.
   EXPECT_NEAR(r.robot.accelerometer().z(), 9.81, 0.05);
+  // Static balance: the contacts' centre of pressure is under the centre of mass, and their
+  // vertical force is the weight.
+  double fz = 0.0;
+  const auto cop = r.robot.centreOfPressure(&fz);
+  ASSERT_TRUE(cop.has_value());
+  EXPECT_NEAR(fz, weight, 0.01 * weight);
+  EXPECT_LT((*cop - r.robot.centreOfMass().head<2>()).norm(), 0.003);
 }
 
 TEST(PhysicsRobot, TheControllersOwnModelIsTheRobotAlone) {

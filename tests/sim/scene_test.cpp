@@ -344,5 +344,17 @@ TEST(MjcfImport, MalformedOrMissingFileIsOneLineErrorNamingTheFile) {
   }
 }
 
+TEST(FloorScene, OneWalkableSurfaceAtZeroOfTheGivenSize) {
+  const Scene sc = floorScene(3.0, 1.5);
+  ASSERT_EQ(sc.surfaces.size(), 1u);
+  EXPECT_EQ(sc.route, std::vector<int>{1});
+  EXPECT_NEAR(sc.surfaces[0].polygon.area, 4.0 * 3.0 * 1.5, 1e-9);
+  EXPECT_NEAR(sc.surfaces[0].polygon.heightAt(2.5, -1.0), 0.0, 1e-12);
+  const auto hit = raycast(sc, {1.0, 0.5, 1.0}, {0.0, 0.0, -1.0});
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->distance, 1.0, 1e-12);
+  EXPECT_FALSE(raycast(sc, {3.5, 0.0, 1.0}, {0.0, 0.0, -1.0}).has_value());  // beyond its end
+}
+
 }  // namespace
 }  // namespace polygmap::sim

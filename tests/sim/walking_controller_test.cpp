@@ -18,24 +18,10 @@ using namespace polygmap::sim;
 
 namespace {
 
-Scene floorScene() {
-  Scene s;
-  s.name = "floor";
-  SceneBox b;
-  b.name = "floor";
-  b.pose = Pose::fromXYZYaw(0, 0, -0.05, 0);
-  b.half_size = Eigen::Vector3d(6, 3, 0.05);
-  b.surface_id = 1;
-  s.boxes.push_back(b);
-  computeSurfaces(s);
-  s.route = {1};
-  return s;
-}
-
 /// The robot standing on the floor at (x0, 0), facing +x, and what it did.
 struct FloorRobot {
   Config cfg;
-  Scene scene = floorScene();
+  Scene scene = floorScene(6, 3);
   std::unique_ptr<PhysicsExecutor> ex;
   Timestamp t = 0.0;
   double max_error = 0.0, max_yaw_error = 0.0;
@@ -164,7 +150,7 @@ TEST(WalkingController, AJointTooWeakToHoldTheRobotUpEndsInAFall) {
   Config weak;
   weak.robot.joints.knee.max_torque = 5.0;
   weak.robot.joints.hip_pitch.max_torque = 5.0;
-  const Scene scene = floorScene();
+  const Scene scene = floorScene(6, 3);
   const Pose base0 = Pose::fromXYZYaw(0, 0, weak.planning.torso_height, 0);
   std::array<Pose, 2> soles{Pose::fromXYZYaw(0, weak.planning.y_b, 0, 0), Pose::fromXYZYaw(0, -weak.planning.y_b, 0, 0)};
   PhysicsExecutor ex(scene, weak, base0, soles);
@@ -179,5 +165,5 @@ TEST(WalkingController, RefusesAControllerRateThatDoesNotDivideThePhysicsRate) {
   cfg.physics.controller.rate_hz = 300.0;
   const Pose base0 = Pose::fromXYZYaw(0, 0, cfg.planning.torso_height, 0);
   std::array<Pose, 2> soles{Pose::fromXYZYaw(0, cfg.planning.y_b, 0, 0), Pose::fromXYZYaw(0, -cfg.planning.y_b, 0, 0)};
-  EXPECT_THROW(PhysicsExecutor(floorScene(), cfg, base0, soles), InputError);
+  EXPECT_THROW(PhysicsExecutor(floorScene(6, 3), cfg, base0, soles), InputError);
 }

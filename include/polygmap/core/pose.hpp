@@ -46,6 +46,8 @@ struct Pose {
 
   /// Heading: yaw of the body x axis projected on the world xy plane (rad, in [-pi, pi]).
   double yaw() const;
+  /// The same position with roll and pitch removed: a rotation by yaw() about world z.
+  Pose yawOnly() const { return fromXYZYaw(translation.x(), translation.y(), translation.z(), yaw()); }
 
   /// True when every component is finite and the quaternion has unit norm (within 1e-6).
   bool isFinite() const;

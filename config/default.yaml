@@ -562,6 +562,8 @@ planning:
   max_heel_overhang: 0.055
   # ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m [0, 0.15]
   riser_toe_margin: 0.025
+  # descending: heel at least this inside the tread's back edge (the riser behind), the toe overhanging by <= max_toe_overhang for it, m [0, 0.15]
+  riser_heel_margin: 0.025
   # ascending: a step too long or out of reach moves the sole back along its tread by at most this, m [0, 0.3]
   max_tread_pull: 0.1
   # descending a tread shorter than the sole: toe beyond its front edge, m [0, 0.15]
@@ -675,6 +677,8 @@ physics:
     tilt_gate: 1.5
     # foot force counts as the landing after this fraction of the swing [0, 1]
     early_contact_phase: 0.5
+    # ... and with the sole at most this high above its planned landing, m [0, 0.5]
+    touchdown_height_gate: 0.03
     # pelvis position PD (desired base acceleration), 1/s^2 [0, 100000]
     base_kp: 40
     # pelvis velocity gain, 1/s [0, 1000]

@@ -62,6 +62,9 @@ struct WalkingControllerParams {
   double search_speed = 0.15;       ///< late touchdown: the foot keeps descending at this speed, m/s
   double search_depth = 0.04;       ///< ... at most this far below the planned landing, m
   double early_contact_phase = 0.5; ///< force is taken as the landing only after this fraction of the swing
+  /// ... and only with the sole within this height above its planned landing, m: a descending
+  /// foot whose heel brushes the nosing it is leaving has not landed (it swings on, off the edge).
+  double touchdown_height_gate = 0.03;
   /// Attitude: gyro integration pulled towards the loaded soles' kinematics (a flat sole fixes
   /// the base's roll and pitch exactly) with this gain, 1/s. The accelerometer's tilt is biased
   /// by the walking accelerations (0.3 deg, 6 mm at the foot, in one step).
@@ -153,6 +156,7 @@ inline void registerParams(const ParamRegistry::Scope& s, PhysicsParams& p) {
   w.add("tilt_gain", &k.tilt_gain, 0.0, 100.0, "attitude: accelerometer tilt correction gain, 1/s");
   w.add("tilt_gate", &k.tilt_gate, 0.0, 20.0, "attitude: skip the tilt correction when the compensated specific force is this far from g, m/s^2");
   w.add("early_contact_phase", &k.early_contact_phase, 0.0, 1.0, "foot force counts as the landing after this fraction of the swing");
+  w.add("touchdown_height_gate", &k.touchdown_height_gate, 0.0, 0.5, "... and with the sole at most this high above its planned landing, m");
   w.add("base_kp", &k.base_kp, 0.0, 1e5, "pelvis position PD (desired base acceleration), 1/s^2");
   w.add("base_kd", &k.base_kd, 0.0, 1e3, "pelvis velocity gain, 1/s");
   w.add("attitude_kp", &k.attitude_kp, 0.0, 1e5, "torso attitude PD (desired angular acceleration), 1/s^2");

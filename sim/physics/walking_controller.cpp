@@ -359,13 +359,27 @@ void WalkingController::advancePlan(const ControllerSensors& in) {
   if (swinging_) {
     const double T = s.t_touch - s.t_lift;
     const double phase = T > 0 ? (tau_ - s.t_lift) / T : 1.0;
-    const bool contact = detectors_[i].loaded() && phase >= p_.controller.early_contact_phase;
+    // A loaded foot has landed late enough in its swing and near its target's height; loaded
+    // higher up, it is on an edge on its way (the nosing it leaves when descending).
+    const Pose sole = T_base_ * kin_.soleInBase(s.side, in.q.segment<6>(6 * i));
+    const bool high = sole.translation.z() > s.target.translation.z() + p_.controller.touchdown_height_gate;
+    const bool contact = detectors_[i].loaded() && phase >= p_.controller.early_contact_phase && !high;
+    // Held up on the way: the reference stops pressing down (a foot pushed into what holds it
+    // would lift the robot off its stance foot) and moves on across, off the edge.
+    blocked_z_ = detectors_[i].loaded() && high ? std::optional<double>(sole.translation.z()) : std::nullopt;
+    if (blocked_z_ && tau_ >= s.t_touch) {
+      char b[160];
+      std::snprintf(b, sizeof b, "the %s foot is held up %.0f mm above its planned landing", toString(s.side),
+                    (sole.translation.z() - s.target.translation.z()) * 1e3);
+      fail(b);
+      return;
+    }
     if (contact) {
       // Touchdown: the foot is anchored where the kinematics put it (level, its yaw).
-      const Pose sole = T_base_ * kin_.soleInBase(s.side, in.q.segment<6>(6 * i));
       anchor_[i] = sole.yawOnly();
       stance_[i] = true;
       swinging_ = false;
+      blocked_z_.reset();
       TouchdownEvent e;
       e.swing = swing_;
       e.plan = plan_count_ - 1;
@@ -429,6 +443,7 @@ void WalkingController::computeTargets() {
       ok = kin_.inverse(s, T_base_ref_.inverse() * anchor_[i], q);
     } else {
       swing_ref_ = swingReference(tau_);
+      if (blocked_z_) swing_ref_.translation.z() = std::max(swing_ref_.translation.z(), *blocked_z_);
       ok = kin_.inverse(s, T_base_.inverse() * swing_ref_, q);
       // The reference's velocity and acceleration (central differences on the plan's clock; a
       // held clock means the foot is searching downwards at search_speed).
@@ -443,6 +458,7 @@ void WalkingController::computeTargets() {
         swing_v_ref_ << (pb - pa) / (2 * h), wrapAngle(b.yaw() - a.yaw()) / (2 * h);
         swing_a_ref_ << (pb - 2 * p0 + pa) / (h * h), (wrapAngle(b.yaw() - swing_ref_.yaw()) - wrapAngle(swing_ref_.yaw() - a.yaw())) / (h * h);
       }
+      if (blocked_z_) swing_v_ref_[2] = swing_a_ref_[2] = 0.0;
     }
     if (ok) {
       for (int j = 0; j < 6; ++j) {

@@ -24,9 +24,13 @@
 ///     each foot's CoP kept on its sole), τ_ff the joint rows; plus PD on the IK targets;
 ///     clamped to each joint's max_torque.
 ///  5. Touchdown by force (`ContactDetector`): a swing foot that is loaded after
-///     early_contact_phase of its swing has landed (an early landing stops the swing there); one
-///     that is not loaded at the planned touchdown keeps descending at search_speed, the plan's
-///     clock held, for at most search_depth, then the controller gives up ("no support").
+///     early_contact_phase of its swing, with its sole within touchdown_height_gate of the target's
+///     height, has landed (an early landing stops the swing there); one loaded higher up is held
+///     on something on its way (a heel on the nosing it leaves): its reference stops descending
+///     there and moves on across, and the controller gives up if it is still held at the planned
+///     touchdown ("held up"); one that is not loaded at the planned touchdown keeps descending at
+///     search_speed, the plan's clock held, for at most search_depth, then the controller gives
+///     up ("no support").
 ///
 /// From rest (no plan running) a new plan's first lift-off waits weight_shift_time while the
 /// ZMP moves to the first stance foot. A plan that arrives while one is running replaces it
@@ -175,6 +179,7 @@ class WalkingController {
   Pose swing_ref_;           ///< its reference now
   Eigen::Vector4d swing_v_ref_ = Eigen::Vector4d::Zero(), swing_a_ref_ = Eigen::Vector4d::Zero();  ///< [xyz, yaw] rates of the reference
   double search_ = 0.0;      ///< how far below the target the search has gone, m
+  std::optional<double> blocked_z_;  ///< the swing sole's height while it is loaded above the touchdown gate
   std::vector<TouchdownEvent> touchdowns_;
 
   // Estimates and references.

@@ -506,8 +506,16 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     // the heel's margin, then with the heel over the crack (at most max_heel_overhang, the heel
     // edge tread_margin short of the higher surface's edge). Without a crack the heel keeps its
     // margin to the riser. Beyond that the toe limit refuses the tread.
+    // Descending onto a tread: the heel riser_heel_margin inside its back edge (the riser behind,
+    // which a heel landing short would touch), the toe over the front edge for it by at most
+    // half of max_toe_overhang (the other half is the landing error's, above the judge's 75%
+    // support); never less than tread_margin.
+    auto heelRoom = [&](double t, double a0, double b0) {
+      const double room = std::min(a0 + P.riser_heel_margin + heel, b0 + 0.5 * P.max_toe_overhang - toe);
+      return std::max(t, std::max(a0 + P.tread_margin + heel, room));
+    };
     auto descentAnkle = [&](double a0, double b0) {
-      double t0 = a0 + P.tread_margin + heel;
+      double t0 = heelRoom(a0 + P.tread_margin + heel, a0, b0);
       const double excess = t0 + toe - b0 - P.max_toe_overhang;
       if (excess > 0 && crack > 0) {
         // The heel edge stays tread_margin from the higher surface's edge (crack is measured
@@ -519,6 +527,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     if (st.kind == StationKind::Tread) {
       if (b - a >= foot.length + 2 * P.tread_margin) {
         ta = 0.5 * (a + b) - off;
+        if (st.slope < 0) ta = heelRoom(ta, a, b);
       } else if (st.slope > 0) {
         ta = b - P.tread_margin - toe;
       } else if (st.slope < 0) {
@@ -533,6 +542,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
       const double m = P.tread_margin;
       if (b - a >= foot.length + 2 * m) {
         ta = std::clamp(ta, a + heel + m, b - toe - m);
+        if (st.slope < 0) ta = heelRoom(ta, a, b);
       } else if (st.slope > 0) {
         ta = b - m - toe;
       } else if (st.slope < 0) {

@@ -46,7 +46,9 @@ const Polygon3* byId(const std::vector<Polygon3>& polys, int id) {
 
 /// Every sole corner of every footstep on its tread polygon, at its height; on the way up the
 /// heel may overhang the tread's near edge by the step's reported heel_overhang (riser_toe_margin
-/// moves the sole back), at most `max_heel`, the toe never.
+/// moves the sole back), at most `max_heel`; on the way down the toe the front edge by the
+/// reported toe_overhang (riser_heel_margin moves the sole forward), at most half of
+/// max_toe_overhang on a tread the sole fits.
 void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, double max_heel = PlanningParams().max_heel_overhang) {
   const FootGeometry foot;
   for (const auto& s : plan.steps) {
@@ -54,11 +56,12 @@ void expectFeetOnTreads(const Plan& plan, const std::vector<Polygon3>& polys, do
     ASSERT_NE(p, nullptr) << s.index;
     EXPECT_NEAR(s.footstep.position.z(), p->vertices[0].z(), 1e-9) << s.index;
     EXPECT_LE(s.heel_overhang, max_heel + 1e-9) << s.index;
+    EXPECT_LE(s.toe_overhang, PlanningParams().max_toe_overhang + 1e-9) << s.index;
     const auto corners = footprint(foot, s.footstep.position.head<2>(), s.footstep.yaw).corners();
     for (size_t i = 0; i < corners.size(); ++i) {
       const Eigen::Vector2d d = corners[i] - s.footstep.position.head<2>();
       const bool heel = d.dot(Eigen::Vector2d(std::cos(s.footstep.yaw), std::sin(s.footstep.yaw))) < 0;
-      const double tol = heel ? s.heel_overhang + 1e-9 : 1e-9;
+      const double tol = heel ? s.heel_overhang + 1e-9 : s.toe_overhang + 1e-9;
       EXPECT_TRUE(insideRing(*p, corners[i], tol)) << "step " << s.index << " corner " << corners[i].transpose() << " off tread " << p->id;
     }
   }
@@ -164,6 +167,11 @@ TEST(Planner, UpAcrossTheLandingAndDownWithEveryFootOnATread) {
         EXPECT_NEAR(st.request.t_land, 0.45, 1e-9);  // slower landing going down
         EXPECT_LT(st.footstep.position.z(), st.start.z() - 0.1);
       }
+      // Down the 0.28 m treads the heel keeps riser_heel_margin (2.5 cm) to the riser behind:
+      // the toe 0.025 + 0.26 - 0.28 = 5 mm over the front edge (a centred sole would keep 1 cm).
+      if (st.footstep.tread_id >= 6 && st.footstep.tread_id <= 8) {
+        EXPECT_NEAR(st.toe_overhang, 0.005, 0.003) << gait << " step " << st.index;
+      }
     }
   }
 }
@@ -238,8 +246,9 @@ TEST(Planner, AStepUpTooLongWithTheSoleCentredPullsTheSoleBackAlongItsTread) {
 }
 
 TEST(Planner, DescendingShortTreadsOverhangTheToe) {
-  // Down treads of 0.24 m (< 0.26 m sole + margins): the heel goes against the riser (1 cm), the
-  // toe overhangs the tread's front edge by 0.27 - 0.24 = 0.03 m (<= max_toe_overhang 0.05).
+  // Down treads of 0.24 m (< 0.26 m sole + margins): the heel goes against the riser (1 cm: the
+  // riser_heel_margin would put the toe beyond half of max_toe_overhang), the toe overhangs the
+  // tread's front edge by 0.27 - 0.24 = 0.03 m (<= max_toe_overhang 0.05).
   test::Stairs s;
   s.steps = 3;
   s.landing_depth = 0.8;

@@ -65,7 +65,9 @@ void expectEqualTargets(const KuavoTargets& a, const KuavoTargets& b, bool with_
   EXPECT_EQ(a.foot_pose, b.foot_pose);
   EXPECT_EQ(a.torso_pose, b.torso_pose);
   EXPECT_EQ(a.swing_waypoints, b.swing_waypoints);
-  if (with_swing_height) EXPECT_EQ(a.swing_height, b.swing_height);
+  if (with_swing_height) {
+    EXPECT_EQ(a.swing_height, b.swing_height);
+  }
 }
 
 TEST(KuavoMsg, Md5SumsAreTheRobotsPublishedOnes) {

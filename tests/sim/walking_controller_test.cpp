@@ -27,7 +27,7 @@ struct FloorRobot {
   double max_error = 0.0, max_yaw_error = 0.0;
   int steps = 0;
 
-  explicit FloorRobot(double x0) {
+  explicit FloorRobot(double x0, const Config& config = Config()) : cfg(config) {
     const Pose base0 = Pose::fromXYZYaw(x0, 0, cfg.planning.torso_height, 0);
     std::array<Pose, 2> soles{Pose::fromXYZYaw(x0, cfg.planning.y_b, 0, 0), Pose::fromXYZYaw(x0, -cfg.planning.y_b, 0, 0)};
     ex = std::make_unique<PhysicsExecutor>(scene, cfg, base0, soles);
@@ -144,6 +144,45 @@ TEST(WalkingController, TurnsNinetyDegreesInPlace) {
   // so the pelvis ends a few centimetres from where it started, in the new heading.
   EXPECT_LT(b.translation.head<2>().norm(), 0.05);
   EXPECT_LT(r.ex->stats().max_demand_ratio, 1.0);
+}
+
+TEST(WalkingController, AFootLoadedWellAboveItsPlannedLandingHasNotLanded) {
+  // One step planned 6 cm below the floor: the foot meets the floor 6 cm above its target. With
+  // the 3 cm gate that contact is not the landing (as a heel on the nosing it leaves is not): the
+  // foot stops pressing down, and the controller gives up when it is still held up at the
+  // planned touchdown, with the robot standing; with a 10 cm gate it has landed.
+  for (const double gate : {0.03, 0.10}) {
+    Config cfg;
+    cfg.physics.controller.touchdown_height_gate = gate;
+    FloorRobot r(0.0, cfg);
+    planning::Plan plan;
+    plan.ok = true;
+    plan.gait = "DS";
+    planning::PlannedStep s;
+    s.footstep.side = Side::Left;
+    s.footstep.position = Eigen::Vector3d(0.1, cfg.planning.y_b, -0.06);
+    s.footstep.t_liftoff = 0.0;
+    s.footstep.t_touchdown = 0.6;
+    s.torso = planning::TorsoPose{Eigen::Vector3d(0.05, 0, cfg.planning.torso_height - 0.03), 0.0};
+    s.swing.lift = 0.03;
+    s.t_transfer = 0.6;
+    plan.steps.push_back(s);
+    plan.duration = 1.2;
+    r.advance(1.0);
+    std::string why;
+    const bool ok = r.execute(plan, 1, &why);
+    if (gate < 0.05) {
+      EXPECT_FALSE(ok);
+      EXPECT_NE(why.find("the left foot is held up"), std::string::npos) << why;
+      EXPECT_EQ(r.ex->stats().touchdowns, 0);
+      // It did not push itself off its stance foot.
+      EXPECT_GT(r.ex->state(r.t).T_world_base.translation.z(), cfg.planning.torso_height - 0.1);
+      EXPECT_LT(r.ex->state(r.t).T_world_base.translation.z(), cfg.planning.torso_height + 0.05);
+    } else {
+      EXPECT_EQ(why.find("held up"), std::string::npos) << why;
+      EXPECT_EQ(r.ex->stats().touchdowns, 1);
+    }
+  }
 }
 
 TEST(WalkingController, AJointTooWeakToHoldTheRobotUpEndsInAFall) {

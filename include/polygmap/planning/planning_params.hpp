@@ -50,6 +50,11 @@ struct PlanningParams {
   /// below; a toe landing long stands on the next riser's top edge. Covers the landing error
   /// plus the map's drift between seeing a tread and stepping on it (~1.5 cm in the suite).
   double riser_toe_margin = 0.025;
+  /// Descending: the heel keeps at least this to the tread's back edge (the riser behind, which
+  /// a heel landing short or turned touches), the toe overhanging the front edge by at most
+  /// max_toe_overhang for it. A 0.28 m tread centres a 0.26 m sole 1 cm from each edge: under
+  /// physics the second sole of a descending pair touched the riser behind on landing.
+  double riser_heel_margin = 0.025;
   /// Ascending: a step too long or out of leg reach with the sole centred on its tread moves the
   /// sole back towards the tread's near edge by up to this (1 cm at a time, the heel keeping
   /// tread_margin), m. A 0.36 m tread centres a 0.26 m sole 5 cm from each edge, so 10 cm covers
@@ -104,6 +109,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("max_heel_overhang", &p.max_heel_overhang, 0.0, 0.15, "ascending a tread shorter than the sole: heel beyond its near edge, m");
   s.add("riser_toe_margin", &p.riser_toe_margin, 0.0, 0.15,
         "ascending: toe at least this short of the tread's far edge (the next riser), the heel overhanging by <= max_heel_overhang for it, m");
+  s.add("riser_heel_margin", &p.riser_heel_margin, 0.0, 0.15,
+        "descending: heel at least this inside the tread's back edge (the riser behind), the toe overhanging by <= max_toe_overhang for it, m");
   s.add("max_tread_pull", &p.max_tread_pull, 0.0, 0.3,
         "ascending: a step too long or out of reach moves the sole back along its tread by at most this, m");
   s.add("max_toe_overhang", &p.max_toe_overhang, 0.0, 0.15, "descending a tread shorter than the sole: toe beyond its front edge, m");

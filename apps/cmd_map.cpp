@@ -201,6 +201,7 @@ int runMap(const MapOptions& o) {
   const foothold::FootholdGenerator footholds(cfg.foothold, cfg.robot.foot);
   const HumanoidKinematics kin(cfg.robot);
   nlohmann::json fh = nlohmann::json::array();
+  nlohmann::json rejected = nlohmann::json::array();  // every frame polygon the map refused, and why
   int frames = 0, perceived = 0, fh_runs = 0, fh_found = 0, xy_frames = 0;
   // [0]: p*, [1]: p**
   int fh_checked[2] = {0, 0}, fh_unsafe[2] = {0, 0};
@@ -256,7 +257,12 @@ int runMap(const MapOptions& o) {
     view.noise_sigma_a = cfg.perception.ransac.noise_sigma_a;  // the sensor's noise model, as the pipeline passes it
     view.noise_sigma_b = cfg.perception.ransac.noise_sigma_b;
     f.view = view;
-    xy_frames += map.addFrame(f).xy_rank > 0;
+    const mapping::MapUpdateStats us = map.addFrame(f);
+    xy_frames += us.xy_rank > 0;
+    for (const mapping::RejectedPolygon& rp : us.rejections) {
+      rejected.push_back({{"frame", i}, {"t", t}, {"polygon", rp.index}, {"reason", mapping::toString(rp.reason)},
+                          {"area", rp.area}});
+    }
     // Footholds from the map, with z_foot from the recorded joint angles (forward kinematics).
     if (!T_wb || ds.joints.empty() || (frames % std::max(1, o.foothold_every)) != 0) continue;
     const auto& q = ds.joints[joint_i].q;
@@ -335,10 +341,21 @@ int runMap(const MapOptions& o) {
   mj["totals"] = {{"input", tot.input}, {"rejected", tot.rejected}, {"merged", tot.merged}, {"created", tot.created},
                   {"removed_unconfirmed", tot.removed_unconfirmed}, {"removed_seen_through", tot.removed_seen_through},
                   {"removed_far", tot.removed_far}};
-  std::printf("polygmap map: %d frames, %d perceived polygons -> %zu map polygons (%zu confirmed); rejected %d, "
+  mj["rejected"] = rejected;
+  std::string by_reason;
+  nlohmann::json rejected_by = nlohmann::json::object();
+  for (int k = 1; k < mapping::kPolygonDefects; ++k) {
+    if (tot.rejected_by[k] == 0) continue;
+    const char* why = mapping::toString(static_cast<mapping::PolygonDefect>(k));
+    by_reason += (by_reason.empty() ? " (" : ", ") + std::to_string(tot.rejected_by[k]) + " " + why;
+    rejected_by[why] = tot.rejected_by[k];
+  }
+  if (!by_reason.empty()) by_reason += ")";
+  mj["totals"]["rejected_by"] = rejected_by;
+  std::printf("polygmap map: %d frames, %d perceived polygons -> %zu map polygons (%zu confirmed); rejected %d%s, "
               "removed: %d unconfirmed, %d seen through, %d far\n",
-              frames, perceived, map.size(), map.polygons().size(), tot.rejected, tot.removed_unconfirmed,
-              tot.removed_seen_through, tot.removed_far);
+              frames, perceived, map.size(), map.polygons().size(), tot.rejected, by_reason.c_str(),
+              tot.removed_unconfirmed, tot.removed_seen_through, tot.removed_far);
   const Eigen::Vector3d odom_end = 1e3 * map.odometryOffset();
   std::printf("odometry against the map at the end: %+.1f %+.1f mm in XY (from %d frames' drop-off edges), %+.1f mm in height\n",
               odom_end.x(), odom_end.y(), xy_frames, odom_end.z());

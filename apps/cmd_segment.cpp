@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -55,6 +56,20 @@ perception::PerceptionParams paramsFor(const Config& cfg, const io::DatasetCamer
   return p;
 }
 
+// The per-stage wall times of one frame, ms (PerceptionResult::timings).
+nlohmann::json timingsJson(const perception::StageTimings& t) {
+  return {{"validity", t.validity}, {"diffusion", t.diffusion}, {"normals", t.normals}, {"contours", t.contours},
+          {"planes", t.planes},     {"world", t.world},         {"total", t.total}};
+}
+
+// "validity 0.10 diffusion 0.52 ... ms": where a frame's time went.
+std::string timingsText(const perception::StageTimings& t) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "validity %.2f diffusion %.2f normals %.2f contours %.2f planes %.2f world %.2f",
+                t.validity, t.diffusion, t.normals, t.contours, t.planes, t.world);
+  return buf;
+}
+
 nlohmann::json resultJson(const perception::PerceptionResult& r) {
   nlohmann::json polys = nlohmann::json::array();
   for (size_t i = 0; i < r.polygons.size(); ++i) {
@@ -76,13 +91,7 @@ nlohmann::json resultJson(const perception::PerceptionResult& r) {
     for (const auto& p : reg.polygon_px) px.push_back({p.x, p.y});
     regions.push_back({{"polygon_px", px}, {"area_px", reg.area_px}, {"status", reg.status}, {"polygon", reg.polygon_index}});
   }
-  const auto& t = r.timings;
-  return {{"polygons", polys},
-          {"regions", regions},
-          {"valid_pixels", r.valid_pixels},
-          {"timings_ms",
-           {{"validity", t.validity}, {"diffusion", t.diffusion}, {"normals", t.normals}, {"contours", t.contours},
-            {"planes", t.planes}, {"world", t.world}, {"total", t.total}}}};
+  return {{"polygons", polys}, {"regions", regions}, {"valid_pixels", r.valid_pixels}, {"timings_ms", timingsJson(r.timings)}};
 }
 
 // Normal image (upsampled) with every region's polygon: kept ones green and numbered, dropped
@@ -153,8 +162,8 @@ void segmentOne(const SegmentOptions& o) {
   std::filesystem::create_directories(o.out);
   std::ofstream(o.out + "/polygons.json") << resultJson(r).dump(2) << "\n";
   if (!cv::imwrite(o.out + "/overlay.png", overlay(ex, depth, r))) throw InputError(o.out + "/overlay.png: cannot write");
-  std::printf("%zu polygons (%zu regions) in %.2f ms -> %s/polygons.json, overlay.png\n", r.polygons.size(),
-              r.regions.size(), r.timings.total, o.out.c_str());
+  std::printf("%zu polygons (%zu regions) in %.2f ms (%s ms) -> %s/polygons.json, overlay.png\n", r.polygons.size(),
+              r.regions.size(), r.timings.total, timingsText(r.timings).c_str(), o.out.c_str());
   for (const auto& P : r.polygons) {
     std::printf("  area %.3f m2  height %.3f m  normal (%.3f %.3f %.3f)  inliers %.3f  rms %.1f mm\n", P.area,
                 P.meanHeight(), P.normal.x(), P.normal.y(), P.normal.z(), P.inlier_ratio, P.rms_residual * 1e3);
@@ -222,6 +231,7 @@ void segmentDataset(const SegmentOptions& o) {
   const bool have_gt = !ds.camera_groundtruth.empty();
   if (!have_gt) std::fprintf(stderr, "%s: no groundtruth.txt: level camera pose, no accuracy figures\n", o.dataset.c_str());
   std::vector<double> times, herr, nerr;
+  std::vector<perception::StageTimings> stage_times;
   int n_frames = 0, polygons = 0, false_pos = 0, matched = 0;
   perception::PerceptionResult r;
   nlohmann::json frames = nlohmann::json::array();
@@ -235,6 +245,7 @@ void segmentDataset(const SegmentOptions& o) {
     ex.extract(depth, *T, r);
     ++n_frames;
     times.push_back(r.timings.total);
+    stage_times.push_back(r.timings);
     polygons += static_cast<int>(r.polygons.size());
     std::string acc;
     if (have_gt && !ds.surfaces.empty()) {
@@ -249,9 +260,15 @@ void segmentDataset(const SegmentOptions& o) {
     }
     const int bar = static_cast<int>(30.0 * (i + 1) / N);
     std::fprintf(stderr, "\r[%-30s] %zu/%zu", std::string(bar, '#').c_str(), i + 1, N);
-    std::printf("\nframe %zu t=%.3f: %.2f ms, %zu polygons%s%s%s", i, t, r.timings.total, r.polygons.size(), acc.c_str(),
-                r.reason.empty() ? "" : ", ", r.reason.c_str());
-    frames.push_back({{"frame", i}, {"t", t}, {"ms", r.timings.total}, {"polygons", r.polygons.size()}, {"reason", r.reason}});
+    std::printf("\nframe %zu t=%.3f: %.2f ms (%s), %zu polygons%s%s%s", i, t, r.timings.total,
+                timingsText(r.timings).c_str(), r.polygons.size(), acc.c_str(), r.reason.empty() ? "" : ", ",
+                r.reason.c_str());
+    frames.push_back({{"frame", i},
+                      {"t", t},
+                      {"ms", r.timings.total},
+                      {"timings_ms", timingsJson(r.timings)},
+                      {"polygons", r.polygons.size()},
+                      {"reason", r.reason}});
   }
   std::fprintf(stderr, "\n");
   std::printf("\n");
@@ -262,6 +279,19 @@ void segmentDataset(const SegmentOptions& o) {
   };
   const double tmax = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
   std::printf("%d frames: median %.2f ms, max %.2f ms, %d polygons\n", n_frames, median(times), tmax, polygons);
+  // The median of each stage over the frames (the stage medians need not add up to the frame's).
+  perception::StageTimings med;
+  const auto stageMedian = [&](double perception::StageTimings::*field) {
+    std::vector<double> v;
+    for (const auto& st : stage_times) v.push_back(st.*field);
+    return median(v);
+  };
+  for (double perception::StageTimings::*f :
+       {&perception::StageTimings::validity, &perception::StageTimings::diffusion, &perception::StageTimings::normals,
+        &perception::StageTimings::contours, &perception::StageTimings::planes, &perception::StageTimings::world,
+        &perception::StageTimings::total})
+    med.*f = stageMedian(f);
+  std::printf("stage medians, ms: %s\n", timingsText(med).c_str());
   if (!herr.empty() || false_pos > 0) {
     const double hmax = herr.empty() ? 0.0 : *std::max_element(herr.begin(), herr.end());
     const double nmax = nerr.empty() ? 0.0 : *std::max_element(nerr.begin(), nerr.end());
@@ -272,7 +302,9 @@ void segmentDataset(const SegmentOptions& o) {
   }
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
-    std::ofstream(o.out + "/segment.json") << nlohmann::json{{"frames", frames}}.dump(2) << "\n";
+    std::ofstream(o.out + "/segment.json")
+        << nlohmann::json{{"frames", frames}, {"median_ms", median(times)}, {"stage_median_ms", timingsJson(med)}}.dump(2)
+        << "\n";
   }
 }
 

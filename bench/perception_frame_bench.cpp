@@ -10,11 +10,14 @@
 //   ./build/bench/perception_frame_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../tests/perception/synthetic_stairs.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
@@ -190,6 +193,49 @@ static void BM_Frame_Stairs10Sim(benchmark::State& st) {
 }
 BENCHMARK(BM_Frame_Stairs10Sim)->Unit(benchmark::kMillisecond);
 #endif
+
+// Real frames (tests/data/real, see its README): Kinect-class sensors, walls and furniture in
+// view, seen as a new user runs them (default configuration, no pose: a level camera at the origin,
+// as `polygmap segment` assumes without ground truth).
+struct RealFrame {
+  DepthImage depth;
+  CameraIntrinsics K;
+};
+RealFrame loadReal(const char* file, double metres_per_unit, double fx, double fy, double cx, double cy) {
+  RealFrame f;
+  const cv::Mat raw = cv::imread(std::string(POLYGMAP_SOURCE_DIR "/tests/data/real/") + file, cv::IMREAD_UNCHANGED);
+  if (raw.empty()) {
+    std::fprintf(stderr, "perception_frame_bench: cannot read tests/data/real/%s\n", file);
+    std::exit(2);
+  }
+  f.depth = DepthImage::fromRaw16(raw, metres_per_unit);
+  f.K.width = raw.cols, f.K.height = raw.rows, f.K.fx = fx, f.K.fy = fy, f.K.cx = cx, f.K.cy = cy;
+  return f;
+}
+Pose levelCamera() {
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return Pose(R, Eigen::Vector3d::Zero());
+}
+const RealFrame& realTunnel() {
+  static const RealFrame f = loadReal("cape_tunnel/depth_0.png", 0.001, 575.927, 576.408, 315.150, 230.586);
+  return f;
+}
+const RealFrame& realDesk1() {
+  static const RealFrame f = loadReal("tum_fr2_desk/1_depth.png", 1.0 / 5000.0, 520.9, 521.0, 325.1, 249.7);
+  return f;
+}
+const RealFrame& realDesk2() {
+  static const RealFrame f = loadReal("tum_fr2_desk/2_depth.png", 1.0 / 5000.0, 520.9, 521.0, 325.1, 249.7);
+  return f;
+}
+void runReal(benchmark::State& st, const RealFrame& f) { measure(st, PerceptionParams{}, f.K, f.depth, levelCamera()); }
+static void BM_Frame_RealTunnel(benchmark::State& st) { runReal(st, realTunnel()); }
+static void BM_Frame_RealDesk1(benchmark::State& st) { runReal(st, realDesk1()); }
+static void BM_Frame_RealDesk2(benchmark::State& st) { runReal(st, realDesk2()); }
+BENCHMARK(BM_Frame_RealTunnel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_RealDesk1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_RealDesk2)->Unit(benchmark::kMillisecond);
 
 static void BM_Frame_Scale050_Exp(benchmark::State& st) { runFrame(st, 0.5, "exp"); }
 static void BM_Frame_Scale050_Rational(benchmark::State& st) { runFrame(st, 0.5, "rational"); }

@@ -274,11 +274,16 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   // 1. Validate and normalise (unit normal pointing up, CCW outline).
   std::vector<Obs> obs;
   obs.reserve(frame.polygons.size());
-  for (const Polygon3& p : frame.polygons) {
+  const auto reject = [&s](int index, PolygonDefect why, double area) {
+    ++s.rejected;
+    ++s.rejected_by[static_cast<int>(why)];
+    s.rejections.push_back({index, why, area});
+  };
+  for (size_t pi = 0; pi < frame.polygons.size(); ++pi) {
+    const Polygon3& p = frame.polygons[pi];
     const PolygonDefect defect = checkPolygon(p, params_.max_tilt_deg * kDeg);
     if (defect != PolygonDefect::None) {
-      ++s.rejected;
-      ++s.rejected_by[static_cast<int>(defect)];
+      reject(static_cast<int>(pi), defect, p.area);
       continue;
     }
     Obs o;
@@ -286,8 +291,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     if (signedArea(o.ring) < 0.0) std::reverse(o.ring.begin(), o.ring.end());
     o.area = signedArea(o.ring);
     if (o.area < params_.min_area) {
-      ++s.rejected;
-      ++s.rejected_by[static_cast<int>(PolygonDefect::None)];
+      reject(static_cast<int>(pi), PolygonDefect::TooSmall, p.area);
       continue;
     }
     const double nn = p.normal.norm();

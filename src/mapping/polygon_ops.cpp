@@ -69,6 +69,7 @@ const char* toString(PolygonDefect d) {
     case PolygonDefect::Collinear: return "zero area (collinear vertices)";
     case PolygonDefect::SelfIntersecting: return "self-intersecting outline";
     case PolygonDefect::TooSteep: return "plane too steep to walk on";
+    case PolygonDefect::TooSmall: return "smaller than mapping.min_area";
   }
   return "unknown";
 }

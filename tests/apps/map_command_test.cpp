@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -99,6 +100,38 @@ TEST_F(MapCommand, WritesMapAndFootholdsAndEvaluates) {
     ++checked;
   }
   EXPECT_GE(checked, 3);
+}
+
+TEST_F(MapCommand, SaysWhatTheMapRefusedAndWhy) {
+  // With mapping.min_area above a 0.28 m x 1 m tread's area, every tread polygon the camera
+  // gives is refused as too small (the floor, larger, is not): the count by reason is printed
+  // and map.json lists each refusal with its frame, reason and area.
+  ASSERT_TRUE(recorded_);
+  const std::string out = (dir() / "out_refused").string();
+  std::ofstream((dir() / "big_min_area.yaml").string()) << "mapping:\n  min_area: 0.35\n";
+  const RunResult r = run("map --dataset '" + (dir() / "ds").string() + "' --config '" +
+                          (dir() / "big_min_area.yaml").string() + "' --out '" + out + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto map = nlohmann::json::parse(slurp(out + "/map.json"));
+  ASSERT_TRUE(map.contains("rejected"));
+  const auto& rej = map["rejected"];
+  const int total = map["totals"]["rejected"].get<int>();
+  EXPECT_GT(total, 0);
+  EXPECT_EQ(static_cast<int>(rej.size()), total);
+  const std::string small = "smaller than mapping.min_area";
+  EXPECT_EQ(map["totals"]["rejected_by"][small].get<int>(), total);
+  EXPECT_NE(r.out.find("rejected " + std::to_string(total) + " (" + std::to_string(total) + " " + small + ")"),
+            std::string::npos)
+      << r.out;
+  double last_t = -1.0;
+  for (const auto& e : rej) {
+    EXPECT_EQ(e["reason"], small);
+    EXPECT_GT(e["area"].get<double>(), 0.0);
+    EXPECT_LT(e["area"].get<double>(), 0.35 / std::cos(25.0 * M_PI / 180.0));  // XY area < 0.35 m^2, tilt <= 25 deg
+    EXPECT_GE(e["t"].get<double>(), last_t);  // in frame order
+    EXPECT_GE(e["polygon"].get<int>(), 0);
+    last_t = e["t"].get<double>();
+  }
 }
 
 TEST_F(MapCommand, FusedPosesRunTheStateEstimator) {

@@ -157,9 +157,28 @@ TEST(SegmentCommand, DatasetPrintsPerFrameTimeCountAndAccuracy) {
     }
     w.finish();
   }
-  const CmdResult r = runCmd("segment --dataset '" + (tmp / "ds") + "'", tmp);
+  const CmdResult r = runCmd("segment --dataset '" + (tmp / "ds") + "' --out '" + (tmp / "seg") + "'", tmp);
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   for (int i = 0; i < 3; ++i) EXPECT_NE(r.out.find("frame " + std::to_string(i) + " t="), std::string::npos) << r.out;
+  // Where each frame's time went, per stage, and the stages' medians over the frames.
+  EXPECT_NE(r.out.find(" ms (validity "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stage medians, ms: validity "), std::string::npos) << r.out;
+  const nlohmann::json seg = nlohmann::json::parse(slurp(tmp / "seg/segment.json"));
+  ASSERT_EQ(seg["frames"].size(), 3u);
+  for (const auto& f : seg["frames"]) {
+    const auto& t = f["timings_ms"];
+    double sum = 0.0;
+    for (const char* k : {"validity", "diffusion", "normals", "contours", "planes", "world"}) {
+      ASSERT_TRUE(t.contains(k)) << k;
+      EXPECT_GE(t[k].get<double>(), 0.0) << k;
+      sum += t[k].get<double>();
+    }
+    EXPECT_GT(t["diffusion"].get<double>(), 0.0);
+    // The stages are the frame's parts: they add up to at most its total (the rest: checks, output).
+    EXPECT_LE(sum, t["total"].get<double>() * 1.0001 + 1e-6);
+    EXPECT_EQ(t["total"].get<double>(), f["ms"].get<double>());
+  }
+  EXPECT_TRUE(seg["stage_median_ms"].contains("planes"));
   EXPECT_NE(r.out.find(" ms, "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("polygons"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("3 frames: median"), std::string::npos) << r.out;

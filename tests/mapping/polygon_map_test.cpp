@@ -370,7 +370,17 @@ TEST(PolygonMap, DegenerateInputIsRejectedAndCounted) {
   EXPECT_EQ(s.rejected_by[static_cast<int>(PolygonDefect::NonFinite)], 2);
   EXPECT_EQ(s.rejected_by[static_cast<int>(PolygonDefect::Collinear)], 1);
   EXPECT_EQ(s.rejected_by[static_cast<int>(PolygonDefect::SelfIntersecting)], 1);
-  EXPECT_EQ(s.rejected_by[static_cast<int>(PolygonDefect::None)], 1);  // too small
+  EXPECT_EQ(s.rejected_by[static_cast<int>(PolygonDefect::TooSmall)], 1);
+  EXPECT_EQ(s.rejected_by[static_cast<int>(PolygonDefect::None)], 0);
+  // Each refusal listed in input order with its reason and perception's area.
+  ASSERT_EQ(s.rejections.size(), 6u);
+  const PolygonDefect expected[6] = {PolygonDefect::TooFewVertices, PolygonDefect::NonFinite, PolygonDefect::Collinear,
+                                     PolygonDefect::SelfIntersecting, PolygonDefect::TooSmall, PolygonDefect::NonFinite};
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(s.rejections[k].index, k);
+    EXPECT_EQ(s.rejections[k].reason, expected[k]) << k;
+    EXPECT_EQ(s.rejections[k].area, f.polygons[k].area) << k;
+  }
   EXPECT_EQ(map.size(), 1u);
   EXPECT_EQ(map.totals().rejected, 6);
 }

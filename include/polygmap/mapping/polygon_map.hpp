@@ -65,10 +65,19 @@ struct MapFrame {
   std::optional<DepthView> view;      ///< enables the see-through contradiction test
 };
 
+/// A frame polygon the map refused (MapUpdateStats::rejections).
+struct RejectedPolygon {
+  int index = -1;                             ///< into MapFrame::polygons
+  PolygonDefect reason = PolygonDefect::None;  ///< why (toString(reason) says it in words)
+  double area = 0.0;                          ///< the polygon's area as perception gave it (Polygon3::area), m^2
+};
+
 /// What one addFrame did.
 struct MapUpdateStats {
   int input = 0, accepted = 0, rejected = 0;
-  std::array<int, 7> rejected_by{};  ///< indexed by PolygonDefect (None slot = too small)
+  std::array<int, kPolygonDefects> rejected_by{};  ///< indexed by PolygonDefect (None stays 0)
+  /// Every refused polygon of the frame, in input order (not summed in PolygonMap::totals()).
+  std::vector<RejectedPolygon> rejections;
   int merged = 0, created = 0;
   int drift_pairs = 0;
   double drift = 0.0;                ///< height drift removed from the frame, m (frame z - map z)

@@ -21,10 +21,13 @@ using Ring2 = std::vector<Eigen::Vector2d>;
 /// XY projection of a 3D polygon's vertices.
 Ring2 projectXY(const Polygon3& p);
 
-/// Why a polygon cannot enter the map (empty = usable): fewer than 3 vertices, a non-finite
-/// vertex or plane, zero area (collinear), self-intersecting outline, or a vertical/downward plane.
+/// Why a polygon cannot enter the map (None = usable): fewer than 3 vertices, a non-finite
+/// vertex or plane, zero area (collinear), self-intersecting outline, or a vertical/downward plane
+/// (checkPolygon); TooSmall: its XY area is below MapParams::min_area (PolygonMap only).
 /// `max_tilt_rad` is the largest accepted angle between the plane normal and +z.
-enum class PolygonDefect { None, TooFewVertices, NonFinite, Collinear, SelfIntersecting, TooSteep };
+enum class PolygonDefect { None, TooFewVertices, NonFinite, Collinear, SelfIntersecting, TooSteep, TooSmall };
+/// The number of PolygonDefect values (None included).
+constexpr int kPolygonDefects = 7;
 const char* toString(PolygonDefect d);
 PolygonDefect checkPolygon(const Polygon3& p, double max_tilt_rad);
 

@@ -22,6 +22,7 @@
 #include "apps/report.hpp"
 #include "io/plan_json.hpp"
 #include "polygmap/core/error.hpp"
+#include "polygmap/core/worker_pool.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/scenario.hpp"
 
@@ -316,6 +317,12 @@ int suite(const SuiteCmd& o) {
   std::vector<SuiteCase> cases;
   for (int i = 0; i < o.n; ++i) cases.push_back(makeCase(o.seed, i));
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  // Each run's perception gets its share of the cores (perception.threads 0, the default, would
+  // give every parallel run all of them); a --config that sets perception.threads comes after
+  // this and wins.
+  const int per_run = std::max(1, WorkerPool::hardwareThreads() / jobs);
+  const std::string threads_yaml = dir + "/perception_threads.yaml";
+  std::ofstream(threads_yaml) << "perception:\n  threads: " << per_run << "\n";
   std::map<pid_t, int> running;
   size_t next = 0, done = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -323,8 +330,8 @@ int suite(const SuiteCmd& o) {
     const std::string cdir = dir + "/case_" + std::to_string(c.index);
     fs::create_directories(cdir);
     std::ofstream(cdir + "/scenario.yaml") << c.yaml;
-    std::vector<std::string> args{exe, "climb", "--scenario", cdir + "/scenario.yaml", "--gait", c.gait, "--robot", o.robot,
-                                  "--out", cdir, "--quiet", "--no-report"};
+    std::vector<std::string> args{exe,     "climb",       "--scenario", cdir + "/scenario.yaml", "--gait", c.gait, "--robot", o.robot,
+                                  "--out", cdir,          "--quiet",    "--no-report",           "--config", threads_yaml};
     for (const auto& f : o.config_files) args.insert(args.end(), {"--config", f});
     const pid_t pid = ::fork();
     if (pid == 0) {

@@ -15,6 +15,7 @@
 #include "apps/commands.hpp"
 #include "io/dataset.hpp"
 #include "polygmap/core/error.hpp"
+#include "polygmap/core/simple_polygon.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
 
 namespace polygmap::apps {
@@ -89,10 +90,35 @@ nlohmann::json resultJson(const perception::PerceptionResult& r) {
   for (const auto& reg : r.regions) {
     nlohmann::json px = nlohmann::json::array();
     for (const auto& p : reg.polygon_px) px.push_back({p.x, p.y});
-    regions.push_back({{"polygon_px", px}, {"area_px", reg.area_px}, {"status", reg.status}, {"polygon", reg.polygon_index}});
+    regions.push_back({{"polygon_px", px},
+                       {"area_px", reg.area_px},
+                       {"status", reg.status},
+                       {"polygon", reg.polygon_index},
+                       {"moves_undone", reg.moves_undone}});
   }
   return {{"polygons", polys}, {"regions", regions}, {"valid_pixels", r.valid_pixels}, {"timings_ms", timingsJson(r.timings)}};
 }
+
+// Outlines of a frame that cross themselves: each region's image polygon (kept or not) and each
+// output polygon's XY ring (what the map's checkPolygon tests). Perception never gives one; the
+// count is the check a user can run on their own sensor's frames.
+struct OutlineCheck {
+  int image = 0, image_crossing = 0, world = 0, world_crossing = 0, moves_undone = 0;
+  void add(const perception::PerceptionResult& r) {
+    for (const auto& reg : r.regions) {
+      if (reg.polygon_px.size() < 3) continue;
+      ++image;
+      moves_undone += reg.moves_undone;
+      image_crossing += !isSimplePolygon(reg.polygon_px.size(), [&](size_t k) {
+        return Eigen::Vector2d(reg.polygon_px[k].x, reg.polygon_px[k].y);
+      });
+    }
+    for (const Polygon3& P : r.polygons) {
+      ++world;
+      world_crossing += !isSimplePolygon(P.vertices.size(), [&](size_t k) { return Eigen::Vector2d(P.vertices[k].head<2>()); });
+    }
+  }
+};
 
 // Normal image (upsampled) with every region's polygon: kept ones green and numbered, dropped
 // ones red; invalid depth black.
@@ -232,6 +258,7 @@ void segmentDataset(const SegmentOptions& o) {
   if (!have_gt) std::fprintf(stderr, "%s: no groundtruth.txt: level camera pose, no accuracy figures\n", o.dataset.c_str());
   std::vector<double> times, herr, nerr;
   std::vector<perception::StageTimings> stage_times;
+  OutlineCheck outlines;
   int n_frames = 0, polygons = 0, false_pos = 0, matched = 0;
   perception::PerceptionResult r;
   nlohmann::json frames = nlohmann::json::array();
@@ -246,6 +273,7 @@ void segmentDataset(const SegmentOptions& o) {
     ++n_frames;
     times.push_back(r.timings.total);
     stage_times.push_back(r.timings);
+    outlines.add(r);
     polygons += static_cast<int>(r.polygons.size());
     std::string acc;
     if (have_gt && !ds.surfaces.empty()) {
@@ -292,6 +320,9 @@ void segmentDataset(const SegmentOptions& o) {
         &perception::StageTimings::total})
     med.*f = stageMedian(f);
   std::printf("stage medians, ms: %s\n", timingsText(med).c_str());
+  std::printf("outlines crossing themselves: %d of %d region outlines in the image, %d of %d polygons in the world "
+              "(%d refinement moves undone that would have folded one)\n",
+              outlines.image_crossing, outlines.image, outlines.world_crossing, outlines.world, outlines.moves_undone);
   if (!herr.empty() || false_pos > 0) {
     const double hmax = herr.empty() ? 0.0 : *std::max_element(herr.begin(), herr.end());
     const double nmax = nerr.empty() ? 0.0 : *std::max_element(nerr.begin(), nerr.end());
@@ -303,7 +334,16 @@ void segmentDataset(const SegmentOptions& o) {
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
     std::ofstream(o.out + "/segment.json")
-        << nlohmann::json{{"frames", frames}, {"median_ms", median(times)}, {"stage_median_ms", timingsJson(med)}}.dump(2)
+        << nlohmann::json{{"frames", frames},
+                          {"median_ms", median(times)},
+                          {"stage_median_ms", timingsJson(med)},
+                          {"outlines",
+                           {{"image", outlines.image},
+                            {"image_crossing", outlines.image_crossing},
+                            {"world", outlines.world},
+                            {"world_crossing", outlines.world_crossing},
+                            {"moves_undone", outlines.moves_undone}}}}
+               .dump(2)
         << "\n";
   }
 }

@@ -273,8 +273,10 @@ perception:
     thresh2: 100
     # morphological closing kernel size, px at 640x480 [1, 101]
     closing_kernel: 13
-    # smallest kept region, px at 640x480 (scaled with resolution) [0, 10000000]
+    # smallest region considered, px at 640x480 (scaled with resolution): a floor against noise (see min_area_m2) [0, 10000000]
     min_area: 5000
+    # smallest kept polygon, m^2 on its plane (the same at any distance); 0: off [0, 100]
+    min_area_m2: 0
     # approxPolyDP epsilon / contour perimeter [0, 0.5]
     approx_epsilon: 0.02
     # re-simplify with half the epsilon while the polygon's area falls short of the contour's by more than this fraction [0, 1]
@@ -308,6 +310,8 @@ perception:
     max_points: 3000
     # fewest valid pixels for a fit [3, 10000000]
     min_points: 50
+    # a plane whose region's smoothed depth is beyond residual_threshold on more than this fraction is split; 1: off [0, 1]
+    max_smoothed_outlier_ratio: 1
     # random seed of the hypotheses [0, 2147483647]
     seed: 7
   # largest angle between a kept polygon's normal and world up, deg [0, 90]
@@ -320,6 +324,8 @@ perception:
   edge_growth_tolerance: 0.005
   # the edge growth steps over at most this many pixels without depth in a row (dropouts), px [0, 64]
   edge_growth_max_gap: 8
+  # threads per frame (image bands, regions; same output as 1); 0: the program's choice (ROS node 1, offline commands all cores) [0, 64]
+  threads: 0
   # filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth) [0.1, 1]
   processing_scale: 0.5
 

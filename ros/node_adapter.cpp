@@ -59,6 +59,9 @@ Config configFromParams(const ::ros::NodeHandle& pnh) {
     if (over.getType() != XmlRpc::XmlRpcValue::TypeStruct) throw InputError("~config: must be a dictionary of config sections");
     applyConfigYaml(cfg, toYaml(over, "~config"), "rosparam " + pnh.getNamespace() + "/config");
   }
+  // perception.threads 0 is the program's choice: on the robot one thread, so that perception
+  // leaves the other cores to the controller and the drivers unless the config asks for more.
+  if (cfg.perception.threads == 0) cfg.perception.threads = 1;
   return cfg;
 }
 

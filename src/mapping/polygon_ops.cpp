@@ -5,6 +5,8 @@
 
 #include <polyclipping/clipper.hpp>
 
+#include "polygmap/core/simple_polygon.hpp"
+
 namespace polygmap::mapping {
 
 namespace {
@@ -29,25 +31,6 @@ Ring2 fromPath(const ClipperLib::Path& p) {
 
 double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-int sign(double v) { return (v > 0.0) - (v < 0.0); }
-
-bool onSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
-  return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) && std::min(a.y(), b.y()) <= p.y() &&
-         p.y() <= std::max(a.y(), b.y());
-}
-
-// Closed segments [a,b] and [c,d] share a point.
-bool segmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
-  const int d1 = sign(cross(c, d, a)), d2 = sign(cross(c, d, b));
-  const int d3 = sign(cross(a, b, c)), d4 = sign(cross(a, b, d));
-  if (d1 * d2 < 0 && d3 * d4 < 0) return true;
-  if (d1 == 0 && onSegment(c, d, a)) return true;
-  if (d2 == 0 && onSegment(c, d, b)) return true;
-  if (d3 == 0 && onSegment(a, b, c)) return true;
-  if (d4 == 0 && onSegment(a, b, d)) return true;
-  return false;
 }
 
 double ringArea(const Ring2& r) { return signedArea(r); }
@@ -102,29 +85,7 @@ PolygonDefect checkPolygon(const Polygon3& p, double max_tilt_rad) {
   return PolygonDefect::None;
 }
 
-bool isSimpleRing(const Ring2& in) {
-  // Drop consecutive duplicates (a zero-length edge is harmless), then test every edge pair.
-  Ring2 r;
-  r.reserve(in.size());
-  for (const auto& v : in) {
-    if (r.empty() || (v - r.back()).squaredNorm() > 0.0) r.push_back(v);
-  }
-  while (r.size() > 1 && (r.front() - r.back()).squaredNorm() == 0.0) r.pop_back();
-  const size_t n = r.size();
-  if (n < 3) return false;
-  for (size_t i = 0; i < n; ++i) {
-    const auto& a = r[i];
-    const auto& b = r[(i + 1) % n];
-    // Adjacent edge folding back on itself (a spike of zero width).
-    const auto& c = r[(i + 2) % n];
-    if (std::abs(cross(a, b, c)) == 0.0 && (b - a).dot(c - b) < 0.0) return false;
-    for (size_t j = i + 2; j < n; ++j) {
-      if (i == 0 && j == n - 1) continue;  // adjacent through the closing vertex
-      if (segmentsIntersect(a, b, r[j], r[(j + 1) % n])) return false;
-    }
-  }
-  return true;
-}
+bool isSimpleRing(const Ring2& in) { return isSimplePolygon(in); }
 
 Overlap intersectXY(const Ring2& a, const Ring2& b) {
   Overlap o;

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "polygmap/core/simple_polygon.hpp"
 #include "polygmap/perception/polygon_raster.hpp"
 
 namespace polygmap::perception {
@@ -70,7 +71,13 @@ void chainCorners(PointSpan chain, std::vector<cv::Point>& corners) {
   if (corners.size() < 3) corners.assign(chain.begin(), chain.end());
 }
 
-void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
+namespace {
+bool isSimple(const std::vector<cv::Point>& poly) {
+  return isSimplePolygon(poly.size(), [&poly](size_t k) { return Eigen::Vector2d(poly[k].x, poly[k].y); });
+}
+}  // namespace
+
+void refineCorners(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
                    std::vector<cv::Point2f>& out) {
   out.assign(poly.begin(), poly.end());
   const size_t n = contour.size(), k = poly.size();
@@ -108,28 +115,56 @@ void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::
   }
 }
 
-bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
-                     std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined) {
+int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
+                  std::vector<cv::Point2f>& out, cv::Size image) {
+  refineCorners(contour, poly, max_shift, out);
+  const size_t k = poly.size();
+  if (k < 3) return 0;
+  // Undo the moves that fold the outline: past the image border (two runs nearly parallel meet
+  // far away), past a neighbouring edge (two corners of a notch swapped). (The DP polygon as
+  // floats: per-thread scratch, no allocation once warm.)
+  thread_local std::vector<cv::Point2f> before;
+  before.reserve(std::max<size_t>(k, 64));
+  before.assign(poly.begin(), poly.end());
+  int undone = 0;
+  if (image.width > 0 && image.height > 0) {
+    const float xmax = static_cast<float>(image.width - 1), ymax = static_cast<float>(image.height - 1);
+    for (size_t v = 0; v < k; ++v) {
+      const cv::Point2f& q = out[v];
+      if (!(q.x >= 0.0f && q.y >= 0.0f && q.x <= xmax && q.y <= ymax)) out[v] = before[v], ++undone;
+    }
+  }
+  const int folds = undoFoldingMoves(before, out, [](const cv::Point2f& q) { return Eigen::Vector2d(q.x, q.y); });
+  return undone + std::max(folds, 0);
+}
+
+SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
+                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image,
+                               int* moves_undone) {
+  if (moves_undone) *moves_undone = 0;
   thread_local PolygonSimplifier simplifier;  // = cv::approxPolyDP, on reused buffers
   double eps = p.approx_epsilon * cv::arcLength(contour, true);
   simplifier.approximate(contour, eps, polygon);
-  if (polygon.size() < 3) return false;
+  if (polygon.size() < 3) return SimplifyStatus::Degenerate;
   // Douglas-Peucker bounds each contour point's distance to the polygon, not the polygon's shape:
   // on a strip about 2 epsilon thick it may cut a whole corner off (stairs_10's top tread under
   // the image border: a triangle for a quadrilateral, 26 % of its area and 9 cm of its boundary
   // lost). Only a polygon smaller than its region is refined: a ragged outline (dropouts along a
   // dark tread's edges) gives a polygon across its notches, larger than the region, which is the
   // shape wanted, not a reason to follow every notch.
-  while (eps > 1.0 && contour_area - cv::contourArea(polygon) > p.approx_area_tolerance * contour_area) {
+  while (eps > 1.0 && (contour_area - cv::contourArea(polygon) > p.approx_area_tolerance * contour_area ||
+                       !isSimple(polygon))) {
     eps = std::max(1.0, 0.5 * eps);
     simplifier.approximate(contour, eps, polygon);
   }
-  if (p.refine_corners) {
-    refinePolygon(contour, polygon, std::max(2.0, 2.0 * eps), refined);
+  const bool simple = polygon.size() >= 3 && isSimple(polygon);
+  if (p.refine_corners && simple) {
+    const int undone = refinePolygon(contour, polygon, std::max(2.0, 2.0 * eps), refined, image);
+    if (moves_undone) *moves_undone = undone;
   } else {
     refined.assign(polygon.begin(), polygon.end());
   }
-  return true;
+  return simple ? SimplifyStatus::Ok : SimplifyStatus::SelfCrossing;
 }
 
 namespace {
@@ -240,7 +275,9 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
     r.refined.reserve(64);
     r.area_px = area;
     r.contour.assign(contour.begin(), contour.end());
-    if (!simplifyContour(r.contour, area, params_, r.polygon, r.refined)) spare_.shrink(regions, regions.size() - 1);
+    const SimplifyStatus st = simplifyContour(r.contour, area, params_, r.polygon, r.refined, colour.size(), &r.moves_undone);
+    r.simple = st == SimplifyStatus::Ok;
+    if (st == SimplifyStatus::Degenerate) spare_.shrink(regions, regions.size() - 1);
   }
   std::sort(regions.begin(), regions.end(),
             [](const ImageRegion& a, const ImageRegion& b) { return a.area_px > b.area_px; });

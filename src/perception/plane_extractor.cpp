@@ -9,6 +9,7 @@
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/core/mask.hpp"
+#include "polygmap/core/simple_polygon.hpp"
 
 namespace polygmap::perception {
 
@@ -39,12 +40,6 @@ struct Clock {
 };
 double msSince(double t0) { return Clock::now() - t0; }
 
-// The lower median (reorders v).
-float median(std::vector<float>& v) {
-  std::nth_element(v.begin(), v.begin() + (v.size() - 1) / 2, v.end());
-  return v[(v.size() - 1) / 2];
-}
-
 int factorFor(double scale) { return std::max(1, static_cast<int>(std::lround(1.0 / scale))); }
 
 // Intrinsics of the block-mean image: pixel u' is centred on input pixel f u' + (f - 1) / 2.
@@ -67,9 +62,67 @@ PerceptionParams checked(const PerceptionParams& p, const CameraIntrinsics& K) {
   }
   if (p.validity.min_range >= p.validity.max_range) throw InputError("perception.validity.min_range must be < max_range");
   if (p.contours.thresh1 > p.contours.thresh2) throw InputError("perception.contours.thresh1 must be <= thresh2");
+  if (p.threads < 0 || p.threads > WorkerPool::kMaxThreads) {
+    throw InputError("perception.threads: " + std::to_string(p.threads) + " outside [0, " +
+                     std::to_string(WorkerPool::kMaxThreads) + "]");
+  }
   return p;
 }
 }  // namespace
+
+// One thread's scratch of the plane stage: its own fitter, edge growth and the split's masks
+// (roi-sized views of buffers as large as the image), so regions are fitted side by side.
+struct PlaneExtractor::Scratch {
+  Scratch(const PerceptionParams& p, const CameraIntrinsics& K, const CameraIntrinsics& Kp)
+      : fitter(p.ransac), growth(p, K) {
+    const size_t n = static_cast<size_t>(Kp.width) * Kp.height;
+    region_buf.resize(n), mask_buf.resize(n), part_buf.resize(n);
+  }
+  RansacPlaneFitter fitter;
+  EdgeGrowth growth;
+  RectMorphology morphology;  // the 3x3 opening of a part's on-plane pixels
+  ContourTracer tracer;       // the split's external contours
+  ContourSet contours;
+  std::vector<cv::Point> corners;
+  PolygonFiller filler;
+  // The split of one region, all within roi (its box + 2 px): `region` = its pixels not yet in a
+  // part, `mask` = the part's on-plane pixels, `part` = inside the part's contour.
+  cv::Rect roi;
+  std::vector<uint8_t> region_buf, mask_buf, part_buf;
+  cv::Mat1b region, mask, part;
+  ImageRegion split_region;
+  std::vector<Eigen::Vector3f> split_points, split_smoothed;
+  std::vector<Eigen::Vector3d> ray_points;  // a polygon's vertices by ray-plane intersection, world
+  void views(const cv::Rect& r) {  // headers over the buffers: no allocation
+    roi = r;
+    region = cv::Mat1b(r.height, r.width, region_buf.data());
+    mask = cv::Mat1b(r.height, r.width, mask_buf.data());
+    part = cv::Mat1b(r.height, r.width, part_buf.data());
+  }
+};
+
+// One polygon a region gives: the region itself, or one of its parts on a plane.
+struct PlaneExtractor::Candidate {
+  std::vector<cv::Point2f> polygon_px;  // input-resolution pixels (grown when kept)
+  double area_px = 0.0;                 // input-resolution px^2
+  PlaneFit fit;
+  bool simple = true;
+  int moves_undone = 0;
+  const char* status = "";
+  bool kept = false;
+  Polygon3 polygon;  // when kept
+};
+
+// One region's full-resolution points (raw and smoothed) and the candidates it gave.
+struct PlaneExtractor::RegionWork {
+  std::vector<Eigen::Vector3f> points, smoothed;
+  std::vector<Candidate> candidates;  // [0, count) are this frame's (the rest keep their memory)
+  size_t count = 0;
+  Candidate& next() {
+    if (count == candidates.size()) candidates.emplace_back();
+    return candidates[count++];
+  }
+};
 
 PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntrinsics& K)
     : params_(checked(params, K)),
@@ -77,8 +130,7 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
       factor_(factorFor(params.processing_scale)),
       fill_(params.fill),
       diffusion_(params.diffusion),
-      contours_(params.contours),
-      fitter_(params.ransac) {
+      contours_(params.contours) {
   Kp_ = blockIntrinsics(K_, factor_);
   if (Kp_.width < 8 || Kp_.height < 8) throw InputError("perception.processing_scale: processing image below 8x8 px");
   // Same diffusion time in input pixels: the heat equation's spread sqrt(2 lambda t) is in
@@ -90,12 +142,21 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
   ray_y_.resize(K_.height);
   for (int u = 0; u < K_.width; ++u) ray_x_[u] = static_cast<float>((u - K_.cx) / K_.fx);
   for (int v = 0; v < K_.height; ++v) ray_y_[v] = static_cast<float>((v - K_.cy) / K_.fy);
+  pool_ = std::make_unique<WorkerPool>(params_.threads > 0 ? params_.threads : WorkerPool::hardwareThreads());
+  for (int t = 0; t < pool_->threads(); ++t) scratch_.push_back(std::make_unique<Scratch>(params_, K_, Kp_));
 }
 
-void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px,
-                                  const cv::Mat1f& depth, std::vector<Eigen::Vector3f>& out,
-                                  const cv::Rect* within) const {
+PlaneExtractor::~PlaneExtractor() = default;
+PlaneExtractor::PlaneExtractor(PlaneExtractor&&) noexcept = default;
+PlaneExtractor& PlaneExtractor::operator=(PlaneExtractor&&) noexcept = default;
+
+int PlaneExtractor::threads() const { return pool_->threads(); }
+
+void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, cv::Point origin, uint8_t value, const cv::Rect& roi,
+                                  int region_px, const cv::Mat1f& depth, std::vector<Eigen::Vector3f>& out,
+                                  std::vector<Eigen::Vector3f>& smoothed, const cv::Rect* within) const {
   out.clear();
+  smoothed.clear();
   // An even grid at full resolution: stride point_stride, grown until about max_points remain
   // (deterministic: the grid is anchored at the region's bounding box).
   const double full_px = static_cast<double>(region_px) * factor_ * factor_;
@@ -111,12 +172,18 @@ void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv
     v1 = std::min(v1, (within->y + within->height) * factor_);
     u1 = std::min(u1, (within->x + within->width) * factor_);
   }
+  // The smoothed point of a sample: the filtered depth of its processing pixel on that pixel's ray.
+  const bool want_smoothed = params_.ransac.max_smoothed_outlier_ratio < 1.0;
+  const float pifx = static_cast<float>(1.0 / Kp_.fx), pcx = static_cast<float>(Kp_.cx);
   for (int v = v0; v < v1; v += s) {
     const int vp = v / factor_;
     if (vp >= Kp_.height) break;
-    const uint8_t* m = mask.ptr<uint8_t>(vp);
+    const uint8_t* m = mask.ptr<uint8_t>(vp - origin.y) - origin.x;
     const float* z = depth.ptr<float>(v);
+    const float* zf = filtered_.ptr<float>(vp);
+    const uint8_t* fv = pvalid_.ptr<uint8_t>(vp);
     const float ry = ray_y_[v];
+    const float pry = static_cast<float>((vp - Kp_.cy) / Kp_.fy);
     // up = u / factor_ stepped along, not divided per pixel (an integer division is ~25 cycles).
     int up = u0 / factor_, rem = u0 - up * factor_;
     const int sq = s / factor_, sr = s - sq * factor_;
@@ -126,67 +193,174 @@ void PlaneExtractor::gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv
       const float zu = z[u];
       if (m[up] != value || !(zu >= zlo && zu <= zhi)) continue;  // in the region, a valid measurement
       out.emplace_back(ray_x_[u] * zu, ry * zu, zu);
+      if (want_smoothed && fv[up]) {
+        const float zs = zf[up];
+        smoothed.emplace_back((static_cast<float>(up) - pcx) * pifx * zs, pry * zs, zs);
+      }
     }
   }
 }
 
-const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, ImageRegion& out) {
+void PlaneExtractor::checkSmoothed(PlaneFit& fit, const std::vector<Eigen::Vector3f>& smoothed) const {
+  // Far away the raw noise widens the outlier band (outlier_sigmas sigma(z)) past a sag of a few
+  // cm; the diffused depth has a fraction of that noise, so a surface off its plane by more than
+  // residual_threshold over much of it shows there.
+  if (!fit.ok || !(params_.ransac.max_smoothed_outlier_ratio < 1.0) || smoothed.empty()) return;
+  const Eigen::Vector3f n = fit.normal.cast<float>();
+  const float d = static_cast<float>(fit.d), thr = static_cast<float>(params_.ransac.residual_threshold);
+  int out = 0;
+  for (const Eigen::Vector3f& q : smoothed) out += !(std::abs(n.dot(q) - d) < thr);
+  if (static_cast<double>(out) > params_.ransac.max_smoothed_outlier_ratio * static_cast<double>(smoothed.size())) {
+    fit.ok = false;
+    fit.reason = "not one plane: its smoothed depth leaves perception.ransac.residual_threshold";
+  }
+}
+
+const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, Scratch& w) {
   if (!fit.has_plane) return "no plane";
-  // Pixels of the region (processing scale) within the residual threshold of the plane, from
-  // the filtered depth; everything happens inside the region's bounding box (+ 2 px margin).
-  zeroMask(Kp_.height, Kp_.width, split_mask_);
-  const cv::Rect roi = (cv::boundingRect(regions_[index].contour) + cv::Size(4, 4) - cv::Point(2, 2)) &
-                       cv::Rect(0, 0, Kp_.width, Kp_.height);
+  // Pixels of the region not yet in a part (processing scale) within the residual threshold of
+  // the plane, from the filtered depth; everything happens inside the region's bounding box
+  // (+ 2 px margin), w.roi.
+  const cv::Rect roi = w.roi;
   const float thr = static_cast<float>(params_.ransac.residual_threshold);
   const Eigen::Vector3f n = fit.normal.cast<float>();
   const float d = static_cast<float>(fit.d);
   const float ifx = static_cast<float>(1.0 / Kp_.fx), ify = static_cast<float>(1.0 / Kp_.fy);
   const float cx = static_cast<float>(Kp_.cx), cy = static_cast<float>(Kp_.cy);
-  const uint8_t L = static_cast<uint8_t>(index + 1);
   int count = 0;
   for (int v = roi.y; v < roi.y + roi.height; ++v) {
-    const uint8_t* lab = labels_.ptr<uint8_t>(v);
+    const uint8_t* lab = w.region.ptr<uint8_t>(v - roi.y) - roi.x;
     const uint8_t* m = pvalid_.ptr<uint8_t>(v);
     const float* z = filtered_.ptr<float>(v);
-    uint8_t* o = split_mask_.ptr<uint8_t>(v);
+    uint8_t* o = w.mask.ptr<uint8_t>(v - roi.y) - roi.x;
     const float ry = (static_cast<float>(v) - cy) * ify;
     for (int u = roi.x; u < roi.x + roi.width; ++u) {
       const float r = n.x() * (static_cast<float>(u) - cx) * ifx * z[u] + n.y() * ry * z[u] + n.z() * z[u] - d;
-      const bool on = lab[u] == L && m[u] && std::abs(r) < thr;
+      const bool on = lab[u] && m[u] && std::abs(r) < thr;
       o[u] = on ? 255 : 0;
       count += on;
     }
   }
   const double min_area = contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height));
   if (count < min_area) return "no part of the region on its plane is large enough";
-  // Cut thin bridges, then the largest connected part.
-  cv::Mat1b sub = split_mask_(roi);
-  // Outside the ROI counts as 0 (the mask is 0 there: the same as cv::morphologyEx, which read it).
-  morphology_.open(sub, sub, 3, RectMorphology::Border::Zero);
+  // Cut thin bridges, then the largest connected part. (Outside the ROI counts as 0.)
+  w.morphology.open(w.mask, w.mask, 3, RectMorphology::Border::Zero);
   // The largest connected part: the external contour enclosing the largest area (cheaper than
   // labelling every component), and the on-plane pixels inside it.
-  tracer_.trace(sub, ContourRetrieval::External, roi.tl(), split_contours_);
-  if (split_contours_.empty()) return "no part of the region on its plane is large enough";
+  w.tracer.trace(w.mask, ContourRetrieval::External, roi.tl(), w.contours);
+  if (w.contours.empty()) return "no part of the region on its plane is large enough";
   size_t k = 0;
   double k_area = -1.0;
-  for (size_t j = 0; j < split_contours_.size(); ++j) {
-    const double a = chainArea(split_contours_[j]);
+  for (size_t j = 0; j < w.contours.size(); ++j) {
+    const double a = chainArea(w.contours[j]);
     if (a > k_area) k_area = a, k = j;
   }
-  zeroMask(roi.height, roi.width, split_part_);
-  chainCorners(split_contours_[k], corners_);
-  filler_.fill(split_part_, corners_, 255, -roi.tl());  // = cv::fillPoly(LINE_8, offset -roi.tl())
-  cv::bitwise_and(sub, split_part_, sub);
-  const int best_area = cv::countNonZero(sub);
+  zeroMask(roi.height, roi.width, w.part);
+  chainCorners(w.contours[k], w.corners);
+  w.filler.fill(w.part, w.corners, 255, -roi.tl());  // = cv::fillPoly(LINE_8, offset -roi.tl())
+  cv::bitwise_and(w.mask, w.part, w.mask);
+  const int best_area = cv::countNonZero(w.mask);
   if (best_area < min_area) return "no part of the region on its plane is large enough";
-  out.contour.assign(split_contours_[k].begin(), split_contours_[k].end());
+  ImageRegion& out = w.split_region;
+  out.contour.assign(w.contours[k].begin(), w.contours[k].end());
   out.area_px = chainArea(out.contour);
   if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";
-  if (!simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined)) return "degenerate polygon";
+  const SimplifyStatus st = simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined,
+                                            cv::Size(Kp_.width, Kp_.height), &out.moves_undone);
+  if (st == SimplifyStatus::Degenerate) return "degenerate polygon";
+  out.simple = st == SimplifyStatus::Ok;
   // Full-resolution measurements inside the part.
   const cv::Rect part_box = cv::boundingRect(out.contour);
-  gatherPoints(split_mask_, 255, roi, best_area, *last_depth_, split_points_, &part_box);
+  gatherPoints(w.mask, roi.tl(), 255, roi, best_area, *last_depth_, w.split_points, w.split_smoothed, &part_box);
+  (void)index;
   return nullptr;
+}
+
+void PlaneExtractor::fitRegion(int i, Scratch& w) {
+  const ImageRegion& reg = regions_[static_cast<size_t>(i)];
+  RegionWork& rw = work_[static_cast<size_t>(i)];
+  rw.count = 0;
+  const double half = 0.5 * (factor_ - 1);
+  // A candidate with the region's (or part's) polygon in input-resolution pixels.
+  const auto add = [&](const ImageRegion& r, const PlaneFit& fit) {
+    Candidate& c = rw.next();
+    c.polygon_px.clear();
+    for (const auto& p : r.refined) {
+      c.polygon_px.emplace_back(static_cast<float>(factor_ * p.x + half), static_cast<float>(factor_ * p.y + half));
+    }
+    c.area_px = r.area_px * factor_ * factor_;
+    c.fit = fit;
+    c.simple = r.simple;
+    c.moves_undone = r.moves_undone;
+    c.status = "";
+    c.kept = false;
+  };
+  const uint8_t L = static_cast<uint8_t>(i + 1);
+  gatherPoints(labels_, cv::Point(0, 0), L, cv::boundingRect(reg.contour), region_px_[static_cast<size_t>(i)], *last_depth_,
+               rw.points, rw.smoothed);
+  const uint32_t seed = static_cast<uint32_t>(params_.ransac.seed + 7919 * i);
+  PlaneFit fit = w.fitter.fit(rw.points, seed);
+  checkSmoothed(fit, rw.smoothed);
+  // A region enclosing other surfaces (its outer contour would claim their area: a Polygon3
+  // has no holes), or one whose edges did not close around a single plane (too many outliers,
+  // or its smoothed depth off the plane): output the largest connected parts of it lying on its
+  // dominant planes, one plane at a time (at most max_planes_per_region).
+  const bool encloses = region_px_[static_cast<size_t>(i)] < params_.contours.min_region_fill * reg.area_px;
+  if (!encloses && (fit.ok || !fit.has_plane)) {
+    add(reg, fit);
+    return;
+  }
+  // The region's own pixels within its box (+ 2 px margin), from the labels.
+  const cv::Rect roi =
+      (cv::boundingRect(reg.contour) + cv::Size(4, 4) - cv::Point(2, 2)) & cv::Rect(0, 0, Kp_.width, Kp_.height);
+  w.views(roi);
+  for (int v = 0; v < roi.height; ++v) {
+    const uint8_t* lab = labels_.ptr<uint8_t>(roi.y + v) + roi.x;
+    uint8_t* o = w.region.ptr<uint8_t>(v);
+    for (int u = 0; u < roi.width; ++u) o[u] = lab[u] == L ? 255 : 0;
+  }
+  std::vector<Eigen::Vector3f>& remaining = rw.points;
+  std::vector<Eigen::Vector3f>& remaining_smoothed = rw.smoothed;
+  for (int part = 0; part < params_.contours.max_planes_per_region && fit.has_plane; ++part) {
+    const char* why = splitRegion(i, fit, w);
+    if (why) {
+      if (part == 0) {
+        PlaneFit failed = fit;
+        failed.ok = false;
+        failed.reason = why;
+        add(reg, failed);
+      }
+      break;
+    }
+    PlaneFit part_fit = w.fitter.fit(w.split_points, seed + 1 + part);
+    checkSmoothed(part_fit, w.split_smoothed);
+    add(w.split_region, part_fit);
+    // Remove the part from the region and look for the next plane in what is left.
+    for (int v = 0; v < roi.height; ++v) {
+      uint8_t* r = w.region.ptr<uint8_t>(v);
+      const uint8_t* m = w.mask.ptr<uint8_t>(v);
+      for (int u = 0; u < roi.width; ++u) r[u] = m[u] ? 0 : r[u];
+    }
+    // A point is dropped when its nearest processing pixel is in the part (the argument is > -1
+    // inside the image: +0.5 and truncation round it).
+    const auto inPart = [&](const Eigen::Vector3f& q, double fx, double fy, double cx, double cy, double shift, int f) {
+      const double iz = 1.0 / q.z();
+      const int up = std::clamp(static_cast<int>((fx * q.x() * iz + cx - shift) / f + 0.5), 0, Kp_.width - 1);
+      const int vp = std::clamp(static_cast<int>((fy * q.y() * iz + cy - shift) / f + 0.5), 0, Kp_.height - 1);
+      return roi.contains(cv::Point(up, vp)) && w.mask(vp - roi.y, up - roi.x) != 0;
+    };
+    size_t kept = 0;
+    for (size_t j = 0; j < remaining.size(); ++j) {
+      if (!inPart(remaining[j], K_.fx, K_.fy, K_.cx, K_.cy, half, factor_)) remaining[kept++] = remaining[j];
+    }
+    remaining.resize(kept);
+    kept = 0;
+    for (size_t j = 0; j < remaining_smoothed.size(); ++j) {
+      if (!inPart(remaining_smoothed[j], Kp_.fx, Kp_.fy, Kp_.cx, Kp_.cy, 0.0, 1)) remaining_smoothed[kept++] = remaining_smoothed[j];
+    }
+    remaining_smoothed.resize(kept);
+    fit = w.fitter.fit(remaining, seed + 101 + part);
+  }
 }
 
 Eigen::Vector3d PlaneExtractor::vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t,
@@ -219,106 +393,67 @@ Eigen::Vector3d PlaneExtractor::vertexOnPlane(const cv::Point2f& p, const Eigen:
   return m - r * fit.normal;
 }
 
-void PlaneExtractor::growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& fit) {
-  // The contour lies inside the surface's edge: the pixels on each side of an edge get blurred
-  // normals (the diffusion and the normal's difference stencil at the processing scale), Canny
-  // marks them, and the region is what lies inside the marks. Measured over the MuJoCo stairs,
-  // the tread nose mapped ~1 cm behind the true nose. Beyond the true edge the measured depth
-  // leaves the plane: past a nose the ray runs on to the riser below (farther), at a back edge
-  // it meets the next riser (nearer; the vertex snap drops those onto the plane, at the crease),
-  // at an occluding edge the nearer surface in front.
-  const int max_px = params_.edge_growth_px;
-  const int max_gap = params_.edge_growth_max_gap;
-  const size_t n = poly.size();
-  if (max_px <= 0 || n < 3 || !last_depth_) return;
-  double area2 = 0.0;
-  for (size_t k = 0; k < n; ++k) area2 += poly[k].x * poly[(k + 1) % n].y - poly[(k + 1) % n].x * poly[k].y;
-  if (!(std::abs(area2) > 0.0)) return;
-  const float side = area2 > 0.0 ? 1.0f : -1.0f;  // + : interior to the left of each edge
-  const float tol = static_cast<float>(params_.edge_growth_tolerance);
-  const float zlo = static_cast<float>(params_.validity.min_range), zhi = static_cast<float>(params_.validity.max_range);
-  const Eigen::Vector3f nf = fit.normal.cast<float>();
-  const float d = static_cast<float>(fit.d);
-  grown_.resize(n);
-  bool any = false;
-  for (size_t k = 0; k < n; ++k) {
-    const cv::Point2f a = poly[k], e = poly[(k + 1) % n] - poly[k];
-    const float len = std::sqrt(e.dot(e));
-    const cv::Point2f o = len > 0.0f ? cv::Point2f(side * e.y / len, -side * e.x / len) : cv::Point2f(0.0f, 0.0f);
-    grown_[k] = {0.0f, 0.0f, o};
-    if (len < 4.0f) continue;
-    // Samples along the middle 70% of the edge (its ends are the corners', shared with the
-    // neighbouring edges); per sample the run of on-plane pixels straight out from it.
-    const int count = std::clamp(static_cast<int>(len / 4.0f), 2, 24);
-    // Sample i's position along the edge, f = 0 at its start vertex and 1 at its end.
-    const auto fAt = [count](int i) { return 0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(count); };
-    grow_runs_.clear();
-    for (int i = 0; i < count; ++i) {
-      const cv::Point2f p = a + fAt(i) * e;
-      int run = 0, gap = 0;
-      for (int step = 1; step <= max_px; ++step) {
-        const int u = static_cast<int>(std::lround(p.x + static_cast<float>(step) * o.x));
-        const int v = static_cast<int>(std::lround(p.y + static_cast<float>(step) * o.y));
-        if (u < 0 || v < 0 || u >= K_.width || v >= K_.height) break;
-        const float z = (*last_depth_)(v, u);
-        if (!(z >= zlo && z <= zhi)) {
-          if (++gap > max_gap) break;
-          continue;
-        }
-        gap = 0;
-        const float r = z * (nf.x() * ray_x_[u] + nf.y() * ray_y_[v] + nf.z()) - d;
-        if (!(std::abs(r) <= tol)) break;
-        run = step;
-      }
-      grow_runs_.push_back(static_cast<float>(run));
-    }
-    // The run as a straight line along the edge, r(f) = r0 + slope f (f = 0 at the edge's start,
-    // 1 at its end), fitted robustly (Theil-Sen: the median pairwise slope, then the median
-    // intercept): the contour's side can lie at an angle to the surface's edge (a dark tread's
-    // ragged side, the closing rounding a corner), so one shift leaves a corner several cm
-    // inside. Runs all alike give slope 0 and the median run, a plain shift.
-    const int m = static_cast<int>(grow_runs_.size());
-    grow_fit_.clear();
-    for (int i = 0; i < m; ++i)
-      for (int i2 = i + 1; i2 < m; ++i2) grow_fit_.push_back((grow_runs_[i2] - grow_runs_[i]) / (fAt(i2) - fAt(i)));
-    const float slope = median(grow_fit_);
-    grow_fit_.clear();
-    for (int i = 0; i < m; ++i) grow_fit_.push_back(grow_runs_[i] - slope * fAt(i));
-    const float r0 = median(grow_fit_);
-    const float cap = static_cast<float>(max_px);
-    grown_[k].shift0 = std::clamp(r0, 0.0f, cap);
-    grown_[k].shift1 = std::clamp(r0 + slope, 0.0f, cap);
-    any = any || grown_[k].shift0 > 0.0f || grown_[k].shift1 > 0.0f;
+void PlaneExtractor::worldPolygon(Candidate& c, const Pose& T, Scratch& w, Timestamp stamp) const {
+  if (!c.fit.ok) {
+    c.status = c.fit.reason;
+    return;
   }
-  if (!any) return;
-  // Vertex k joins edge j = k - 1 and edge k: the intersection of the two moved lines (edge j
-  // through poly_j + shift0_j o_j and poly_k + shift1_j o_j, edge k through poly_k + shift0_k o_k
-  // and poly_k+1 + shift1_k o_k), or (nearly parallel edges) the mean of the moved endpoints.
-  grow_old_.assign(poly.begin(), poly.end());
-  const float cap = 2.0f * static_cast<float>(max_px);
-  for (size_t k = 0; k < n; ++k) {
-    const size_t j = (k + n - 1) % n;
-    const GrownEdge &gj = grown_[j], &gk = grown_[k];
-    if (gj.shift1 == 0.0f && gk.shift0 == 0.0f && gj.shift0 == 0.0f && gk.shift1 == 0.0f) continue;
-    const cv::Point2f pj = grow_old_[k] + gj.shift1 * gj.normal;  // edge j's moved end
-    const cv::Point2f pk = grow_old_[k] + gk.shift0 * gk.normal;  // edge k's moved start
-    const cv::Point2f dj = pj - (grow_old_[j] + gj.shift0 * gj.normal);
-    const cv::Point2f dk = (grow_old_[(k + 1) % n] + gk.shift1 * gk.normal) - pk;
-    const float lj = std::sqrt(dj.dot(dj)), lk = std::sqrt(dk.dot(dk));
-    const float det = dj.x * dk.y - dj.y * dk.x;
-    cv::Point2f delta;
-    if (!(lj > 0.0f && lk > 0.0f && std::abs(det) >= 0.2f * lj * lk)) {  // (also a zero-length edge)
-      delta = 0.5f * (pj + pk) - grow_old_[k];
-    } else {
-      // pj + a dj = pk + b dk.
-      const cv::Point2f w = pk - pj;
-      const float a = (w.x * dk.y - w.y * dk.x) / det;
-      delta = pj + a * dj - grow_old_[k];
-    }
-    const float dl = std::sqrt(delta.dot(delta));
-    if (dl > cap) delta *= cap / dl;
-    poly[k] = grow_old_[k] + delta;
+  if (!c.simple) {
+    c.status = "outline crosses itself (a pinched region)";
+    return;
   }
+  // World frame and the walkability (tilt) test; only walkable regions have their edges grown to
+  // the surface's edge (a riser's grown outline is never used: time saved).
+  const PlaneFit& fit = c.fit;
+  const Eigen::Matrix3d R = T.R();
+  const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera
+  if (nw.z() < std::cos(params_.max_tilt_deg * M_PI / 180.0)) {
+    c.status = "tilted beyond perception.max_tilt_deg (or facing down)";
+    return;
+  }
+  c.moves_undone += w.growth.grow(c.polygon_px, fit.normal, fit.d, *last_depth_);
+  Polygon3& P = c.polygon;
+  P.vertices.clear();
+  w.ray_points.resize(c.polygon_px.size());
+  for (size_t k = 0; k < c.polygon_px.size(); ++k) {
+    const cv::Point2f& px = c.polygon_px[k];
+    const Eigen::Vector3d ray = K_.ray(px.x, px.y);
+    const double nr = fit.normal.dot(ray);
+    const double t = std::abs(nr) > 1e-9 ? fit.d / nr : -1.0;
+    if (!(t > 0.0) || !std::isfinite(t)) {
+      c.status = "a vertex ray misses the plane (plane seen edge-on)";
+      return;
+    }
+    w.ray_points[k] = R * (t * ray) + T.translation;
+    P.vertices.push_back(R * vertexOnPlane(px, ray, t, fit) + T.translation);
+  }
+  // The ray-plane points keep the image outline simple (a projective map of the image half-plane
+  // in front of the plane onto the plane, then an affine one onto XY: the plane is within
+  // max_tilt of level); a snapped vertex moves on its own and can fold it: undone for that vertex.
+  const auto xy = [](const Eigen::Vector3d& q) { return Eigen::Vector2d(q.head<2>()); };
+  const int snaps_undone = undoFoldingMoves(w.ray_points, P.vertices, xy);
+  if (snaps_undone < 0 || !isSimplePolygon(P.vertices.size(), [&](size_t k) { return xy(P.vertices[k]); })) {
+    c.status = "outline crosses itself on the plane";
+    return;
+  }
+  c.moves_undone += snaps_undone;
+  if (signedAreaXY(P.vertices) < 0.0) std::reverse(P.vertices.begin(), P.vertices.end());
+  Eigen::Vector3d newell = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < P.vertices.size(); ++k) newell += P.vertices[k].cross(P.vertices[(k + 1) % P.vertices.size()]);
+  P.normal = nw.normalized();
+  P.offset = P.normal.dot(P.vertices[0]);
+  P.area = 0.5 * std::abs(newell.dot(P.normal));
+  // What is walkable is an area in metres, not in pixels: the same surface at any distance.
+  if (P.area < params_.contours.min_area_m2) {
+    c.status = "smaller than perception.contours.min_area_m2";
+    return;
+  }
+  P.inlier_ratio = fit.inlier_ratio;
+  P.rms_residual = fit.rms;
+  P.stamp = stamp;
+  P.id = -1;
+  c.kept = true;
+  c.status = "kept";
 }
 
 const cv::Mat3f& PlaneExtractor::normals() const {
@@ -338,8 +473,78 @@ PerceptionResult PlaneExtractor::extract(const DepthImage& frame, const Pose& T_
   return out;
 }
 
+void PlaneExtractor::planeStage(const DepthImage& frame, const Pose& T, PerceptionResult& out, size_t& n_poly,
+                                size_t& n_reg) {
+  // 5. A plane per region: label image (edges removed), full-resolution valid depth inside,
+  // RANSAC + refit, the splits.
+  auto t0 = Clock::now();
+  zeroMask(Kp_.height, Kp_.width, labels_);
+  for (size_t i = 0; i < regions_.size(); ++i) {
+    chainCorners(regions_[i].contour, corners_);
+    filler_.fill(labels_, corners_, static_cast<uint8_t>(i + 1));  // = cv::fillPoly(LINE_8)
+  }
+  clearWhere(labels_, contours_.edges());
+  // Pixels left to each region once the regions inside it are painted over.
+  // Counted by runs of one label: rows are long runs, and a histogram increment per pixel waits on
+  // the previous one's store.
+  region_px_.assign(regions_.size() + 1, 0);  // [0]: unlabelled pixels (counted, not used)
+  int* px = region_px_.data();
+  const int lrows = labels_.rows, lcols = labels_.cols;
+  for (int v = 0; v < lrows; ++v) {
+    const uint8_t* lab = labels_.ptr<uint8_t>(v);
+    int start = 0;
+    for (int u = 1; u < lcols; ++u) {
+      if (lab[u] != lab[start]) {
+        px[lab[start]] += u - start;
+        start = u;
+      }
+    }
+    if (lcols > 0) px[lab[start]] += lcols - start;
+  }
+  region_px_.erase(region_px_.begin());  // region i's count at i (shrinks in place)
+  if (work_.size() < regions_.size()) work_.resize(regions_.size());
+  // Regions side by side (largest first: they come sorted by area), each with its thread's scratch.
+  pool_->run(static_cast<int>(regions_.size()), [&](int i, int thread) { fitRegion(i, *scratch_[static_cast<size_t>(thread)]); });
+  out.timings.planes = msSince(t0);
+
+  // 6. World polygons of the candidates, then the output in region order.
+  t0 = Clock::now();
+  pool_->run(static_cast<int>(regions_.size()), [&](int i, int thread) {
+    RegionWork& rw = work_[static_cast<size_t>(i)];
+    for (size_t k = 0; k < rw.count; ++k) worldPolygon(rw.candidates[k], T, *scratch_[static_cast<size_t>(thread)], frame.stamp);
+  });
+  for (size_t i = 0; i < regions_.size(); ++i) {
+    const RegionWork& rw = work_[i];
+    for (size_t k = 0; k < rw.count; ++k) {
+      const Candidate& c = rw.candidates[k];
+      if (n_reg == out.regions.size()) spare_reports_.append(out.regions);
+      RegionReport& rep = out.regions[n_reg++];
+      rep.polygon_px.assign(c.polygon_px.begin(), c.polygon_px.end());
+      rep.area_px = c.area_px;
+      rep.kept = c.kept;
+      rep.status = c.status;
+      rep.moves_undone = c.moves_undone;
+      rep.polygon_index = -1;
+      if (!c.kept) continue;
+      if (n_poly == out.polygons.size()) spare_polygons_.append(out.polygons);
+      Polygon3& P = out.polygons[n_poly];
+      P.vertices.assign(c.polygon.vertices.begin(), c.polygon.vertices.end());
+      P.normal = c.polygon.normal;
+      P.offset = c.polygon.offset;
+      P.area = c.polygon.area;
+      P.inlier_ratio = c.polygon.inlier_ratio;
+      P.rms_residual = c.polygon.rms_residual;
+      P.stamp = c.polygon.stamp;
+      P.id = c.polygon.id;
+      rep.polygon_index = static_cast<int>(n_poly++);
+    }
+  }
+  out.timings.world = msSince(t0);
+}
+
 void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionResult& out) {
   const auto t_start = Clock::now();
+  pool_->wake();  // the workers up by the first parallel stage
   out.reason.clear();
   out.timings = StageTimings{};
   out.valid_pixels = 0;
@@ -403,149 +608,8 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
   if (regions_.size() > 255) regions_.resize(255);  // 8-bit labels; min_area makes this unreachable at defaults
   out.timings.contours = msSince(t0);
 
-  // 5. A plane per region: label image (edges removed), full-resolution valid depth inside,
-  // RANSAC + refit, vertices by ray-plane intersection.
-  t0 = Clock::now();
-  zeroMask(Kp_.height, Kp_.width, labels_);
-  for (size_t i = 0; i < regions_.size(); ++i) {
-    chainCorners(regions_[i].contour, corners_);
-    filler_.fill(labels_, corners_, static_cast<uint8_t>(i + 1));  // = cv::fillPoly(LINE_8)
-  }
-  clearWhere(labels_, contours_.edges());
-  // Pixels left to each region once the regions inside it are painted over.
-  // Counted by runs of one label: rows are long runs, and a histogram increment per pixel waits on
-  // the previous one's store.
-  region_px_.assign(regions_.size() + 1, 0);  // [0]: unlabelled pixels (counted, not used)
-  int* px = region_px_.data();
-  const int lrows = labels_.rows, lcols = labels_.cols;
-  for (int v = 0; v < lrows; ++v) {
-    const uint8_t* lab = labels_.ptr<uint8_t>(v);
-    int start = 0;
-    for (int u = 1; u < lcols; ++u) {
-      if (lab[u] != lab[start]) {
-        px[lab[start]] += u - start;
-        start = u;
-      }
-    }
-    if (lcols > 0) px[lab[start]] += lcols - start;
-  }
-  region_px_.erase(region_px_.begin());  // region i's count at i (shrinks in place)
-  if (points_.size() < regions_.size()) points_.resize(regions_.size());
-  for (size_t i = 0; i < regions_.size(); ++i) {
-    gatherPoints(labels_, static_cast<uint8_t>(i + 1), cv::boundingRect(regions_[i].contour), region_px_[i], frame.depth,
-                 points_[i]);
-  }
-
-  const Eigen::Matrix3d R = T.R();
-  const Eigen::Vector3d cam = T.translation;
-  const double cos_tilt = std::cos(params_.max_tilt_deg * M_PI / 180.0);
-  const double half = 0.5 * (factor_ - 1);
-  double world_ms = 0.0;
-  // Emits one region's polygon: world frame, tilt test, Polygon3. Returns the status.
-  auto emit = [&](const std::vector<cv::Point2f>& refined, double area_px, const PlaneFit& fit) {
-    if (n_reg == out.regions.size()) spare_reports_.append(out.regions);
-    RegionReport& rep = out.regions[n_reg++];
-    rep.polygon_px.clear();
-    for (const auto& p : refined) {
-      rep.polygon_px.emplace_back(static_cast<float>(factor_ * p.x + half), static_cast<float>(factor_ * p.y + half));
-    }
-    rep.area_px = area_px * factor_ * factor_;
-    rep.kept = false;
-    rep.polygon_index = -1;
-    if (!fit.ok) {
-      rep.status = fit.reason;
-      return;
-    }
-    // 6. World frame and the walkability (tilt) test; only walkable regions have their edges
-    // grown to the surface's edge (a riser's grown outline is never used: time saved).
-    const auto tw = Clock::now();
-    const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera
-    if (nw.z() < cos_tilt) {
-      rep.status = "tilted beyond perception.max_tilt_deg (or facing down)";
-      world_ms += msSince(tw);
-      return;
-    }
-    world_ms += msSince(tw);
-    growEdges(rep.polygon_px, fit);
-    const auto tw2 = Clock::now();
-    if (n_poly == out.polygons.size()) spare_polygons_.append(out.polygons);
-    Polygon3& P = out.polygons[n_poly];
-    P.vertices.clear();
-    for (size_t k = 0; k < rep.polygon_px.size(); ++k) {
-      const cv::Point2f& px = rep.polygon_px[k];
-      const Eigen::Vector3d ray = K_.ray(px.x, px.y);
-      const double nr = fit.normal.dot(ray);
-      const double t = std::abs(nr) > 1e-9 ? fit.d / nr : -1.0;
-      if (!(t > 0.0) || !std::isfinite(t)) {
-        rep.status = "a vertex ray misses the plane (plane seen edge-on)";
-        world_ms += msSince(tw2);
-        return;
-      }
-      P.vertices.push_back(R * vertexOnPlane(px, ray, t, fit) + cam);
-    }
-    if (signedAreaXY(P.vertices) < 0.0) std::reverse(P.vertices.begin(), P.vertices.end());
-    Eigen::Vector3d newell = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < P.vertices.size(); ++k) newell += P.vertices[k].cross(P.vertices[(k + 1) % P.vertices.size()]);
-    P.normal = nw.normalized();
-    P.offset = P.normal.dot(P.vertices[0]);
-    P.area = 0.5 * std::abs(newell.dot(P.normal));
-    P.inlier_ratio = fit.inlier_ratio;
-    P.rms_residual = fit.rms;
-    P.stamp = frame.stamp;
-    P.id = -1;
-    rep.kept = true;
-    rep.status = "kept";
-    rep.polygon_index = static_cast<int>(n_poly);
-    ++n_poly;
-    world_ms += msSince(tw2);
-  };
-
-  for (size_t i = 0; i < regions_.size(); ++i) {
-    const ImageRegion& reg = regions_[i];
-    const uint32_t seed = static_cast<uint32_t>(params_.ransac.seed + 7919 * i);
-    PlaneFit fit = fitter_.fit(points_[i], seed);
-    // A region enclosing other surfaces (its outer contour would claim their area: a Polygon3
-    // has no holes), or one whose edges did not close around a single plane (too many
-    // outliers): output the largest connected parts of it lying on its dominant planes, one
-    // plane at a time (at most max_planes_per_region).
-    const bool encloses = region_px_[i] < params_.contours.min_region_fill * reg.area_px;
-    if (!encloses && (fit.ok || !fit.has_plane)) {
-      emit(reg.refined, reg.area_px, fit);
-      continue;
-    }
-    std::vector<Eigen::Vector3f>& remaining = points_[i];
-    for (int part = 0; part < params_.contours.max_planes_per_region && fit.has_plane; ++part) {
-      const char* why = splitRegion(static_cast<int>(i), fit, split_region_);
-      if (why) {
-        if (part == 0) {
-          PlaneFit failed = fit;
-          failed.ok = false;
-          failed.reason = why;
-          emit(reg.refined, reg.area_px, failed);
-        }
-        break;
-      }
-      emit(split_region_.refined, split_region_.area_px, fitter_.fit(split_points_, seed + 1 + part));
-      // Remove the part from the region and look for the next plane in what is left.
-      // (split_mask_ is 0 outside the part's bounding box.)
-      const cv::Rect part_box = cv::boundingRect(split_region_.contour);
-      cv::Mat1b labels_box = labels_(part_box);
-      clearWhere(labels_box, split_mask_(part_box));
-      size_t kept = 0;
-      for (size_t j = 0; j < remaining.size(); ++j) {
-        const Eigen::Vector3f& q = remaining[j];
-        // Nearest processing pixel (the argument is > -1 inside the image: +0.5 and truncation round it).
-        const double iz = 1.0 / q.z();
-        const int up = std::clamp(static_cast<int>((K_.fx * q.x() * iz + K_.cx - half) / factor_ + 0.5), 0, Kp_.width - 1);
-        const int vp = std::clamp(static_cast<int>((K_.fy * q.y() * iz + K_.cy - half) / factor_ + 0.5), 0, Kp_.height - 1);
-        if (!split_mask_(vp, up)) remaining[kept++] = q;
-      }
-      remaining.resize(kept);
-      fit = fitter_.fit(remaining, seed + 101 + part);
-    }
-  }
-  out.timings.world = world_ms;
-  out.timings.planes = msSince(t0) - world_ms;
+  // 5-6. Planes and world polygons.
+  planeStage(frame, T, out, n_poly, n_reg);
   finish();
 }
 

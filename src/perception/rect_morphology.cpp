@@ -66,15 +66,25 @@ void RectMorphology::apply(const cv::Mat1b& src, cv::Mat1b& dst, int k, Op op, u
 void RectMorphology::close(const cv::Mat1b& src, cv::Mat1b& dst, int k, Border border) {
   if (k < 1 || k % 2 == 0) throw std::invalid_argument("RectMorphology: the kernel size must be odd and >= 1");
   const bool ignore = border == Border::Ignore;
-  apply(src, first_, k, Op::Max, 0);                   // 0 is neutral to the max either way
-  apply(first_, dst, k, Op::Min, ignore ? 255 : 0);    // 255 is neutral to the min
+  cv::Mat1b first = firstView(src.size());
+  apply(src, first, k, Op::Max, 0);                   // 0 is neutral to the max either way
+  apply(first, dst, k, Op::Min, ignore ? 255 : 0);    // 255 is neutral to the min
+}
+
+cv::Mat1b RectMorphology::firstView(cv::Size size) {
+  // A header over a buffer that only grows: images of varying sizes (a region's box) allocate
+  // nothing once one as large has been seen.
+  const size_t n = static_cast<size_t>(size.width) * static_cast<size_t>(size.height);
+  if (first_.size() < n) first_.resize(n);
+  return cv::Mat1b(size.height, size.width, first_.data());
 }
 
 void RectMorphology::open(const cv::Mat1b& src, cv::Mat1b& dst, int k, Border border) {
   if (k < 1 || k % 2 == 0) throw std::invalid_argument("RectMorphology: the kernel size must be odd and >= 1");
   const bool ignore = border == Border::Ignore;
-  apply(src, first_, k, Op::Min, ignore ? 255 : 0);
-  apply(first_, dst, k, Op::Max, 0);
+  cv::Mat1b first = firstView(src.size());
+  apply(src, first, k, Op::Min, ignore ? 255 : 0);
+  apply(first, dst, k, Op::Max, 0);
 }
 
 }  // namespace polygmap::perception

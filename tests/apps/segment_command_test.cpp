@@ -179,6 +179,12 @@ TEST(SegmentCommand, DatasetPrintsPerFrameTimeCountAndAccuracy) {
     EXPECT_EQ(t["total"].get<double>(), f["ms"].get<double>());
   }
   EXPECT_TRUE(seg["stage_median_ms"].contains("planes"));
+  // Every outline checked for self-crossings: the regions' in the image, the polygons' in XY.
+  EXPECT_NE(r.out.find("outlines crossing themselves: 0 of "), std::string::npos) << r.out;
+  EXPECT_GT(seg["outlines"]["image"].get<int>(), 6);
+  EXPECT_GT(seg["outlines"]["world"].get<int>(), 6);
+  EXPECT_EQ(seg["outlines"]["image_crossing"].get<int>(), 0);
+  EXPECT_EQ(seg["outlines"]["world_crossing"].get<int>(), 0);
   EXPECT_NE(r.out.find(" ms, "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("polygons"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("3 frames: median"), std::string::npos) << r.out;

@@ -283,11 +283,11 @@ TEST(Contours, AThinStripKeepsItsShapeWhenSimplified) {
   std::vector<cv::Point> poly;
   std::vector<cv::Point2f> refined;
   p.approx_area_tolerance = 1.0;  // off: the reference's rule alone
-  ASSERT_TRUE(simplifyContour(contours[0], area, p, poly, refined));
+  ASSERT_EQ(simplifyContour(contours[0], area, p, poly, refined), SimplifyStatus::Ok);
   EXPECT_EQ(poly.size(), 3u);
   EXPECT_LT(cv::contourArea(poly), (1.0 - ContourParams{}.approx_area_tolerance) * area);  // a corner lost
   p = ContourParams{};  // the default tolerance, 25 % of the area
-  ASSERT_TRUE(simplifyContour(contours[0], area, p, poly, refined));
+  ASSERT_EQ(simplifyContour(contours[0], area, p, poly, refined), SimplifyStatus::Ok);
   EXPECT_EQ(poly.size(), 4u);
   EXPECT_NEAR(cv::contourArea(poly), area, 0.05 * area);
   // Every corner of the strip within 1.5 px of a refined vertex (the contour runs through the
@@ -302,7 +302,7 @@ TEST(Contours, AThinStripKeepsItsShapeWhenSimplified) {
   sliver.row(30).colRange(20, 220).setTo(255);
   cv::findContours(sliver, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   ASSERT_EQ(contours.size(), 1u);
-  EXPECT_FALSE(simplifyContour(contours[0], cv::contourArea(contours[0]), p, poly, refined));
+  EXPECT_EQ(simplifyContour(contours[0], cv::contourArea(contours[0]), p, poly, refined), SimplifyStatus::Degenerate);
 }
 
 TEST(Contours, SmallRegionsAreDropped) {

@@ -26,6 +26,10 @@ struct ImageRegion {
   /// which cut rounded corners by up to epsilon); equals `polygon` when refinement is off.
   std::vector<cv::Point2f> refined;
   double area_px = 0.0;            ///< contour area, px^2 of the processing image
+  /// `polygon` and `refined` are simple polygons (always, unless the contour pinches: two parts
+  /// of the region meeting at a pixel, which no simplification of it separates).
+  bool simple = true;
+  int moves_undone = 0;  ///< refined vertices put back to `polygon`'s (their move folded the outline)
 };
 
 /// The corners of a closed 8-connected chain (findContours with CHAIN_APPROX_NONE): runs of equal
@@ -37,17 +41,40 @@ void chainCorners(PointSpan chain, std::vector<cv::Point>& corners);
 /// cv::contourArea (unsigned) of a closed contour given as a span, without copying it.
 double chainArea(PointSpan contour);
 
-/// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined).
-void refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
+/// The corner refinement's moves alone (refinePolygon without its fold check): each vertex of the
+/// Douglas-Peucker `polygon` to where the lines fitted to its two contour runs meet (trimmed by
+/// 15 % at both ends, total least squares), when that is within `max_shift` px and the runs are
+/// not nearly parallel. The result may cross itself.
+void refineCorners(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
                    std::vector<cv::Point2f>& refined);
+
+/// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined):
+/// each vertex moves (by at most `max_shift`, px) to where the lines fitted to its two contour
+/// runs meet. A move that would fold the outline is undone for that vertex: one that leaves the
+/// image (`image`: pixel centres in [0, width - 1] x [0, height - 1]; an empty size: no bound),
+/// and, while the refined polygon crosses itself, the moves of the crossing edges' vertices
+/// (undoFoldingMoves). So a simple `polygon` gives a simple `refined`. Returns the number of
+/// vertices put back.
+int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
+                  std::vector<cv::Point2f>& refined, cv::Size image = {});
+
+/// What simplifyContour made of a contour.
+enum class SimplifyStatus {
+  Ok,           ///< a simple polygon of >= 3 vertices
+  Degenerate,   ///< the first simplification has fewer than 3 vertices (the reference drops these)
+  SelfCrossing  ///< no simplification down to 1 px is simple (a pinched contour); polygon kept
+};
 
 /// A region's polygon from its contour (area `contour_area`): approxPolyDP with epsilon =
 /// approx_epsilon x perimeter (the reference's rule), then, while the polygon's area falls short
-/// of the contour's by more than approx_area_tolerance, again with epsilon halved (not below 1 px);
-/// then the corner refinement when refine_corners is on. Returns false (a degenerate region)
-/// when the first simplification has fewer than 3 vertices, as the reference drops those.
-bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& params,
-                     std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined);
+/// of the contour's by more than approx_area_tolerance or the polygon crosses itself (Douglas-
+/// Peucker bounds each point's distance, not the outline's shape: a cut across a narrow neck can
+/// cross another edge), again with epsilon halved (not below 1 px); then the corner refinement
+/// (refinePolygon within `image`) when refine_corners is on.
+/// `moves_undone` (optional) gets refinePolygon's count.
+SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& params,
+                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image = {},
+                               int* moves_undone = nullptr);
 
 /// Normal image (8-bit, 3 channels) -> optional sharpening -> Canny (thresh1, thresh2) ->
 /// morphological closing -> frame border -> contours with hierarchy -> inner contours (holes of

@@ -53,7 +53,13 @@ struct ContourParams {
   int thresh1 = 50;                ///< Canny hysteresis low threshold (thresh1)
   int thresh2 = 100;               ///< Canny hysteresis high threshold (thresh2)
   int closing_kernel = 13;         ///< morphological closing kernel size, px at 640x480
-  double min_area = 5000.0;        ///< smallest kept region, px at 640x480 (scaled with resolution)
+  /// Smallest region considered, px at 640x480 (scaled with resolution): only against noise;
+  /// what is walkable is decided in metres, by min_area_m2.
+  double min_area = 5000.0;
+  /// Smallest kept polygon, m^2 on its plane (its outline's vertices by ray-plane intersection,
+  /// i.e. from the region's depth and the intrinsics): the same surface counts at any distance.
+  /// 0: off (only the pixel floor).
+  double min_area_m2 = 0.0;
   double approx_epsilon = 0.02;    ///< approxPolyDP epsilon as a fraction of the contour perimeter
   /// A polygon whose area falls short of its contour's by more than this fraction is simplified
   /// again with epsilon halved (down to 1 px) until it does not: 2 % of the perimeter is about the
@@ -91,6 +97,11 @@ struct RansacParams {
   /// per polygon; the fitted height and normal barely move (see docs/perception.md).
   int max_points = 3000;
   int min_points = 50;              ///< fewer valid pixels inside the polygon: no fit
+  /// An accepted plane whose region's smoothed (diffused, processing-scale) depth lies farther
+  /// than residual_threshold from it on more than this fraction of the region's samples is not
+  /// one plane (a sagging landing, a warped plate: far away the raw noise's band hides the sag)
+  /// and the region is split into planar parts. 1: off.
+  double max_smoothed_outlier_ratio = 1.0;
   int seed = 7;                     ///< random seed (the fit is deterministic per frame)
 };
 
@@ -133,6 +144,10 @@ struct PerceptionParams {
   /// diffusion's iterations are scaled by scale^2 (same diffusion time in input pixels), kernel
   /// sizes and areas by scale and scale^2; RANSAC always uses the full-resolution depth.
   double processing_scale = 0.5;
+  /// Threads that run a frame: the image stages in bands of rows, the plane stage by region
+  /// (the same output as one thread, bit for bit). 1: the calling thread alone; 0: chosen by the
+  /// program (the ROS node: 1; the offline commands: every core).
+  int threads = 0;
 };
 
 /// Binds the perception parameters to keys under `s` ("perception").
@@ -182,7 +197,10 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
     c.add("thresh1", &p.contours.thresh1, 0, 2000, "Canny low threshold thresh1");
     c.add("thresh2", &p.contours.thresh2, 0, 2000, "Canny high threshold thresh2");
     c.add("closing_kernel", &p.contours.closing_kernel, 1, 101, "morphological closing kernel size, px at 640x480");
-    c.add("min_area", &p.contours.min_area, 0.0, 1e7, "smallest kept region, px at 640x480 (scaled with resolution)");
+    c.add("min_area", &p.contours.min_area, 0.0, 1e7,
+          "smallest region considered, px at 640x480 (scaled with resolution): a floor against noise (see min_area_m2)");
+    c.add("min_area_m2", &p.contours.min_area_m2, 0.0, 100.0,
+          "smallest kept polygon, m^2 on its plane (the same at any distance); 0: off");
     c.add("approx_epsilon", &p.contours.approx_epsilon, 0.0, 0.5, "approxPolyDP epsilon / contour perimeter");
     c.add("approx_area_tolerance", &p.contours.approx_area_tolerance, 0.0, 1.0,
           "re-simplify with half the epsilon while the polygon's area falls short of the contour's by more than this fraction");
@@ -212,6 +230,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
     r.add("max_points", &p.ransac.max_points, 16, 100000000,
           "at most about this many points per polygon (the stride grows: an even grid subsample)");
     r.add("min_points", &p.ransac.min_points, 3, 10000000, "fewest valid pixels for a fit");
+    r.add("max_smoothed_outlier_ratio", &p.ransac.max_smoothed_outlier_ratio, 0.0, 1.0,
+          "a plane whose region's smoothed depth is beyond residual_threshold on more than this fraction is split; 1: off");
     r.add("seed", &p.ransac.seed, 0, 2147483647, "random seed of the hypotheses");
   }
   s.add("max_tilt_deg", &p.max_tilt_deg, 0.0, 90.0, "largest angle between a kept polygon's normal and world up, deg");
@@ -223,6 +243,8 @@ inline void registerParams(const ParamRegistry::Scope& s, PerceptionParams& p) {
         "largest plane distance of a pixel beyond a polygon edge that continues the surface, m");
   s.add("edge_growth_max_gap", &p.edge_growth_max_gap, 0, 64,
         "the edge growth steps over at most this many pixels without depth in a row (dropouts), px");
+  s.add("threads", &p.threads, 0, 64,
+        "threads per frame (image bands, regions; same output as 1); 0: the program's choice (ROS node 1, offline commands all cores)");
   s.add("processing_scale", &p.processing_scale, 0.1, 1.0,
         "filter/normals/contours at this fraction of the input resolution (1 = full; RANSAC uses full-res depth)");
 }

@@ -3,6 +3,7 @@
 /// -> normal map -> edges and contours -> RANSAC plane per polygon -> world-frame polygons
 /// (paper, "Polygon Map").
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,8 +14,10 @@
 #include "polygmap/core/depth_image.hpp"
 #include "polygmap/core/polygon.hpp"
 #include "polygmap/core/pose.hpp"
+#include "polygmap/core/worker_pool.hpp"
 #include "polygmap/perception/contour_extractor.hpp"
 #include "polygmap/perception/depth_filter.hpp"
+#include "polygmap/perception/edge_growth.hpp"
 #include "polygmap/perception/normal_map.hpp"
 #include "polygmap/perception/perception_params.hpp"
 #include "polygmap/perception/plane_fitter.hpp"
@@ -30,8 +33,8 @@ struct StageTimings {
   double diffusion = 0.0;  ///< anisotropic diffusion
   double normals = 0.0;    ///< normal map and its 8-bit image
   double contours = 0.0;   ///< Canny, closing, contours, approxPolyDP
-  double planes = 0.0;     ///< region masks, point gathering, RANSAC + refit, vertex projection
-  double world = 0.0;      ///< transform to the world frame, tilt filter
+  double planes = 0.0;     ///< region labels, point gathering, RANSAC + refit, region splits
+  double world = 0.0;      ///< tilt filter, edge growth, vertices on the plane in the world frame, output
   double total = 0.0;
 };
 
@@ -42,6 +45,9 @@ struct RegionReport {
   bool kept = false;                    ///< became an output polygon
   const char* status = "";              ///< why it was dropped (static text), "kept" otherwise
   int polygon_index = -1;               ///< index into PerceptionResult::polygons when kept
+  /// Vertex moves of the outline's refinement (corner refinement, edge growth, vertex snap) put
+  /// back because they would have folded it (crossed a neighbouring edge, left the image).
+  int moves_undone = 0;
 };
 
 /// The output of one frame.
@@ -54,12 +60,19 @@ struct PerceptionResult {
 };
 
 /// Runs the whole stage on frames of one camera. All buffers live in the extractor and are
-/// reused frame to frame (OpenCV's Canny, morphology and findContours still allocate their own
-/// scratch internally). Not thread-safe: one extractor per thread.
+/// reused frame to frame: a warm frame allocates nothing (the worker pool's threads included).
+///
+/// With PerceptionParams::threads > 1 the frame's work is shared with worker threads: the image
+/// stages in bands of rows, the plane stage by region. The output is the same, bit for bit, as
+/// with one thread (each band and region is computed exactly as in the single-threaded order;
+/// the results are put together in the same order). One extractor is used by one thread at a time.
 class PlaneExtractor {
  public:
   /// Throws InputError for invalid parameters or intrinsics.
   PlaneExtractor(const PerceptionParams& params, const CameraIntrinsics& intrinsics);
+  ~PlaneExtractor();
+  PlaneExtractor(PlaneExtractor&&) noexcept;
+  PlaneExtractor& operator=(PlaneExtractor&&) noexcept;
 
   /// Extracts world-frame polygons from `frame` (metres) seen from `T_world_cam` (pose of the
   /// camera optical frame in the world, at the frame's stamp). Never throws for bad frames: the
@@ -69,11 +82,13 @@ class PlaneExtractor {
   void extract(const DepthImage& frame, const Pose& T_world_cam, PerceptionResult& out);
 
   /// Stage timings measure wall time (default) or, when on, the calling thread's CPU time
-  /// (robust on a loaded machine; used by the benchmark). Process-wide setting.
+  /// (robust on a loaded machine; used by the benchmark for one thread). Process-wide setting.
   static void useThreadCpuClock(bool on);
 
   const PerceptionParams& params() const { return params_; }
   const CameraIntrinsics& intrinsics() const { return K_; }
+  /// Threads that run a frame (PerceptionParams::threads, 0 resolved to the hardware's).
+  int threads() const;
   /// Processing-scale intrinsics and integer downsampling factor (1 = full resolution).
   const CameraIntrinsics& processingIntrinsics() const { return Kp_; }
   int factor() const { return factor_; }
@@ -89,14 +104,40 @@ class PlaneExtractor {
   int diffusionIterations() const { return iterations_; }
 
  private:
+  struct Scratch;     // one thread's scratch of the plane stage
+  struct Candidate;   // one polygon a region gives (itself, or a part of it), before the output
+  struct RegionWork;  // one region's points and candidates
+  void planeStage(const DepthImage& frame, const Pose& T, PerceptionResult& out, size_t& n_poly, size_t& n_reg);
+  // The region's planes (fit; the split of a region enclosing others or not on one plane) into
+  // its candidates, with the thread's scratch.
+  void fitRegion(int index, Scratch& w);
+  // One candidate's world polygon: tilt test, edge growth, vertices on the plane, fold check,
+  // metric area.
+  void worldPolygon(Candidate& c, const Pose& T, Scratch& w, Timestamp stamp) const;
+  // A part of region `index` lying on `fit`'s plane (the split), into w.split_region / points.
+  const char* splitRegion(int index, const PlaneFit& fit, Scratch& w);
+  // Full-resolution points of `depth` where `mask` == value, on an even grid anchored at `grid`
+  // (processing pixels), of about max_points for a region of `region_px` processing pixels; only
+  // grid points inside `within` (default: all of `grid`) are visited. `mask` covers the processing
+  // pixels from `mask_origin` on. `smoothed` gets the filtered depth's point at each sample.
+  void gatherPoints(const cv::Mat1b& mask, cv::Point mask_origin, uint8_t value, const cv::Rect& grid, int region_px,
+                    const cv::Mat1f& depth, std::vector<Eigen::Vector3f>& out, std::vector<Eigen::Vector3f>& smoothed,
+                    const cv::Rect* within = nullptr) const;
+  // Refuses an accepted fit whose region is not planar within residual_threshold in the smoothed
+  // (filtered) depth (RansacParams::max_smoothed_outlier_ratio): it goes to the split.
+  void checkSmoothed(PlaneFit& fit, const std::vector<Eigen::Vector3f>& smoothed) const;
+  // A polygon vertex (input-resolution pixel p, its ray, ray-plane parameter t) on the region's
+  // plane, camera frame: the ray-plane point, or the measured point snapped onto the plane.
+  Eigen::Vector3d vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t, const PlaneFit& fit) const;
+
   PerceptionParams params_;
   CameraIntrinsics K_, Kp_;
   int factor_ = 1;
   int iterations_ = 0;
+  std::unique_ptr<WorkerPool> pool_;
   DropoutFiller fill_;
   AnisotropicDiffusion diffusion_;
   ContourExtractor contours_;
-  RansacPlaneFitter fitter_;
   cv::Mat1f filtered_;  // processing resolution
   cv::Mat1b pvalid_;
   mutable cv::Mat3f normals_;
@@ -105,43 +146,15 @@ class PlaneExtractor {
   cv::Mat3b colour_;
   cv::Mat1b labels_;
   std::vector<ImageRegion> regions_;
-  std::vector<std::vector<Eigen::Vector3f>> points_;
   std::vector<int> region_px_;
-  // A polygon vertex (processing pixel p, input-resolution ray, ray-plane parameter t) on the
-  // region's plane, camera frame: the ray-plane point, or the measured point snapped onto the plane.
-  Eigen::Vector3d vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t, const PlaneFit& fit) const;
-  // Moves each edge of a polygon (input-resolution pixels) outward over the pixels beyond it
-  // that lie on the plane (PerceptionParams::edge_growth_px).
-  void growEdges(std::vector<cv::Point2f>& poly, const PlaneFit& fit);
-  struct GrownEdge {
-    float shift0 = 0.0f, shift1 = 0.0f;  // px, outward, at the edge's start and end vertex
-    cv::Point2f normal;                  // unit, outward
-  };
-  std::vector<GrownEdge> grown_;      // per polygon edge (reused across frames)
-  std::vector<float> grow_runs_;      // per sample along an edge
-  std::vector<float> grow_fit_;       // the runs' pairwise slopes, then intercepts
-  std::vector<cv::Point2f> grow_old_; // the polygon before the move
-  // Region splitting (a region whose edges did not close around one plane).
-  const char* splitRegion(int index, const PlaneFit& fit, ImageRegion& out);
-  // Full-resolution points of `depth` where `mask` (processing resolution) == value inside roi,
-  // on a grid anchored at roi; only its points inside `within` (processing resolution, default:
-  // all of roi) are visited: a small part of a large region is sampled on the region's grid
-  // without walking the region's whole box.
-  void gatherPoints(const cv::Mat1b& mask, uint8_t value, const cv::Rect& roi, int region_px, const cv::Mat1f& depth,
-                    std::vector<Eigen::Vector3f>& out, const cv::Rect* within = nullptr) const;
+  std::vector<RegionWork> work_;                 // per region (reused across frames)
+  std::vector<std::unique_ptr<Scratch>> scratch_;  // per thread
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx and (v - cy) / fy at full resolution
-  RectMorphology morphology_;  // the 3x3 opening of a region's on-plane pixels
   SparePool<Polygon3> spare_polygons_;     // for PerceptionResult::polygons
   SparePool<RegionReport> spare_reports_;  // for PerceptionResult::regions
-  ContourTracer tracer_;           // the split's external contours
-  ContourSet split_contours_;
-  std::vector<cv::Point> corners_;  // a contour's corners, for the fill (chainCorners)
+  std::vector<cv::Point> corners_;  // a contour's corners, for the label fill (chainCorners)
   PolygonFiller filler_;
   const cv::Mat1f* last_depth_ = nullptr;
-  cv::Mat1b split_mask_;
-  cv::Mat1b split_part_;
-  ImageRegion split_region_;
-  std::vector<Eigen::Vector3f> split_points_;
 };
 
 }  // namespace polygmap::perception

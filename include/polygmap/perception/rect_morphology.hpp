@@ -36,7 +36,9 @@ class RectMorphology {
 
   std::vector<uint8_t> ping_, pong_;          // the row pass: rows padded left and right
   std::vector<uint8_t> column_, column_tmp_;  // the column pass: the image padded above and below
-  cv::Mat1b first_;                           // after the first operation
+  // The image after the first operation, as a header over first_.
+  cv::Mat1b firstView(cv::Size size);
+  std::vector<uint8_t> first_;
 };
 
 }  // namespace polygmap::perception

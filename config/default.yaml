@@ -274,9 +274,9 @@ perception:
     # morphological closing kernel size, px at 640x480 [1, 101]
     closing_kernel: 13
     # smallest region considered, px at 640x480 (scaled with resolution): a floor against noise (see min_area_m2) [0, 10000000]
-    min_area: 5000
+    min_area: 1000
     # smallest kept polygon, m^2 on its plane (the same at any distance); 0: off [0, 100]
-    min_area_m2: 0
+    min_area_m2: 0.04
     # approxPolyDP epsilon / contour perimeter [0, 0.5]
     approx_epsilon: 0.02
     # re-simplify with half the epsilon while the polygon's area falls short of the contour's by more than this fraction [0, 1]
@@ -286,7 +286,7 @@ perception:
     # drop a region whose own pixels cover less than this fraction of its contour area (it encloses others) [0, 1]
     min_region_fill: 0.8
     # a region enclosing others or not on one plane yields up to this many connected single-plane parts [0, 16]
-    max_planes_per_region: 3
+    max_planes_per_region: 8
     # frame drawn on the edge image so regions at the image border close, px [0, 16]
     border: 1
   ransac:
@@ -311,7 +311,7 @@ perception:
     # fewest valid pixels for a fit [3, 10000000]
     min_points: 50
     # a plane whose region's smoothed depth is beyond residual_threshold on more than this fraction is split; 1: off [0, 1]
-    max_smoothed_outlier_ratio: 1
+    max_smoothed_outlier_ratio: 0.05
     # random seed of the hypotheses [0, 2147483647]
     seed: 7
   # largest angle between a kept polygon's normal and world up, deg [0, 90]

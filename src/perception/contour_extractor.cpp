@@ -11,6 +11,11 @@
 
 namespace polygmap::perception {
 
+namespace {
+// Contour points the per-thread scratch of the simplification is sized for at first use.
+constexpr size_t kScratchPoints = 4096;
+}  // namespace
+
 ContourExtractor::ContourExtractor(const ContourParams& p) : params_(p) {}
 
 namespace {
@@ -86,8 +91,8 @@ void refineCorners(const std::vector<cv::Point>& contour, const std::vector<cv::
   // scratch: a warm frame allocates nothing.
   thread_local std::vector<size_t> idx;
   thread_local std::vector<Line2> lines;
-  idx.reserve(std::max<size_t>(k, 64));  // (more vertices than Douglas-Peucker leaves a region)
-  lines.reserve(std::max<size_t>(k, 64));
+  idx.reserve(std::max<size_t>(k, 128));  // (more vertices than Douglas-Peucker leaves a region)
+  lines.reserve(std::max<size_t>(k, 128));
   idx.resize(k);
   size_t j = 0;
   while (j < n && contour[j] != poly[0]) ++j;
@@ -124,7 +129,7 @@ int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::P
   // far away), past a neighbouring edge (two corners of a notch swapped). (The DP polygon as
   // floats: per-thread scratch, no allocation once warm.)
   thread_local std::vector<cv::Point2f> before;
-  before.reserve(std::max<size_t>(k, 64));
+  before.reserve(std::max<size_t>(k, 128));
   before.assign(poly.begin(), poly.end());
   int undone = 0;
   if (image.width > 0 && image.height > 0) {
@@ -138,11 +143,51 @@ int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::P
   return undone + std::max(folds, 0);
 }
 
-SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
-                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image,
-                               int* moves_undone) {
-  if (moves_undone) *moves_undone = 0;
-  thread_local PolygonSimplifier simplifier;  // = cv::approxPolyDP, on reused buffers
+namespace {
+// The largest of the loops of a contour that visits a pixel more than once (a pinch: two lobes
+// of the region meet at a pixel), between two visits of the first such pixel; false when every
+// pixel is visited once.
+bool largestLoop(const std::vector<cv::Point>& contour, std::vector<cv::Point>& loop) {
+  thread_local std::vector<uint32_t> order;  // (per-thread scratch: no allocation once warm)
+  const size_t n = contour.size();
+  order.reserve(std::max(n, kScratchPoints));
+  loop.reserve(std::max(n, kScratchPoints));
+  order.resize(n);
+  for (size_t i = 0; i < n; ++i) order[i] = static_cast<uint32_t>(i);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const cv::Point &p = contour[a], &q = contour[b];
+    return p.y != q.y ? p.y < q.y : p.x != q.x ? p.x < q.x : a < b;
+  });
+  for (size_t k = 1; k < n; ++k) {
+    if (contour[order[k]] != contour[order[k - 1]]) continue;
+    const size_t i = order[k - 1], j = order[k];  // i < j, the same pixel
+    const double inner = chainArea(PointSpan(contour.data() + i, j - i));
+    const double total = chainArea(contour);
+    loop.clear();
+    if (inner >= total - inner) {
+      loop.assign(contour.begin() + static_cast<std::ptrdiff_t>(i), contour.begin() + static_cast<std::ptrdiff_t>(j));
+    } else {
+      loop.assign(contour.begin() + static_cast<std::ptrdiff_t>(j), contour.end());
+      loop.insert(loop.end(), contour.begin(), contour.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+    return loop.size() >= 3;
+  }
+  return false;
+}
+}  // namespace
+
+namespace {
+// Douglas-Peucker with the area and crossing checks, then the refinement (simplifyContour on one
+// contour, without the pinch handling).
+SimplifyStatus simplifyOnce(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
+                            std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image,
+                            int* moves_undone) {
+  // = cv::approxPolyDP, on reused buffers; per thread (the plane stage simplifies split parts on
+  // worker threads), sized at first use for contours longer than most (so a thread that meets a
+  // long one late does not allocate then).
+  thread_local PolygonSimplifier simplifier;
+  thread_local bool sized = false;
+  if (!sized) simplifier.reserve(kScratchPoints), sized = true;
   double eps = p.approx_epsilon * cv::arcLength(contour, true);
   simplifier.approximate(contour, eps, polygon);
   if (polygon.size() < 3) return SimplifyStatus::Degenerate;
@@ -165,6 +210,25 @@ SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double con
     refined.assign(polygon.begin(), polygon.end());
   }
   return simple ? SimplifyStatus::Ok : SimplifyStatus::SelfCrossing;
+}
+}  // namespace
+
+SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
+                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image,
+                               int* moves_undone) {
+  if (moves_undone) *moves_undone = 0;
+  SimplifyStatus st = simplifyOnce(contour, contour_area, p, polygon, refined, image, moves_undone);
+  // A pinched contour gives no simple polygon at any epsilon: its largest loop does (the other
+  // lobe's pixels stay the region's, outside its polygon). At most a few pinches per contour.
+  thread_local std::vector<cv::Point> loops[2];
+  const std::vector<cv::Point>* c = &contour;
+  for (int k = 0; k < 8 && st == SimplifyStatus::SelfCrossing; ++k) {
+    std::vector<cv::Point>& loop = loops[k % 2];
+    if (!largestLoop(*c, loop)) break;
+    st = simplifyOnce(loop, chainArea(loop), p, polygon, refined, image, moves_undone);
+    c = &loop;
+  }
+  return st;
 }
 
 namespace {

@@ -27,10 +27,10 @@ EdgeGrowth::EdgeGrowth(const PerceptionParams& p, const CameraIntrinsics& K)
   ray_y_.resize(K.height);
   for (int u = 0; u < K.width; ++u) ray_x_[u] = static_cast<float>((u - K.cx) / K.fx);
   for (int v = 0; v < K.height; ++v) ray_y_[v] = static_cast<float>((v - K.cy) / K.fy);
-  edges_.reserve(64);
+  edges_.reserve(128);
   runs_.reserve(24);
   fit_.reserve(24 * 23 / 2);
-  before_.reserve(64);
+  before_.reserve(128);
 }
 
 int EdgeGrowth::grow(std::vector<cv::Point2f>& poly, const Eigen::Vector3d& normal, double plane_d,

@@ -70,6 +70,9 @@ PerceptionParams checked(const PerceptionParams& p, const CameraIntrinsics& K) {
 }
 }  // namespace
 
+// Polygon vertices the buffers are sized for up front (Douglas-Peucker leaves a region far fewer).
+constexpr size_t kPolygonVertices = 128;
+
 // One thread's scratch of the plane stage: its own fitter, edge growth and the split's masks
 // (roi-sized views of buffers as large as the image), so regions are fitted side by side.
 struct PlaneExtractor::Scratch {
@@ -77,6 +80,12 @@ struct PlaneExtractor::Scratch {
       : fitter(p.ransac), growth(p, K) {
     const size_t n = static_cast<size_t>(Kp.width) * Kp.height;
     region_buf.resize(n), mask_buf.resize(n), part_buf.resize(n);
+    // Sized up front: which thread fits which region varies frame to frame, so a thread may meet
+    // its largest part or polygon late.
+    const size_t points = 2 * static_cast<size_t>(std::max(p.ransac.max_points, 16));
+    split_points.reserve(points), split_smoothed.reserve(points);
+    ray_points.reserve(kPolygonVertices);
+    corners.reserve(4 * static_cast<size_t>(Kp.width + Kp.height));
   }
   RansacPlaneFitter fitter;
   EdgeGrowth growth;
@@ -119,7 +128,11 @@ struct PlaneExtractor::RegionWork {
   std::vector<Candidate> candidates;  // [0, count) are this frame's (the rest keep their memory)
   size_t count = 0;
   Candidate& next() {
-    if (count == candidates.size()) candidates.emplace_back();
+    if (count == candidates.size()) {
+      candidates.emplace_back();
+      candidates.back().polygon_px.reserve(kPolygonVertices);
+      candidates.back().polygon.vertices.reserve(kPolygonVertices);
+    }
     return candidates[count++];
   }
 };
@@ -216,20 +229,21 @@ void PlaneExtractor::checkSmoothed(PlaneFit& fit, const std::vector<Eigen::Vecto
   }
 }
 
-const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, Scratch& w) {
+const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, double band, bool within_part, Scratch& w) {
   if (!fit.has_plane) return "no plane";
-  // Pixels of the region not yet in a part (processing scale) within the residual threshold of
-  // the plane, from the filtered depth; everything happens inside the region's bounding box
-  // (+ 2 px margin), w.roi.
+  // Pixels of the region not yet in a part (or, within_part, of the last part), processing
+  // scale, within `band` of the plane in the filtered depth; everything happens inside the
+  // region's bounding box (+ 2 px margin), w.roi.
   const cv::Rect roi = w.roi;
-  const float thr = static_cast<float>(params_.ransac.residual_threshold);
+  const float thr = static_cast<float>(band);
+  const cv::Mat1b& source = within_part ? w.mask : w.region;
   const Eigen::Vector3f n = fit.normal.cast<float>();
   const float d = static_cast<float>(fit.d);
   const float ifx = static_cast<float>(1.0 / Kp_.fx), ify = static_cast<float>(1.0 / Kp_.fy);
   const float cx = static_cast<float>(Kp_.cx), cy = static_cast<float>(Kp_.cy);
   int count = 0;
   for (int v = roi.y; v < roi.y + roi.height; ++v) {
-    const uint8_t* lab = w.region.ptr<uint8_t>(v - roi.y) - roi.x;
+    const uint8_t* lab = source.ptr<uint8_t>(v - roi.y) - roi.x;
     const uint8_t* m = pvalid_.ptr<uint8_t>(v);
     const float* z = filtered_.ptr<float>(v);
     uint8_t* o = w.mask.ptr<uint8_t>(v - roi.y) - roi.x;
@@ -245,26 +259,62 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, Scratch&
   if (count < min_area) return "no part of the region on its plane is large enough";
   // Cut thin bridges, then the largest connected part. (Outside the ROI counts as 0.)
   w.morphology.open(w.mask, w.mask, 3, RectMorphology::Border::Zero);
-  // The largest connected part: the external contour enclosing the largest area (cheaper than
-  // labelling every component), and the on-plane pixels inside it.
-  w.tracer.trace(w.mask, ContourRetrieval::External, roi.tl(), w.contours);
-  if (w.contours.empty()) return "no part of the region on its plane is large enough";
-  size_t k = 0;
-  double k_area = -1.0;
-  for (size_t j = 0; j < w.contours.size(); ++j) {
-    const double a = chainArea(w.contours[j]);
-    if (a > k_area) k_area = a, k = j;
-  }
-  zeroMask(roi.height, roi.width, w.part);
-  chainCorners(w.contours[k], w.corners);
-  w.filler.fill(w.part, w.corners, 255, -roi.tl());  // = cv::fillPoly(LINE_8, offset -roi.tl())
-  cv::bitwise_and(w.mask, w.part, w.mask);
-  const int best_area = cv::countNonZero(w.mask);
-  if (best_area < min_area) return "no part of the region on its plane is large enough";
   ImageRegion& out = w.split_region;
-  out.contour.assign(w.contours[k].begin(), w.contours[k].end());
-  out.area_px = chainArea(out.contour);
-  if (best_area < params_.contours.min_region_fill * out.area_px) return "its part on the plane encloses other surfaces";
+  int best_area = 0;
+  for (int cut = 0;; ++cut) {
+    // The largest connected part: the external contour enclosing the largest area (cheaper than
+    // labelling every component), and the on-plane pixels inside it.
+    w.tracer.trace(w.mask, ContourRetrieval::External, roi.tl(), w.contours);
+    if (w.contours.empty()) return "no part of the region on its plane is large enough";
+    size_t k = 0;
+    double k_area = -1.0;
+    for (size_t j = 0; j < w.contours.size(); ++j) {
+      const double a = chainArea(w.contours[j]);
+      if (a > k_area) k_area = a, k = j;
+    }
+    zeroMask(roi.height, roi.width, w.part);
+    chainCorners(w.contours[k], w.corners);
+    w.filler.fill(w.part, w.corners, 255, -roi.tl());  // = cv::fillPoly(LINE_8, offset -roi.tl())
+    out.contour.assign(w.contours[k].begin(), w.contours[k].end());
+    out.area_px = chainArea(out.contour);
+    // The pixels inside the contour that are not the part's (what it encloses), how many of them
+    // are the region's own (off this plane), and their box.
+    const uint8_t L = static_cast<uint8_t>(index + 1);
+    int enclosed = 0, own = 0, x0 = roi.width, x1 = -1, y0 = roi.height, y1 = -1;
+    for (int v = 0; v < roi.height; ++v) {
+      uint8_t* m = w.mask.ptr<uint8_t>(v);
+      const uint8_t* in = w.part.ptr<uint8_t>(v);
+      const uint8_t* lab = labels_.ptr<uint8_t>(roi.y + v) + roi.x;
+      for (int u = 0; u < roi.width; ++u) {
+        const bool hole = in[u] && !m[u];
+        m[u] = in[u] ? m[u] : 0;
+        if (hole) {
+          ++enclosed, own += lab[u] == L;
+          x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
+        }
+      }
+    }
+    best_area = cv::countNonZero(w.mask);
+    if (best_area < min_area) return "no part of the region on its plane is large enough";
+    if (best_area >= params_.contours.min_region_fill * out.area_px) break;
+    // The part encloses other surfaces (a Polygon3 has no holes). When what it encloses is mostly
+    // the region itself off this plane (the ring a plane cuts from a bowl, a dome, a warped
+    // plate), cut through the middle of it, across its longer side, and take the largest piece
+    // (the rest stays in the region for its next plane): at most twice. Other regions inside it
+    // (the floor around a staircase, seen through its open risers) stay a reason to drop it: its
+    // pieces would wrap around them.
+    if (cut == 2 || enclosed == 0 || 2 * own < enclosed) return "its part on the plane encloses other surfaces";
+    const bool vertical = x1 - x0 <= y1 - y0 ? cut == 0 : cut == 1;
+    if (vertical) {
+      const int xc = (x0 + x1) / 2;
+      for (int v = 0; v < roi.height; ++v)
+        for (int u = std::max(0, xc - 1); u <= std::min(roi.width - 1, xc + 1); ++u) w.mask(v, u) = 0;
+    } else {
+      const int yc = (y0 + y1) / 2;
+      for (int v = std::max(0, yc - 1); v <= std::min(roi.height - 1, yc + 1); ++v)
+        for (int u = 0; u < roi.width; ++u) w.mask(v, u) = 0;
+    }
+  }
   const SimplifyStatus st = simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined,
                                             cv::Size(Kp_.width, Kp_.height), &out.moves_undone);
   if (st == SimplifyStatus::Degenerate) return "degenerate polygon";
@@ -272,7 +322,6 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, Scratch&
   // Full-resolution measurements inside the part.
   const cv::Rect part_box = cv::boundingRect(out.contour);
   gatherPoints(w.mask, roi.tl(), 255, roi, best_area, *last_depth_, w.split_points, w.split_smoothed, &part_box);
-  (void)index;
   return nullptr;
 }
 
@@ -321,8 +370,9 @@ void PlaneExtractor::fitRegion(int i, Scratch& w) {
   }
   std::vector<Eigen::Vector3f>& remaining = rw.points;
   std::vector<Eigen::Vector3f>& remaining_smoothed = rw.smoothed;
+  const double band = params_.ransac.residual_threshold;
   for (int part = 0; part < params_.contours.max_planes_per_region && fit.has_plane; ++part) {
-    const char* why = splitRegion(i, fit, w);
+    const char* why = splitRegion(i, fit, band, false, w);
     if (why) {
       if (part == 0) {
         PlaneFit failed = fit;
@@ -334,6 +384,16 @@ void PlaneExtractor::fitRegion(int i, Scratch& w) {
     }
     PlaneFit part_fit = w.fitter.fit(w.split_points, seed + 1 + part);
     checkSmoothed(part_fit, w.split_smoothed);
+    // A curved surface (a sagging landing, a warped plate) has no part within the band of a
+    // plane that is itself one plane: its band about the region's plane is curved, and the part's
+    // own plane leaves points of it outside. Re-segmented within that part about the part's own
+    // plane with the band halved (at most twice), its flatter piece is one plane; the rest of the
+    // part stays in the region for the next plane.
+    for (int tighter = 1; tighter <= 2 && !part_fit.ok && part_fit.has_plane; ++tighter) {
+      if (splitRegion(i, part_fit, band / (1 << tighter), true, w)) break;
+      part_fit = w.fitter.fit(w.split_points, seed + 1 + part + 1000 * tighter);
+      checkSmoothed(part_fit, w.split_smoothed);
+    }
     add(w.split_region, part_fit);
     // Remove the part from the region and look for the next plane in what is left.
     for (int v = 0; v < roi.height; ++v) {

@@ -246,7 +246,7 @@ TEST(Contours, FindsEnclosedRegionsIncludingBorderOnes) {
   }
   const ContourExtractor ex(ContourParams{});
   EXPECT_EQ(ex.closingKernelFor({320, 240}), 7);
-  EXPECT_DOUBLE_EQ(ex.minAreaFor({320, 240}), 1250.0);
+  EXPECT_DOUBLE_EQ(ex.minAreaFor({320, 240}), 250.0);  // 1000 px at 640x480, a quarter at half resolution
 }
 
 TEST(Contours, AnEdgeReachingTheImageBorderSeparatesItsRegionsThere) {
@@ -306,8 +306,16 @@ TEST(Contours, AThinStripKeepsItsShapeWhenSimplified) {
 }
 
 TEST(Contours, SmallRegionsAreDropped) {
-  const auto regions = regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)}});  // 900 px < 1250
-  EXPECT_EQ(regions.size(), 1u);  // only the background
+  // The pixel floor (min_area 1000 px at 640x480: 250 px here) drops a 14 x 14 square (its region
+  // inside the edges ~150 px) and keeps a 30 x 30 one; with the reference's 5000 px (1250 here)
+  // the 30 x 30 square is dropped too.
+  const auto regions = regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)},
+                                  {cv::Rect(200, 150, 14, 14), cv::Vec3b(20, 200, 127)}});
+  ASSERT_EQ(regions.size(), 2u);  // the background and the 30 x 30 square
+  EXPECT_NEAR(regions[1].area_px, 900.0, 0.2 * 900.0);
+  ContourParams reference;
+  reference.min_area = 5000.0;
+  EXPECT_EQ(regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)}}, reference).size(), 1u);
 }
 
 TEST(Contours, ChainCornersFillTheSamePixelsAsTheWholeChain) {

@@ -256,8 +256,12 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
     std::printf("  %s, base %.2f m ahead of the start: %zu polygons (%.1f ms)\n", name.c_str(), ahead, r.polygons.size(),
                 r.timings.total);
     for (const auto& reg : r.regions) std::printf("    region %.0f px: %s\n", reg.area_px, reg.status);
-    // min_area is given at 640x480 and scaled with the resolution (ContourExtractor::minAreaFor).
-    const double min_area_px = cfg.perception.contours.min_area * K.width * K.height / (640.0 * 480.0);
+    // The reference's min_area (5000 px at 640x480, scaled with the resolution): the treads it
+    // admits are those the pipeline is held to. (The extractor's own pixel floor is lower now, and
+    // what it keeps is decided in m^2, but a border-cut strip under 5000 px does not form its own
+    // region at the processing scale either: see the known gaps below.)
+    constexpr double kReferenceMinArea = 5000.0;
+    const double min_area_px = kReferenceMinArea * K.width * K.height / (640.0 * 480.0);
     scoreFrame(scene, T, K, min_r, max_r, min_area_px, r, sc);
   }
   std::vector<double> h = sc.height_errs;
@@ -283,7 +287,8 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
   check("recall", sc.detected >= static_cast<int>(std::ceil(0.95 * sc.expected)));
   // The same over the treads the extractor's min_area admits (see Score): what the pipeline
   // can be held to at the configured min_area; the others are slivers the image border cuts off.
-  std::printf("  recall of treads >= min_area in the image: %d/%d\n", sc.admissible_detected, sc.admissible);
+  std::printf("  recall of treads >= 5000 px (the reference's min_area) in the image: %d/%d\n", sc.admissible_detected,
+              sc.admissible);
   check("recall>=min_area", sc.admissible_detected >= static_cast<int>(std::ceil(0.95 * sc.admissible)));
   check("precision", sc.false_positives == 0);
   check("height", mx <= 0.005 && med <= 0.002 && !h.empty());

@@ -26,8 +26,8 @@ struct ImageRegion {
   /// which cut rounded corners by up to epsilon); equals `polygon` when refinement is off.
   std::vector<cv::Point2f> refined;
   double area_px = 0.0;            ///< contour area, px^2 of the processing image
-  /// `polygon` and `refined` are simple polygons (always, unless the contour pinches: two parts
-  /// of the region meeting at a pixel, which no simplification of it separates).
+  /// `polygon` and `refined` are simple polygons (SimplifyStatus::Ok; false only for an outline
+  /// no simplification could make simple).
   bool simple = true;
   int moves_undone = 0;  ///< refined vertices put back to `polygon`'s (their move folded the outline)
 };
@@ -62,7 +62,7 @@ int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::P
 enum class SimplifyStatus {
   Ok,           ///< a simple polygon of >= 3 vertices
   Degenerate,   ///< the first simplification has fewer than 3 vertices (the reference drops these)
-  SelfCrossing  ///< no simplification down to 1 px is simple (a pinched contour); polygon kept
+  SelfCrossing  ///< no simplification down to 1 px is simple, nor of a pinched contour's largest loop
 };
 
 /// A region's polygon from its contour (area `contour_area`): approxPolyDP with epsilon =
@@ -70,7 +70,10 @@ enum class SimplifyStatus {
 /// of the contour's by more than approx_area_tolerance or the polygon crosses itself (Douglas-
 /// Peucker bounds each point's distance, not the outline's shape: a cut across a narrow neck can
 /// cross another edge), again with epsilon halved (not below 1 px); then the corner refinement
-/// (refinePolygon within `image`) when refine_corners is on.
+/// (refinePolygon within `image`) when refine_corners is on. A contour that pinches (visits a
+/// pixel twice: two lobes of the region meeting at a pixel) has no simple polygon at any epsilon:
+/// then its largest loop between the two visits is simplified instead (repeatedly, up to 8
+/// pinches).
 /// `moves_undone` (optional) gets refinePolygon's count.
 SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& params,
                                std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image = {},

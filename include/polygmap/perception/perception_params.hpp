@@ -55,11 +55,11 @@ struct ContourParams {
   int closing_kernel = 13;         ///< morphological closing kernel size, px at 640x480
   /// Smallest region considered, px at 640x480 (scaled with resolution): only against noise;
   /// what is walkable is decided in metres, by min_area_m2.
-  double min_area = 5000.0;
+  double min_area = 1000.0;
   /// Smallest kept polygon, m^2 on its plane (its outline's vertices by ray-plane intersection,
   /// i.e. from the region's depth and the intrinsics): the same surface counts at any distance.
   /// 0: off (only the pixel floor).
-  double min_area_m2 = 0.0;
+  double min_area_m2 = 0.04;
   double approx_epsilon = 0.02;    ///< approxPolyDP epsilon as a fraction of the contour perimeter
   /// A polygon whose area falls short of its contour's by more than this fraction is simplified
   /// again with epsilon halved (down to 1 px) until it does not: 2 % of the perimeter is about the
@@ -73,7 +73,7 @@ struct ContourParams {
   /// A region that encloses others or whose edges did not close around one plane (RANSAC
   /// outliers above the limit) is split: up to this many of its largest connected parts lying
   /// on its dominant planes are output instead (0: drop such regions).
-  int max_planes_per_region = 3;
+  int max_planes_per_region = 8;
 };
 
 /// RANSAC plane fit per polygon, then least-squares refit on the inliers.
@@ -101,7 +101,7 @@ struct RansacParams {
   /// than residual_threshold from it on more than this fraction of the region's samples is not
   /// one plane (a sagging landing, a warped plate: far away the raw noise's band hides the sag)
   /// and the region is split into planar parts. 1: off.
-  double max_smoothed_outlier_ratio = 1.0;
+  double max_smoothed_outlier_ratio = 0.05;
   int seed = 7;                     ///< random seed (the fit is deterministic per frame)
 };
 

@@ -114,8 +114,10 @@ class PlaneExtractor {
   // One candidate's world polygon: tilt test, edge growth, vertices on the plane, fold check,
   // metric area.
   void worldPolygon(Candidate& c, const Pose& T, Scratch& w, Timestamp stamp) const;
-  // A part of region `index` lying on `fit`'s plane (the split), into w.split_region / points.
-  const char* splitRegion(int index, const PlaneFit& fit, Scratch& w);
+  // The largest connected part of region `index`'s pixels not yet in a part (within_part: of
+  // the last part's pixels, w.mask) lying within `band` (m) of `fit`'s plane, into w.mask,
+  // w.split_region and its points. Returns why there is none, or nullptr.
+  const char* splitRegion(int index, const PlaneFit& fit, double band, bool within_part, Scratch& w);
   // Full-resolution points of `depth` where `mask` == value, on an even grid anchored at `grid`
   // (processing pixels), of about max_points for a region of `region_px` processing pixels; only
   // grid points inside `within` (default: all of `grid`) are visited. `mask` covers the processing

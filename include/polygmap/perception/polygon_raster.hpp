@@ -28,6 +28,12 @@ class PolygonSimplifier {
   /// maximum distance, px. Like OpenCV, throws cv::Exception: StsOutOfRange when epsilon is
   /// negative, NaN or >= 1e30, StsAssert for an empty contour. `contour` may view `out`'s storage.
   void approximate(PointSpan contour, double epsilon, std::vector<cv::Point>& out);
+  /// Sizes the scratch for contours of up to `points` points (so that the first such call does
+  /// not allocate).
+  void reserve(size_t points) {
+    stack_.reserve(points);
+    if (kept_.size() < points) kept_.resize(points);
+  }
 
  private:
   std::vector<std::pair<int, int>> stack_;  // pending [start, end] index slices of the contour

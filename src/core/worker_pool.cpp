@@ -1,6 +1,9 @@
 #include "polygmap/core/worker_pool.hpp"
 
 #include <algorithm>
+#if defined(__linux__)
+#include <sched.h>
+#endif
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -42,6 +45,16 @@ WorkerPool::~WorkerPool() {
 }
 
 int WorkerPool::hardwareThreads() {
+#if defined(__linux__)
+  // The cores this process may run on (taskset, cgroups' cpusets), not all the machine has:
+  // workers beyond them would only take turns with the caller.
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return std::min(n, kMaxThreads);
+  }
+#endif
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(std::min<unsigned>(n, kMaxThreads));
 }

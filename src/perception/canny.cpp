@@ -51,6 +51,33 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void gradientRow(const uint8_t* __restr
     mag[x] = static_cast<int16_t>(m);
   }
 }
+// Non-maximum suppression of one row: map[x] = 1 (not an edge), 0 (a survivor: m > low and a
+// maximum along its gradient's direction, one of four sectors by |dy| / |dx| against tan 22.5 and
+// tan 67.5 deg in 15-bit fixed point) or 2 (a survivor with m > high). m: the row's magnitudes in
+// the zero-framed image of row step `ms`. Every comparison is computed and the sector's selected,
+// without branches (a noisy image's survivors are a coin toss per pixel), so the loop vectorises.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void suppressRow(const int16_t* __restrict m, const int16_t* __restrict gx,
+                                                          const int16_t* __restrict gy, int W, int ms, int low,
+                                                          int high, int tg22, uint8_t* __restrict map) {
+  constexpr int kShift = 15;
+  for (int x = 0; x < W; ++x) {
+    const int mv = m[x];
+    const int xs = gx[x], ys = gy[x];
+    const int ax = xs < 0 ? -xs : xs, ay = (ys < 0 ? -ys : ys) << kShift;
+    const int t22 = ax * tg22;
+    const int horizontal = ay < t22;
+    const int vertical = ay > t22 + (ax << (kShift + 1));
+    const int max_h = (mv > m[x - 1]) & (mv >= m[x + 1]);
+    const int max_v = (mv > m[x - ms]) & (mv >= m[x + ms]);
+    // The diagonal along the gradient: (-1, -1) and (+1, +1) for xs ys >= 0, else (+1, -1), (-1, +1).
+    const int max_d1 = (mv > m[x - ms - 1]) & (mv > m[x + ms + 1]);
+    const int max_d2 = (mv > m[x - ms + 1]) & (mv > m[x + ms - 1]);
+    const int max_d = (xs ^ ys) < 0 ? max_d2 : max_d1;
+    const int is_max = horizontal ? max_h : (vertical ? max_v : max_d);
+    const int survivor = (mv > low) & is_max;
+    map[x] = static_cast<uint8_t>(survivor ? (mv > high ? 2 : 0) : 1);
+  }
+}
 }  // namespace
 
 void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv::Mat1b& dst) {
@@ -78,7 +105,8 @@ void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv:
                 dy_.data() + static_cast<size_t>(y) * W, mag_.data() + static_cast<size_t>(y + 1) * ms + 1);
   }
 
-  // 2. Non-maximum suppression; strong survivors are the seeds of 3.
+  // 2. Non-maximum suppression (suppressRow: every pixel at once, branch-free); strong survivors
+  // are the seeds of 3.
   constexpr int kShift = 15;
   const int tg22 = static_cast<int>(0.4142135623730950488 * (1 << kShift) + 0.5);  // tan(22.5 deg)
   std::fill(map_.begin(), map_.begin() + ms, uint8_t(1));
@@ -90,31 +118,10 @@ void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv:
     const int16_t* gy = dy_.data() + static_cast<size_t>(y) * W;
     uint8_t* map = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
     map[-1] = map[W] = 1;
+    suppressRow(m, gx, gy, W, ms, low, high, tg22, map);
+    // The strong survivors (2) start the hysteresis: rare, found a word at a time.
     for (int x = 0; x < W; ++x) {
-      const int mv = m[x];
-      uint8_t out = 1;
-      if (mv > low) {
-        const int xs = gx[x], ys = gy[x];
-        const int ax = std::abs(xs), ay = std::abs(ys) << kShift;
-        const int t22 = ax * tg22;
-        bool max;
-        if (ay < t22) {  // horizontal gradient: compare left and right
-          max = mv > m[x - 1] && mv >= m[x + 1];
-        } else if (ay > t22 + (ax << (kShift + 1))) {  // vertical: above and below
-          max = mv > m[x - ms] && mv >= m[x + ms];
-        } else {  // diagonal: the two neighbours along the gradient's diagonal
-          const int s = (xs ^ ys) < 0 ? -1 : 1;
-          max = mv > m[x - ms - s] && mv > m[x + ms + s];
-        }
-        if (max) {
-          out = 0;
-          if (mv > high) {
-            out = 2;
-            stack_.push_back(static_cast<int32_t>((y + 1) * ms + x + 1));
-          }
-        }
-      }
-      map[x] = out;
+      if (map[x] == 2) stack_.push_back(static_cast<int32_t>((y + 1) * ms + x + 1));
     }
   }
 

@@ -6,8 +6,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "polygmap/core/mask.hpp"
 #include "polygmap/core/simple_polygon.hpp"
 #include "polygmap/perception/polygon_raster.hpp"
+
+#include "simd.hpp"
 
 namespace polygmap::perception {
 
@@ -248,6 +251,154 @@ double ContourExtractor::minAreaFor(cv::Size size) const {
   return params_.min_area * r * r;
 }
 
+namespace {
+constexpr int kFillBox = 5, kFillHalf = kFillBox / 2;
+// At this fraction of invalid normals the fill takes every window's sums at once.
+constexpr double kDenseFillFraction = 0.04;
+
+// The 5-wide horizontal window sums of one row, zero outside it: n[u] = valid pixels, s[3u + k] =
+// their channel k. `pm`, `pc`: the row's mask (0/1) and masked colour with kFillHalf pixels of
+// zeros on either side. (Vectorised: uint16, the sums are at most 5 x 255.)
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void windowRow(const uint8_t* __restrict pm, const uint8_t* __restrict pc,
+                                                        int W, uint16_t* __restrict n, uint16_t* __restrict sum) {
+  for (int u = 0; u < W; ++u) n[u] = static_cast<uint16_t>(pm[u] + pm[u + 1] + pm[u + 2] + pm[u + 3] + pm[u + 4]);
+  for (int j = 0; j < 3 * W; ++j) {
+    sum[j] = static_cast<uint16_t>(pc[j] + pc[j + 3] + pc[j + 6] + pc[j + 9] + pc[j + 12]);
+  }
+}
+
+// One row of the fill from its window sums: an invalid pixel (m 0) with valid neighbours takes
+// their mean colour, rounded as cv::saturate_cast<uint8_t>(float) rounds (to nearest, ties to
+// even: adding and taking off 1.5 2^23 rounds a float in [0, 2^22) so, exactly); one without is a
+// hole (hole 255). Valid pixels keep theirs. The per-pixel inverse count and fill flag are spread
+// over the pixel's three channels first (inv3, fill3: scratch of 3 W), so the channel loop is
+// contiguous and branch-free and vectorises.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void fillRow(const uint8_t* __restrict m, const uint16_t* __restrict n,
+                                                      const uint16_t* __restrict sum, int W, uint8_t* __restrict f,
+                                                      uint8_t* __restrict hole, float* __restrict inv3,
+                                                      uint8_t* __restrict fill3) {
+  constexpr float kRound = 12582912.0f;  // 1.5 * 2^23
+  for (int u = 0; u < W; ++u) {
+    const int cnt = n[u];
+    const float inv = 1.0f / static_cast<float>(cnt > 0 ? cnt : 1);
+    const uint8_t fill = static_cast<uint8_t>((m[u] == 0) & (cnt > 0));
+    inv3[3 * u] = inv3[3 * u + 1] = inv3[3 * u + 2] = inv;
+    fill3[3 * u] = fill3[3 * u + 1] = fill3[3 * u + 2] = fill;
+    hole[u] = static_cast<uint8_t>((m[u] == 0) & (cnt == 0) ? 255 : 0);
+  }
+  // The mean rounded on its own first (in inv3), then to an integer: in one expression the
+  // compiler may fuse the product and the addition into one FMA, which rounds differently.
+  for (int j = 0; j < 3 * W; ++j) inv3[j] *= static_cast<float>(sum[j]);
+  for (int j = 0; j < 3 * W; ++j) {
+    const uint8_t q = static_cast<uint8_t>(static_cast<int>((inv3[j] + kRound) - kRound));
+    f[j] = fill3[j] ? q : f[j];
+  }
+}
+
+// The row's mask as 0/1 (pm) and its colour where the mask is set, else 0 (pc); keep3: scratch
+// of 3 W for the mask spread over the channels (so the channel loop vectorises).
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void maskRow(const uint8_t* __restrict m, const uint8_t* __restrict c, int W,
+                                                      uint8_t* __restrict pm, uint8_t* __restrict pc,
+                                                      uint8_t* __restrict keep3) {
+  for (int u = 0; u < W; ++u) {
+    const uint8_t k = static_cast<uint8_t>(m[u] != 0);
+    pm[u] = k;
+    keep3[3 * u] = keep3[3 * u + 1] = keep3[3 * u + 2] = static_cast<uint8_t>(-k);
+  }
+  for (int j = 0; j < 3 * W; ++j) pc[j] = c[j] & keep3[j];
+}
+
+// acc[i] += add[i] - sub[i] (sub may be null), for i < n.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void runningSum(uint16_t* __restrict acc, const uint16_t* __restrict add,
+                                                         const uint16_t* __restrict sub, int n) {
+  if (add)
+    for (int i = 0; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + add[i]);
+  if (sub)
+    for (int i = 0; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] - sub[i]);
+}
+}  // namespace
+
+void ContourExtractor::fillInvalid(const cv::Mat3b& colour, const cv::Mat1b& normal_valid) {
+  // Pixels without a normal are filled, for edge detection only, with the mean colour of the
+  // valid normals in their 5x5 window (integer sums, exact: the same numbers as box-filtering the
+  // masked image); those with none are holes, marked as edges. Few invalid pixels: each one's
+  // window summed where it is; many: every window's sums at once (5-wide row sums, then running
+  // sums down the columns over a ring of the last 5 rows), a fixed cost.
+  const int W = colour.cols, H = colour.rows, hb = kFillHalf;
+  colour.copyTo(filled_);
+  holes_.create(H, W);
+  int invalid = 0;
+  for (int v = 0; v < H; ++v) {
+    const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+    for (int u = 0; u < W; ++u) invalid += m[u] == 0;
+  }
+  if (invalid < kDenseFillFraction * W * H) {
+    zeroMask(H, W, holes_);
+    for (int v = 0; v < H; ++v) {
+      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+      uint8_t* f = filled_.ptr<uint8_t>(v);
+      for (int u = 0; u < W; ++u) {
+        if (m[u]) continue;
+        int n = 0, s0 = 0, s1 = 0, s2 = 0;
+        for (int y = std::max(0, v - hb); y <= std::min(H - 1, v + hb); ++y) {
+          const uint8_t* my = normal_valid.ptr<uint8_t>(y);
+          const uint8_t* cy = colour.ptr<uint8_t>(y);
+          for (int x = std::max(0, u - hb); x <= std::min(W - 1, u + hb); ++x) {
+            const int k = my[x] != 0;  // (no branch: a dropout's neighbours are a coin toss)
+            n += k, s0 += k * cy[3 * x], s1 += k * cy[3 * x + 1], s2 += k * cy[3 * x + 2];
+          }
+        }
+        if (n == 0) {
+          holes_(v, u) = 255;
+          continue;
+        }
+        const float inv = 1.0f / static_cast<float>(n);
+        f[3 * u] = cv::saturate_cast<uint8_t>(static_cast<float>(s0) * inv);
+        f[3 * u + 1] = cv::saturate_cast<uint8_t>(static_cast<float>(s1) * inv);
+        f[3 * u + 2] = cv::saturate_cast<uint8_t>(static_cast<float>(s2) * inv);
+      }
+    }
+    return;
+  }
+  // Ring of the last kFillBox rows' horizontal sums; the running window sums over them.
+  const size_t row = static_cast<size_t>(W), row3 = 3 * row;
+  ring_n_.resize(kFillBox * row);
+  ring_s_.resize(kFillBox * row3);
+  win_n_.assign(row, 0);
+  win_s_.assign(row3, 0);
+  pad_m_.assign(row + 2 * hb, 0);
+  pad_c_.assign(row3 + 6 * hb, 0);
+  inv3_.resize(row3);
+  fill3_.resize(row3);
+  const auto horizontal = [&](int y) {  // row y's sums into its ring slot
+    maskRow(normal_valid.ptr<uint8_t>(y), colour.ptr<uint8_t>(y), W, pad_m_.data() + hb, pad_c_.data() + 3 * hb,
+            fill3_.data());
+    const size_t slot = static_cast<size_t>(y % kFillBox);
+    windowRow(pad_m_.data(), pad_c_.data(), W, ring_n_.data() + slot * row, ring_s_.data() + slot * row3);
+  };
+  const auto slotN = [&](int y) { return ring_n_.data() + static_cast<size_t>(y % kFillBox) * row; };
+  const auto slotS = [&](int y) { return ring_s_.data() + static_cast<size_t>(y % kFillBox) * row3; };
+  for (int y = 0; y < std::min(hb, H); ++y) {  // the window of row 0: rows 0 .. hb
+    horizontal(y);
+    runningSum(win_n_.data(), slotN(y), nullptr, W);
+    runningSum(win_s_.data(), slotS(y), nullptr, 3 * W);
+  }
+  for (int v = 0; v < H; ++v) {
+    if (v + hb < H) {  // row v + hb enters the window
+      horizontal(v + hb);
+      runningSum(win_n_.data(), slotN(v + hb), nullptr, W);
+      runningSum(win_s_.data(), slotS(v + hb), nullptr, 3 * W);
+    }
+    // The window is rows [v - hb, v + hb]: fill row v's invalid pixels.
+    fillRow(normal_valid.ptr<uint8_t>(v), win_n_.data(), win_s_.data(), W, filled_.ptr<uint8_t>(v), holes_.ptr<uint8_t>(v),
+            inv3_.data(), fill3_.data());
+    if (v - hb >= 0) {  // row v - hb leaves it
+      runningSum(win_n_.data(), nullptr, slotN(v - hb), W);
+      runningSum(win_s_.data(), nullptr, slotS(v - hb), 3 * W);
+    }
+  }
+}
+
 void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid,
                                std::vector<ImageRegion>& regions) {
   spare_.shrink(regions, 0);  // last frame's regions, their vectors' memory kept for this frame's
@@ -255,42 +406,8 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
   const int H = colour.rows;
   if (W < 3 || H < 3) return;
 
-  // 1. Fill dropouts for edge detection; mark large holes as edges. Only the invalid pixels need
-  // their 5x5 window (valid ones keep their colour), so the window sums are taken there alone
-  // (integer sums, exact: the same numbers as box-filtering the masked image); the number of
-  // valid pixels in a window comes from an integral image, so pixels deep inside a hole cost O(1).
-  const int box = 5, hb = box / 2;
-  colour.copyTo(filled_);
-  holes_.clear();
-  cv::integral(normal_valid, valid_integral_, CV_32S);
-  for (int v = 0; v < H; ++v) {
-    const uint8_t* m = normal_valid.ptr<uint8_t>(v);
-    cv::Vec3b* f = filled_.ptr<cv::Vec3b>(v);
-    const int y0 = std::max(0, v - hb), y1 = std::min(H, v + hb + 1);
-    const int* i0 = valid_integral_.ptr<int>(y0);
-    const int* i1 = valid_integral_.ptr<int>(y1);
-    for (int u = 0; u < W; ++u) {
-      if (m[u]) continue;
-      const int x0 = std::max(0, u - hb), x1 = std::min(W, u + hb + 1);
-      if (i1[x1] - i1[x0] - i0[x1] + i0[x0] == 0) {
-        holes_.emplace_back(u, v);  // no valid normal nearby: an edge
-        continue;
-      }
-      int n = 0, s0 = 0, s1 = 0, s2 = 0;
-      for (int y = std::max(0, v - hb); y <= std::min(H - 1, v + hb); ++y) {
-        const uint8_t* my = normal_valid.ptr<uint8_t>(y);
-        const cv::Vec3b* cy = colour.ptr<cv::Vec3b>(y);
-        for (int x = std::max(0, u - hb); x <= std::min(W - 1, u + hb); ++x) {
-          if (!my[x]) continue;
-          ++n, s0 += cy[x][0], s1 += cy[x][1], s2 += cy[x][2];
-        }
-      }
-      const float inv = 1.0f / static_cast<float>(n);
-      f[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(static_cast<float>(s0) * inv),
-                       cv::saturate_cast<uint8_t>(static_cast<float>(s1) * inv),
-                       cv::saturate_cast<uint8_t>(static_cast<float>(s2) * inv));
-    }
-  }
+  // 1. Fill dropouts for edge detection; mark large holes as edges (fillInvalid).
+  fillInvalid(colour, normal_valid);
 
   // 2. Optional sharpening, 3. Canny on the 3-channel image (OpenCV takes the strongest channel).
   const cv::Mat3b* src = &filled_;
@@ -300,7 +417,7 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
     src = &sharpened_;
   }
   canny_.apply(*src, params_.thresh1, params_.thresh2, edges_);  // = cv::Canny(*src, edges_, thresh1, thresh2)
-  for (const cv::Point& q : holes_) edges_(q) = 255;
+  cv::bitwise_or(edges_, holes_, edges_);  // no valid normal nearby: an edge
 
   // 4. Closing joins broken edges; 5. the frame closes regions at the image border.
   const int k = closingKernelFor(colour.size());

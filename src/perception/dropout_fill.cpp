@@ -3,12 +3,14 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/core/mask.hpp"
 #include "polygmap/perception/depth_filter.hpp"
 
 #include "simd.hpp"
@@ -171,11 +173,58 @@ size_t DropoutFiller::collectCandidates() {
     for (int u = 0; u < W; ++u) {
       if (!inner_row || u < r || u >= W - r) flags_[u] = !vin[u] && candidate(u, v);
     }
-    for (int u = 0; u < W; ++u) {
+    // Collected eight flags at a time: a word of zeros (most of a real frame's holes: their
+    // insides fail the quarter test) is skipped at once; within a word, without a branch per pixel.
+    int u = 0;
+    for (; u + 8 <= W; u += 8) {
+      uint64_t word;
+      std::memcpy(&word, flags_.data() + u, 8);
+      if (word == 0) continue;
+      for (int k = 0; k < 8; ++k) {
+        candidates_[nc] = cv::Point(u + k, v);
+        nc += flags_[static_cast<size_t>(u + k)];
+      }
+    }
+    for (; u < W; ++u) {
       candidates_[nc] = cv::Point(u, v);
-      nc += flags_[u];
+      nc += flags_[static_cast<size_t>(u)];
     }
   }
+  return nc;
+}
+
+size_t DropoutFiller::collectNear() {
+  const int H = valid_in_.rows, W = valid_in_.cols, r = params_.radius;
+  // Valid pixels of the pass's input in the window [u0, u1] x [v0, v1] (clipped), counted directly
+  // (the integral image is the first pass's; few pixels are tested here).
+  const auto count = [&](int u0, int u1, int v0, int v1) {
+    u0 = std::max(u0, 0), v0 = std::max(v0, 0), u1 = std::min(u1, W - 1), v1 = std::min(v1, H - 1);
+    int c = 0;
+    for (int y = v0; y <= v1; ++y) {
+      const uint8_t* m = valid_in_.ptr<uint8_t>(y);
+      for (int x = u0; x <= u1; ++x) c += m[x] != 0;
+    }
+    return c;
+  };
+  zeroMask(H, W, near_);
+  size_t nc = 0;
+  for (const cv::Point& f : filled_) {
+    for (int v = std::max(0, f.y - r); v <= std::min(H - 1, f.y + r); ++v) {
+      for (int u = std::max(0, f.x - r); u <= std::min(W - 1, f.x + r); ++u) {
+        if (valid_in_(v, u) || near_(v, u)) continue;
+        near_(v, u) = 1;
+        // The first pass's test (collectCandidates), on this pass's input.
+        if (count(u - r, u + r, v - r, v + r) < params_.min_neighbours) continue;
+        if (count(u + 1, u + r, v, v + r) > 0 && count(u - r, u, v + 1, v + r) > 0 && count(u - r, u - 1, v - r, v) > 0 &&
+            count(u, u + r, v - r, v - 1) > 0) {
+          candidates_[nc++] = cv::Point(u, v);
+        }
+      }
+    }
+  }
+  // In raster order, as collectCandidates gives them (the dense fill takes them row by row).
+  std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(nc),
+            [](const cv::Point& a, const cv::Point& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
   return nc;
 }
 
@@ -257,29 +306,50 @@ int DropoutFiller::apply(cv::Mat1f& depth, cv::Mat1b& valid) {
   const double max_rss_per_point = params_.max_rms * params_.max_rms;
   int filled_total = 0;
   for (int pass = 0; pass < params_.passes; ++pass) {
-    // Inverse depth: exactly affine in (u, v) over a plane (1/z = (n . K^-1 [u v 1]) / d).
-    valid.copyTo(valid_in_);
-    inv_depth_.create(H, W);
-    for (int v = 0; v < H; ++v) {
-      const float* z = depth.ptr<float>(v);
-      const uint8_t* m = valid_in_.ptr<uint8_t>(v);
-      float* w = inv_depth_.ptr<float>(v);
-      // Branch-free (vectorised): the division always by a finite, non-zero number.
-      for (int u = 0; u < W; ++u) {
-        const float k = static_cast<float>(m[u] != 0);
-        w[u] = k / (k * z[u] + (1.0f - k));
+    size_t n = 0;
+    // After many fills (a dark surface) every pixel is tested again, at once; after few (a real
+    // sensor's scattered dropouts) only those near them.
+    const size_t window = static_cast<size_t>(2 * params_.radius + 1) * static_cast<size_t>(2 * params_.radius + 1);
+    if (pass == 0 || retest_all_ || filled_.size() * window > static_cast<size_t>(W) * H / 8) {
+      // Inverse depth: exactly affine in (u, v) over a plane (1/z = (n . K^-1 [u v 1]) / d).
+      valid.copyTo(valid_in_);
+      inv_depth_.create(H, W);
+      for (int v = 0; v < H; ++v) {
+        const float* z = depth.ptr<float>(v);
+        const uint8_t* m = valid_in_.ptr<uint8_t>(v);
+        float* w = inv_depth_.ptr<float>(v);
+        // Branch-free (vectorised): the division always by a finite, non-zero number.
+        for (int u = 0; u < W; ++u) {
+          const float k = static_cast<float>(m[u] != 0);
+          w[u] = k / (k * z[u] + (1.0f - k));
+        }
       }
+      cv::threshold(valid_in_, ones_, 0, 1, cv::THRESH_BINARY);
+      cv::integral(ones_, count_, CV_32S);
+      // Candidates: invalid, enough valid neighbours, a valid pixel in each quarter-window
+      // (half-open and rotating, so every pixel but the centre is in exactly one).
+      n = collectCandidates();
+    } else {
+      // The pass reads the last one's result: its fills become valid input. Only an invalid
+      // pixel whose window gained one of them can change its verdict (every other window, and
+      // so its test and plane fit, is the last pass's: not filled then, not now), so only those
+      // are tested: the same fills as testing every pixel again.
+      for (const cv::Point& p : filled_) {
+        valid_in_(p) = 255;
+        inv_depth_(p) = 1.0f / depth(p);  // = k / (k z + (1 - k)) with k = 1, as in the first pass
+      }
+      n = collectNear();
     }
-    cv::threshold(valid_in_, ones_, 0, 1, cv::THRESH_BINARY);
-    cv::integral(ones_, count_, CV_32S);
-    // Candidates: invalid, enough valid neighbours, a valid pixel in each quarter-window
-    // (half-open and rotating, so every pixel but the centre is in exactly one).
-    const size_t n = collectCandidates();
     // Many candidates (a dark surface): all window sums at once; else each candidate's own.
     const int filled = n > dense_fraction_ * W * H ? fillDense(n, max_rss_per_point, depth, valid)
                                                    : fillSparse(n, max_rss_per_point, depth, valid);
     filled_total += filled;
     if (filled == 0) break;
+    // This pass's fills, for the next one: the candidates now valid.
+    filled_.clear();
+    for (size_t i = 0; i < n; ++i) {
+      if (valid(candidates_[i])) filled_.push_back(candidates_[i]);
+    }
   }
   return filled_total;
 }

@@ -11,10 +11,23 @@
 #include "polygmap/core/mask.hpp"
 #include "polygmap/core/simple_polygon.hpp"
 
+#include "simd.hpp"
+
 namespace polygmap::perception {
 
 namespace {
 // labels = 0 where mask != 0: cv::Mat::setTo(0, mask), which allocates a buffer on every call.
+// The normal image's level test along a row: out[u] = 255 where a + b . colour(u) >= 0 (see
+// planeStage). Vectorised.
+POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void levelRow(const uint8_t* __restrict c, int n, float a, float b0, float b1,
+                                                       float b2, uint8_t* __restrict out) {
+  for (int u = 0; u < n; ++u) {
+    const float t = a + b0 * static_cast<float>(c[3 * u]) + b1 * static_cast<float>(c[3 * u + 1]) +
+                    b2 * static_cast<float>(c[3 * u + 2]);
+    out[u] = t >= 0.0f ? 255 : 0;
+  }
+}
+
 void clearWhere(cv::Mat1b& labels, const cv::Mat1b& mask) {
   const int rows = labels.rows, cols = labels.cols;  // (locals: a byte store may alias the Mat's fields)
   for (int v = 0; v < rows; ++v) {
@@ -69,6 +82,9 @@ PerceptionParams checked(const PerceptionParams& p, const CameraIntrinsics& K) {
   return p;
 }
 }  // namespace
+
+// The normals that may belong to a walkable region: within max_tilt_deg + this of world up, deg.
+constexpr double kLevelMarginDeg = 30.0;
 
 // Polygon vertices the buffers are sized for up front (Douglas-Peucker leaves a region far fewer).
 constexpr size_t kPolygonVertices = 128;
@@ -155,6 +171,7 @@ PlaneExtractor::PlaneExtractor(const PerceptionParams& params, const CameraIntri
   ray_y_.resize(K_.height);
   for (int u = 0; u < K_.width; ++u) ray_x_[u] = static_cast<float>((u - K_.cx) / K_.fx);
   for (int v = 0; v < K_.height; ++v) ray_y_[v] = static_cast<float>((v - K_.cy) / K_.fy);
+  cos_tilt_ = std::cos(params_.max_tilt_deg * M_PI / 180.0);
   pool_ = std::make_unique<WorkerPool>(params_.threads > 0 ? params_.threads : WorkerPool::hardwareThreads());
   for (int t = 0; t < pool_->threads(); ++t) scratch_.push_back(std::make_unique<Scratch>(params_, K_, Kp_));
 }
@@ -229,14 +246,9 @@ void PlaneExtractor::checkSmoothed(PlaneFit& fit, const std::vector<Eigen::Vecto
   }
 }
 
-const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, double band, bool within_part, Scratch& w) {
-  if (!fit.has_plane) return "no plane";
-  // Pixels of the region not yet in a part (or, within_part, of the last part), processing
-  // scale, within `band` of the plane in the filtered depth; everything happens inside the
-  // region's bounding box (+ 2 px margin), w.roi.
+int PlaneExtractor::onPlane(const PlaneFit& fit, double band, const cv::Mat1b& source, Scratch& w) const {
   const cv::Rect roi = w.roi;
   const float thr = static_cast<float>(band);
-  const cv::Mat1b& source = within_part ? w.mask : w.region;
   const Eigen::Vector3f n = fit.normal.cast<float>();
   const float d = static_cast<float>(fit.d);
   const float ifx = static_cast<float>(1.0 / Kp_.fx), ify = static_cast<float>(1.0 / Kp_.fy);
@@ -250,11 +262,21 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, double b
     const float ry = (static_cast<float>(v) - cy) * ify;
     for (int u = roi.x; u < roi.x + roi.width; ++u) {
       const float r = n.x() * (static_cast<float>(u) - cx) * ifx * z[u] + n.y() * ry * z[u] + n.z() * z[u] - d;
-      const bool on = lab[u] && m[u] && std::abs(r) < thr;
-      o[u] = on ? 255 : 0;
+      const int on = (lab[u] != 0) & (m[u] != 0) & (std::abs(r) < thr);  // (no branch: vectorises)
+      o[u] = static_cast<uint8_t>(-on);
       count += on;
     }
   }
+  return count;
+}
+
+const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, double band, bool within_part, Scratch& w) {
+  if (!fit.has_plane) return "no plane";
+  // Pixels of the region not yet in a part (or, within_part, of the last part), processing
+  // scale, within `band` of the plane in the filtered depth; everything happens inside the
+  // region's bounding box (+ 2 px margin), w.roi.
+  const cv::Rect roi = w.roi;
+  const int count = onPlane(fit, band, within_part ? w.mask : w.region, w);
   const double min_area = contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height));
   if (count < min_area) return "no part of the region on its plane is large enough";
   // Cut thin bridges, then the largest connected part. (Outside the ROI counts as 0.)
@@ -344,6 +366,15 @@ void PlaneExtractor::fitRegion(int i, Scratch& w) {
     c.status = "";
     c.kept = false;
   };
+  // Fewer pixels whose normal is near level (within max_tilt + 30 deg of up, in blobs) than the
+  // pixel floor: a wall, a riser, a cabinet's side. No part of it would be walkable, so it is
+  // neither fitted nor split.
+  if (region_level_[static_cast<size_t>(i)] < contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height))) {
+    PlaneFit steep;
+    steep.reason = "tilted beyond perception.max_tilt_deg (its normals; not fitted)";
+    add(reg, steep);
+    return;
+  }
   const uint8_t L = static_cast<uint8_t>(i + 1);
   gatherPoints(labels_, cv::Point(0, 0), L, cv::boundingRect(reg.contour), region_px_[static_cast<size_t>(i)], *last_depth_,
                rw.points, rw.smoothed);
@@ -371,56 +402,97 @@ void PlaneExtractor::fitRegion(int i, Scratch& w) {
   std::vector<Eigen::Vector3f>& remaining = rw.points;
   std::vector<Eigen::Vector3f>& remaining_smoothed = rw.smoothed;
   const double band = params_.ransac.residual_threshold;
+  const double min_area = contours_.minAreaFor(cv::Size(Kp_.width, Kp_.height));
+  const auto steep = [&](const PlaneFit& f) { return f.has_plane && (world_R_ * f.normal).z() < cos_tilt_; };
   for (int part = 0; part < params_.contours.max_planes_per_region && fit.has_plane; ++part) {
-    const char* why = splitRegion(i, fit, band, false, w);
-    if (why) {
-      if (part == 0) {
-        PlaneFit failed = fit;
-        failed.ok = false;
-        failed.reason = why;
-        add(reg, failed);
+    if (steep(fit)) {
+      // A plane too steep to walk on gives no polygon (the region is reported once, as tilted):
+      // the walkable plane, if any, is looked for among the points of what is left whose normals
+      // are near level (a wall and a floor in one region: the floor). None, or a steep one
+      // again: nothing of the region is walkable.
+      if (part == 0) add(reg, fit);
+      w.split_points.clear();
+      for (const Eigen::Vector3f& q : remaining) {
+        const cv::Point p = processingPixel(q);
+        if (level_(p.y, p.x)) w.split_points.push_back(q);
       }
-      break;
+      fit = w.fitter.fit(w.split_points, seed + 201 + part);
+      if (!fit.has_plane || steep(fit)) break;
     }
-    PlaneFit part_fit = w.fitter.fit(w.split_points, seed + 1 + part);
-    checkSmoothed(part_fit, w.split_smoothed);
+    {
+      const char* why = splitRegion(i, fit, band, false, w);
+      if (why) {
+        if (part == 0) {
+          PlaneFit failed = fit;
+          failed.ok = false;
+          failed.reason = why;
+          add(reg, failed);
+        }
+        break;
+      }
+      PlaneFit part_fit = w.fitter.fit(w.split_points, seed + 1 + part);
+      checkSmoothed(part_fit, w.split_smoothed);
+      // A curved surface (a sagging landing, a warped plate) has no part within the band of a
+      // plane that is itself one plane: its band about the region's plane is curved, and the
+      // part's own plane leaves points of it outside. Re-segmented within that part about the
+      // part's own plane with the band halved (at most twice), its flatter piece is one plane;
+      // the rest of the part stays in the region for the next plane.
+      for (int tighter = 1; tighter <= 2 && !part_fit.ok && part_fit.has_plane && !steep(part_fit); ++tighter) {
+        if (splitRegion(i, part_fit, band / (1 << tighter), true, w)) break;
+        part_fit = w.fitter.fit(w.split_points, seed + 1 + part + 1000 * tighter);
+        checkSmoothed(part_fit, w.split_smoothed);
+      }
+      add(w.split_region, part_fit);
+    }
     // A curved surface (a sagging landing, a warped plate) has no part within the band of a
     // plane that is itself one plane: its band about the region's plane is curved, and the part's
     // own plane leaves points of it outside. Re-segmented within that part about the part's own
     // plane with the band halved (at most twice), its flatter piece is one plane; the rest of the
     // part stays in the region for the next plane.
-    for (int tighter = 1; tighter <= 2 && !part_fit.ok && part_fit.has_plane; ++tighter) {
-      if (splitRegion(i, part_fit, band / (1 << tighter), true, w)) break;
-      part_fit = w.fitter.fit(w.split_points, seed + 1 + part + 1000 * tighter);
-      checkSmoothed(part_fit, w.split_smoothed);
-    }
-    add(w.split_region, part_fit);
-    // Remove the part from the region and look for the next plane in what is left.
+    // Remove the part from the region and look for the next plane in what is left, unless no
+    // blob of near-level normals as large as the pixel floor is left in it (no part of the rest
+    // would be walkable).
+    int level_left = 0;
     for (int v = 0; v < roi.height; ++v) {
       uint8_t* r = w.region.ptr<uint8_t>(v);
       const uint8_t* m = w.mask.ptr<uint8_t>(v);
-      for (int u = 0; u < roi.width; ++u) r[u] = m[u] ? 0 : r[u];
+      const uint8_t* lv = level_.ptr<uint8_t>(roi.y + v) + roi.x;
+      for (int u = 0; u < roi.width; ++u) {
+        r[u] = m[u] ? 0 : r[u];
+        level_left += (r[u] != 0) & (lv[u] != 0);
+      }
     }
-    // A point is dropped when its nearest processing pixel is in the part (the argument is > -1
-    // inside the image: +0.5 and truncation round it).
-    const auto inPart = [&](const Eigen::Vector3f& q, double fx, double fy, double cx, double cy, double shift, int f) {
-      const double iz = 1.0 / q.z();
-      const int up = std::clamp(static_cast<int>((fx * q.x() * iz + cx - shift) / f + 0.5), 0, Kp_.width - 1);
-      const int vp = std::clamp(static_cast<int>((fy * q.y() * iz + cy - shift) / f + 0.5), 0, Kp_.height - 1);
-      return roi.contains(cv::Point(up, vp)) && w.mask(vp - roi.y, up - roi.x) != 0;
-    };
+    if (level_left < min_area) break;
+    // A point is dropped when its nearest processing pixel is in the part.
+    const auto inPart = [&](const cv::Point& p) { return roi.contains(p) && w.mask(p.y - roi.y, p.x - roi.x) != 0; };
     size_t kept = 0;
     for (size_t j = 0; j < remaining.size(); ++j) {
-      if (!inPart(remaining[j], K_.fx, K_.fy, K_.cx, K_.cy, half, factor_)) remaining[kept++] = remaining[j];
+      if (!inPart(processingPixel(remaining[j]))) remaining[kept++] = remaining[j];
     }
     remaining.resize(kept);
     kept = 0;
     for (size_t j = 0; j < remaining_smoothed.size(); ++j) {
-      if (!inPart(remaining_smoothed[j], Kp_.fx, Kp_.fy, Kp_.cx, Kp_.cy, 0.0, 1)) remaining_smoothed[kept++] = remaining_smoothed[j];
+      if (!inPart(smoothedPixel(remaining_smoothed[j]))) remaining_smoothed[kept++] = remaining_smoothed[j];
     }
     remaining_smoothed.resize(kept);
     fit = w.fitter.fit(remaining, seed + 101 + part);
   }
+}
+
+cv::Point PlaneExtractor::processingPixel(const Eigen::Vector3f& q) const {
+  // The nearest processing pixel of a full-resolution point (the argument is > -1 inside the
+  // image: +0.5 and truncation round it).
+  const double half = 0.5 * (factor_ - 1), iz = 1.0 / q.z();
+  const int up = std::clamp(static_cast<int>((K_.fx * q.x() * iz + K_.cx - half) / factor_ + 0.5), 0, Kp_.width - 1);
+  const int vp = std::clamp(static_cast<int>((K_.fy * q.y() * iz + K_.cy - half) / factor_ + 0.5), 0, Kp_.height - 1);
+  return {up, vp};
+}
+
+cv::Point PlaneExtractor::smoothedPixel(const Eigen::Vector3f& q) const {
+  const double iz = 1.0 / q.z();
+  const int up = std::clamp(static_cast<int>(Kp_.fx * q.x() * iz + Kp_.cx + 0.5), 0, Kp_.width - 1);
+  const int vp = std::clamp(static_cast<int>(Kp_.fy * q.y() * iz + Kp_.cy + 0.5), 0, Kp_.height - 1);
+  return {up, vp};
 }
 
 Eigen::Vector3d PlaneExtractor::vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t,
@@ -467,7 +539,7 @@ void PlaneExtractor::worldPolygon(Candidate& c, const Pose& T, Scratch& w, Times
   const PlaneFit& fit = c.fit;
   const Eigen::Matrix3d R = T.R();
   const Eigen::Vector3d nw = R * fit.normal;  // still towards the camera
-  if (nw.z() < std::cos(params_.max_tilt_deg * M_PI / 180.0)) {
+  if (nw.z() < cos_tilt_) {
     c.status = "tilted beyond perception.max_tilt_deg (or facing down)";
     return;
   }
@@ -547,22 +619,45 @@ void PlaneExtractor::planeStage(const DepthImage& frame, const Pose& T, Percepti
   // Pixels left to each region once the regions inside it are painted over.
   // Counted by runs of one label: rows are long runs, and a histogram increment per pixel waits on
   // the previous one's store.
+  // Also per region, the pixels whose normal (the 8-bit normal image) lies within max_tilt + 30
+  // deg of world up, in blobs (a 3x3 opening drops the lone ones a noisy wall has): a region with
+  // fewer than the pixel floor (a wall, a riser) cannot give a walkable polygon, and is not fitted
+  // or split at all (see fitRegion).
   region_px_.assign(regions_.size() + 1, 0);  // [0]: unlabelled pixels (counted, not used)
+  region_level_.assign(regions_.size() + 1, 0);
   int* px = region_px_.data();
+  int* level = region_level_.data();
   const int lrows = labels_.rows, lcols = labels_.cols;
+  const Eigen::Vector3d up = T.R().transpose() * Eigen::Vector3d::UnitZ();  // world up, camera frame
+  // n_k ~ (c_k + 0.5) / 127.5 - 1 from the colour c_k: n . up >= cos(tilt) as a + sum_k b_k c_k >= 0.
+  const double cos_level = std::cos(std::min(90.0, params_.max_tilt_deg + kLevelMarginDeg) * M_PI / 180.0);
+  const float b0 = static_cast<float>(up.x() / 127.5), b1 = static_cast<float>(up.y() / 127.5),
+              b2 = static_cast<float>(up.z() / 127.5);
+  const float a = static_cast<float>((0.5 / 127.5 - 1.0) * (up.x() + up.y() + up.z()) - cos_level);
+  level_.create(lrows, lcols);
+  for (int v = 0; v < lrows; ++v) levelRow(colour_.ptr<uint8_t>(v), lcols, a, b0, b1, b2, level_.ptr<uint8_t>(v));
+  level_morphology_.open(level_, level_, 3, RectMorphology::Border::Zero);
+  level_prefix_.resize(static_cast<size_t>(lcols) + 1);
+  int* pre = level_prefix_.data();
   for (int v = 0; v < lrows; ++v) {
     const uint8_t* lab = labels_.ptr<uint8_t>(v);
+    const uint8_t* lv = level_.ptr<uint8_t>(v);
+    pre[0] = 0;
+    for (int u = 0; u < lcols; ++u) pre[u + 1] = pre[u] + (lv[u] != 0);
     int start = 0;
     for (int u = 1; u < lcols; ++u) {
       if (lab[u] != lab[start]) {
         px[lab[start]] += u - start;
+        level[lab[start]] += pre[u] - pre[start];
         start = u;
       }
     }
-    if (lcols > 0) px[lab[start]] += lcols - start;
+    if (lcols > 0) px[lab[start]] += lcols - start, level[lab[start]] += pre[lcols] - pre[start];
   }
   region_px_.erase(region_px_.begin());  // region i's count at i (shrinks in place)
+  region_level_.erase(region_level_.begin());
   if (work_.size() < regions_.size()) work_.resize(regions_.size());
+  world_R_ = T.R();
   // Regions side by side (largest first: they come sorted by area), each with its thread's scratch.
   pool_->run(static_cast<int>(regions_.size()), [&](int i, int thread) { fitRegion(i, *scratch_[static_cast<size_t>(thread)]); });
   out.timings.planes = msSince(t0);

@@ -152,6 +152,43 @@ TEST(DropoutFill, VectorisedAndPerPixelCandidateTestsGiveIdenticalFills) {
   }
 }
 
+TEST(DropoutFill, RetestingOnlyNearTheLastFillsGivesIdenticalFills) {
+  // After the first pass only the invalid pixels within the radius of its fills are tested again;
+  // testing every pixel again gives the same fills. A real sensor's dropouts: scattered small
+  // clusters (1-5 px squares, whose insides the first pass cannot reach), with noise, a depth step
+  // and a hole; both with the per-candidate sums (the dense/sparse choice follows the candidate
+  // count, and the two sums agree to a handful of threshold cases, tested above).
+  for (const double density : {0.0005, 0.001, 0.002}) {
+    Image im = tiltedPlane();
+    std::mt19937 rng(41);
+    std::normal_distribution<float> noise(0.0f, 0.002f);
+    for (int v = 0; v < im.depth.rows; ++v)
+      for (int u = 0; u < im.depth.cols; ++u) im.depth(v, u) += noise(rng) + (u >= 250 ? 0.13f : 0.0f);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    for (int v = 0; v < im.depth.rows; ++v)
+      for (int u = 0; u < im.depth.cols; ++u)
+        if (U(rng) < density) {
+          const cv::Rect r = cv::Rect(u, v, 1 + static_cast<int>(U(rng) * 5), 1 + static_cast<int>(U(rng) * 5)) &
+                             cv::Rect(0, 0, im.depth.cols, im.depth.rows);
+          im.depth(r).setTo(0.0f);
+          im.valid(r).setTo(0);
+        }
+    im.depth(cv::Rect(100, 100, 30, 20)).setTo(0.0f);
+    im.valid(cv::Rect(100, 100, 30, 20)).setTo(0);
+    const TwoFills f = fillBothWays(im, [](DropoutFiller& x) { x.setDenseFraction(1.0); },
+                                    [](DropoutFiller& x) { x.setDenseFraction(1.0), x.setRetestAll(true); });
+    // The first pass alone fills fewer: the second has work.
+    Image once{im.depth.clone(), im.valid.clone()};
+    DropoutFillParams one;
+    one.passes = 1;
+    const int n1 = DropoutFiller(one).apply(once.depth, once.valid);
+    EXPECT_GT(f.na, n1) << density;
+    EXPECT_EQ(f.na, f.nb) << density;
+    EXPECT_EQ(cv::countNonZero(f.a.valid != f.b.valid), 0) << density;
+    EXPECT_EQ(cv::countNonZero(f.a.depth != f.b.depth), 0) << density;
+  }
+}
+
 TEST(DropoutFill, ALargeHoleStaysAHole) {
   Image im = tiltedPlane(80, 60);
   const cv::Rect hole(30, 20, 20, 15);

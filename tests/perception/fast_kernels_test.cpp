@@ -53,6 +53,63 @@ TEST(Canny, MatchesOpenCvOnANormalImageOfStairs) {
   expectSameAsOpenCv(ex.normalColour(), 50, 100);
 }
 
+TEST(ContourExtractor, InvalidNormalsAreFilledAsTheBoxFilterDefines) {
+  // The definition: an invalid pixel takes saturate_cast<uint8_t>(sum / n) of the valid colours in
+  // its 5x5 window (zero outside the image), a hole when n = 0. Invalid fractions on both sides
+  // of the switch between the per-pixel and the all-windows sums (4 %), scattered and in blobs.
+  std::mt19937 rng(5);
+  for (const double invalid : {0.005, 0.03, 0.05, 0.2, 0.6}) {
+    for (const bool blobs : {false, true}) {
+      const int W = 173, H = 97;
+      cv::Mat3b colour(H, W);
+      cv::randu(colour, 0, 255);
+      cv::GaussianBlur(colour, colour, cv::Size(0, 0), 2.0);
+      cv::Mat1b valid(H, W, uint8_t(255));
+      std::uniform_real_distribution<double> U(0.0, 1.0);
+      if (blobs) {
+        while (cv::countNonZero(valid) > (1.0 - invalid) * W * H) {
+          cv::circle(valid, cv::Point(static_cast<int>(U(rng) * W), static_cast<int>(U(rng) * H)),
+                     1 + static_cast<int>(U(rng) * 6), cv::Scalar(0), cv::FILLED);
+        }
+      } else {
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x)
+            if (U(rng) < invalid) valid(y, x) = 0;
+      }
+      cv::Mat1i n;
+      cv::Mat3i sum;
+      cv::Mat3b masked;
+      colour.copyTo(masked);
+      masked.setTo(cv::Scalar::all(0), valid == 0);
+      cv::boxFilter(valid / 255, n, CV_32S, cv::Size(5, 5), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+      cv::boxFilter(masked, sum, CV_32S, cv::Size(5, 5), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+      ContourExtractor ex(ContourParams{});
+      std::vector<ImageRegion> regions;
+      ex.extract(colour, valid, regions);
+      int mismatches = 0, filled = 0, holes = 0;
+      for (int y = 0; y < H; ++y) {
+        for (int x = 0; x < W; ++x) {
+          cv::Vec3b want = colour(y, x);
+          bool hole = false;
+          if (!valid(y, x)) {
+            if (n(y, x) == 0) {
+              hole = true;
+            } else {
+              const float inv = 1.0f / static_cast<float>(n(y, x));
+              for (int k = 0; k < 3; ++k) want[k] = cv::saturate_cast<uint8_t>(static_cast<float>(sum(y, x)[k]) * inv);
+              ++filled;
+            }
+          }
+          holes += hole;
+          mismatches += ex.filledColour()(y, x) != want || (ex.holes()(y, x) != 0) != hole;
+        }
+      }
+      EXPECT_EQ(mismatches, 0) << invalid << (blobs ? " in blobs" : " scattered");
+      EXPECT_GT(filled + holes, 0);
+    }
+  }
+}
+
 TEST(NormalMap, ColourInOnePassEqualsComputeThenToColour) {
   const CameraIntrinsics K;
   testing::BoxStairs s;

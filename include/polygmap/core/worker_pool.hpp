@@ -24,7 +24,7 @@ class WorkerPool {
   WorkerPool& operator=(const WorkerPool&) = delete;
 
   static constexpr int kMaxThreads = 64;
-  /// The hardware's thread count (at least 1).
+  /// The cores this process may run on (its CPU affinity: `taskset -c 1` gives 1), at least 1.
   static int hardwareThreads();
 
   /// Threads that run the tasks: the caller and the workers.

@@ -101,6 +101,10 @@ class ContourExtractor {
 
   /// The closed edge image of the last call (255 = edge or border), processing resolution.
   const cv::Mat1b& edges() const { return closed_; }
+  /// The normal image of the last call with its invalid normals filled (Canny's input), and the
+  /// invalid pixels without a valid normal in their 5x5 window (255; marked as edges).
+  const cv::Mat3b& filledColour() const { return filled_; }
+  const cv::Mat1b& holes() const { return holes_; }
   /// The closing kernel size and minimum area used for an image of this size.
   int closingKernelFor(cv::Size size) const;
   double minAreaFor(cv::Size size) const;
@@ -108,9 +112,13 @@ class ContourExtractor {
  private:
   ContourParams params_;
   cv::Mat3b filled_, sharpened_;
-  cv::Mat1i valid_integral_;
   CannyEdges canny_;
-  std::vector<cv::Point> holes_;  // invalid pixels with no valid normal in their 5x5 window
+  cv::Mat1b holes_;  // 255: invalid pixels with no valid normal in their 5x5 window
+  // The fill of invalid normals (step 1) into filled_ and holes_.
+  void fillInvalid(const cv::Mat3b& colour, const cv::Mat1b& normal_valid);
+  std::vector<uint16_t> ring_n_, ring_s_, win_n_, win_s_;
+  std::vector<uint8_t> pad_m_, pad_c_, fill3_;
+  std::vector<float> inv3_;
   cv::Mat1b edges_, closed_;
   RectMorphology morphology_;
   ContourTracer tracer_;

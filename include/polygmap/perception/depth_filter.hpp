@@ -61,12 +61,20 @@ class DropoutFiller {
   /// candidates. Exposed for the equivalence test (0: always every pixel, 1: never).
   void setScanFraction(double fraction) { scan_fraction_ = fraction; }
 
+  /// After the first pass only the invalid pixels near the last pass's fills are tested again
+  /// (the others' windows did not change); on, every pixel is, as in the first pass: the same
+  /// fills. Exposed for the equivalence test.
+  void setRetestAll(bool on) { retest_all_ = on; }
+
  private:
   // Valid pixels of the pass's input in the window [u0, u1] x [v0, v1], clipped to the image:
   // four reads of the integral image count_.
   int windowCount(int u0, int u1, int v0, int v1) const;
   // The pass's candidates into candidates_[0, n); returns n.
   size_t collectCandidates();
+  // After the first pass: the candidates among the invalid pixels within the radius of the last
+  // pass's fills (filled_), the only ones whose verdict can change.
+  size_t collectNear();
   // Fill candidates_[0, n) from all window sums at once / from each candidate's window; return
   // the number filled. (No std::span here: the ROS adapter includes this header as C++17.)
   int fillDense(size_t n, double max_rss_per_point, cv::Mat1f& depth, cv::Mat1b& valid);
@@ -75,12 +83,15 @@ class DropoutFiller {
   DropoutFillParams params_;
   double dense_fraction_ = 0.02;
   double scan_fraction_ = 0.05;
+  bool retest_all_ = false;
   cv::Mat1f inv_depth_;  // 1/z of the pass's input (0 where invalid)
   cv::Mat1f moments_[6];  // the dense path's moments along the rows: mask (orders 0-2), w (0-1), w^2 (0)
   std::vector<float> row_in_, row_sums_;  // one row's mask and w^2; its ten window sums
   cv::Mat1b valid_in_, ones_;  // the pass's validity as 255 / 1
   cv::Mat1i count_;      // integral image of the validity (counts per window in 4 reads)
   std::vector<cv::Point> candidates_;
+  std::vector<cv::Point> filled_;  // the last pass's fills
+  cv::Mat1b near_;                 // pixels collectNear has looked at
   std::vector<uint8_t> flags_;  // one row's candidate flags
   std::vector<float> row_depth_;  // one row's plane depths (dense path)
 };

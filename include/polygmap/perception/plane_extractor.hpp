@@ -118,6 +118,9 @@ class PlaneExtractor {
   // the last part's pixels, w.mask) lying within `band` (m) of `fit`'s plane, into w.mask,
   // w.split_region and its points. Returns why there is none, or nullptr.
   const char* splitRegion(int index, const PlaneFit& fit, double band, bool within_part, Scratch& w);
+  // w.mask = the pixels of `source` (w.roi-sized) within `band` (m) of `fit`'s plane in the
+  // filtered depth; returns their count.
+  int onPlane(const PlaneFit& fit, double band, const cv::Mat1b& source, Scratch& w) const;
   // Full-resolution points of `depth` where `mask` == value, on an even grid anchored at `grid`
   // (processing pixels), of about max_points for a region of `region_px` processing pixels; only
   // grid points inside `within` (default: all of `grid`) are visited. `mask` covers the processing
@@ -128,6 +131,9 @@ class PlaneExtractor {
   // Refuses an accepted fit whose region is not planar within residual_threshold in the smoothed
   // (filtered) depth (RansacParams::max_smoothed_outlier_ratio): it goes to the split.
   void checkSmoothed(PlaneFit& fit, const std::vector<Eigen::Vector3f>& smoothed) const;
+  // The processing pixel nearest to a full-resolution point, and to a smoothed point (camera frame).
+  cv::Point processingPixel(const Eigen::Vector3f& q) const;
+  cv::Point smoothedPixel(const Eigen::Vector3f& q) const;
   // A polygon vertex (input-resolution pixel p, its ray, ray-plane parameter t) on the region's
   // plane, camera frame: the ray-plane point, or the measured point snapped onto the plane.
   Eigen::Vector3d vertexOnPlane(const cv::Point2f& p, const Eigen::Vector3d& ray, double t, const PlaneFit& fit) const;
@@ -149,6 +155,10 @@ class PlaneExtractor {
   cv::Mat1b labels_;
   std::vector<ImageRegion> regions_;
   std::vector<int> region_px_;
+  std::vector<int> region_level_;   // per region: pixels whose normal is near level (planeStage)
+  std::vector<int> level_prefix_;   // one row's prefix count of near-level normals
+  cv::Mat1b level_;                 // 255: a near-level normal (in a blob), processing resolution
+  RectMorphology level_morphology_;
   std::vector<RegionWork> work_;                 // per region (reused across frames)
   std::vector<std::unique_ptr<Scratch>> scratch_;  // per thread
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx and (v - cy) / fy at full resolution
@@ -157,6 +167,8 @@ class PlaneExtractor {
   std::vector<cv::Point> corners_;  // a contour's corners, for the label fill (chainCorners)
   PolygonFiller filler_;
   const cv::Mat1f* last_depth_ = nullptr;
+  Eigen::Matrix3d world_R_ = Eigen::Matrix3d::Identity();  // the frame's camera rotation in the world
+  double cos_tilt_ = 0.0;                                   // cos(max_tilt_deg)
 };
 
 }  // namespace polygmap::perception

@@ -128,19 +128,16 @@ int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::P
   refineCorners(contour, poly, max_shift, out);
   const size_t k = poly.size();
   if (k < 3) return 0;
-  // Undo the moves that fold the outline: past the image border (two runs nearly parallel meet
-  // far away), past a neighbouring edge (two corners of a notch swapped). (The DP polygon as
-  // floats: per-thread scratch, no allocation once warm.)
+  // Undo the moves that fold the outline (two corners of a notch swapped past each other, a
+  // corner past a neighbouring edge). (The DP polygon as floats: per-thread scratch, no
+  // allocation once warm.)
   thread_local std::vector<cv::Point2f> before;
   before.reserve(std::max<size_t>(k, 128));
   before.assign(poly.begin(), poly.end());
+  (void)image;
   int undone = 0;
-  if (image.width > 0 && image.height > 0) {
-    const float xmax = static_cast<float>(image.width - 1), ymax = static_cast<float>(image.height - 1);
-    for (size_t v = 0; v < k; ++v) {
-      const cv::Point2f& q = out[v];
-      if (!(q.x >= 0.0f && q.y >= 0.0f && q.x <= xmax && q.y <= ymax)) out[v] = before[v], ++undone;
-    }
+  for (size_t v = 0; v < k; ++v) {
+    if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y))) out[v] = before[v], ++undone;
   }
   const int folds = undoFoldingMoves(before, out, [](const cv::Point2f& q) { return Eigen::Vector2d(q.x, q.y); });
   return undone + std::max(folds, 0);

@@ -126,15 +126,13 @@ int EdgeGrowth::grow(std::vector<cv::Point2f>& poly, const Eigen::Vector3d& norm
     if (dl > cap) delta *= cap / dl;
     poly[k] = before_[k] + delta;
   }
-  // A move that folds the outline is undone for that vertex: one past the image border (two
-  // moved lines nearly parallel meet outside), and, while the grown polygon crosses itself, the
-  // moves of the crossing edges' vertices (an edge grown past a neighbouring edge: two edges of a
-  // notch facing each other across a narrow gap, a short edge overtaken by its long neighbours).
+  // A move that folds the outline is undone for that vertex: while the grown polygon crosses
+  // itself, the farthest-moved vertex of the crossing edges (an edge grown past a neighbouring
+  // edge: two edges of a notch facing each other across a narrow gap, a short edge overtaken by
+  // its long neighbours). A non-finite one (degenerate edges) goes back too.
   int undone = 0;
-  const float xmax = static_cast<float>(width_) - 0.5f, ymax = static_cast<float>(height_) - 0.5f;
   for (size_t k = 0; k < n; ++k) {
-    const cv::Point2f& q = poly[k];
-    if (!(q.x >= -0.5f && q.y >= -0.5f && q.x <= xmax && q.y <= ymax)) poly[k] = before_[k], ++undone;
+    if (!(std::isfinite(poly[k].x) && std::isfinite(poly[k].y))) poly[k] = before_[k], ++undone;
   }
   const int folds = undoFoldingMoves(before_, poly, [](const cv::Point2f& q) { return Eigen::Vector2d(q.x, q.y); });
   return undone + std::max(folds, 0);

@@ -1,8 +1,7 @@
 // Outline refinement never folds an outline: the corner refinement (refinePolygon) and the edge
-// growth (EdgeGrowth) undo, vertex by vertex, a move that would make the outline cross itself or
-// leave the image. Cases: the real tunnel frame's regions (whose corner refinement folds one of
-// them), and synthetic worst cases (a corner outside the image border, two edges across a narrow
-// gap).
+// growth (EdgeGrowth) undo, vertex by vertex, a move that would make the outline cross itself.
+// Cases: the real tunnel frame's regions (whose corner refinement folds one of them), and
+// synthetic worst cases (two edges across a narrow gap; a corner and a notch at the image border).
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -102,7 +101,9 @@ TEST(OutlineFolds, TheRealTunnelFramesCornerRefinementFoldsAndIsUndone) {
     // Douglas-Peucker ones.
     EXPECT_EQ(differing(raw, guarded), undone);
     for (size_t k = 0; k < guarded.size(); ++k) {
-      if (guarded[k] != raw[k]) EXPECT_EQ(guarded[k], cv::Point2f(r.polygon[k]));
+      if (guarded[k] != raw[k]) {
+        EXPECT_EQ(guarded[k], cv::Point2f(r.polygon[k]));
+      }
     }
     // And the region as the contour stage gave it is that polygon.
     EXPECT_EQ(r.moves_undone, undone);
@@ -114,45 +115,6 @@ TEST(OutlineFolds, TheRealTunnelFramesCornerRefinementFoldsAndIsUndone) {
   EXPECT_GE(undone_total, 1);
 }
 
-// The contour and Douglas-Peucker polygon of the non-zero pixels of `mask` (one region).
-void contourOf(const cv::Mat1b& mask, std::vector<cv::Point>& contour, std::vector<cv::Point>& polygon) {
-  std::vector<std::vector<cv::Point>> cs;
-  cv::findContours(mask, cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  ASSERT_EQ(cs.size(), 1u);
-  contour = cs[0];
-  std::vector<cv::Point2f> unused;
-  ASSERT_EQ(simplifyContour(contour, cv::contourArea(contour), ContourParams{}, polygon, unused), SimplifyStatus::Ok);
-}
-
-TEST(OutlineFolds, ACornerBeyondTheImageBorderStaysInside) {
-  // A wedge cut by the left image border 3 px from its apex: Douglas-Peucker drops the short
-  // border run, and the corner refinement puts the apex where its two sides meet, outside the
-  // image. Put back: the polygon stays on what the image shows.
-  cv::Mat1b mask(80, 100, uint8_t(0));
-  const std::vector<cv::Point> wedge{{-3, 40}, {70, 5}, {70, 75}};
-  cv::fillConvexPoly(mask, wedge, 255);
-  std::vector<cv::Point> contour, polygon;
-  contourOf(mask, contour, polygon);
-  const double eps = std::max(2.0, 2.0 * 0.02 * cv::arcLength(contour, true));
-  std::vector<cv::Point2f> raw, guarded;
-  refineCorners(contour, polygon, eps, raw);
-  float raw_min_x = 1e9f;
-  for (const auto& q : raw) raw_min_x = std::min(raw_min_x, q.x);
-  EXPECT_LT(raw_min_x, 0.0f) << "the premise: the refined apex lies outside the image";
-  EXPECT_GE(refinePolygon(contour, polygon, eps, guarded, mask.size()), 1);
-  for (const auto& q : guarded) {
-    EXPECT_GE(q.x, 0.0f);
-    EXPECT_LE(q.x, 99.0f);
-    EXPECT_GE(q.y, 0.0f);
-    EXPECT_LE(q.y, 79.0f);
-  }
-  EXPECT_TRUE(simple(guarded));
-  // The other corners keep their refinement (within 1.5 px of the true corners).
-  int near = 0;
-  for (const auto& q : guarded)
-    for (const cv::Point& c : {cv::Point(70, 5), cv::Point(70, 75)}) near += std::hypot(q.x - c.x, q.y - c.y) < 1.5;
-  EXPECT_EQ(near, 2);
-}
 
 // A plane z = 2 m facing the camera, 200 x 160 px.
 struct FlatScene {
@@ -185,22 +147,26 @@ TEST(OutlineFolds, EdgesGrownAcrossANarrowGapAreUndone) {
   EXPECT_NEAR(poly[1].y, 32.0f, 0.01f);
 }
 
-TEST(OutlineFolds, AGrownCornerPastTheImageBorderStaysInside) {
-  // A polygon whose right edge is 3 px from the image border and whose corner there is sharp:
-  // the moved lines meet beyond the border. The vertex goes back; the polygon stays simple.
+TEST(OutlineFolds, AtTheImageBorderOnlyAFoldingMoveIsUndone) {
+  // A corner 4 px from the right image border: its grown edges meet beyond the border, which
+  // folds nothing (the surface goes on there): kept. A notch opening at the border, its two
+  // sides 6 px apart at the mouth: grown towards each other they cross, and their vertices go
+  // back; the other edges keep their growth.
   const FlatScene s;
   PerceptionParams p;
   EdgeGrowth growth(p, s.K);
-  const std::vector<cv::Point2f> tri{{60, 40}, {196, 79}, {60, 120}};
-  std::vector<cv::Point2f> poly = tri;
-  EXPECT_GE(growth.grow(poly, Eigen::Vector3d(0, 0, -1), -2.0, s.depth), 1);
+  std::vector<cv::Point2f> tri{{60, 40}, {196, 79}, {60, 120}};
+  EXPECT_EQ(growth.grow(tri, Eigen::Vector3d(0, 0, -1), -2.0, s.depth), 0);
+  EXPECT_GT(tri[1].x, s.K.width - 0.5f);  // beyond the border
+  EXPECT_TRUE(simple(tri));
+  const std::vector<cv::Point2f> notch{{60, 40}, {196, 40}, {196, 76}, {150, 79}, {196, 82}, {196, 120}, {60, 120}};
+  std::vector<cv::Point2f> poly = notch;
+  const int undone = growth.grow(poly, Eigen::Vector3d(0, 0, -1), -2.0, s.depth);
+  EXPECT_GE(undone, 1);
   EXPECT_TRUE(simple(poly));
-  for (const auto& q : poly) {
-    EXPECT_LE(q.x, s.K.width - 0.5f);
-    EXPECT_GE(q.x, -0.5f);
-  }
-  EXPECT_EQ(poly[1], tri[1]);
-  EXPECT_LT(poly[0].x, 60.0f);  // the other corners grew
+  EXPECT_NEAR(poly[0].x, 52.0f, 0.01f);  // the far corners grew by 8 px
+  EXPECT_NEAR(poly[0].y, 32.0f, 0.01f);
+  EXPECT_NEAR(poly[6].y, 128.0f, 0.01f);
 }
 
 }  // namespace

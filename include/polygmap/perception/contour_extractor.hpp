@@ -50,11 +50,11 @@ void refineCorners(const std::vector<cv::Point>& contour, const std::vector<cv::
 
 /// Corner refinement of a Douglas-Peucker polygon against its contour (see ImageRegion::refined):
 /// each vertex moves (by at most `max_shift`, px) to where the lines fitted to its two contour
-/// runs meet. A move that would fold the outline is undone for that vertex: one that leaves the
-/// image (`image`: pixel centres in [0, width - 1] x [0, height - 1]; an empty size: no bound),
-/// and, while the refined polygon crosses itself, the moves of the crossing edges' vertices
-/// (undoFoldingMoves). So a simple `polygon` gives a simple `refined`. Returns the number of
-/// vertices put back.
+/// runs meet. A move that would fold the outline is undone for that vertex: while the refined
+/// polygon crosses itself, the farthest-moved vertex of the crossing edges goes back
+/// (undoFoldingMoves); a corner beyond the image border that folds nothing stays (the surface
+/// goes on there). So a simple `polygon` gives a simple `refined`. Returns the number of vertices
+/// put back. (`image` is the image's size; unused.)
 int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
                   std::vector<cv::Point2f>& refined, cv::Size image = {});
 

@@ -27,9 +27,9 @@ namespace polygmap::perception {
 /// the pairwise slopes, then the median intercept; robust to ~29 % outlying runs), each end's shift
 /// clamped to [0, edge_growth_px], and each vertex becomes the intersection of its two moved edges
 /// (the mean of their moved ends where they are nearly parallel), at most 2 edge_growth_px away.
-/// A move that folds the outline is undone for that vertex: one that leaves the image, and,
-/// while the grown polygon crosses itself, the moves of the crossing edges' vertices
-/// (undoFoldingMoves). So a simple polygon stays simple.
+/// A move that folds the outline is undone for that vertex: while the grown polygon crosses
+/// itself, the farthest-moved vertex of the crossing edges goes back (undoFoldingMoves). So a
+/// simple polygon stays simple.
 ///
 /// Keeps its scratch between calls (no allocation once warm). Not thread-safe: one per thread.
 class EdgeGrowth {

@@ -1,11 +1,13 @@
-// The whole perception stage on one 640x480 frame (pre-processing to world polygons), one
-// thread, with the per-stage breakdown (medians over the run) printed as counters.
+// The whole perception stage on one 640x480 frame (pre-processing to world polygons), on one
+// thread and (the /threads:2 variants) with a worker, with the per-stage breakdown (medians over
+// the run) printed as counters.
 // Frames: BM_Frame_Stairs10Sim, the `stairs_10` scenario rendered by the simulator (MuJoCo) from
 // the robot's camera at the start pose with the scenario's sensor noise (Gaussian, quantisation,
 // flying pixels) — the frame the target is about, and what the closed loop sees;
 // BM_Frame_Stairs10Walk, the frames of a walk up that flight (median and worst frame); the
-// others, an analytic box staircase (10 steps, noise model of tests/perception) for the
-// variants (scale, conductance, fill, 60% dropouts).
+// BM_Frame_Real*, the real frames of tests/data/real (a Kinect-class tunnel, two TUM desk
+// frames); the others, an analytic box staircase (10 steps, noise model of tests/perception) for
+// the variants (scale, conductance, fill, 60% dropouts).
 //
 //   ./build/bench/perception_frame_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <algorithm>
@@ -78,9 +80,13 @@ struct StageSamples {
   }
 };
 
-// One frame, extracted over and over; the stage medians as counters.
-void measure(benchmark::State& st, const PerceptionParams& p, const CameraIntrinsics& K, const DepthImage& frame,
-             const Pose& T) {
+// One frame, extracted over and over; the stage medians as counters. With threads > 1 (the
+// worker pool) the stages are timed in wall time (the benchmark too: UseRealTime), else in the
+// calling thread's CPU time.
+void measure(benchmark::State& st, PerceptionParams p, const CameraIntrinsics& K, const DepthImage& frame,
+             const Pose& T, int threads = 1) {
+  p.threads = threads;
+  PlaneExtractor::useThreadCpuClock(threads == 1);
   PlaneExtractor ex(p, K);
   PerceptionResult r;
   ex.extract(frame, T, r);  // warm up the buffers
@@ -100,7 +106,7 @@ void runFrame(benchmark::State& st, double scale, const char* conductance, bool 
   p.processing_scale = scale;
   p.diffusion.conductance = conductance;
   p.fill.enabled = fill;
-  measure(st, p, CameraIntrinsics{}, frame(), testing::tenStepsCamera());
+  measure(st, p, CameraIntrinsics{}, frame(), testing::tenStepsCamera(), 1);
 }
 }  // namespace
 
@@ -160,7 +166,10 @@ const SimWalk& stairs10Walk() {
 static void BM_Frame_Stairs10Walk(benchmark::State& st) {
   const SimWalk& w = stairs10Walk();
   const size_t n = w.depth.size();
-  PlaneExtractor ex(w.params, w.K);
+  PerceptionParams p = w.params;
+  p.threads = 1;
+  PlaneExtractor::useThreadCpuClock(true);
+  PlaneExtractor ex(p, w.K);
   PerceptionResult r;
   for (size_t i = 0; i < n; ++i) ex.extract(w.depth[i], w.T[i], r);  // warm up the buffers
   std::vector<std::vector<double>> per_frame(n);
@@ -186,12 +195,13 @@ static void BM_Frame_Stairs10Walk(benchmark::State& st) {
 BENCHMARK(BM_Frame_Stairs10Walk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The default configuration (config/default.yaml's perception section) on the walk's first
-// frame, the robot at its start pose (as tests/sim/perception_accuracy_test renders it).
+// frame, the robot at its start pose (as tests/sim/perception_accuracy_test renders it). The
+// argument: threads (1: the calling thread alone, 2: with one worker).
 static void BM_Frame_Stairs10Sim(benchmark::State& st) {
   const SimWalk& w = stairs10Walk();
-  measure(st, w.params, w.K, w.depth.front(), w.T.front());
+  measure(st, w.params, w.K, w.depth.front(), w.T.front(), static_cast<int>(st.range(0)));
 }
-BENCHMARK(BM_Frame_Stairs10Sim)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_Stairs10Sim)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 #endif
 
 // Real frames (tests/data/real, see its README): Kinect-class sensors, walls and furniture in
@@ -229,13 +239,15 @@ const RealFrame& realDesk2() {
   static const RealFrame f = loadReal("tum_fr2_desk/2_depth.png", 1.0 / 5000.0, 520.9, 521.0, 325.1, 249.7);
   return f;
 }
-void runReal(benchmark::State& st, const RealFrame& f) { measure(st, PerceptionParams{}, f.K, f.depth, levelCamera()); }
+void runReal(benchmark::State& st, const RealFrame& f) {
+  measure(st, PerceptionParams{}, f.K, f.depth, levelCamera(), static_cast<int>(st.range(0)));
+}
 static void BM_Frame_RealTunnel(benchmark::State& st) { runReal(st, realTunnel()); }
 static void BM_Frame_RealDesk1(benchmark::State& st) { runReal(st, realDesk1()); }
 static void BM_Frame_RealDesk2(benchmark::State& st) { runReal(st, realDesk2()); }
-BENCHMARK(BM_Frame_RealTunnel)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Frame_RealDesk1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Frame_RealDesk2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_RealTunnel)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_RealDesk1)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_RealDesk2)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 static void BM_Frame_Scale050_Exp(benchmark::State& st) { runFrame(st, 0.5, "exp"); }
 static void BM_Frame_Scale050_Rational(benchmark::State& st) { runFrame(st, 0.5, "rational"); }
@@ -250,8 +262,8 @@ BENCHMARK(BM_Frame_Scale050_Rational)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Frame_Scale100_Exp)->Unit(benchmark::kMillisecond);
 int main(int argc, char** argv) {
   cv::setNumThreads(0);  // one thread: OpenCV's own parallel loops run sequentially
-  // Stage counters in thread CPU time: the machine is shared, wall time includes preemption.
-  PlaneExtractor::useThreadCpuClock(true);
+  // Stage counters of one thread in its CPU time (the machine is shared, wall time includes
+  // preemption); of several (pooled) in wall time (see measure).
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

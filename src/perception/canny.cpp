@@ -81,6 +81,10 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void suppressRow(const int16_t* __restr
 }  // namespace
 
 void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv::Mat1b& dst) {
+  apply(src, thresh1, thresh2, dst, nullptr);
+}
+
+void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv::Mat1b& dst, WorkerPool* pool) {
   const int W = src.cols, H = src.rows;
   dst.create(H, W);
   if (W == 0 || H == 0) return;
@@ -92,18 +96,36 @@ void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv:
   if (mag_.size() != static_cast<size_t>(ms) * (H + 2)) mag_.assign(static_cast<size_t>(ms) * (H + 2), 0);
   dx_.resize(static_cast<size_t>(W) * H);
   dy_.resize(static_cast<size_t>(W) * H);
-  rdx_.resize(3 * static_cast<size_t>(W));
-  rdy_.resize(3 * static_cast<size_t>(W));
   map_.resize(static_cast<size_t>(ms) * (H + 2));
+  // Bands of rows (on the pool's threads when given): each step's rows are independent given the
+  // previous step's whole image; the hysteresis's result (the survivors 8-connected to a strong
+  // one) does not depend on the order it grows in, so the bands' seeds are grown in one go.
+  const int bands = pool ? std::clamp(2 * pool->threads(), 1, std::min(kMaxBands, H)) : 1;
+  if (band_.size() < static_cast<size_t>(bands)) band_.resize(static_cast<size_t>(bands));
+  const auto rowsOf = [&](int b, int& y0, int& y1) { y0 = H * b / bands, y1 = H * (b + 1) / bands; };
+  const auto forBands = [&](auto&& f) {
+    if (pool && bands > 1) {
+      pool->run(bands, [&](int b, int) { f(b); });
+    } else {
+      for (int b = 0; b < bands; ++b) f(b);
+    }
+  };
 
   // 1. Gradients.
-  for (int y = 0; y < H; ++y) {
-    const uint8_t* a = src.ptr<uint8_t>(std::max(y - 1, 0));
-    const uint8_t* b = src.ptr<uint8_t>(y);
-    const uint8_t* c = src.ptr<uint8_t>(std::min(y + 1, H - 1));
-    gradientRow(a, b, c, W, rdx_.data(), rdy_.data(), dx_.data() + static_cast<size_t>(y) * W,
-                dy_.data() + static_cast<size_t>(y) * W, mag_.data() + static_cast<size_t>(y + 1) * ms + 1);
-  }
+  forBands([&](int b) {
+    Band& s = band_[static_cast<size_t>(b)];
+    s.rdx.resize(3 * static_cast<size_t>(W));
+    s.rdy.resize(3 * static_cast<size_t>(W));
+    int y0, y1;
+    rowsOf(b, y0, y1);
+    for (int y = y0; y < y1; ++y) {
+      const uint8_t* ra = src.ptr<uint8_t>(std::max(y - 1, 0));
+      const uint8_t* rb = src.ptr<uint8_t>(y);
+      const uint8_t* rc = src.ptr<uint8_t>(std::min(y + 1, H - 1));
+      gradientRow(ra, rb, rc, W, s.rdx.data(), s.rdy.data(), dx_.data() + static_cast<size_t>(y) * W,
+                  dy_.data() + static_cast<size_t>(y) * W, mag_.data() + static_cast<size_t>(y + 1) * ms + 1);
+    }
+  });
 
   // 2. Non-maximum suppression (suppressRow: every pixel at once, branch-free); strong survivors
   // are the seeds of 3.
@@ -111,21 +133,29 @@ void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv:
   const int tg22 = static_cast<int>(0.4142135623730950488 * (1 << kShift) + 0.5);  // tan(22.5 deg)
   std::fill(map_.begin(), map_.begin() + ms, uint8_t(1));
   std::fill(map_.end() - ms, map_.end(), uint8_t(1));
-  stack_.clear();
-  for (int y = 0; y < H; ++y) {
-    const int16_t* m = mag_.data() + static_cast<size_t>(y + 1) * ms + 1;
-    const int16_t* gx = dx_.data() + static_cast<size_t>(y) * W;
-    const int16_t* gy = dy_.data() + static_cast<size_t>(y) * W;
-    uint8_t* map = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
-    map[-1] = map[W] = 1;
-    suppressRow(m, gx, gy, W, ms, low, high, tg22, map);
-    // The strong survivors (2) start the hysteresis: rare, found a word at a time.
-    for (int x = 0; x < W; ++x) {
-      if (map[x] == 2) stack_.push_back(static_cast<int32_t>((y + 1) * ms + x + 1));
+  forBands([&](int b) {
+    Band& s = band_[static_cast<size_t>(b)];
+    s.seeds.clear();
+    int y0, y1;
+    rowsOf(b, y0, y1);
+    for (int y = y0; y < y1; ++y) {
+      const int16_t* m = mag_.data() + static_cast<size_t>(y + 1) * ms + 1;
+      const int16_t* gx = dx_.data() + static_cast<size_t>(y) * W;
+      const int16_t* gy = dy_.data() + static_cast<size_t>(y) * W;
+      uint8_t* map = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
+      map[-1] = map[W] = 1;
+      suppressRow(m, gx, gy, W, ms, low, high, tg22, map);
+      // The strong survivors (2) start the hysteresis (a scan of the row: they are few).
+      for (int x = 0; x < W; ++x) {
+        if (map[x] == 2) s.seeds.push_back(static_cast<int32_t>((y + 1) * ms + x + 1));
+      }
     }
-  }
+  });
 
   // 3. Hysteresis: grow the edges through 8-connected survivors.
+  stack_.clear();
+  for (int b = 0; b < bands; ++b) stack_.insert(stack_.end(), band_[static_cast<size_t>(b)].seeds.begin(),
+                                                 band_[static_cast<size_t>(b)].seeds.end());
   uint8_t* map = map_.data();
   const int nb[8] = {-1, 1, -ms - 1, -ms, -ms + 1, ms - 1, ms, ms + 1};
   while (!stack_.empty()) {
@@ -138,11 +168,15 @@ void CannyEdges::apply(const cv::Mat3b& src, double thresh1, double thresh2, cv:
       }
     }
   }
-  for (int y = 0; y < H; ++y) {
-    const uint8_t* mp = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
-    uint8_t* o = dst.ptr<uint8_t>(y);
-    for (int x = 0; x < W; ++x) o[x] = mp[x] == 2 ? 255 : 0;
-  }
+  forBands([&](int b) {
+    int y0, y1;
+    rowsOf(b, y0, y1);
+    for (int y = y0; y < y1; ++y) {
+      const uint8_t* mp = map_.data() + static_cast<size_t>(y + 1) * ms + 1;
+      uint8_t* o = dst.ptr<uint8_t>(y);
+      for (int x = 0; x < W; ++x) o[x] = mp[x] == 2 ? 255 : 0;
+    }
+  });
 }
 
 }  // namespace polygmap::perception

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 
@@ -315,96 +316,119 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void runningSum(uint16_t* __restrict ac
 }
 }  // namespace
 
-void ContourExtractor::fillInvalid(const cv::Mat3b& colour, const cv::Mat1b& normal_valid) {
+void ContourExtractor::fillInvalid(const cv::Mat3b& colour, const cv::Mat1b& normal_valid, WorkerPool* pool) {
   // Pixels without a normal are filled, for edge detection only, with the mean colour of the
   // valid normals in their 5x5 window (integer sums, exact: the same numbers as box-filtering the
   // masked image); those with none are holes, marked as edges. Few invalid pixels: each one's
   // window summed where it is; many: every window's sums at once (5-wide row sums, then running
-  // sums down the columns over a ring of the last 5 rows), a fixed cost.
+  // sums down the columns over a ring of the last 5 rows), a fixed cost. In bands of rows (each
+  // with its own ring, started 2 rows above it): integer sums, the same in any order.
   const int W = colour.cols, H = colour.rows, hb = kFillHalf;
-  colour.copyTo(filled_);
+  filled_.create(H, W);
   holes_.create(H, W);
-  int invalid = 0;
-  for (int v = 0; v < H; ++v) {
-    const uint8_t* m = normal_valid.ptr<uint8_t>(v);
-    for (int u = 0; u < W; ++u) invalid += m[u] == 0;
-  }
-  if (invalid < kDenseFillFraction * W * H) {
-    zeroMask(H, W, holes_);
-    for (int v = 0; v < H; ++v) {
-      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
-      uint8_t* f = filled_.ptr<uint8_t>(v);
-      for (int u = 0; u < W; ++u) {
-        if (m[u]) continue;
-        int n = 0, s0 = 0, s1 = 0, s2 = 0;
-        for (int y = std::max(0, v - hb); y <= std::min(H - 1, v + hb); ++y) {
-          const uint8_t* my = normal_valid.ptr<uint8_t>(y);
-          const uint8_t* cy = colour.ptr<uint8_t>(y);
-          for (int x = std::max(0, u - hb); x <= std::min(W - 1, u + hb); ++x) {
-            const int k = my[x] != 0;  // (no branch: a dropout's neighbours are a coin toss)
-            n += k, s0 += k * cy[3 * x], s1 += k * cy[3 * x + 1], s2 += k * cy[3 * x + 2];
-          }
-        }
-        if (n == 0) {
-          holes_(v, u) = 255;
-          continue;
-        }
-        const float inv = 1.0f / static_cast<float>(n);
-        f[3 * u] = cv::saturate_cast<uint8_t>(static_cast<float>(s0) * inv);
-        f[3 * u + 1] = cv::saturate_cast<uint8_t>(static_cast<float>(s1) * inv);
-        f[3 * u + 2] = cv::saturate_cast<uint8_t>(static_cast<float>(s2) * inv);
-      }
+  const int bands = pool ? std::clamp(2 * pool->threads(), 1, std::min(kMaxBands, H)) : 1;
+  if (fill_band_.size() < static_cast<size_t>(bands)) fill_band_.resize(static_cast<size_t>(bands));
+  const auto forBands = [&](auto&& f) {
+    if (pool && bands > 1) {
+      pool->run(bands, [&](int b, int) { f(b, H * b / bands, H * (b + 1) / bands); });
+    } else {
+      for (int b = 0; b < bands; ++b) f(b, H * b / bands, H * (b + 1) / bands);
     }
+  };
+  int invalid_by_band[kMaxBands] = {};
+  forBands([&](int b, int v0, int v1) {
+    int invalid = 0;
+    for (int v = v0; v < v1; ++v) {
+      const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+      std::memcpy(filled_.ptr<uint8_t>(v), colour.ptr<uint8_t>(v), 3 * static_cast<size_t>(W));
+      for (int u = 0; u < W; ++u) invalid += m[u] == 0;
+    }
+    invalid_by_band[b] = invalid;
+  });
+  int invalid = 0;
+  for (int b = 0; b < bands; ++b) invalid += invalid_by_band[b];
+  if (invalid < kDenseFillFraction * W * H) {
+    forBands([&](int, int v0, int v1) {
+      for (int v = v0; v < v1; ++v) {
+        const uint8_t* m = normal_valid.ptr<uint8_t>(v);
+        uint8_t* f = filled_.ptr<uint8_t>(v);
+        uint8_t* hole = holes_.ptr<uint8_t>(v);
+        std::memset(hole, 0, static_cast<size_t>(W));
+        for (int u = 0; u < W; ++u) {
+          if (m[u]) continue;
+          int n = 0, s0 = 0, s1 = 0, s2 = 0;
+          for (int y = std::max(0, v - hb); y <= std::min(H - 1, v + hb); ++y) {
+            const uint8_t* my = normal_valid.ptr<uint8_t>(y);
+            const uint8_t* cy = colour.ptr<uint8_t>(y);
+            for (int x = std::max(0, u - hb); x <= std::min(W - 1, u + hb); ++x) {
+              const int k = my[x] != 0;  // (no branch: a dropout's neighbours are a coin toss)
+              n += k, s0 += k * cy[3 * x], s1 += k * cy[3 * x + 1], s2 += k * cy[3 * x + 2];
+            }
+          }
+          if (n == 0) {
+            hole[u] = 255;
+            continue;
+          }
+          const float inv = 1.0f / static_cast<float>(n);
+          f[3 * u] = cv::saturate_cast<uint8_t>(static_cast<float>(s0) * inv);
+          f[3 * u + 1] = cv::saturate_cast<uint8_t>(static_cast<float>(s1) * inv);
+          f[3 * u + 2] = cv::saturate_cast<uint8_t>(static_cast<float>(s2) * inv);
+        }
+      }
+    });
     return;
   }
-  // Ring of the last kFillBox rows' horizontal sums; the running window sums over them.
-  const size_t row = static_cast<size_t>(W), row3 = 3 * row;
-  ring_n_.resize(kFillBox * row);
-  ring_s_.resize(kFillBox * row3);
-  win_n_.assign(row, 0);
-  win_s_.assign(row3, 0);
-  pad_m_.assign(row + 2 * hb, 0);
-  pad_c_.assign(row3 + 6 * hb, 0);
-  inv3_.resize(row3);
-  fill3_.resize(row3);
-  const auto horizontal = [&](int y) {  // row y's sums into its ring slot
-    maskRow(normal_valid.ptr<uint8_t>(y), colour.ptr<uint8_t>(y), W, pad_m_.data() + hb, pad_c_.data() + 3 * hb,
-            fill3_.data());
-    const size_t slot = static_cast<size_t>(y % kFillBox);
-    windowRow(pad_m_.data(), pad_c_.data(), W, ring_n_.data() + slot * row, ring_s_.data() + slot * row3);
-  };
-  const auto slotN = [&](int y) { return ring_n_.data() + static_cast<size_t>(y % kFillBox) * row; };
-  const auto slotS = [&](int y) { return ring_s_.data() + static_cast<size_t>(y % kFillBox) * row3; };
-  for (int y = 0; y < std::min(hb, H); ++y) {  // the window of row 0: rows 0 .. hb
-    horizontal(y);
-    runningSum(win_n_.data(), slotN(y), nullptr, W);
-    runningSum(win_s_.data(), slotS(y), nullptr, 3 * W);
-  }
-  for (int v = 0; v < H; ++v) {
-    if (v + hb < H) {  // row v + hb enters the window
-      horizontal(v + hb);
-      runningSum(win_n_.data(), slotN(v + hb), nullptr, W);
-      runningSum(win_s_.data(), slotS(v + hb), nullptr, 3 * W);
+  forBands([&](int b, int v0, int v1) {
+    FillBand& s = fill_band_[static_cast<size_t>(b)];
+    // Ring of the last kFillBox rows' horizontal sums; the running window sums over them.
+    const size_t row = static_cast<size_t>(W), row3 = 3 * row;
+    s.ring_n.resize(kFillBox * row);
+    s.ring_s.resize(kFillBox * row3);
+    s.win_n.assign(row, 0);
+    s.win_s.assign(row3, 0);
+    s.pad_m.assign(row + 2 * hb, 0);
+    s.pad_c.assign(row3 + 6 * hb, 0);
+    s.inv3.resize(row3);
+    s.fill3.resize(row3);
+    const auto horizontal = [&](int y) {  // row y's sums into its ring slot
+      maskRow(normal_valid.ptr<uint8_t>(y), colour.ptr<uint8_t>(y), W, s.pad_m.data() + hb, s.pad_c.data() + 3 * hb,
+              s.fill3.data());
+      const size_t slot = static_cast<size_t>(y % kFillBox);
+      windowRow(s.pad_m.data(), s.pad_c.data(), W, s.ring_n.data() + slot * row, s.ring_s.data() + slot * row3);
+    };
+    const auto slotN = [&](int y) { return s.ring_n.data() + static_cast<size_t>(y % kFillBox) * row; };
+    const auto slotS = [&](int y) { return s.ring_s.data() + static_cast<size_t>(y % kFillBox) * row3; };
+    for (int y = std::max(0, v0 - hb); y < std::min(v0 + hb, H); ++y) {  // the window of row v0 but its last row
+      horizontal(y);
+      runningSum(s.win_n.data(), slotN(y), nullptr, W);
+      runningSum(s.win_s.data(), slotS(y), nullptr, 3 * W);
     }
-    // The window is rows [v - hb, v + hb]: fill row v's invalid pixels.
-    fillRow(normal_valid.ptr<uint8_t>(v), win_n_.data(), win_s_.data(), W, filled_.ptr<uint8_t>(v), holes_.ptr<uint8_t>(v),
-            inv3_.data(), fill3_.data());
-    if (v - hb >= 0) {  // row v - hb leaves it
-      runningSum(win_n_.data(), nullptr, slotN(v - hb), W);
-      runningSum(win_s_.data(), nullptr, slotS(v - hb), 3 * W);
+    for (int v = v0; v < v1; ++v) {
+      if (v + hb < H) {  // row v + hb enters the window
+        horizontal(v + hb);
+        runningSum(s.win_n.data(), slotN(v + hb), nullptr, W);
+        runningSum(s.win_s.data(), slotS(v + hb), nullptr, 3 * W);
+      }
+      // The window is rows [v - hb, v + hb]: fill row v's invalid pixels.
+      fillRow(normal_valid.ptr<uint8_t>(v), s.win_n.data(), s.win_s.data(), W, filled_.ptr<uint8_t>(v),
+              holes_.ptr<uint8_t>(v), s.inv3.data(), s.fill3.data());
+      if (v - hb >= 0) {  // row v - hb leaves it
+        runningSum(s.win_n.data(), nullptr, slotN(v - hb), W);
+        runningSum(s.win_s.data(), nullptr, slotS(v - hb), 3 * W);
+      }
     }
-  }
+  });
 }
 
 void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid,
-                               std::vector<ImageRegion>& regions) {
+                               std::vector<ImageRegion>& regions, WorkerPool* pool) {
   spare_.shrink(regions, 0);  // last frame's regions, their vectors' memory kept for this frame's
   const int W = colour.cols;
   const int H = colour.rows;
   if (W < 3 || H < 3) return;
 
   // 1. Fill dropouts for edge detection; mark large holes as edges (fillInvalid).
-  fillInvalid(colour, normal_valid);
+  fillInvalid(colour, normal_valid, pool);
 
   // 2. Optional sharpening, 3. Canny on the 3-channel image (OpenCV takes the strongest channel).
   const cv::Mat3b* src = &filled_;
@@ -413,7 +437,7 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
     cv::filter2D(*src, sharpened_, -1, k, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
     src = &sharpened_;
   }
-  canny_.apply(*src, params_.thresh1, params_.thresh2, edges_);  // = cv::Canny(*src, edges_, thresh1, thresh2)
+  canny_.apply(*src, params_.thresh1, params_.thresh2, edges_, pool);  // = cv::Canny(*src, edges_, thresh1, thresh2)
   cv::bitwise_or(edges_, holes_, edges_);  // no valid normal nearby: an edge
 
   // 4. Closing joins broken edges; 5. the frame closes regions at the image border.
@@ -453,10 +477,28 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
     r.refined.reserve(64);
     r.area_px = area;
     r.contour.assign(contour.begin(), contour.end());
-    const SimplifyStatus st = simplifyContour(r.contour, area, params_, r.polygon, r.refined, colour.size(), &r.moves_undone);
-    r.simple = st == SimplifyStatus::Ok;
-    if (st == SimplifyStatus::Degenerate) spare_.shrink(regions, regions.size() - 1);
   }
+  // Each region's polygon (side by side on the pool's threads), then the degenerate ones dropped
+  // in order.
+  status_.resize(regions.size());
+  const auto simplify = [&](int i, int) {
+    ImageRegion& r = regions[static_cast<size_t>(i)];
+    status_[static_cast<size_t>(i)] = simplifyContour(r.contour, r.area_px, params_, r.polygon, r.refined, colour.size(),
+                                                      &r.moves_undone);
+    r.simple = status_[static_cast<size_t>(i)] == SimplifyStatus::Ok;
+  };
+  if (pool) {
+    pool->run(static_cast<int>(regions.size()), simplify);
+  } else {
+    for (size_t i = 0; i < regions.size(); ++i) simplify(static_cast<int>(i), 0);
+  }
+  size_t kept = 0;
+  for (size_t i = 0; i < regions.size(); ++i) {
+    if (status_[i] == SimplifyStatus::Degenerate) continue;
+    if (kept != i) std::swap(regions[kept], regions[i]);
+    ++kept;
+  }
+  spare_.shrink(regions, kept);
   std::sort(regions.begin(), regions.end(),
             [](const ImageRegion& a, const ImageRegion& b) { return a.area_px > b.area_px; });
 }

@@ -67,17 +67,16 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES int downsampleRow2(const float* __restr
 }
 }  // namespace
 
-int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, float max_spread, cv::Mat1f& out,
-                    cv::Mat1b& out_valid) {
+namespace {
+// downsampleValid's output rows [v0, v1) (the outputs allocated); returns their valid input pixels.
+int downsampleRows(const cv::Mat1f& depth, const ValidityParams& p, int f, float max_spread, cv::Mat1f& out,
+                   cv::Mat1b& out_valid, int v0, int v1) {
   const int W = depth.cols / f;
-  const int H = depth.rows / f;
-  out.create(H, W);
-  out_valid.create(H, W);
   const float lo = static_cast<float>(p.min_range);
   const float hi = static_cast<float>(p.max_range);
   const int need = (f * f + 1) / 2;
   int n_valid_in = 0;
-  for (int v = 0; v < H; ++v) {
+  for (int v = v0; v < v1; ++v) {
     float* o = out.ptr<float>(v);
     uint8_t* ov = out_valid.ptr<uint8_t>(v);
     if (f == 2) {  // the default: 2x2 blocks
@@ -120,6 +119,31 @@ int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, floa
     }
   }
   return n_valid_in;
+}
+}  // namespace
+
+int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, float max_spread, cv::Mat1f& out,
+                    cv::Mat1b& out_valid) {
+  out.create(depth.rows / f, depth.cols / f);
+  out_valid.create(depth.rows / f, depth.cols / f);
+  return downsampleRows(depth, p, f, max_spread, out, out_valid, 0, depth.rows / f);
+}
+
+int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int f, float max_spread, cv::Mat1f& out,
+                    cv::Mat1b& out_valid, WorkerPool& pool) {
+  const int H = depth.rows / f;
+  out.create(H, depth.cols / f);
+  out_valid.create(H, depth.cols / f);
+  // Bands of output rows, each its own count (an integer sum: the same in any order).
+  constexpr int kMaxBands = 16;
+  const int bands = std::clamp(2 * pool.threads(), 1, std::min(kMaxBands, std::max(1, H)));
+  int counts[kMaxBands] = {};
+  pool.run(bands, [&](int b, int) {
+    counts[b] = downsampleRows(depth, p, f, max_spread, out, out_valid, H * b / bands, H * (b + 1) / bands);
+  });
+  int n = 0;
+  for (int b = 0; b < bands; ++b) n += counts[b];
+  return n;
 }
 
 namespace {
@@ -211,19 +235,25 @@ POLYGMAP_INLINE void fluxRun(const float* __restrict a, const float* __restrict 
   }
 }
 
-// One Jacobi iteration over the whole image, row by row, in place: the vertical fluxes above the
-// current row were computed from the old values before that row above was updated.
+// One Jacobi iteration over rows [y0, y1) of an image (a whole image, or a band of one with its
+// neighbouring rows), row by row, in place: the vertical fluxes above the current row were
+// computed from the old values before that row above was updated. Row y0 - 1 (read, not
+// updated) exists unless `top` (the image's top border: no flux across it), row y1 unless `bottom`.
 template <bool Exp>
 POLYGMAP_INLINE void iterateBody(float* __restrict img, size_t istride, const float* __restrict msk, size_t mstride,
-                                 int W, int H, float inv_k2, float lambda, float* __restrict fe,
-                                 float* __restrict fs, float* __restrict fn) {
-  std::fill(fn, fn + W, 0.0f);
+                                 int W, int y0, int y1, bool top, bool bottom, float inv_k2, float lambda,
+                                 float* __restrict fe, float* __restrict fs, float* __restrict fn) {
+  if (top) {
+    std::fill(fn, fn + W, 0.0f);
+  } else {  // the flux the row above would have passed down, from the old values of both
+    fluxRun<Exp>(img + (y0 - 1) * istride, img + y0 * istride, msk + (y0 - 1) * mstride, msk + y0 * mstride, W, inv_k2, fn);
+  }
   fe[0] = 0.0f;
   fe[W] = 0.0f;
-  for (int y = 0; y < H; ++y) {
+  for (int y = y0; y < y1; ++y) {
     float* __restrict row = img + y * istride;
     const float* __restrict m = msk + y * mstride;
-    if (y + 1 < H) {
+    if (y + 1 < y1 || !bottom) {
       fluxRun<Exp>(row, img + (y + 1) * istride, m, msk + (y + 1) * mstride, W, inv_k2, fs);
     } else {
       std::fill(fs, fs + W, 0.0f);
@@ -234,14 +264,16 @@ POLYGMAP_INLINE void iterateBody(float* __restrict img, size_t istride, const fl
   }
 }
 
-POLYGMAP_KERNEL_CLONES void iterateExp(float* img, size_t istride, const float* msk, size_t mstride, int W, int H,
-                                       float inv_k2, float lambda, float* fe, float* fs, float* fn) {
-  iterateBody<true>(img, istride, msk, mstride, W, H, inv_k2, lambda, fe, fs, fn);
+POLYGMAP_KERNEL_CLONES void iterateExp(float* img, size_t istride, const float* msk, size_t mstride, int W, int y0,
+                                       int y1, bool top, bool bottom, float inv_k2, float lambda, float* fe, float* fs,
+                                       float* fn) {
+  iterateBody<true>(img, istride, msk, mstride, W, y0, y1, top, bottom, inv_k2, lambda, fe, fs, fn);
 }
 
 POLYGMAP_KERNEL_CLONES void iterateRational(float* img, size_t istride, const float* msk, size_t mstride, int W,
-                                            int H, float inv_k2, float lambda, float* fe, float* fs, float* fn) {
-  iterateBody<false>(img, istride, msk, mstride, W, H, inv_k2, lambda, fe, fs, fn);
+                                            int y0, int y1, bool top, bool bottom, float inv_k2, float lambda,
+                                            float* fe, float* fs, float* fn) {
+  iterateBody<false>(img, istride, msk, mstride, W, y0, y1, top, bottom, inv_k2, lambda, fe, fs, fn);
 }
 
 }  // namespace
@@ -293,13 +325,64 @@ void AnisotropicDiffusion::apply(cv::Mat1f& depth, const cv::Mat1b& valid, int n
   const size_t mstride = mask_.step1();
   for (int it = 0; it < num_iter; ++it) {
     if (exp_conductance_) {
-      iterateExp(depth.ptr<float>(), istride, mask_.ptr<float>(), mstride, W, H, inv_k2, lambda, flux_e_.data(),
-                 flux_s_.data(), flux_n_.data());
+      iterateExp(depth.ptr<float>(), istride, mask_.ptr<float>(), mstride, W, 0, H, true, true, inv_k2, lambda,
+                 flux_e_.data(), flux_s_.data(), flux_n_.data());
     } else {
-      iterateRational(depth.ptr<float>(), istride, mask_.ptr<float>(), mstride, W, H, inv_k2, lambda, flux_e_.data(),
-                      flux_s_.data(), flux_n_.data());
+      iterateRational(depth.ptr<float>(), istride, mask_.ptr<float>(), mstride, W, 0, H, true, true, inv_k2, lambda,
+                      flux_e_.data(), flux_s_.data(), flux_n_.data());
     }
   }
+}
+
+void AnisotropicDiffusion::apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter, WorkerPool& pool) {
+  const int H = depth.rows, W = depth.cols;
+  const int bands = std::min(pool.threads(), H / std::max(1, 4 * num_iter));
+  if (bands < 2 || num_iter <= 0) return apply(depth, valid, num_iter);
+  if (depth.size() != valid.size()) throw InputError("AnisotropicDiffusion: depth and mask sizes differ");
+  // Bands of rows, each iterated on its own copy with num_iter rows of its neighbours on either
+  // side: a pixel's value after t iterations depends on the rows within t of it only, so each
+  // iteration the band computes one row less at each inner end (a trapezoid), and after num_iter
+  // its own rows are exactly those of the whole image's iterations: the same operations on the
+  // same values, bit for bit. No band waits for another.
+  out_.create(H, W);
+  if (band_.size() < static_cast<size_t>(bands)) band_.resize(static_cast<size_t>(bands));
+  const double k = params_.kappaMetres();
+  const float inv_k2 = static_cast<float>(1.0 / (k * k));
+  const float lambda = static_cast<float>(params_.gamma);
+  pool.run(bands, [&](int b, int) {
+    Band& s = band_[static_cast<size_t>(b)];
+    const int c0 = H * b / bands, c1 = H * (b + 1) / bands;  // the band's own rows
+    const int e0 = std::max(0, c0 - num_iter), e1 = std::min(H, c1 + num_iter);
+    const int rows = e1 - e0;
+    const size_t stride = static_cast<size_t>(W);
+    s.img.resize(static_cast<size_t>(rows) * stride);
+    s.mask.resize(s.img.size());
+    s.fe.resize(stride + 1), s.fs.resize(stride), s.fn.resize(stride);
+    for (int y = 0; y < rows; ++y) {  // as apply(): invalid pixels 0 and masked out
+      const float* d = depth.ptr<float>(e0 + y);
+      const uint8_t* v = valid.ptr<uint8_t>(e0 + y);
+      float* o = s.img.data() + y * stride;
+      float* m = s.mask.data() + y * stride;
+      for (int x = 0; x < W; ++x) {
+        m[x] = v[x] ? 1.0f : 0.0f;
+        o[x] = v[x] ? d[x] : 0.0f;
+      }
+    }
+    const bool top = e0 == 0, bottom = e1 == H;
+    for (int it = 1; it <= num_iter; ++it) {
+      // Rows still exact after this iteration: one fewer at each end that is not the image's.
+      const int y0 = top ? 0 : it, y1 = bottom ? rows : rows - it;
+      if (exp_conductance_) {
+        iterateExp(s.img.data(), stride, s.mask.data(), stride, W, y0, y1, y0 == 0 && top, y1 == rows && bottom,
+                   inv_k2, lambda, s.fe.data(), s.fs.data(), s.fn.data());
+      } else {
+        iterateRational(s.img.data(), stride, s.mask.data(), stride, W, y0, y1, y0 == 0 && top, y1 == rows && bottom,
+                        inv_k2, lambda, s.fe.data(), s.fs.data(), s.fn.data());
+      }
+    }
+    for (int y = c0; y < c1; ++y) std::copy_n(s.img.data() + (y - e0) * stride, W, out_.ptr<float>(y));
+  });
+  cv::swap(depth, out_);  // (headers swapped: no copy, no allocation)
 }
 
 }  // namespace polygmap::perception

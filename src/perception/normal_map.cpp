@@ -87,9 +87,10 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void coloursOfChunk(const float* __rest
 // Runs the row kernel over the image in chunks and hands each chunk to `store`.
 template <typename Store>
 int forEachNormalChunk(const cv::Mat1f& depth, const cv::Mat1b& valid, const CameraIntrinsics& K,
-                       cv::Mat1b& normal_valid, Store store) {
+                       cv::Mat1b& normal_valid, Store store, int row0 = 0, int row1 = -1) {
   const int W = depth.cols;
   const int H = depth.rows;
+  if (row1 < 0) row1 = H;
   normal_valid.create(H, W);
   const float ifx = static_cast<float>(1.0 / K.fx);
   const float ify = static_cast<float>(1.0 / K.fy);
@@ -98,7 +99,7 @@ int forEachNormalChunk(const cv::Mat1f& depth, const cv::Mat1b& valid, const Cam
   constexpr int kChunk = 128;
   alignas(64) float nx[kChunk], ny[kChunk], nz[kChunk];
   int count = 0;
-  for (int v = 0; v < H; ++v) {
+  for (int v = row0; v < row1; ++v) {
     const int v1 = v + 1 < H ? v + 1 : v;
     const float* z0 = depth.ptr<float>(v);
     const float* z1 = depth.ptr<float>(v1);
@@ -144,6 +145,29 @@ int NormalMap::computeColour(const cv::Mat1f& depth, const cv::Mat1b& valid, con
                             [&](int v, int u0, int n, const float* x, const float* y, const float* z) {
                               coloursOfChunk(x, y, z, n, colour.ptr<uint8_t>(v) + 3 * u0);
                             });
+}
+
+int NormalMap::computeColour(const cv::Mat1f& depth, const cv::Mat1b& valid, const CameraIntrinsics& K,
+                             cv::Mat3b& colour, cv::Mat1b& normal_valid, WorkerPool& pool) {
+  checkSizes(depth, valid, K);
+  colour.create(depth.rows, depth.cols);
+  normal_valid.create(depth.rows, depth.cols);
+  // Bands of rows, each its own count (the same result in any order).
+  constexpr int kMaxBands = 16;
+  const int H = depth.rows;
+  const int bands = std::clamp(2 * pool.threads(), 1, std::min(kMaxBands, std::max(1, H)));
+  int counts[kMaxBands] = {};
+  pool.run(bands, [&](int b, int) {
+    counts[b] = forEachNormalChunk(
+        depth, valid, K, normal_valid,
+        [&](int v, int u0, int n, const float* x, const float* y, const float* z) {
+          coloursOfChunk(x, y, z, n, colour.ptr<uint8_t>(v) + 3 * u0);
+        },
+        H * b / bands, H * (b + 1) / bands);
+  });
+  int total = 0;
+  for (int b = 0; b < bands; ++b) total += counts[b];
+  return total;
 }
 
 void NormalMap::toColour(const cv::Mat3f& normals, cv::Mat3b& colour) {

@@ -16,7 +16,6 @@
 namespace polygmap::perception {
 
 namespace {
-// labels = 0 where mask != 0: cv::Mat::setTo(0, mask), which allocates a buffer on every call.
 // The normal image's level test along a row: out[u] = 255 where a + b . colour(u) >= 0 (see
 // planeStage). Vectorised.
 POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void levelRow(const uint8_t* __restrict c, int n, float a, float b0, float b1,
@@ -28,13 +27,9 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void levelRow(const uint8_t* __restrict
   }
 }
 
-void clearWhere(cv::Mat1b& labels, const cv::Mat1b& mask) {
-  const int rows = labels.rows, cols = labels.cols;  // (locals: a byte store may alias the Mat's fields)
-  for (int v = 0; v < rows; ++v) {
-    uint8_t* lab = labels[v];
-    const uint8_t* m = mask[v];
-    for (int u = 0; u < cols; ++u) lab[u] = m[u] ? 0 : lab[u];
-  }
+// lab[u] = 0 where m[u] != 0, for one row (cv::Mat::setTo(0, mask), which allocates on every call).
+void clearRow(uint8_t* __restrict lab, const uint8_t* __restrict m, int n) {
+  for (int u = 0; u < n; ++u) lab[u] = m[u] ? 0 : lab[u];
 }
 
 // Stage timer: wall time (steady clock), or this thread's CPU time, which a loaded machine does
@@ -85,6 +80,8 @@ PerceptionParams checked(const PerceptionParams& p, const CameraIntrinsics& K) {
 
 // The normals that may belong to a walkable region: within max_tilt_deg + this of world up, deg.
 constexpr double kLevelMarginDeg = 30.0;
+// Bands of rows the image passes of the plane stage are split in, at most.
+constexpr int kMaxBands = 16;
 
 // Polygon vertices the buffers are sized for up front (Douglas-Peucker leaves a region far fewer).
 constexpr size_t kPolygonVertices = 128;
@@ -615,18 +612,14 @@ void PlaneExtractor::planeStage(const DepthImage& frame, const Pose& T, Percepti
     chainCorners(regions_[i].contour, corners_);
     filler_.fill(labels_, corners_, static_cast<uint8_t>(i + 1));  // = cv::fillPoly(LINE_8)
   }
-  clearWhere(labels_, contours_.edges());
-  // Pixels left to each region once the regions inside it are painted over.
+  // Pixels left to each region once the regions inside it are painted over (edges removed).
   // Counted by runs of one label: rows are long runs, and a histogram increment per pixel waits on
   // the previous one's store.
   // Also per region, the pixels whose normal (the 8-bit normal image) lies within max_tilt + 30
   // deg of world up, in blobs (a 3x3 opening drops the lone ones a noisy wall has): a region with
   // fewer than the pixel floor (a wall, a riser) cannot give a walkable polygon, and is not fitted
-  // or split at all (see fitRegion).
-  region_px_.assign(regions_.size() + 1, 0);  // [0]: unlabelled pixels (counted, not used)
-  region_level_.assign(regions_.size() + 1, 0);
-  int* px = region_px_.data();
-  int* level = region_level_.data();
+  // or split at all (see fitRegion). Row by row, in bands on the pool's threads, each band its own
+  // counts (integer sums: the same in any order).
   const int lrows = labels_.rows, lcols = labels_.cols;
   const Eigen::Vector3d up = T.R().transpose() * Eigen::Vector3d::UnitZ();  // world up, camera frame
   // n_k ~ (c_k + 0.5) / 127.5 - 1 from the colour c_k: n . up >= cos(tilt) as a + sum_k b_k c_k >= 0.
@@ -635,24 +628,49 @@ void PlaneExtractor::planeStage(const DepthImage& frame, const Pose& T, Percepti
               b2 = static_cast<float>(up.z() / 127.5);
   const float a = static_cast<float>((0.5 / 127.5 - 1.0) * (up.x() + up.y() + up.z()) - cos_level);
   level_.create(lrows, lcols);
-  for (int v = 0; v < lrows; ++v) levelRow(colour_.ptr<uint8_t>(v), lcols, a, b0, b1, b2, level_.ptr<uint8_t>(v));
-  level_morphology_.open(level_, level_, 3, RectMorphology::Border::Zero);
-  level_prefix_.resize(static_cast<size_t>(lcols) + 1);
-  int* pre = level_prefix_.data();
-  for (int v = 0; v < lrows; ++v) {
-    const uint8_t* lab = labels_.ptr<uint8_t>(v);
-    const uint8_t* lv = level_.ptr<uint8_t>(v);
-    pre[0] = 0;
-    for (int u = 0; u < lcols; ++u) pre[u + 1] = pre[u] + (lv[u] != 0);
-    int start = 0;
-    for (int u = 1; u < lcols; ++u) {
-      if (lab[u] != lab[start]) {
-        px[lab[start]] += u - start;
-        level[lab[start]] += pre[u] - pre[start];
-        start = u;
-      }
+  const int bands = std::clamp(2 * pool_->threads(), 1, std::min(kMaxBands, lrows));
+  const auto bandRows = [&](int b, int& v0, int& v1) { v0 = lrows * b / bands, v1 = lrows * (b + 1) / bands; };
+  pool_->run(bands, [&](int b, int) {
+    int v0, v1;
+    bandRows(b, v0, v1);
+    for (int v = v0; v < v1; ++v) {
+      clearRow(labels_.ptr<uint8_t>(v), contours_.edges().ptr<uint8_t>(v), lcols);
+      levelRow(colour_.ptr<uint8_t>(v), lcols, a, b0, b1, b2, level_.ptr<uint8_t>(v));
     }
-    if (lcols > 0) px[lab[start]] += lcols - start, level[lab[start]] += pre[lcols] - pre[start];
+  });
+  level_morphology_.open(level_, level_, 3, RectMorphology::Border::Zero);
+  const size_t nl = regions_.size() + 1;  // [0]: unlabelled pixels (counted, not used)
+  band_counts_.assign(2 * nl * static_cast<size_t>(bands), 0);
+  if (band_prefix_.size() < static_cast<size_t>(bands)) band_prefix_.resize(static_cast<size_t>(bands));
+  pool_->run(bands, [&](int b, int) {
+    int* px = band_counts_.data() + 2 * nl * static_cast<size_t>(b);
+    int* level = px + nl;
+    std::vector<int>& prefix = band_prefix_[static_cast<size_t>(b)];
+    prefix.resize(static_cast<size_t>(lcols) + 1);
+    int* pre = prefix.data();
+    int v0, v1;
+    bandRows(b, v0, v1);
+    for (int v = v0; v < v1; ++v) {
+      const uint8_t* lab = labels_.ptr<uint8_t>(v);
+      const uint8_t* lv = level_.ptr<uint8_t>(v);
+      pre[0] = 0;
+      for (int u = 0; u < lcols; ++u) pre[u + 1] = pre[u] + (lv[u] != 0);
+      int start = 0;
+      for (int u = 1; u < lcols; ++u) {
+        if (lab[u] != lab[start]) {
+          px[lab[start]] += u - start;
+          level[lab[start]] += pre[u] - pre[start];
+          start = u;
+        }
+      }
+      if (lcols > 0) px[lab[start]] += lcols - start, level[lab[start]] += pre[lcols] - pre[start];
+    }
+  });
+  region_px_.assign(nl, 0);
+  region_level_.assign(nl, 0);
+  for (int b = 0; b < bands; ++b) {
+    const int* px = band_counts_.data() + 2 * nl * static_cast<size_t>(b);
+    for (size_t k = 0; k < nl; ++k) region_px_[k] += px[k], region_level_[k] += px[nl + k];
   }
   region_px_.erase(region_px_.begin());  // region i's count at i (shrinks in place)
   region_level_.erase(region_level_.begin());
@@ -734,7 +752,7 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
     out.valid_pixels = computeValidityMask(frame.depth, params_.validity, pvalid_);
     frame.depth.copyTo(filtered_);
   } else {
-    out.valid_pixels = downsampleValid(frame.depth, params_.validity, factor_, kappa_m, filtered_, pvalid_);
+    out.valid_pixels = downsampleValid(frame.depth, params_.validity, factor_, kappa_m, filtered_, pvalid_, *pool_);
   }
   if (out.valid_pixels == 0) {
     out.reason = "no valid depth (all pixels 0, NaN or outside [" + std::to_string(params_.validity.min_range) + ", " +
@@ -748,18 +766,18 @@ void PlaneExtractor::extract(const DepthImage& frame, const Pose& T, PerceptionR
 
   // 2. Anisotropic diffusion (invalid pixels untouched and unused).
   t0 = Clock::now();
-  diffusion_.apply(filtered_, pvalid_, iterations_);
+  diffusion_.apply(filtered_, pvalid_, iterations_, *pool_);
   out.timings.diffusion = msSince(t0);
 
   // 3. Normal map and its 8-bit image.
   t0 = Clock::now();
-  NormalMap::computeColour(filtered_, pvalid_, Kp_, colour_, nvalid_);
+  NormalMap::computeColour(filtered_, pvalid_, Kp_, colour_, nvalid_, *pool_);
   normals_stale_ = true;  // the float normals are computed on demand (normals())
   out.timings.normals = msSince(t0);
 
   // 4. Edges, closing, contours, polygons.
   t0 = Clock::now();
-  contours_.extract(colour_, nvalid_, regions_);
+  contours_.extract(colour_, nvalid_, regions_, pool_.get());
   if (regions_.size() > 255) regions_.resize(255);  // 8-bit labels; min_area makes this unreachable at defaults
   out.timings.contours = msSince(t0);
 

@@ -106,6 +106,16 @@ TEST(ContourExtractor, InvalidNormalsAreFilledAsTheBoxFilterDefines) {
       }
       EXPECT_EQ(mismatches, 0) << invalid << (blobs ? " in blobs" : " scattered");
       EXPECT_GT(filled + holes, 0);
+      // In bands on worker threads: the same images and regions.
+      WorkerPool pool(3);
+      ContourExtractor pooled(ContourParams{});
+      std::vector<ImageRegion> pooled_regions;
+      pooled.extract(colour, valid, pooled_regions, &pool);
+      EXPECT_EQ(cv::countNonZero(pooled.filledColour().reshape(1) != ex.filledColour().reshape(1)), 0);
+      EXPECT_EQ(cv::countNonZero(pooled.holes() != ex.holes()), 0);
+      EXPECT_EQ(cv::countNonZero(pooled.edges() != ex.edges()), 0);
+      ASSERT_EQ(pooled_regions.size(), regions.size());
+      for (size_t i = 0; i < regions.size(); ++i) EXPECT_EQ(pooled_regions[i].refined, regions[i].refined);
     }
   }
 }

@@ -2,6 +2,7 @@
 // diffusion (against a plain double-precision implementation of the paper's formula), the
 // normal map, contours, RANSAC, and the config rules.
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -134,6 +135,40 @@ void expectEquivalent(const std::string& conductance, int W = 37, int H = 29) {
 TEST(Diffusion, FluxFormMatchesThePapersFormulaExp) { expectEquivalent("exp"); }
 TEST(Diffusion, FluxFormMatchesThePapersFormulaRational) { expectEquivalent("rational"); }
 TEST(Diffusion, ChunkedSeriesPathMatchesThePapersFormulaExp) { expectEquivalent("exp", 150, 21); }
+
+TEST(Diffusion, BandsOnThreadsGiveTheSameImageBitForBit) {
+  // Each band iterated on its own copy with num_iter rows of its neighbours (a trapezoid of
+  // exact rows): the whole image's result, for 2-5 bands, both conductances, with holes and steps.
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> U(0.0f, 1.0f);
+  for (const char* conductance : {"exp", "rational"}) {
+    for (const int threads : {2, 3, 5}) {
+      for (const int iters : {1, 7, 15}) {
+        const int W = 150, H = 4 * iters * threads + 13;
+        cv::Mat1f depth(H, W);
+        cv::Mat1b valid(H, W, uint8_t(255));
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            depth(y, x) = 1.5f + 0.002f * static_cast<float>(y) + (x > 90 ? 0.12f : 0.0f) + 0.004f * U(rng);
+            if (U(rng) < 0.05f) valid(y, x) = 0, depth(y, x) = U(rng) < 0.5f ? 0.0f : NAN;
+          }
+        DiffusionParams p;
+        p.conductance = conductance;
+        AnisotropicDiffusion one(p), many(p);
+        cv::Mat1f a = depth.clone(), b = depth.clone();
+        one.apply(a, valid, iters);
+        WorkerPool pool(threads);
+        for (int rep = 0; rep < 2; ++rep) {
+          b = depth.clone();
+          many.apply(b, valid, iters, pool);
+          ASSERT_EQ(a.size(), b.size());
+          EXPECT_EQ(std::memcmp(a.data, b.data, a.total() * sizeof(float)), 0)
+              << conductance << ", " << threads << " threads, " << iters << " iterations";
+        }
+      }
+    }
+  }
+}
 
 TEST(Diffusion, HolesDoNotSmearIntoValidDepth) {
   cv::Mat1f d(20, 20, 2.0f);

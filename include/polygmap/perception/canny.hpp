@@ -18,6 +18,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "polygmap/core/worker_pool.hpp"
+
 namespace polygmap::perception {
 
 class CannyEdges {
@@ -25,13 +27,20 @@ class CannyEdges {
   /// `src` CV_8UC3; `dst` is (re)allocated only when the size changes. Thresholds as cv::Canny
   /// (swapped when thresh1 > thresh2, floored to integers).
   void apply(const cv::Mat3b& src, double thresh1, double thresh2, cv::Mat1b& dst);
+  /// The same in bands of rows on the pool's threads (null: this thread): the same edges.
+  void apply(const cv::Mat3b& src, double thresh1, double thresh2, cv::Mat1b& dst, WorkerPool* pool);
 
  private:
+  static constexpr int kMaxBands = 16;
+  struct Band {                      // one band of rows' scratch
+    std::vector<int16_t> rdx, rdy;   // one row, 3 channels
+    std::vector<int32_t> seeds;      // its strong survivors (map_ indices)
+  };
+  std::vector<Band> band_;
   std::vector<int16_t> mag_;   // (H + 2) x (W + 2), zero border
   std::vector<int16_t> dx_, dy_;  // H x W, of the strongest channel
   std::vector<uint8_t> map_;   // (H + 2) x (W + 2): 1 not an edge, 0 survivor, 2 edge
   std::vector<int32_t> stack_;  // map_ indices still to grow from
-  std::vector<int16_t> rdx_, rdy_;  // one row, 3 channels
 };
 
 }  // namespace polygmap::perception

@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include "polygmap/core/worker_pool.hpp"
 #include "polygmap/perception/canny.hpp"
 #include "polygmap/perception/contour_tracer.hpp"
 #include "polygmap/perception/perception_params.hpp"
@@ -96,8 +97,10 @@ class ContourExtractor {
   explicit ContourExtractor(const ContourParams& params);
 
   /// Regions of `colour` (CV_8UC3, see NormalMap::toColour) with `normal_valid` (0/255).
-  /// `regions` is cleared and refilled (its capacity reused).
-  void extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid, std::vector<ImageRegion>& regions);
+  /// `regions` is cleared and refilled (its capacity reused). With a pool, the fill, Canny and
+  /// the regions' simplification run in bands / side by side on its threads: the same result.
+  void extract(const cv::Mat3b& colour, const cv::Mat1b& normal_valid, std::vector<ImageRegion>& regions,
+               WorkerPool* pool = nullptr);
 
   /// The closed edge image of the last call (255 = edge or border), processing resolution.
   const cv::Mat1b& edges() const { return closed_; }
@@ -115,10 +118,15 @@ class ContourExtractor {
   CannyEdges canny_;
   cv::Mat1b holes_;  // 255: invalid pixels with no valid normal in their 5x5 window
   // The fill of invalid normals (step 1) into filled_ and holes_.
-  void fillInvalid(const cv::Mat3b& colour, const cv::Mat1b& normal_valid);
-  std::vector<uint16_t> ring_n_, ring_s_, win_n_, win_s_;
-  std::vector<uint8_t> pad_m_, pad_c_, fill3_;
-  std::vector<float> inv3_;
+  void fillInvalid(const cv::Mat3b& colour, const cv::Mat1b& normal_valid, WorkerPool* pool);
+  static constexpr int kMaxBands = 16;
+  struct FillBand {  // one band of rows' running window sums
+    std::vector<uint16_t> ring_n, ring_s, win_n, win_s;
+    std::vector<uint8_t> pad_m, pad_c, fill3;
+    std::vector<float> inv3;
+  };
+  std::vector<FillBand> fill_band_;
+  std::vector<SimplifyStatus> status_;  // per region, this frame
   cv::Mat1b edges_, closed_;
   RectMorphology morphology_;
   ContourTracer tracer_;

@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include "polygmap/core/worker_pool.hpp"
 #include "polygmap/perception/perception_params.hpp"
 
 namespace polygmap::perception {
@@ -24,6 +25,9 @@ int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat
 /// output pixels hold 0. Returns the number of valid input pixels (in the blocks covered).
 int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int factor, float max_spread, cv::Mat1f& out,
                     cv::Mat1b& out_valid);
+/// The same in bands of rows on the pool's threads (the same result).
+int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int factor, float max_spread, cv::Mat1f& out,
+                    cv::Mat1b& out_valid, WorkerPool& pool);
 
 /// Fills isolated dropouts: the pixels a dark (absorptive) or glossy surface returns no depth
 /// for, scattered at random over it (the L515 and D4xx drop 30-70 % of the returns on black
@@ -117,6 +121,10 @@ class AnisotropicDiffusion {
   /// Runs `num_iter` iterations in place on `depth` (metres). Pixels with `valid` == 0 are set
   /// to 0 and never change. Sizes must match (else InputError).
   void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter);
+  /// The same, in bands of rows on the pool's threads (each band with num_iter rows of its
+  /// neighbours, iterated on its own copy): the same result bit for bit. `depth`'s buffer may be
+  /// exchanged for another of the same size.
+  void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter, WorkerPool& pool);
 
   const DiffusionParams& params() const { return params_; }
 
@@ -127,6 +135,11 @@ class AnisotropicDiffusion {
   std::vector<float> flux_e_;   // horizontal fluxes of the current row, W + 1
   std::vector<float> flux_s_;   // vertical fluxes below the current row, W
   std::vector<float> flux_n_;   // vertical fluxes above the current row, W
+  struct Band {                  // one band's copy and fluxes (the pooled apply)
+    std::vector<float> img, mask, fe, fs, fn;
+  };
+  std::vector<Band> band_;
+  cv::Mat1f out_;                // the pooled apply's result, swapped into depth
 };
 
 /// exp(-t) for t >= 0 in float, branch-free and vectorisable (range reduction to 2^n 2^f,

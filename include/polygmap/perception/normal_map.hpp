@@ -6,6 +6,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "polygmap/core/camera.hpp"
+#include "polygmap/core/worker_pool.hpp"
 
 namespace polygmap::perception {
 
@@ -23,6 +24,9 @@ class NormalMap {
   /// colour and validity, bit for bit (the 8-bit image is what the contour stage needs).
   static int computeColour(const cv::Mat1f& depth, const cv::Mat1b& valid, const CameraIntrinsics& K,
                            cv::Mat3b& colour, cv::Mat1b& normal_valid);
+  /// The same in bands of rows on the pool's threads (the same result).
+  static int computeColour(const cv::Mat1f& depth, const cv::Mat1b& valid, const CameraIntrinsics& K,
+                           cv::Mat3b& colour, cv::Mat1b& normal_valid, WorkerPool& pool);
 
   /// The normal map as an 8-bit 3-channel image, channel k = (n_k + 1) / 2 * 255 (truncated, as
   /// the reference); invalid normals (0, 0, 0) map to 127 grey.

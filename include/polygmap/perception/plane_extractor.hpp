@@ -156,7 +156,8 @@ class PlaneExtractor {
   std::vector<ImageRegion> regions_;
   std::vector<int> region_px_;
   std::vector<int> region_level_;   // per region: pixels whose normal is near level (planeStage)
-  std::vector<int> level_prefix_;   // one row's prefix count of near-level normals
+  std::vector<std::vector<int>> band_prefix_;  // per band of rows: one row's prefix count of near-level normals
+  std::vector<int> band_counts_;    // per band: region pixels and near-level pixels
   cv::Mat1b level_;                 // 255: a near-level normal (in a blob), processing resolution
   RectMorphology level_morphology_;
   std::vector<RegionWork> work_;                 // per region (reused across frames)

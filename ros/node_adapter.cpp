@@ -369,6 +369,7 @@ void NodeAdapter::publishDiagnostics(const ::ros::WallTimerEvent&) {
     kv(out, "plans withheld (stale)", std::to_string(kuavo_withheld_));
     kv(out, "last plan delay to publication (ms)", std::to_string(1e3 * kuavo_last_delay_));
   }
+  kv(out, "perception threads", std::to_string(cfg_.perception.threads));
   if (const pipeline::Pipeline* p = driver_.pipeline(); p && p->stats().frames_processed > 0) {
     kv(out, "perception mean (ms)", std::to_string(p->stats().perception_ms_total / p->stats().frames_processed));
   }

@@ -125,7 +125,7 @@ void refineCorners(const std::vector<cv::Point>& contour, const std::vector<cv::
 }
 
 int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& poly, double max_shift,
-                  std::vector<cv::Point2f>& out, cv::Size image) {
+                  std::vector<cv::Point2f>& out) {
   refineCorners(contour, poly, max_shift, out);
   const size_t k = poly.size();
   if (k < 3) return 0;
@@ -135,7 +135,6 @@ int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::P
   thread_local std::vector<cv::Point2f> before;
   before.reserve(std::max<size_t>(k, 128));
   before.assign(poly.begin(), poly.end());
-  (void)image;
   int undone = 0;
   for (size_t v = 0; v < k; ++v) {
     if (!(std::isfinite(out[v].x) && std::isfinite(out[v].y))) out[v] = before[v], ++undone;
@@ -181,8 +180,7 @@ namespace {
 // Douglas-Peucker with the area and crossing checks, then the refinement (simplifyContour on one
 // contour, without the pinch handling).
 SimplifyStatus simplifyOnce(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
-                            std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image,
-                            int* moves_undone) {
+                            std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, int* moves_undone) {
   // = cv::approxPolyDP, on reused buffers; per thread (the plane stage simplifies split parts on
   // worker threads), sized at first use for contours longer than most (so a thread that meets a
   // long one late does not allocate then).
@@ -205,7 +203,7 @@ SimplifyStatus simplifyOnce(const std::vector<cv::Point>& contour, double contou
   }
   const bool simple = polygon.size() >= 3 && isSimple(polygon);
   if (p.refine_corners && simple) {
-    const int undone = refinePolygon(contour, polygon, std::max(2.0, 2.0 * eps), refined, image);
+    const int undone = refinePolygon(contour, polygon, std::max(2.0, 2.0 * eps), refined);
     if (moves_undone) *moves_undone = undone;
   } else {
     refined.assign(polygon.begin(), polygon.end());
@@ -215,10 +213,9 @@ SimplifyStatus simplifyOnce(const std::vector<cv::Point>& contour, double contou
 }  // namespace
 
 SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& p,
-                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image,
-                               int* moves_undone) {
+                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, int* moves_undone) {
   if (moves_undone) *moves_undone = 0;
-  SimplifyStatus st = simplifyOnce(contour, contour_area, p, polygon, refined, image, moves_undone);
+  SimplifyStatus st = simplifyOnce(contour, contour_area, p, polygon, refined, moves_undone);
   // A pinched contour gives no simple polygon at any epsilon: its largest loop does (the other
   // lobe's pixels stay the region's, outside its polygon). At most a few pinches per contour.
   thread_local std::vector<cv::Point> loops[2];
@@ -226,7 +223,7 @@ SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double con
   for (int k = 0; k < 8 && st == SimplifyStatus::SelfCrossing; ++k) {
     std::vector<cv::Point>& loop = loops[k % 2];
     if (!largestLoop(*c, loop)) break;
-    st = simplifyOnce(loop, chainArea(loop), p, polygon, refined, image, moves_undone);
+    st = simplifyOnce(loop, chainArea(loop), p, polygon, refined, moves_undone);
     c = &loop;
   }
   return st;
@@ -483,8 +480,7 @@ void ContourExtractor::extract(const cv::Mat3b& colour, const cv::Mat1b& normal_
   status_.resize(regions.size());
   const auto simplify = [&](int i, int) {
     ImageRegion& r = regions[static_cast<size_t>(i)];
-    status_[static_cast<size_t>(i)] = simplifyContour(r.contour, r.area_px, params_, r.polygon, r.refined, colour.size(),
-                                                      &r.moves_undone);
+    status_[static_cast<size_t>(i)] = simplifyContour(r.contour, r.area_px, params_, r.polygon, r.refined, &r.moves_undone);
     r.simple = status_[static_cast<size_t>(i)] == SimplifyStatus::Ok;
   };
   if (pool) {

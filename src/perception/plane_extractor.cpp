@@ -334,8 +334,7 @@ const char* PlaneExtractor::splitRegion(int index, const PlaneFit& fit, double b
         for (int u = 0; u < roi.width; ++u) w.mask(v, u) = 0;
     }
   }
-  const SimplifyStatus st = simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined,
-                                            cv::Size(Kp_.width, Kp_.height), &out.moves_undone);
+  const SimplifyStatus st = simplifyContour(out.contour, out.area_px, params_.contours, out.polygon, out.refined, &out.moves_undone);
   if (st == SimplifyStatus::Degenerate) return "degenerate polygon";
   out.simple = st == SimplifyStatus::Ok;
   // Full-resolution measurements inside the part.

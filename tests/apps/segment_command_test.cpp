@@ -192,6 +192,33 @@ TEST(SegmentCommand, DatasetPrintsPerFrameTimeCountAndAccuracy) {
   EXPECT_NE(r.out.find("0 not on a walkable surface"), std::string::npos) << r.out;
 }
 
+TEST(SegmentCommand, ThreadsGiveTheSameOutputAndABadCountIsRefused) {
+  // perception.threads 1 and 3: the same polygons.json (timings aside); 65 is out of range.
+  Tmp tmp;
+  const CameraIntrinsics K;
+  writeCamera(tmp / "camera.yaml", K);
+  ASSERT_TRUE(cv::imwrite(tmp / "depth.png", stairsFrame().toRaw16(0.001)));
+  nlohmann::json out[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string cfg = tmp / ("threads" + std::to_string(i) + ".yaml");
+    std::ofstream(cfg) << "perception:\n  threads: " << (i == 0 ? 1 : 3) << "\n";
+    const CmdResult r = runCmd("segment --config '" + cfg + "' --depth '" + (tmp / "depth.png") + "' --camera '" +
+                                   (tmp / "camera.yaml") + "' --pose \"" + poseArg(kCam) + "\" --out '" +
+                                   (tmp / ("out" + std::to_string(i))) + "'",
+                               tmp);
+    ASSERT_EQ(r.code, 0) << r.err;
+    out[i] = nlohmann::json::parse(slurp(tmp / ("out" + std::to_string(i)) + "/polygons.json"));
+    out[i].erase("timings_ms");
+  }
+  EXPECT_GE(out[0]["polygons"].size(), 4u);
+  EXPECT_EQ(out[0], out[1]);
+  std::ofstream(tmp / "bad.yaml") << "perception:\n  threads: 65\n";
+  expectOneLineError(runCmd("segment --config '" + (tmp / "bad.yaml") + "' --depth '" + (tmp / "depth.png") +
+                                "' --camera '" + (tmp / "camera.yaml") + "' --out '" + (tmp / "bad") + "'",
+                            tmp),
+                     "perception.threads");
+}
+
 TEST(SegmentCommand, BadInputExitsTwoWithOneLineError) {
   Tmp tmp;
   const CameraIntrinsics K;

@@ -64,7 +64,7 @@ TEST(SimplePolygon, OnlyTheFoldingMovesAreUndone) {
 
 // The regions of the real tunnel frame (tests/data/real/cape_tunnel) at the default parameters,
 // their contours and Douglas-Peucker polygons as the contour stage makes them.
-std::vector<ImageRegion> tunnelRegions(cv::Size& size) {
+std::vector<ImageRegion> tunnelRegions() {
   const cv::Mat raw = cv::imread(std::string(POLYGMAP_SOURCE_DIR) + "/tests/data/real/cape_tunnel/depth_0.png",
                                  cv::IMREAD_UNCHANGED);
   EXPECT_FALSE(raw.empty());
@@ -79,13 +79,11 @@ std::vector<ImageRegion> tunnelRegions(cv::Size& size) {
   ContourExtractor contours(p.contours);
   std::vector<ImageRegion> regions;
   contours.extract(colour, nvalid, regions);
-  size = colour.size();
   return regions;
 }
 
 TEST(OutlineFolds, TheRealTunnelFramesCornerRefinementFoldsAndIsUndone) {
-  cv::Size size;
-  const std::vector<ImageRegion> regions = tunnelRegions(size);
+  const std::vector<ImageRegion> regions = tunnelRegions();
   ASSERT_GE(regions.size(), 2u);
   int folded_raw = 0, undone_total = 0;
   for (const ImageRegion& r : regions) {
@@ -93,7 +91,7 @@ TEST(OutlineFolds, TheRealTunnelFramesCornerRefinementFoldsAndIsUndone) {
     const double eps = std::max(2.0, 2.0 * ContourParams{}.approx_epsilon * cv::arcLength(r.contour, true));
     std::vector<cv::Point2f> raw, guarded;
     refineCorners(r.contour, r.polygon, eps, raw);
-    const int undone = refinePolygon(r.contour, r.polygon, eps, guarded, size);
+    const int undone = refinePolygon(r.contour, r.polygon, eps, guarded);
     folded_raw += !simple(raw);
     undone_total += undone;
     EXPECT_TRUE(simple(guarded));

@@ -212,6 +212,8 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
   EXPECT_EQ(rec.diag["released by timeout"], "0");
   EXPECT_EQ(rec.diag["late (older than already fed)"], "0");
   EXPECT_EQ(rec.diag["invalid messages"], "0");
+  // perception.threads 0 (the default) is one thread on the robot: the other cores stay free.
+  EXPECT_EQ(rec.diag["perception threads"], "1");
   std::printf("[ node     ] perception mean %s ms, frame receipt to outputs %s ms (wall)\n",
               rec.diag["perception mean (ms)"].c_str(), rec.diag["frame receipt to outputs mean (ms, wall)"].c_str());
 

@@ -55,9 +55,9 @@ void refineCorners(const std::vector<cv::Point>& contour, const std::vector<cv::
 /// polygon crosses itself, the farthest-moved vertex of the crossing edges goes back
 /// (undoFoldingMoves); a corner beyond the image border that folds nothing stays (the surface
 /// goes on there). So a simple `polygon` gives a simple `refined`. Returns the number of vertices
-/// put back. (`image` is the image's size; unused.)
+/// put back.
 int refinePolygon(const std::vector<cv::Point>& contour, const std::vector<cv::Point>& polygon, double max_shift,
-                  std::vector<cv::Point2f>& refined, cv::Size image = {});
+                  std::vector<cv::Point2f>& refined);
 
 /// What simplifyContour made of a contour.
 enum class SimplifyStatus {
@@ -71,13 +71,13 @@ enum class SimplifyStatus {
 /// of the contour's by more than approx_area_tolerance or the polygon crosses itself (Douglas-
 /// Peucker bounds each point's distance, not the outline's shape: a cut across a narrow neck can
 /// cross another edge), again with epsilon halved (not below 1 px); then the corner refinement
-/// (refinePolygon within `image`) when refine_corners is on. A contour that pinches (visits a
+/// (refinePolygon) when refine_corners is on. A contour that pinches (visits a
 /// pixel twice: two lobes of the region meeting at a pixel) has no simple polygon at any epsilon:
 /// then its largest loop between the two visits is simplified instead (repeatedly, up to 8
 /// pinches).
 /// `moves_undone` (optional) gets refinePolygon's count.
 SimplifyStatus simplifyContour(const std::vector<cv::Point>& contour, double contour_area, const ContourParams& params,
-                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined, cv::Size image = {},
+                               std::vector<cv::Point>& polygon, std::vector<cv::Point2f>& refined,
                                int* moves_undone = nullptr);
 
 /// Normal image (8-bit, 3 channels) -> optional sharpening -> Canny (thresh1, thresh2) ->

@@ -59,6 +59,9 @@ Config configFromParams(const ::ros::NodeHandle& pnh) {
     if (over.getType() != XmlRpc::XmlRpcValue::TypeStruct) throw InputError("~config: must be a dictionary of config sections");
     applyConfigYaml(cfg, toYaml(over, "~config"), "rosparam " + pnh.getNamespace() + "/config");
   }
+  // perception.threads 0 is the program's choice: on the robot one thread, so that perception
+  // leaves the other cores to the controller and the drivers unless the config asks for more.
+  if (cfg.perception.threads == 0) cfg.perception.threads = 1;
   return cfg;
 }
 
@@ -366,6 +369,7 @@ void NodeAdapter::publishDiagnostics(const ::ros::WallTimerEvent&) {
     kv(out, "plans withheld (stale)", std::to_string(kuavo_withheld_));
     kv(out, "last plan delay to publication (ms)", std::to_string(1e3 * kuavo_last_delay_));
   }
+  kv(out, "perception threads", std::to_string(cfg_.perception.threads));
   if (const pipeline::Pipeline* p = driver_.pipeline(); p && p->stats().frames_processed > 0) {
     kv(out, "perception mean (ms)", std::to_string(p->stats().perception_ms_total / p->stats().frames_processed));
   }

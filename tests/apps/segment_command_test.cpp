@@ -157,14 +157,66 @@ TEST(SegmentCommand, DatasetPrintsPerFrameTimeCountAndAccuracy) {
     }
     w.finish();
   }
-  const CmdResult r = runCmd("segment --dataset '" + (tmp / "ds") + "'", tmp);
+  const CmdResult r = runCmd("segment --dataset '" + (tmp / "ds") + "' --out '" + (tmp / "seg") + "'", tmp);
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   for (int i = 0; i < 3; ++i) EXPECT_NE(r.out.find("frame " + std::to_string(i) + " t="), std::string::npos) << r.out;
+  // Where each frame's time went, per stage, and the stages' medians over the frames.
+  EXPECT_NE(r.out.find(" ms (validity "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stage medians, ms: validity "), std::string::npos) << r.out;
+  const nlohmann::json seg = nlohmann::json::parse(slurp(tmp / "seg/segment.json"));
+  ASSERT_EQ(seg["frames"].size(), 3u);
+  for (const auto& f : seg["frames"]) {
+    const auto& t = f["timings_ms"];
+    double sum = 0.0;
+    for (const char* k : {"validity", "diffusion", "normals", "contours", "planes", "world"}) {
+      ASSERT_TRUE(t.contains(k)) << k;
+      EXPECT_GE(t[k].get<double>(), 0.0) << k;
+      sum += t[k].get<double>();
+    }
+    EXPECT_GT(t["diffusion"].get<double>(), 0.0);
+    // The stages are the frame's parts: they add up to at most its total (the rest: checks, output).
+    EXPECT_LE(sum, t["total"].get<double>() * 1.0001 + 1e-6);
+    EXPECT_EQ(t["total"].get<double>(), f["ms"].get<double>());
+  }
+  EXPECT_TRUE(seg["stage_median_ms"].contains("planes"));
+  // Every outline checked for self-crossings: the regions' in the image, the polygons' in XY.
+  EXPECT_NE(r.out.find("outlines crossing themselves: 0 of "), std::string::npos) << r.out;
+  EXPECT_GT(seg["outlines"]["image"].get<int>(), 6);
+  EXPECT_GT(seg["outlines"]["world"].get<int>(), 6);
+  EXPECT_EQ(seg["outlines"]["image_crossing"].get<int>(), 0);
+  EXPECT_EQ(seg["outlines"]["world_crossing"].get<int>(), 0);
   EXPECT_NE(r.out.find(" ms, "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("polygons"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("3 frames: median"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("accuracy:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0 not on a walkable surface"), std::string::npos) << r.out;
+}
+
+TEST(SegmentCommand, ThreadsGiveTheSameOutputAndABadCountIsRefused) {
+  // perception.threads 1 and 3: the same polygons.json (timings aside); 65 is out of range.
+  Tmp tmp;
+  const CameraIntrinsics K;
+  writeCamera(tmp / "camera.yaml", K);
+  ASSERT_TRUE(cv::imwrite(tmp / "depth.png", stairsFrame().toRaw16(0.001)));
+  nlohmann::json out[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string cfg = tmp / ("threads" + std::to_string(i) + ".yaml");
+    std::ofstream(cfg) << "perception:\n  threads: " << (i == 0 ? 1 : 3) << "\n";
+    const CmdResult r = runCmd("segment --config '" + cfg + "' --depth '" + (tmp / "depth.png") + "' --camera '" +
+                                   (tmp / "camera.yaml") + "' --pose \"" + poseArg(kCam) + "\" --out '" +
+                                   (tmp / ("out" + std::to_string(i))) + "'",
+                               tmp);
+    ASSERT_EQ(r.code, 0) << r.err;
+    out[i] = nlohmann::json::parse(slurp(tmp / ("out" + std::to_string(i)) + "/polygons.json"));
+    out[i].erase("timings_ms");
+  }
+  EXPECT_GE(out[0]["polygons"].size(), 4u);
+  EXPECT_EQ(out[0], out[1]);
+  std::ofstream(tmp / "bad.yaml") << "perception:\n  threads: 65\n";
+  expectOneLineError(runCmd("segment --config '" + (tmp / "bad.yaml") + "' --depth '" + (tmp / "depth.png") +
+                                "' --camera '" + (tmp / "camera.yaml") + "' --out '" + (tmp / "bad") + "'",
+                            tmp),
+                     "perception.threads");
 }
 
 TEST(SegmentCommand, BadInputExitsTwoWithOneLineError) {

@@ -2,6 +2,7 @@
 // diffusion (against a plain double-precision implementation of the paper's formula), the
 // normal map, contours, RANSAC, and the config rules.
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -135,6 +136,40 @@ TEST(Diffusion, FluxFormMatchesThePapersFormulaExp) { expectEquivalent("exp"); }
 TEST(Diffusion, FluxFormMatchesThePapersFormulaRational) { expectEquivalent("rational"); }
 TEST(Diffusion, ChunkedSeriesPathMatchesThePapersFormulaExp) { expectEquivalent("exp", 150, 21); }
 
+TEST(Diffusion, BandsOnThreadsGiveTheSameImageBitForBit) {
+  // Each band iterated on its own copy with num_iter rows of its neighbours (a trapezoid of
+  // exact rows): the whole image's result, for 2-5 bands, both conductances, with holes and steps.
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> U(0.0f, 1.0f);
+  for (const char* conductance : {"exp", "rational"}) {
+    for (const int threads : {2, 3, 5}) {
+      for (const int iters : {1, 7, 15}) {
+        const int W = 150, H = 4 * iters * threads + 13;
+        cv::Mat1f depth(H, W);
+        cv::Mat1b valid(H, W, uint8_t(255));
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            depth(y, x) = 1.5f + 0.002f * static_cast<float>(y) + (x > 90 ? 0.12f : 0.0f) + 0.004f * U(rng);
+            if (U(rng) < 0.05f) valid(y, x) = 0, depth(y, x) = U(rng) < 0.5f ? 0.0f : NAN;
+          }
+        DiffusionParams p;
+        p.conductance = conductance;
+        AnisotropicDiffusion one(p), many(p);
+        cv::Mat1f a = depth.clone(), b = depth.clone();
+        one.apply(a, valid, iters);
+        WorkerPool pool(threads);
+        for (int rep = 0; rep < 2; ++rep) {
+          b = depth.clone();
+          many.apply(b, valid, iters, pool);
+          ASSERT_EQ(a.size(), b.size());
+          EXPECT_EQ(std::memcmp(a.data, b.data, a.total() * sizeof(float)), 0)
+              << conductance << ", " << threads << " threads, " << iters << " iterations";
+        }
+      }
+    }
+  }
+}
+
 TEST(Diffusion, HolesDoNotSmearIntoValidDepth) {
   cv::Mat1f d(20, 20, 2.0f);
   cv::Mat1b valid(20, 20, uint8_t(255));
@@ -246,7 +281,7 @@ TEST(Contours, FindsEnclosedRegionsIncludingBorderOnes) {
   }
   const ContourExtractor ex(ContourParams{});
   EXPECT_EQ(ex.closingKernelFor({320, 240}), 7);
-  EXPECT_DOUBLE_EQ(ex.minAreaFor({320, 240}), 1250.0);
+  EXPECT_DOUBLE_EQ(ex.minAreaFor({320, 240}), 250.0);  // 1000 px at 640x480, a quarter at half resolution
 }
 
 TEST(Contours, AnEdgeReachingTheImageBorderSeparatesItsRegionsThere) {
@@ -283,11 +318,11 @@ TEST(Contours, AThinStripKeepsItsShapeWhenSimplified) {
   std::vector<cv::Point> poly;
   std::vector<cv::Point2f> refined;
   p.approx_area_tolerance = 1.0;  // off: the reference's rule alone
-  ASSERT_TRUE(simplifyContour(contours[0], area, p, poly, refined));
+  ASSERT_EQ(simplifyContour(contours[0], area, p, poly, refined), SimplifyStatus::Ok);
   EXPECT_EQ(poly.size(), 3u);
   EXPECT_LT(cv::contourArea(poly), (1.0 - ContourParams{}.approx_area_tolerance) * area);  // a corner lost
   p = ContourParams{};  // the default tolerance, 25 % of the area
-  ASSERT_TRUE(simplifyContour(contours[0], area, p, poly, refined));
+  ASSERT_EQ(simplifyContour(contours[0], area, p, poly, refined), SimplifyStatus::Ok);
   EXPECT_EQ(poly.size(), 4u);
   EXPECT_NEAR(cv::contourArea(poly), area, 0.05 * area);
   // Every corner of the strip within 1.5 px of a refined vertex (the contour runs through the
@@ -302,12 +337,20 @@ TEST(Contours, AThinStripKeepsItsShapeWhenSimplified) {
   sliver.row(30).colRange(20, 220).setTo(255);
   cv::findContours(sliver, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   ASSERT_EQ(contours.size(), 1u);
-  EXPECT_FALSE(simplifyContour(contours[0], cv::contourArea(contours[0]), p, poly, refined));
+  EXPECT_EQ(simplifyContour(contours[0], cv::contourArea(contours[0]), p, poly, refined), SimplifyStatus::Degenerate);
 }
 
 TEST(Contours, SmallRegionsAreDropped) {
-  const auto regions = regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)}});  // 900 px < 1250
-  EXPECT_EQ(regions.size(), 1u);  // only the background
+  // The pixel floor (min_area 1000 px at 640x480: 250 px here) drops a 14 x 14 square (its region
+  // inside the edges ~150 px) and keeps a 30 x 30 one; with the reference's 5000 px (1250 here)
+  // the 30 x 30 square is dropped too.
+  const auto regions = regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)},
+                                  {cv::Rect(200, 150, 14, 14), cv::Vec3b(20, 200, 127)}});
+  ASSERT_EQ(regions.size(), 2u);  // the background and the 30 x 30 square
+  EXPECT_NEAR(regions[1].area_px, 900.0, 0.2 * 900.0);
+  ContourParams reference;
+  reference.min_area = 5000.0;
+  EXPECT_EQ(regionsOf({{cv::Rect(40, 40, 30, 30), cv::Vec3b(230, 127, 127)}}, reference).size(), 1u);
 }
 
 TEST(Contours, ChainCornersFillTheSamePixelsAsTheWholeChain) {

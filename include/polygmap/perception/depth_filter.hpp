@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include "polygmap/core/worker_pool.hpp"
 #include "polygmap/perception/perception_params.hpp"
 
 namespace polygmap::perception {
@@ -24,6 +25,9 @@ int computeValidityMask(const cv::Mat1f& depth, const ValidityParams& p, cv::Mat
 /// output pixels hold 0. Returns the number of valid input pixels (in the blocks covered).
 int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int factor, float max_spread, cv::Mat1f& out,
                     cv::Mat1b& out_valid);
+/// The same in bands of rows on the pool's threads (the same result).
+int downsampleValid(const cv::Mat1f& depth, const ValidityParams& p, int factor, float max_spread, cv::Mat1f& out,
+                    cv::Mat1b& out_valid, WorkerPool& pool);
 
 /// Fills isolated dropouts: the pixels a dark (absorptive) or glossy surface returns no depth
 /// for, scattered at random over it (the L515 and D4xx drop 30-70 % of the returns on black
@@ -61,12 +65,20 @@ class DropoutFiller {
   /// candidates. Exposed for the equivalence test (0: always every pixel, 1: never).
   void setScanFraction(double fraction) { scan_fraction_ = fraction; }
 
+  /// After the first pass only the invalid pixels near the last pass's fills are tested again
+  /// (the others' windows did not change); on, every pixel is, as in the first pass: the same
+  /// fills. Exposed for the equivalence test.
+  void setRetestAll(bool on) { retest_all_ = on; }
+
  private:
   // Valid pixels of the pass's input in the window [u0, u1] x [v0, v1], clipped to the image:
   // four reads of the integral image count_.
   int windowCount(int u0, int u1, int v0, int v1) const;
   // The pass's candidates into candidates_[0, n); returns n.
   size_t collectCandidates();
+  // After the first pass: the candidates among the invalid pixels within the radius of the last
+  // pass's fills (filled_), the only ones whose verdict can change.
+  size_t collectNear();
   // Fill candidates_[0, n) from all window sums at once / from each candidate's window; return
   // the number filled. (No std::span here: the ROS adapter includes this header as C++17.)
   int fillDense(size_t n, double max_rss_per_point, cv::Mat1f& depth, cv::Mat1b& valid);
@@ -75,12 +87,15 @@ class DropoutFiller {
   DropoutFillParams params_;
   double dense_fraction_ = 0.02;
   double scan_fraction_ = 0.05;
+  bool retest_all_ = false;
   cv::Mat1f inv_depth_;  // 1/z of the pass's input (0 where invalid)
   cv::Mat1f moments_[6];  // the dense path's moments along the rows: mask (orders 0-2), w (0-1), w^2 (0)
   std::vector<float> row_in_, row_sums_;  // one row's mask and w^2; its ten window sums
   cv::Mat1b valid_in_, ones_;  // the pass's validity as 255 / 1
   cv::Mat1i count_;      // integral image of the validity (counts per window in 4 reads)
   std::vector<cv::Point> candidates_;
+  std::vector<cv::Point> filled_;  // the last pass's fills
+  cv::Mat1b near_;                 // pixels collectNear has looked at
   std::vector<uint8_t> flags_;  // one row's candidate flags
   std::vector<float> row_depth_;  // one row's plane depths (dense path)
 };
@@ -106,6 +121,10 @@ class AnisotropicDiffusion {
   /// Runs `num_iter` iterations in place on `depth` (metres). Pixels with `valid` == 0 are set
   /// to 0 and never change. Sizes must match (else InputError).
   void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter);
+  /// The same, in bands of rows on the pool's threads (each band with num_iter rows of its
+  /// neighbours, iterated on its own copy): the same result bit for bit. `depth`'s buffer may be
+  /// exchanged for another of the same size.
+  void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter, WorkerPool& pool);
 
   const DiffusionParams& params() const { return params_; }
 
@@ -116,6 +135,11 @@ class AnisotropicDiffusion {
   std::vector<float> flux_e_;   // horizontal fluxes of the current row, W + 1
   std::vector<float> flux_s_;   // vertical fluxes below the current row, W
   std::vector<float> flux_n_;   // vertical fluxes above the current row, W
+  struct Band {                  // one band's copy and fluxes (the pooled apply)
+    std::vector<float> img, mask, fe, fs, fn;
+  };
+  std::vector<Band> band_;
+  cv::Mat1f out_;                // the pooled apply's result, swapped into depth
 };
 
 /// exp(-t) for t >= 0 in float, branch-free and vectorisable (range reduction to 2^n 2^f,

@@ -1,5 +1,6 @@
 #include "io/plan_json.hpp"
 
+#include "io/atomic_file.hpp"
 #include "io/kuavo_targets.hpp"
 
 #include <algorithm>
@@ -150,9 +151,7 @@ json polygonsToJson(const std::vector<Polygon3>& polygons) {
 }
 
 void writePolygonsJson(const std::vector<Polygon3>& polygons, const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path + ": cannot write");
-  out << polygonsToJson(polygons).dump(1) << "\n";
+  writeFileAtomic(path, polygonsToJson(polygons).dump(1) + "\n");
 }
 
 }  // namespace polygmap

@@ -1,5 +1,6 @@
 #include "io/config.hpp"
 
+#include <charconv>
 #include <fstream>
 #include <sstream>
 
@@ -140,6 +141,35 @@ std::string dumpConfig(const Config& c) {
   std::ostringstream os;
   for (const auto& e : reg.entries()) os << e.key << ": " << e.valueText() << "\n";
   return os.str();
+}
+
+std::string exactConfigYaml(const Config& c) {
+  Config copy = c;
+  ParamRegistry reg;
+  registerConfig(reg, copy);
+  auto exact = [](double v) {
+    char b[64];
+    return std::string(b, std::to_chars(b, b + sizeof b, v).ptr);  // shortest round-trip form
+  };
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  for (const auto& e : reg.entries()) {
+    out << YAML::Key << e.key << YAML::Value;
+    using T = ParamRegistry::Type;
+    switch (e.type) {
+      case T::Double: out << exact(*std::get<double*>(e.field)); break;
+      case T::Int: out << *std::get<int*>(e.field); break;
+      case T::Bool: out << *std::get<bool*>(e.field); break;
+      case T::String: out << YAML::DoubleQuoted << *std::get<std::string*>(e.field); break;
+      case T::Vector3: {
+        const auto& v = *std::get<Eigen::Vector3d*>(e.field);
+        out << YAML::Flow << YAML::BeginSeq << exact(v.x()) << exact(v.y()) << exact(v.z()) << YAML::EndSeq;
+        break;
+      }
+    }
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 std::string documentedConfigYaml(const Config& c) {

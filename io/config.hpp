@@ -61,6 +61,11 @@ std::string defaultConfigPath();
 /// The config as flat `key: value` lines, every key with its current value (for run.json).
 std::string dumpConfig(const Config& cfg);
 
+/// The config as flat `key: value` YAML with every number in its shortest exact form (it reads
+/// back as the same double): applied to any config, it gives `cfg` bit for bit — a file a run
+/// can be repeated from (a suite case's config.yaml). dumpConfig's 10 digits do not promise that.
+std::string exactConfigYaml(const Config& cfg);
+
 /// The config as nested, documented YAML (each key with its doc line and allowed range):
 /// what `config/default.yaml` holds for the compiled-in defaults (`polygmap config --defaults`).
 std::string documentedConfigYaml(const Config& cfg);

@@ -206,4 +206,10 @@ Config scenarioConfig(const Scenario& sc, const Config& base) {
   return cfg;
 }
 
+Config climbConfig(const Scenario& sc, const std::vector<std::string>& files) {
+  Config cfg = scenarioConfig(sc, loadConfig({defaultConfigPath()}));
+  for (const auto& f : files) applyConfigFile(cfg, f);
+  return cfg;
+}
+
 }  // namespace polygmap::sim

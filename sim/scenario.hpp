@@ -61,4 +61,8 @@ Scene buildScene(const Scenario& scenario);
 /// @throws InputError naming the scenario file and key.
 Config scenarioConfig(const Scenario& scenario, const Config& base);
 
+/// The config a climb of `scenario` runs with: config/default.yaml, the scenario's overrides and
+/// seed, then each of `files` in order. @throws InputError naming the file and key.
+Config climbConfig(const Scenario& scenario, const std::vector<std::string>& files);
+
 }  // namespace polygmap::sim

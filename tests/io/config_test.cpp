@@ -91,3 +91,42 @@ TEST(Config, MissingAndMalformedFiles) {
     EXPECT_NE(std::string(e.what()).find("invalid YAML"), std::string::npos) << e.what();
   }
 }
+
+// A suite case's config.yaml (exactConfigYaml) repeats the run's config bit for bit, also for
+// numbers that no 10-digit text holds (computed values) and for strings YAML would misread.
+TEST(Config, ExactYamlRepeatsTheConfigBitForBit) {
+  Config c = loadConfig({defaultConfigPath()});
+  c.robot.thigh = 0.1 + 0.2;                     // 0.30000000000000004
+  c.sim.camera.position_in_base.x() = 1.0 / 30;  // 0.03333333333333333
+  c.sim.camera.rate_hz = 30.0 + 1e-12;
+  c.planning.gait = "SS";
+  c.estimation.kinematics.urdf = "my robot: 'v2' # final.urdf";
+  const std::string yaml = exactConfigYaml(c);
+
+  Config back;  // the compiled-in defaults, every key overridden by the file
+  applyConfigYaml(back, YAML::Load(yaml), "config.yaml");
+  ParamRegistry ra, rb;
+  registerConfig(ra, c);
+  registerConfig(rb, back);
+  ASSERT_EQ(ra.entries().size(), rb.entries().size());
+  for (size_t i = 0; i < ra.entries().size(); ++i) {
+    const auto& a = ra.entries()[i];
+    const auto& b = rb.entries()[i];
+    ASSERT_EQ(a.key, b.key);
+    using T = ParamRegistry::Type;
+    switch (a.type) {
+      case T::Double: EXPECT_EQ(*std::get<double*>(a.field), *std::get<double*>(b.field)) << a.key; break;
+      case T::Int: EXPECT_EQ(*std::get<int*>(a.field), *std::get<int*>(b.field)) << a.key; break;
+      case T::Bool: EXPECT_EQ(*std::get<bool*>(a.field), *std::get<bool*>(b.field)) << a.key; break;
+      case T::String: EXPECT_EQ(*std::get<std::string*>(a.field), *std::get<std::string*>(b.field)) << a.key; break;
+      case T::Vector3: EXPECT_EQ(*std::get<Eigen::Vector3d*>(a.field), *std::get<Eigen::Vector3d*>(b.field)) << a.key; break;
+    }
+  }
+  EXPECT_EQ(back.robot.thigh, 0.1 + 0.2);
+  // The 10 digits of dumpConfig (run.json's record) lose the last bits of these numbers.
+  Config plain = c;
+  plain.estimation.kinematics.urdf = "urdf/humanoid.urdf";  // dumpConfig does not quote strings
+  Config rounded;
+  applyConfigYaml(rounded, YAML::Load(dumpConfig(plain)), "dump.yaml");
+  EXPECT_NE(rounded.robot.thigh, c.robot.thigh);
+}

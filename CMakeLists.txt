@@ -87,6 +87,17 @@ if(POLYGMAP_BUILD_SIM)
 endif()
 # Built-in scenarios and the default config are found next to the sources.
 target_compile_definitions(polygmap PRIVATE POLYGMAP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The version the binary reports (`polygmap --version`, run.json, a suite's manifest.json): the
+# project's version and the commit it is built from, refreshed at every build.
+set(POLYGMAP_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/polygmap_version.hpp)
+add_custom_target(polygmap_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${POLYGMAP_VERSION_HEADER} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/PolygmapVersion.cmake
+  BYPRODUCTS ${POLYGMAP_VERSION_HEADER}
+  COMMENT "polygmap version"
+  VERBATIM)
+add_dependencies(polygmap polygmap_version)
+target_include_directories(polygmap PRIVATE ${CMAKE_BINARY_DIR}/generated)
 set_target_properties(polygmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 polygmap_add_ros_targets()  # ros/: polygmap_ros, polygmap_node, polygmap_sim_bridge
 if(POLYGMAP_HAVE_ROS)

@@ -47,4 +47,9 @@ void addClimbCommands(CLI::App& app);
 /// The directory that holds the built-in scenarios (scenarios/ under the source tree).
 std::string scenarioDir();
 
+/// This build's version: the project's version and the commit it was built from
+/// ("0.1.0+e296e760e41d", "-dirty" with uncommitted changes). `polygmap --version` prints it;
+/// run.json and a suite's manifest.json record it.
+std::string polygmapVersion();
+
 }  // namespace polygmap::apps

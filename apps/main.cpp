@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   using namespace polygmap;
   CLI::App app{"polygmap: perceptive stair climbing for humanoid robots"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", apps::polygmapVersion());
   apps::addConfigCommand(app);
   apps::addSegmentCommand(app);
   apps::addEstimateCommand(app);
@@ -62,6 +63,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "polygmap: error: %s\n", e.what());

@@ -40,8 +40,10 @@ void addRosCommands(CLI::App& app);
 #endif
 #ifdef POLYGMAP_HAVE_SIM
 void addSimCommands(CLI::App& app);
-/// `polygmap climb [--scenario S] [--gait DS|SS] [--out DIR]` and `polygmap suite [--n N] [--seed S] [--jobs J]`.
+/// `polygmap climb [--scenario S] [--gait DS|SS] [--out DIR]` (apps/cmd_climb.cpp).
 void addClimbCommands(CLI::App& app);
+/// `polygmap suite [--n N] [--seed S] [--jobs J]`, `--emit DIR`, `--collect DIR` (apps/cmd_suite.cpp).
+void addSuiteCommand(CLI::App& app);
 #endif
 
 /// The directory that holds the built-in scenarios (scenarios/ under the source tree).

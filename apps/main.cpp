@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
 #ifdef POLYGMAP_HAVE_SIM
   apps::addSimCommands(app);
   apps::addClimbCommands(app);
+  apps::addSuiteCommand(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -50,17 +50,21 @@ void writeSceneJson(const std::string& dir, const sim::Scene& scene, const Confi
 /// Outlines trace the centres of the border cells (the region reaches g_res/2 further).
 void writeFootholdsJson(const std::string& dir, const sim::ClimbResult& r, const Config& cfg);
 
-/// What the suite report needs of one case.
+/// What the suite report needs of one case: who it is and what it gave.
 struct SuiteCaseInfo {
   int index = 0, seed = 0;
-  std::string gait, desc, dir, scenario;  ///< scenario: the case's scenario.yaml (to rerun it)
+  std::string gait, desc, scenario;  ///< scenario: the case's scenario.yaml (to rerun it)
+  std::string state;                 ///< finished, missing or broken
+  nlohmann::json run;                ///< finished: its run.json
+  std::string problem;               ///< missing or broken: why (names the file)
 };
-/// suite.json from the cases' run.json files: {n, seed, jobs, succeeded, success_rate_pct,
-/// e_m_mm {p50, p90, p99, max}, perception_hz {p50, min}, cases [{index, seed, gait, desc,
-/// scenario, success, reason, T_s, steps, perception_hz, e_m_mm}]}; a case without run.json has
-/// success false and the last line of its log as reason. Percentiles: nearest rank on the runs
-/// that wrote run.json (as the suite's terminal summary).
-nlohmann::json writeSuiteJson(const std::string& dir, int n, int seed, int jobs, const std::vector<SuiteCaseInfo>& cases);
+/// suite.json: {n, seed, robot, succeeded, success_rate_pct, unfinished [indices], e_m_mm {p50,
+/// p90, p99, max}, perception_hz {p50, min}, cases [{index, seed, gait, desc, scenario, state,
+/// success, reason, failure_class, T_s, steps, perception_hz, e_m_mm}]}. A case that is not
+/// finished has success false, its problem as reason and failure_class "no result" (missing) or
+/// "broken result". Percentiles: nearest rank on the finished runs. Returns what it wrote.
+nlohmann::json writeSuiteJson(const std::string& dir, int n, int seed, const std::string& robot,
+                              const std::vector<SuiteCaseInfo>& cases);
 
 /// The nearest-rank percentile the suite prints (0 for no values).
 double suitePercentile(std::vector<double> v, double p);

@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/report.hpp"
+#include "apps/suite.hpp"
+#include "io/atomic_file.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/foothold/foothold_generator.hpp"
 
@@ -21,11 +23,7 @@ namespace {
 double r4(double v) { return std::round(v * 1e4) / 1e4; }
 nlohmann::json xyz(const Eigen::Vector3d& p) { return {r4(p.x()), r4(p.y()), r4(p.z())}; }
 
-void writeJsonFile(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path + ": cannot write");
-  out << j.dump() << "\n";
-}
+void writeJsonFile(const std::string& path, const nlohmann::json& j) { writeFileAtomic(path, j.dump() + "\n"); }
 
 }  // namespace
 
@@ -108,21 +106,24 @@ double suitePercentile(std::vector<double> v, double p) {
   return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
 }
 
-nlohmann::json writeSuiteJson(const std::string& dir, int n, int seed, int jobs, const std::vector<SuiteCaseInfo>& cases) {
+nlohmann::json writeSuiteJson(const std::string& dir, int n, int seed, const std::string& robot,
+                              const std::vector<SuiteCaseInfo>& cases) {
   nlohmann::json j;
   j["n"] = n;
   j["seed"] = seed;
-  j["jobs"] = jobs;
+  j["robot"] = robot;
   j["cases"] = nlohmann::json::array();
+  j["unfinished"] = nlohmann::json::array();
   std::vector<double> em, hz;
   int ok = 0;
   for (const auto& c : cases) {
-    nlohmann::json e = {{"index", c.index}, {"seed", c.seed}, {"gait", c.gait}, {"desc", c.desc}, {"scenario", c.scenario}};
-    std::ifstream in(c.dir + "/run.json");
-    nlohmann::json run = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-    if (run.is_object() && run.contains("metrics")) {
+    nlohmann::json e = {{"index", c.index}, {"seed", c.seed},         {"gait", c.gait},
+                        {"desc", c.desc},   {"scenario", c.scenario}, {"state", c.state}};
+    if (c.state == "finished") {
+      const nlohmann::json& run = c.run;
       e["success"] = run.value("success", false);
       e["reason"] = run.value("reason", std::string());
+      if (!e["success"].get<bool>()) e["failure_class"] = failureClass(run);
       e["T_s"] = run["metrics"].value("sim_time_s", 0.0);
       e["steps"] = run["metrics"].value("steps", 0);
       e["perception_hz"] = run["metrics"].value("perception_hz_sim", 0.0);
@@ -131,11 +132,10 @@ nlohmann::json writeSuiteJson(const std::string& dir, int n, int seed, int jobs,
       hz.push_back(e["perception_hz"].get<double>());
       if (e["success"].get<bool>()) ++ok;
     } else {
-      std::ifstream log(c.dir + "/log.txt");
-      std::string line, last;
-      while (std::getline(log, line)) if (!line.empty()) last = line;
       e["success"] = false;
-      e["reason"] = "crashed or refused: " + last;
+      e["reason"] = c.problem;
+      e["failure_class"] = c.state == "missing" ? "no result" : "broken result";
+      j["unfinished"].push_back(c.index);
     }
     j["cases"].push_back(e);
   }

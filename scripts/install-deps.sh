@@ -27,6 +27,8 @@ PACKAGES=(
   # web report test (tests/report): Debian's Chromium runs the page headless (the page is bundled
   # with the machine's Node.js/npm; without them the report is skipped)
   chromium
+  # cluster suite test (tests/slurm): a single-node Slurm on localhost, munge for its authentication
+  munge slurmctld slurmd slurm-client
 )
 # ROS 1 (roscpp, messages, tf2, rosbag, roscore): the polygmap node, sim bridge, replay/export
 # commands and tests/ros; genmsg / gencpp / genpy generate ros/kuavo_msgs at build time, rostopic

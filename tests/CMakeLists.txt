@@ -62,3 +62,12 @@ if(POLYGMAP_FUZZ)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/perception/fuzz/run_fuzzer.sh ${CMAKE_BINARY_DIR}/fuzz ${POLYGMAP_FUZZ_SECONDS})
   set_tests_properties(perception_fuzz PROPERTIES LABELS "perception;fuzz" TIMEOUT 1800)
 endif()
+
+# The suite as a Slurm array job on a real single-node cluster started on this machine (munge,
+# slurmctld, slurmd from scripts/install-deps.sh), compared with a local suite of the same seed.
+# Six kinematic cases run twice (cluster and local): about two minutes on two cores.
+if(POLYGMAP_BUILD_SIM)
+  add_test(NAME suite_on_slurm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/suite_on_slurm_test.sh $<TARGET_FILE:polygmap> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(suite_on_slurm PROPERTIES LABELS "slurm;apps" TIMEOUT 1200)
+endif()

@@ -23,6 +23,7 @@
 #include "io/plan_json.hpp"
 #include "polygmap/core/error.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/frame_timing.hpp"
 #include "sim/scenario.hpp"
 
 namespace fs = std::filesystem;
@@ -80,6 +81,7 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
                   {"frames_no_pose", r.pipeline_stats.frames_no_pose},
                   {"frame_records_missed", r.frame_records_missed},
                   {"edge_contact_steps", r.edge_contact_steps}};
+  j["timing_ms"] = sim::frameTimingSummary(r.frame_records);  // per stage p50 / p90 / max
   if (r.robot == "physics") {
     const sim::PhysicsStats& p = r.physics;
     j["physics"] = {{"max_torque_ratio", p.max_torque_ratio},
@@ -133,17 +135,8 @@ void writeOutputs(const std::string& dir, const sim::ClimbResult& r, const sim::
     }
     tr << "," << (row.has_lidar ? 1 : 0) << "\n";
   }
-  // Per processed depth frame: perception's stage wall times (ms) and its polygon count, then
-  // the map update's wall time (ms).
-  std::ofstream fr(dir + "/frames.csv");
-  fr << "t,validity_ms,diffusion_ms,normals_ms,contours_ms,planes_ms,world_ms,total_ms,polygons,map_ms\n";
-  for (const auto& f : r.frame_records) {
-    const auto& tm = f.timings;
-    char b[256];
-    std::snprintf(b, sizeof b, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f\n", f.stamp, tm.validity, tm.diffusion,
-                  tm.normals, tm.contours, tm.planes, tm.world, tm.total, f.polygons, f.map_ms);
-    fr << b;
-  }
+  // Per processed depth frame: every stage's wall time in the cycle (sim/frame_timing.hpp).
+  sim::writeFramesCsv(r.frame_records, dir + "/frames.csv");
   writePolygonsJson(r.final_map, dir + "/map.json");
   if (r.robot == "physics") {
     // The physical run every 10 ms: the controller's ZMP reference and the measured centre of

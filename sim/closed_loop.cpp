@@ -11,6 +11,7 @@
 #include "polygmap/core/error.hpp"
 #include "sim/depth_noise.hpp"
 #include "sim/depth_renderer.hpp"
+#include "sim/frame_timing.hpp"
 #include "sim/humanoid_body.hpp"
 #include "sim/judge.hpp"
 #include "sim/kinematic_executor.hpp"
@@ -156,12 +157,7 @@ void ClimbRun::recordFrames() {
   const pipeline::FrameReport& f = pipe_.lastFrame();
   frame_records_missed_ += n - 1;
   if (!f.reason.empty()) return;  // perception refused it: not a processed frame
-  FrameRecord rec;
-  rec.stamp = f.stamp;
-  rec.timings = pipe_.lastPerception().timings;
-  rec.polygons = f.polygons;
-  rec.map_ms = f.map_ms;
-  frame_records_.push_back(rec);
+  frame_records_.push_back(frameRecord(pipe_));
 }
 
 void ClimbRun::frame(Timestamp t) {
@@ -296,6 +292,12 @@ planning::Plan ClimbRun::makePlan() {
     } else {
       p = pipe_.plan(opt_.gait, n);
       plan_stamp_ = pipe_.planStamp();
+      if (!frame_records_.empty()) {  // the cycle of the frame the plan follows
+        FrameRecord& f = frame_records_.back();
+        f.plan.footholds += pipe_.lastPlanTimings().footholds;
+        f.plan.planning += pipe_.lastPlanTimings().planning;
+        ++f.plans;
+      }
     }
     if (p.ok) break;
   }
@@ -447,7 +449,10 @@ ClimbResult runClimb(const Scene& scene, const Pose& start, const Config& cfg, c
   return run.run();
 }
 
-void replayDataset(const io::Dataset& d, pipeline::Pipeline& p, Timestamp t_until) {
+void replayDataset(const io::Dataset& d, pipeline::Pipeline& p, Timestamp t_until,
+                   const std::function<void(pipeline::Pipeline&)>& on_frame) {
+  const auto framesSeen = [&p] { return p.stats().frames_processed + p.stats().frames_failed; };
+  long seen = framesSeen();
   size_t i_imu = 0, i_enc = 0, i_con = 0, i_lio = 0, i_cam = 0;
   std::vector<size_t> lio_order(d.lio.size());
   for (size_t i = 0; i < lio_order.size(); ++i) lio_order[i] = i;
@@ -479,6 +484,8 @@ void replayDataset(const io::Dataset& d, pipeline::Pipeline& p, Timestamp t_unti
       case kCamera: p.onDepth(d.depth(i_cam++)); break;
       default: break;
     }
+    if (on_frame && framesSeen() != seen) on_frame(p);
+    seen = framesSeen();
   }
 }
 

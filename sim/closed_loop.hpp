@@ -41,6 +41,12 @@ struct FrameRecord {
   perception::StageTimings timings;    ///< wall time of each perception stage, ms
   int polygons = 0;                    ///< walkable polygons perception extracted
   double map_ms = 0.0;                 ///< wall time of the map update with them, ms
+  double estimation_ms = 0.0;          ///< the estimator's wall time on the samples since the previous frame, ms
+  double self_filter_ms = 0.0;         ///< wall time of cutting the robot's legs out of the frame, ms
+  mapping::MapUpdateStats map;         ///< the map update (its parts' wall times: map.timings)
+  /// The plans made after this frame and before the next one (0 when none): wall time, ms.
+  pipeline::PlanTimings plan;
+  int plans = 0;                       ///< ... how many
 };
 
 /// Live progress for the command line.
@@ -117,7 +123,9 @@ pipeline::PipelineParams pipelineParams(const Config& cfg);
 ClimbResult runClimb(const Scene& scene, const Pose& start, const Config& cfg, const ClimbOptions& options);
 
 /// Feeds a recorded dataset into `p` in the closed loop's arrival order (at equal times: joints,
-/// contacts, LIO by arrival, IMU, depth) up to time `t_until` (inclusive).
-void replayDataset(const io::Dataset& data, pipeline::Pipeline& p, Timestamp t_until);
+/// contacts, LIO by arrival, IMU, depth) up to time `t_until` (inclusive). `on_frame`, when set,
+/// is called after every input that made the pipeline process a depth frame (p.lastFrame()).
+void replayDataset(const io::Dataset& data, pipeline::Pipeline& p, Timestamp t_until,
+                   const std::function<void(pipeline::Pipeline&)>& on_frame = {});
 
 }  // namespace polygmap::sim

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/core/stage_clock.hpp"
 #include "polygmap/mapping/edge_registration.hpp"
 #include "polygon_map_internal.hpp"
 
@@ -270,6 +271,15 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   redirect_.clear();
   MapUpdateStats s;
   s.input = static_cast<int>(frame.polygons.size());
+  // Each part's wall time: from the previous mark to the end of the part.
+  MapTimings& tm = s.timings;
+  const double t_start = stageClockMs();
+  double t_mark = t_start;
+  const auto lap = [&t_mark](double& part) {
+    const double t = stageClockMs();
+    part += t - t_mark;
+    t_mark = t;
+  };
 
   // 1. Validate and normalise (unit normal pointing up, CCW outline).
   std::vector<Obs> obs;
@@ -306,6 +316,7 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     obs.push_back(std::move(o));
   }
   s.accepted = static_cast<int>(obs.size());
+  lap(tm.validate);
 
   // 2. Associate with the map as it was before this frame.
   std::vector<std::vector<Pair>> pairs(obs.size());
@@ -317,8 +328,11 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     });
   }
 
+  lap(tm.associate);
+
   // 2b. The odometry's XY offset against the map (not applied to the frame; see odometryXYOffset).
   if (params_.estimate_xy_offset && view) estimateXYOffset(obs, pairs, *view, frame.stamp, s);
+  lap(tm.xy_offset);
 
   // 3. Height drift: minimise sum_k A_k (d_k - delta)^2 over all associated pairs, so
   //    delta = sum A_k d_k / sum A_k; one re-estimate without pairs farther than half the
@@ -385,8 +399,11 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     }
   }
 
+  lap(tm.drift);
+
   frame_view_ = view;
   frame_drift_ = s.drift;
+  frame_stats_ = &s;
   // 4. Merge or create, one frame polygon at a time (a polygon can join several map polygons,
   //    which are then fused; polygons created earlier in this frame are candidates too).
   const int first_new_id = next_id_;
@@ -413,6 +430,9 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   }
 
   frame_view_ = nullptr;
+  frame_stats_ = nullptr;
+  lap(tm.merge);
+  tm.merge = std::max(0.0, tm.merge - tm.vote - tm.outline);  // vote() timed its own two parts
   // 5. Pruning: see-through contradictions, unconfirmed timeout, far behind the robot.
   if (view) seeThrough(*view, s);
   while (!tentative_.empty() && tentative_.front().second + params_.confirm_timeout < frame.stamp) {
@@ -424,6 +444,8 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
     tentative_.pop_front();
   }
   if (frame.T_world_base) sweepFar(*frame.T_world_base, s);
+  lap(tm.prune);
+  tm.total = t_mark - t_start;
 
   // Totals.
   totals_.input += s.input;
@@ -438,6 +460,14 @@ MapUpdateStats PolygonMap::addFrame(const MapFrame& frame) {
   totals_.removed_seen_through += s.removed_seen_through;
   totals_.removed_far += s.removed_far;
   totals_.candidates_examined += s.candidates_examined;
+  totals_.voted_cells += s.voted_cells;
+  totals_.outline_cells += s.outline_cells;
+  MapTimings& T = totals_.timings;
+  for (auto [sum, part] : {std::pair{&T.validate, tm.validate}, {&T.associate, tm.associate}, {&T.xy_offset, tm.xy_offset},
+                           {&T.drift, tm.drift}, {&T.merge, tm.merge}, {&T.vote, tm.vote}, {&T.outline, tm.outline},
+                           {&T.prune, tm.prune}, {&T.total, tm.total}}) {
+    *sum += part;
+  }
   return s;
 }
 

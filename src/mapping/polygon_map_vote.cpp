@@ -27,9 +27,11 @@
 // e / cos(depression) for a cell e beyond the edge.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
+#include "polygmap/core/stage_clock.hpp"
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/mapping/vote_kernels.hpp"
 #include "polygmap/mapping/vote_outline.hpp"
@@ -156,6 +158,10 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
     rx1 = std::min(rx1, R.x0 + R.width - 1), ry1 = std::min(ry1, R.y0 + R.height - 1);
   }
   const int bw = rx1 - rx0 + 1, bh = ry1 - ry0 + 1;
+  MapUpdateStats* st = frame_stats_;  // (null outside addFrame)
+  std::optional<StageTimer> timer;
+  timer.emplace(st ? &st->timings.vote : nullptr);
+  if (st) st->voted_cells += bw * bh;
 
   // The frame polygon's cells: those whose centre lies inside it (even-odd scanline at the row
   // centres; OpenCV's fillPoly also fills the pixels its edges touch, a cell too many). `near`:
@@ -205,6 +211,8 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   }
   const bool saturated = top >= kMaxCount;
   if (saturated) rescale(R);
+  timer.emplace(st ? &st->timings.outline : nullptr);  // (the vote's time added)
+  if (st) st->outline_cells += R.width * R.height;
 
   // Consensus: cells inside in >= threshold of their votes; the largest 8-connected region,
   // traced through its boundary cells' centres, simplified, then grown by half a cell to the

@@ -1,5 +1,6 @@
 #include "polygmap/pipeline/map_planner.hpp"
 
+#include "polygmap/core/stage_clock.hpp"
 #include "polygmap/pipeline/pipeline.hpp"
 #include "polygmap/planning/torso_path.hpp"
 
@@ -15,7 +16,10 @@ foothold::FootholdResult MapPlanner::footholds(const std::vector<Polygon3>& poly
 }
 
 planning::Plan MapPlanner::plan(std::vector<Polygon3> polygons, const std::vector<Polygon3>& supports, const Pose& T_base,
-                                const std::optional<std::array<Pose, 2>>& soles, const std::string& gait, int max_steps) {
+                                const std::optional<std::array<Pose, 2>>& soles, const std::string& gait, int max_steps,
+                                PlanTimings* timings) {
+  const double t0 = stageClockMs();
+  double footholds_ms = 0.0;
   planning::PlanningParams pp = planning_;
   pp.gait = gait;
   const planning::FootstepPlanner planner(pp, robot_);
@@ -26,6 +30,7 @@ planning::Plan MapPlanner::plan(std::vector<Polygon3> polygons, const std::vecto
   // stairs, a landing) the planner works on the map alone.
   foothold::FootholdResult f;
   if (soles) {
+    StageTimer timer(&footholds_ms);
     f = footholds(polygons, T_base, (*soles)[0], (*soles)[1]);
   } else {
     f.reason = "no sole poses";
@@ -43,7 +48,9 @@ planning::Plan MapPlanner::plan(std::vector<Polygon3> polygons, const std::vecto
   if (stairs_turn_) so.min_turn = so.min_turn_continued;
   const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, pp, so);
   stairs_turn_ = !path.empty();
-  return planner.plan(polygons, start, path, max_steps, f.found() ? &f : nullptr, feet ? &*feet : nullptr);
+  planning::Plan plan = planner.plan(polygons, start, path, max_steps, f.found() ? &f : nullptr, feet ? &*feet : nullptr);
+  if (timings) *timings = {footholds_ms, stageClockMs() - t0 - footholds_ms};
+  return plan;
 }
 
 }  // namespace polygmap::pipeline

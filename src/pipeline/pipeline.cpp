@@ -1,11 +1,11 @@
 #include "polygmap/pipeline/pipeline.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/core/polygon.hpp"
+#include "polygmap/core/stage_clock.hpp"
 #include "polygmap/mapping/polygon_ops.hpp"
 #include "polygmap/planning/torso_path.hpp"
 
@@ -45,24 +45,29 @@ std::optional<estimation::Odometry> Pipeline::onImu(const ImuSample& s) {
     ++stats_.refused_out_of_order;
     return std::nullopt;
   }
-  const long rejected_before = estimator_.stats().rejected();
-  std::optional<estimation::Odometry> o = estimator_.addImu(s);
-  if (estimator_.stats().rejected() > rejected_before) {
-    ++stats_.refused_invalid;
-    return std::nullopt;
+  std::optional<estimation::Odometry> o;
+  {
+    StageTimer timer(&estimation_ms_);
+    const long rejected_before = estimator_.stats().rejected();
+    o = estimator_.addImu(s);
+    if (estimator_.stats().rejected() > rejected_before) {
+      ++stats_.refused_invalid;
+      return std::nullopt;
+    }
+    t_imu_ = s.t;
+    ++stats_.imu;
+    if (!o) return o;
+    odom_ = o;
+    poses_.push_back({o->t, o->odom_fused});
+    while (poses_.size() > 2 && poses_.back().t - poses_.front().t > params_.pose_buffer) poses_.pop_front();
   }
-  t_imu_ = s.t;
-  ++stats_.imu;
-  if (!o) return o;
-  odom_ = o;
-  poses_.push_back({o->t, o->odom_fused});
-  while (poses_.size() > 2 && poses_.back().t - poses_.front().t > params_.pose_buffer) poses_.pop_front();
   processWaitingFrames();
   return o;
 }
 
 bool Pipeline::onJoints(const JointSample& s) {
   if (!(s.t > t_joints_)) return ++stats_.refused_out_of_order, false;
+  StageTimer timer(&estimation_ms_);
   if (!estimator_.addJoints(s)) return ++stats_.refused_invalid, false;
   t_joints_ = s.t;
   joints_ = s;
@@ -86,6 +91,7 @@ std::optional<LegJointVector> Pipeline::jointsAt(Timestamp t) const {
 
 bool Pipeline::onContacts(const ContactSample& s) {
   if (!(s.t > t_contacts_)) return ++stats_.refused_out_of_order, false;
+  StageTimer timer(&estimation_ms_);
   if (!estimator_.addContacts(s)) return ++stats_.refused_invalid, false;
   t_contacts_ = s.t;
   ++stats_.contacts;
@@ -94,6 +100,7 @@ bool Pipeline::onContacts(const ContactSample& s) {
 
 bool Pipeline::onLio(const LioSample& s) {
   if (!(s.t > t_lio_)) return ++stats_.refused_out_of_order, false;
+  StageTimer timer(&estimation_ms_);
   if (!estimator_.addLio(s)) return ++stats_.refused_invalid, false;
   t_lio_ = s.t;
   ++stats_.lio;
@@ -152,11 +159,14 @@ void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
   r.stamp = frame.stamp;
   r.T_world_base = T_world_base;
   r.T_world_cam = T_world_base * params_.T_base_camera;
+  r.estimation_ms = estimation_ms_;
+  estimation_ms_ = 0.0;
   // The robot's own legs and feet out of the frame first (perception and the map's view alike).
   const DepthImage* seen = &frame;
   const std::optional<LegJointVector> q = jointsAt(frame.stamp);
   if (params_.perception.self_filter.enabled && q && frame.width() == params_.intrinsics.width &&
       frame.height() == params_.intrinsics.height) {
+    StageTimer timer(&r.self_filter_ms);
     cut_.stamp = frame.stamp;
     frame.depth.copyTo(cut_.depth);
     r.self_pixels = self_filter_.apply(
@@ -179,9 +189,8 @@ void Pipeline::processFrame(const DepthImage& frame, const Pose& T_world_base) {
   mf.T_world_base = T_world_base;
   mf.view = mapping::DepthView{r.T_world_cam, params_.intrinsics, seen, params_.min_range, params_.max_range,
                                params_.perception.ransac.noise_sigma_a, params_.perception.ransac.noise_sigma_b};
-  const auto t0 = std::chrono::steady_clock::now();
+  StageTimer timer(&r.map_ms);
   r.map = map_.addFrame(mf);
-  r.map_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::optional<std::array<Pose, 2>> Pipeline::solePoses() const {
@@ -317,6 +326,7 @@ void joinStanceSupports(std::vector<Polygon3>& polygons, const std::vector<Polyg
 
 planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
   planning::Plan p;
+  plan_timings_ = {};
   ++stats_.plans;
   if (gait != "DS" && gait != "SS") throw InputError("pipeline: gait must be DS or SS, not '" + gait + "'");
   if (!odom_) {
@@ -325,7 +335,12 @@ planning::Plan Pipeline::plan(const std::string& gait, int max_steps) {
     return p;
   }
   plan_stamp_ = odom_->t;
-  p = planner_.plan(mapInOdometry(), stanceSupports(), odom_->odom_fused, solePoses(), gait, max_steps);
+  const double t0 = stageClockMs();
+  std::vector<Polygon3> polygons = mapInOdometry();
+  std::vector<Polygon3> supports = stanceSupports();
+  const double prepare_ms = stageClockMs() - t0;
+  p = planner_.plan(std::move(polygons), supports, odom_->odom_fused, solePoses(), gait, max_steps, &plan_timings_);
+  plan_timings_.planning += prepare_ms;
   if (!p.ok) ++stats_.plans_failed;
   return p;
 }

@@ -65,6 +65,19 @@ struct MapFrame {
   std::optional<DepthView> view;      ///< enables the see-through contradiction test
 };
 
+/// Wall time of the parts of one PolygonMap::addFrame, ms (the steps of its doc comment).
+struct MapTimings {
+  double validate = 0.0;   ///< 1. the frame's polygons validated and normalised
+  double associate = 0.0;  ///< 2. association with the map (spatial index, XY overlaps)
+  double xy_offset = 0.0;  ///< 2b. the odometry's XY offset from the frame's drop-off edges
+  double drift = 0.0;      ///< 3. height drift estimated and removed
+  double merge = 0.0;      ///< 4. merge and create, less the two parts below (planes, unions, index)
+  double vote = 0.0;       ///< ... the frames' votes into the polygons' rasters (merge_shape "vote")
+  double outline = 0.0;    ///< ... the voted outlines: consensus, contour, simplification, sub-cell edges
+  double prune = 0.0;      ///< 5. see-through, unconfirmed timeout, far sweep
+  double total = 0.0;      ///< the whole addFrame
+};
+
 /// What one addFrame did.
 struct MapUpdateStats {
   int input = 0, accepted = 0, rejected = 0;
@@ -81,6 +94,9 @@ struct MapUpdateStats {
   Eigen::Vector2d xy_estimate = Eigen::Vector2d::Zero();  ///< the frame's XY offset (observed part), m
   int removed_unconfirmed = 0, removed_seen_through = 0, removed_far = 0;
   int candidates_examined = 0;       ///< map polygons looked at (O(nearby) witness)
+  int voted_cells = 0;               ///< raster cells the frame voted on (merge_shape "vote")
+  int outline_cells = 0;             ///< raster cells the voted outlines were traced over
+  MapTimings timings;                ///< this frame's (totals(): the sums)
 };
 
 /// The polygon map (world frame). Each frame: validate, associate by XY overlap and mean height
@@ -163,6 +179,7 @@ class PolygonMap {
   // and its removed drift.
   const DepthView* frame_view_ = nullptr;
   double frame_drift_ = 0.0;
+  MapUpdateStats* frame_stats_ = nullptr;  // the frame's stats (vote() adds its cells and times)
   Timestamp first_stamp_ = -1.0;  // the map's first frame with polygons (drift settling), < 0: none yet
   double odometry_offset_ = 0.0;  // see odometryHeightOffset()
   Timestamp offset_stamp_ = -1.0;  // its latest update (from the first frame with polygons)

@@ -17,6 +17,12 @@
 
 namespace polygmap::pipeline {
 
+/// Wall time of one MapPlanner::plan, ms.
+struct PlanTimings {
+  double footholds = 0.0;  ///< the foothold candidates (p*, p**)
+  double planning = 0.0;   ///< the rest: stance supports joined, torso path, footstep plan
+};
+
 /// Footholds and footstep plans on a polygon map. Stateful only in one respect: once a plan has
 /// followed a turning flight (planning::stairTorsoPath), the next ones keep following it down to
 /// its smaller continuation turn.
@@ -34,7 +40,8 @@ class MapPlanner {
   /// `polygons` joined with the stance `supports` (pipeline::joinStanceSupports). The footholds
   /// (computed on `polygons` before the join) guide it when p* was found.
   planning::Plan plan(std::vector<Polygon3> polygons, const std::vector<Polygon3>& supports, const Pose& T_base,
-                      const std::optional<std::array<Pose, 2>>& soles, const std::string& gait, int max_steps);
+                      const std::optional<std::array<Pose, 2>>& soles, const std::string& gait, int max_steps,
+                      PlanTimings* timings = nullptr);
 
  private:
   planning::PlanningParams planning_;

@@ -68,8 +68,12 @@ struct FrameReport {
   int polygons = 0;
   int self_pixels = 0;  ///< pixels the self-filter removed (the robot's own legs and feet)
   std::string reason;  ///< perception's reason when the frame was not processed
-  double perception_ms = 0.0;
-  double map_ms = 0.0;  ///< wall time of the map update with this frame
+  // Wall times of the frame's cycle, ms (the map update's parts: map.timings; footholds and
+  // planning, which run on demand: Pipeline::lastPlanTimings).
+  double estimation_ms = 0.0;   ///< the estimator's work on the samples since the previous frame
+  double self_filter_ms = 0.0;  ///< the robot's legs cut out of the frame
+  double perception_ms = 0.0;   ///< perception (PerceptionResult::timings.total)
+  double map_ms = 0.0;          ///< the map update with this frame
   mapping::MapUpdateStats map;
 };
 
@@ -140,6 +144,9 @@ class Pipeline {
   std::vector<Polygon3> stanceSupports() const;
   /// Time of the odometry the last plan started from.
   Timestamp planStamp() const { return plan_stamp_; }
+  /// Wall time of the last plan(): footholds, and the rest (the map moved into the odometry
+  /// frame, stance supports, torso path, footstep plan), ms.
+  const PlanTimings& lastPlanTimings() const { return plan_timings_; }
 
   const PipelineStats& stats() const { return stats_; }
   const estimation::EstimatorStats& estimatorStats() const { return estimator_.stats(); }
@@ -173,6 +180,8 @@ class Pipeline {
   DepthImage cut_;  // the frame with the robot's body removed (reused)
   Timestamp t_imu_ = -1e300, t_joints_ = -1e300, t_contacts_ = -1e300, t_lio_ = -1e300, t_frame_ = -1e300;
   Timestamp plan_stamp_ = 0.0;
+  PlanTimings plan_timings_;
+  double estimation_ms_ = 0.0;  // the estimator's wall time since the last processed frame
   perception::PerceptionResult perception_;
   FrameReport last_frame_;
   PipelineStats stats_;

@@ -27,6 +27,7 @@
 // e / cos(depression) for a cell e beyond the edge.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include <opencv2/imgproc.hpp>
@@ -34,6 +35,7 @@
 #include "polygmap/core/stage_clock.hpp"
 #include "polygmap/mapping/polygon_map.hpp"
 #include "polygmap/mapping/vote_kernels.hpp"
+#include "polygmap/mapping/outer_border.hpp"
 #include "polygmap/mapping/vote_outline.hpp"
 #include "polygon_map_internal.hpp"
 
@@ -57,12 +59,16 @@ void grow(VoteRaster& r, int x0, int y0, int x1, int y1) {
   g.height = y1 - y0 + 1;
   g.inside.assign(static_cast<size_t>(g.width) * g.height, 0);
   g.seen.assign(g.inside.size(), 0);
+  const bool keep = r.keep.size() == r.inside.size() && !r.keep.empty();
+  if (keep) g.keep.assign(g.inside.size(), 0);
   for (int j = 0; j < r.height; ++j) {
     const size_t src = static_cast<size_t>(j) * r.width;
     const size_t dst = static_cast<size_t>(j + r.y0 - g.y0) * g.width + (r.x0 - g.x0);
     std::copy_n(r.inside.begin() + src, r.width, g.inside.begin() + dst);
     std::copy_n(r.seen.begin() + src, r.width, g.seen.begin() + dst);
+    if (keep) std::copy_n(r.keep.begin() + src, r.width, g.keep.begin() + dst);
   }
+  g.anchor_x = r.anchor_x, g.anchor_y = r.anchor_y, g.has_anchor = r.has_anchor, g.anchor_area = r.anchor_area;
   r = std::move(g);
 }
 
@@ -97,6 +103,8 @@ ViewCamera viewCamera(const DepthView& v, const MapParams& p, int memory) {
 
 void PolygonMap::addVotes(VoteRaster& dst, const VoteRaster& src) {
   if (src.empty()) return;
+  dst.keep.clear();  // the sums' consensus is taken anew at the next outline
+  dst.has_anchor = false;
   grow(dst, src.x0, src.y0, src.x0 + src.width - 1, src.y0 + src.height - 1);
   for (int j = 0; j < src.height; ++j) {
     for (int i = 0; i < src.width; ++i) {
@@ -212,28 +220,76 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   const bool saturated = top >= kMaxCount;
   if (saturated) rescale(R);
   timer.emplace(st ? &st->timings.outline : nullptr);  // (the vote's time added)
-  if (st) st->outline_cells += R.width * R.height;
 
   // Consensus: cells inside in >= threshold of their votes; the largest 8-connected region,
   // traced through its boundary cells' centres, simplified, then grown by half a cell to the
   // cells' outer edges, and (vote_subcell) each edge moved to where the fraction crosses the
   // threshold between cell centres (vote_outline.hpp).
-  cv::Mat1b keep(R.height, R.width);  // (every cell written below)
-  consensusMask(R.inside.size(), R.inside.data(), R.seen.data(), params_.vote_threshold, keep.ptr(0));
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(keep, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  int best = -1;
-  double best_area = 0.0;
-  for (size_t k = 0; k < contours.size(); ++k) {
-    const double ar = cv::contourArea(contours[k]);
-    if (ar > best_area) {
-      best_area = ar;
-      best = static_cast<int>(k);
+  // Incremental: the consensus changes only where this frame voted (the block), so only there is
+  // it taken anew; the region is re-traced along its border from where it was (outer_border.hpp),
+  // which costs its border's length, not its raster's size. The whole raster is taken and
+  // scanned for the largest region only without a previous region to follow, or when the
+  // followed one has lost more than half its area (split, or voted out).
+  long cells = 0;
+  if (R.keep.size() != R.inside.size() || saturated) {
+    R.keep.resize(R.inside.size());
+    consensusMask(R.inside.size(), R.inside.data(), R.seen.data(), params_.vote_threshold, R.keep.data());
+    cells += static_cast<long>(R.keep.size());
+  } else {
+    for (int j = 0; j < bh; ++j) {
+      const size_t k = first + static_cast<size_t>(j) * R.width;
+      consensusMask(bw, R.inside.data() + k, R.seen.data() + k, params_.vote_threshold, R.keep.data() + k);
+    }
+    cells += static_cast<long>(bw) * bh;
+  }
+  const MaskView mask{R.keep.data(), R.width, R.height, static_cast<size_t>(R.width)};
+  std::vector<cv::Point> region;
+  double region_area = 0.0;
+  if (R.has_anchor) {
+    region = outerBorderFrom(mask, cv::Point(R.anchor_x - R.x0, R.anchor_y - R.y0), &cells);
+    region_area = region.empty() ? 0.0 : cv::contourArea(region);
+    if (region_area < 0.5 * R.anchor_area) region.clear();
+  }
+  if (region.empty()) {
+    const cv::Mat1b keep(R.height, R.width, R.keep.data());
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(keep, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cells += static_cast<long>(R.keep.size());
+    region_area = 0.0;
+    for (auto& c : contours) {
+      const double ar = cv::contourArea(c);
+      if (ar > region_area) {
+        region_area = ar;
+        region = std::move(c);
+      }
     }
   }
-  if (best < 0) return {};
+  R.has_anchor = !region.empty() && region_area > 0.0;
+  if (!R.has_anchor) return {};
+  {
+    // The next frame's seed: the middle of the longest run on the region's middle row, well
+    // inside it (a cell on its border is voted out as often as in). A run of another region
+    // there makes the next frame's trace come out small, and it scans the whole raster.
+    int ylo = region.front().y, yhi = ylo, xlo = region.front().x, xhi = xlo;
+    for (const cv::Point& p : region) ylo = std::min(ylo, p.y), yhi = std::max(yhi, p.y), xlo = std::min(xlo, p.x), xhi = std::max(xhi, p.x);
+    const int y = (ylo + yhi) / 2;
+    int best_len = 0, best_mid = region.front().x, run = 0;
+    for (int x = xlo; x <= xhi + 1; ++x) {
+      if (x <= xhi && mask.at(x, y)) {
+        ++run;
+      } else {
+        if (run > best_len) best_len = run, best_mid = x - 1 - run / 2;
+        run = 0;
+      }
+    }
+    cells += xhi - xlo + 1;
+    R.anchor_x = R.x0 + (best_len > 0 ? best_mid : region.front().x);
+    R.anchor_y = R.y0 + (best_len > 0 ? y : region.front().y);
+  }
+  R.anchor_area = region_area;
+  if (st) st->outline_cells += static_cast<int>(std::min<long>(cells, std::numeric_limits<int>::max()));
   std::vector<cv::Point> simple;
-  cv::approxPolyDP(contours[best], simple, std::max(0.75, params_.simplify_distance / res), true);
+  cv::approxPolyDP(region, simple, std::max(0.75, params_.simplify_distance / res), true);
   if (simple.size() < 3) return {};
   Ring2 ring;
   ring.reserve(simple.size());

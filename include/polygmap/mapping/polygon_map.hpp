@@ -32,6 +32,14 @@ namespace polygmap::mapping {
 struct VoteRaster {
   int x0 = 0, y0 = 0, width = 0, height = 0;
   std::vector<uint16_t> inside, seen;
+  /// The consensus per cell (255: inside in >= vote_threshold of its votes, else 0), kept up to
+  /// date where a frame voted; empty until the first outline.
+  std::vector<uint8_t> keep;
+  /// A cell well inside the traced region at the last outline (world cell indices), from which
+  /// the next frame re-traces it; none when `has_anchor` is false.
+  int anchor_x = 0, anchor_y = 0;
+  bool has_anchor = false;
+  double anchor_area = 0.0;  ///< the region's area then, cells^2 (its outer border's)
   bool empty() const { return width <= 0 || height <= 0; }
 };
 
@@ -95,7 +103,9 @@ struct MapUpdateStats {
   int removed_unconfirmed = 0, removed_seen_through = 0, removed_far = 0;
   int candidates_examined = 0;       ///< map polygons looked at (O(nearby) witness)
   int voted_cells = 0;               ///< raster cells the frame voted on (merge_shape "vote")
-  int outline_cells = 0;             ///< raster cells the voted outlines were traced over
+  /// Raster cells the voted outlines looked at: the consensus where the frame voted, the
+  /// regions' borders followed, or whole rasters where one was scanned for its largest region.
+  int outline_cells = 0;
   MapTimings timings;                ///< this frame's (totals(): the sums)
 };
 

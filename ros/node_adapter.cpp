@@ -1,5 +1,8 @@
 #include "ros/node_adapter.hpp"
 
+#include <algorithm>
+#include <cstdio>
+
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -368,6 +371,16 @@ void NodeAdapter::publishDiagnostics(const ::ros::WallTimerEvent&) {
   }
   if (const pipeline::Pipeline* p = driver_.pipeline(); p && p->stats().frames_processed > 0) {
     kv(out, "perception mean (ms)", std::to_string(p->stats().perception_ms_total / p->stats().frames_processed));
+    // The last frame's cycle by stage (wall, ms), and the last plan's.
+    const pipeline::FrameReport& f = p->lastFrame();
+    const mapping::MapTimings& m = f.map.timings;
+    char b[320];
+    std::snprintf(b, sizeof b, "estimation %.3f, self-filter %.3f, perception %.3f, map %.3f (vote %.3f, outline %.3f, rest %.3f)",
+                  f.estimation_ms, f.self_filter_ms, f.perception_ms, f.map_ms, m.vote, m.outline,
+                  std::max(0.0, f.map_ms - m.vote - m.outline));
+    kv(out, "last frame (ms, wall)", b);
+    std::snprintf(b, sizeof b, "footholds %.3f, planning %.3f", p->lastPlanTimings().footholds, p->lastPlanTimings().planning);
+    kv(out, "last plan (ms, wall)", b);
   }
   if (latency_n_ > 0) kv(out, "frame receipt to outputs mean (ms, wall)", std::to_string(1e3 * latency_sum_ / latency_n_));
   out.message = frames_published_ > 0 ? "publishing" : "no frame processed yet";

@@ -125,6 +125,45 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   // Frames at the camera rate (30 Hz): consecutive stamps about 1/30 s apart on average.
   EXPECT_NEAR((prev_t - std::stod(fr.rows.front()[ct])) / (fr.rows.size() - 1), 1.0 / 30.0, 0.005);
 
+  // The rest of the cycle per frame: the map update's parts within it, and the whole cycle the
+  // sum of its stages; footholds and planning on the frames a plan followed (each plan's).
+  const std::vector<std::string> parts = {"map_validate_ms", "map_associate_ms", "map_xy_offset_ms", "map_drift_ms",
+                                          "map_merge_ms", "map_vote_ms", "map_outline_ms", "map_prune_ms"};
+  for (const char* c : {"estimation_ms", "self_filter_ms", "footholds_ms", "planning_ms", "cycle_ms", "map_voted_cells", "map_outline_cells"}) {
+    ASSERT_GE(fr.col(c), 0) << c;
+  }
+  for (const auto& c : parts) ASSERT_GE(fr.col(c), 0) << c;
+  int planned = 0;
+  double vote_total = 0.0, estimation_total = 0.0;
+  for (const auto& row : fr.rows) {
+    const auto v = [&](const std::string& c) { return std::stod(row[fr.col(c)]); };
+    double sum = 0.0;
+    for (const auto& c : parts) {
+      EXPECT_GE(v(c), 0.0) << c;
+      sum += v(c);
+    }
+    EXPECT_LE(sum, v("map_ms") + 1e-4) << "t " << row[ct];  // the parts inside the update's wall time
+    const double cycle = v("estimation_ms") + v("self_filter_ms") + v("total_ms") + v("map_ms") + v("footholds_ms") + v("planning_ms");
+    EXPECT_NEAR(v("cycle_ms"), cycle, 1e-4) << "t " << row[ct];
+    if (v("planning_ms") > 0.0) ++planned;
+    vote_total += v("map_vote_ms");
+    estimation_total += v("estimation_ms");
+  }
+  EXPECT_GT(vote_total, 0.0);       // the voted outline ran (merge_shape vote, with the frames' view)
+  EXPECT_GT(estimation_total, 0.0);  // the IMU and encoders between frames
+  // One plan per step pair in DS, each after some frame (the first plans may follow the same one).
+  EXPECT_GE(planned, 1);
+  EXPECT_LE(planned, j["metrics"]["plans"].get<int>());
+  // run.json: p50 <= p90 <= max per stage over the frames.
+  const auto& tj = j["timing_ms"];
+  for (const char* stage : {"cycle", "total", "map", "map_vote", "map_outline", "estimation", "planning"}) {
+    ASSERT_TRUE(tj.contains(stage)) << stage;
+    EXPECT_LE(tj[stage]["p50"].get<double>(), tj[stage]["p90"].get<double>()) << stage;
+    EXPECT_LE(tj[stage]["p90"].get<double>(), tj[stage]["max"].get<double>()) << stage;
+  }
+  EXPECT_EQ(tj["cycle"]["frames"].get<long>(), static_cast<long>(fr.rows.size()));
+  EXPECT_EQ(tj["planning"]["plans"].get<int>(), planned);
+
   // trajectories.csv: has_lidar is 0/1, 0 only before the first LIO sample.
   const Csv tr = readCsv(dir + "/trajectories.csv");
   const int ch = tr.col("has_lidar");

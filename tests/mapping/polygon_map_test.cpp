@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/mapping/vote_kernels.hpp"
 
 using namespace polygmap;
 using namespace polygmap::mapping;
@@ -933,4 +934,36 @@ TEST(PolygonMap, VotedOutlineOfAFarNoisyFloorIsSolid) {
       EXPECT_GT(m.outline.size(), 100u) << "... and its edge a dither";
     }
   }
+}
+
+TEST(PolygonMap, VotedOutlineFollowsWhatTheFrameTouched) {
+  // A 3 x 3 m floor seen whole once, then in 0.4 x 0.4 m patches inside it (no depth view: the
+  // frame votes on the raster's rows its polygon's box and the margin cover). The consensus kept per cell is the counts'
+  // consensus taken anew; a patch frame looks at its block and the floor's border, not the
+  // raster (300 x 300 cells), and leaves the outline where it was.
+  PolygonMap map;
+  std::mt19937 rng(5);
+  addOne(map, 0.0, horizontal(rect(0.0, 0.0, 3.0, 3.0), 0.0));
+  const Ring2 first = only(map)->outline;
+  const size_t raster = only(map)->votes.inside.size();
+  ASSERT_GE(raster, 300u * 300u);
+  for (int f = 1; f <= 12; ++f) {
+    const double x = 0.2 + 0.2 * f, y = 2.4 - 0.15 * f;
+    const MapUpdateStats s = addOne(map, 0.1 * f, observe(rect(x, y, x + 0.4, y + 0.4), 0.0, rng, 0.002, 0.001));
+    ASSERT_EQ(s.merged, 1);
+    EXPECT_LT(s.voted_cells, 60 * 320);  // the rows of the patch's box and margin (whole: no view)
+    EXPECT_LT(s.outline_cells, static_cast<int>(raster / 5));  // its block, the floor's border, a row
+    const MapPolygon* m = only(map);
+    ASSERT_NE(m, nullptr);
+    const VoteRaster& R = m->votes;
+    ASSERT_EQ(R.keep.size(), R.inside.size());
+    std::vector<uint8_t> fresh(R.inside.size());
+    consensusMask(fresh.size(), R.inside.data(), R.seen.data(), map.params().vote_threshold, fresh.data());
+    EXPECT_TRUE(fresh == R.keep) << "frame " << f;
+    EXPECT_GT(iouXY(m->outline, first), 0.999) << "frame " << f;
+  }
+  // A frame that moves the floor's edge is outlined anew there: the floor seen 0.3 m longer in y.
+  for (int f = 13; f <= 15; ++f) addOne(map, 0.1 * f, horizontal(rect(0.0, 0.0, 3.0, 3.3), 0.0));
+  EXPECT_NEAR(maxY(only(map)->outline), 3.3, 0.006);
+  EXPECT_NEAR(minY(only(map)->outline), 0.0, 0.006);
 }

@@ -323,9 +323,26 @@ TEST(Pipeline, OfflineReplayOfARecordedRunGivesTheLivePlan) {
   ASSERT_FALSE(data.frames.empty());
   pipeline::Pipeline p(sim::pipelineParams(cfg));
   p.setInitialPose(data.base_groundtruth.front().pose);
-  sim::replayDataset(data, p, live.first_plan_stamp);
+  // Called back once per processed frame, with that frame's cycle timed by stage.
+  long callbacks = 0, with_estimation = 0;
+  sim::replayDataset(data, p, live.first_plan_stamp, [&](pipeline::Pipeline& q) {
+    ++callbacks;
+    const pipeline::FrameReport& f = q.lastFrame();
+    if (!f.reason.empty()) return;
+    const mapping::MapTimings& m = f.map.timings;
+    EXPECT_LE(m.total, f.map_ms + 1e-9);  // addFrame inside the pipeline's map time
+    const double parts = m.validate + m.associate + m.xy_offset + m.drift + m.merge + m.vote + m.outline + m.prune;
+    EXPECT_NEAR(parts, m.total, 1e-6 + 1e-9 * m.total);
+    EXPECT_GE(f.perception_ms, 0.0);
+    EXPECT_GE(f.self_filter_ms, 0.0);
+    if (f.estimation_ms > 0.0) ++with_estimation;
+  });
+  EXPECT_EQ(callbacks, p.stats().frames_processed + p.stats().frames_failed);
+  EXPECT_GT(with_estimation, callbacks / 2);  // IMU (200 Hz+) and encoders between the 30 Hz frames
   const planning::Plan replayed = p.plan("DS", 2);
   ASSERT_TRUE(replayed.ok) << replayed.message();
+  EXPECT_GT(p.lastPlanTimings().footholds, 0.0);
+  EXPECT_GT(p.lastPlanTimings().planning, 0.0);
   ASSERT_EQ(replayed.steps.size(), live.first_plan.steps.size());
   for (size_t i = 0; i < replayed.steps.size(); ++i) {
     EXPECT_EQ(replayed.steps[i].footstep.side, live.first_plan.steps[i].footstep.side);

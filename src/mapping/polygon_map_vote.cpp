@@ -69,6 +69,8 @@ void grow(VoteRaster& r, int x0, int y0, int x1, int y1) {
     if (keep) std::copy_n(r.keep.begin() + src, r.width, g.keep.begin() + dst);
   }
   g.anchor_x = r.anchor_x, g.anchor_y = r.anchor_y, g.has_anchor = r.has_anchor, g.anchor_area = r.anchor_area;
+  g.border = std::move(r.border);  // (world cell indices and XY: the raster's origin does not enter)
+  g.grown = std::move(r.grown);
   r = std::move(g);
 }
 
@@ -288,16 +290,29 @@ Ring2 PolygonMap::vote(MapPolygon& m, const Obs& o, bool& overflow) {
   }
   R.anchor_area = region_area;
   if (st) st->outline_cells += static_cast<int>(std::min<long>(cells, std::numeric_limits<int>::max()));
-  std::vector<cv::Point> simple;
-  cv::approxPolyDP(region, simple, std::max(0.75, params_.simplify_distance / res), true);
-  if (simple.size() < 3) return {};
-  Ring2 ring;
-  ring.reserve(simple.size());
-  for (const auto& q : simple) ring.emplace_back((R.x0 + q.x + 0.5) * res, (R.y0 + q.y + 0.5) * res);
-  if (signedArea(ring) < 0.0) std::reverse(ring.begin(), ring.end());
-  ring = offsetXY(ring, 0.5 * res);
-  if (params_.vote_subcell) ring = subCellOutline(ring, R, res, params_.vote_threshold, kSubCellSamples);
-  return ring;
+  // The simplified region grown to the cells' outer edges depends on its border alone: when that
+  // is the last outline's (most frames, on most polygons), so is it.
+  bool same = R.border.size() == 2 * region.size();
+  for (size_t k = 0; same && k < region.size(); ++k) {
+    same = R.border[2 * k] == R.x0 + region[k].x && R.border[2 * k + 1] == R.y0 + region[k].y;
+  }
+  if (!same) {
+    R.border.resize(2 * region.size());
+    for (size_t k = 0; k < region.size(); ++k) R.border[2 * k] = R.x0 + region[k].x, R.border[2 * k + 1] = R.y0 + region[k].y;
+    std::vector<cv::Point> simple;
+    cv::approxPolyDP(region, simple, std::max(0.75, params_.simplify_distance / res), true);
+    R.grown.clear();
+    if (simple.size() >= 3) {
+      Ring2 ring;
+      ring.reserve(simple.size());
+      for (const auto& q : simple) ring.emplace_back((R.x0 + q.x + 0.5) * res, (R.y0 + q.y + 0.5) * res);
+      if (signedArea(ring) < 0.0) std::reverse(ring.begin(), ring.end());
+      R.grown = offsetXY(ring, 0.5 * res);
+    }
+  }
+  if (R.grown.empty()) return {};
+  if (params_.vote_subcell) return subCellOutline(R.grown, R, res, params_.vote_threshold, kSubCellSamples);
+  return R.grown;
 }
 
 }  // namespace polygmap::mapping

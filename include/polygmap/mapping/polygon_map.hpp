@@ -40,6 +40,11 @@ struct VoteRaster {
   int anchor_x = 0, anchor_y = 0;
   bool has_anchor = false;
   double anchor_area = 0.0;  ///< the region's area then, cells^2 (its outer border's)
+  /// The last outline's region border (world cell indices x, y per point, findContours' form)
+  /// and that border simplified and grown to the cells' outer edges (world XY, m), before the
+  /// sub-cell move: the next frame with the same border reuses it.
+  std::vector<int> border;
+  Ring2 grown;
   bool empty() const { return width <= 0 || height <= 0; }
 };
 

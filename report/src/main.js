@@ -4,7 +4,7 @@
 import './style.css';
 import { readEmbedded, runModel, fmt } from './data.js';
 import { createView } from './view3d.js';
-import { odometryPlots, footTrackingPlots, stepErrorPlot, perceptionPlot, physicsPlots, linePlot } from './plots.js';
+import { odometryPlots, footTrackingPlots, stepErrorPlot, perceptionPlot, cyclePlot, physicsPlots, linePlot } from './plots.js';
 
 const h = (tag, attrs = {}, ...children) => {
   const el = document.createElement(tag);
@@ -136,7 +136,10 @@ function renderRun(app, data) {
   const percHost = h('div', { class: 'plots', id: 'perception-plots' });
   app.append(section('Perception time per frame, by stage', percHost));
   const mean = r.metrics && r.metrics.perception_fps_wall > 0 ? 1000 / r.metrics.perception_fps_wall : NaN;
-  if (m.frames && m.frames.length) perceptionPlot(percHost, m.frames);
+  if (m.frames && m.frames.length) {
+    perceptionPlot(percHost, m.frames);
+    if (m.frames.has('cycle_ms')) cyclePlot(percHost, m.frames);
+  }
   else percHost.append(note(`Per-frame stage times are not in this run (no frames.csv). Mean perception time per frame: ${fmt(mean, 2)} ms (from metrics.perception_fps_wall).`));
 
   // steps table

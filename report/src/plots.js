@@ -28,7 +28,7 @@ export function linePlot(host, title, xs, series, { xLabel = 't (s)', yLabel = '
       stroke: s.colour || PALETTE[i % PALETTE.length],
       width: s.width || 1.5,
       dash: s.dash,
-      fill: bars && !s.line ? (s.colour || PALETTE[i % PALETTE.length]) + '99' : undefined,
+      fill: s.fill || (bars && !s.line ? (s.colour || PALETTE[i % PALETTE.length]) + '99' : undefined),
       paths: bars && !s.line ? uPlot.paths.bars({ size: [0.6, 40] }) : undefined,
       points: { show: bars ? !!s.line : undefined, size: 7 },
     }))],
@@ -98,13 +98,36 @@ export function stepErrorPlot(host, steps) {
   ], { xLabel: 'step', yLabel: 'mm', bars: true });
 }
 
-/** Per-frame time by stage: every "<stage>_ms" column of frames.csv against t (perception's
- * stages and total, then the map update). */
+/** Per-frame time by stage: the "<stage>_ms" columns of frames.csv up to map_ms against t
+ * (perception's stages and total, then the map update; the rest of the cycle: cyclePlot). */
 export function perceptionPlot(host, frames) {
-  const stages = frames.columns.filter((c) => c.endsWith('_ms'));
+  const last = frames.columns.indexOf('map_ms');
+  const stages = frames.columns.slice(0, last >= 0 ? last + 1 : undefined).filter((c) => c.endsWith('_ms'));
   return linePlot(host, 'perception and map time per frame by stage (ms)', frames.num('t'),
     stages.map((c, i) => ({ label: c.replace(/_ms$/, ''), values: frames.num(c), colour: PALETTE[i % PALETTE.length],
       width: c === 'total_ms' ? 2.5 : 1.2 })), { yLabel: 'ms' });
+}
+
+/** The whole cycle per frame, stacked (frames.csv): estimation since the previous frame, the
+ * self-filter, perception, the map update, footholds and planning (on the frames a plan
+ * followed); each band's top is the sum up to it, the last one's the frame's cycle_ms. */
+export function cyclePlot(host, frames) {
+  const parts = [['estimation', 'estimation_ms'], ['self-filter', 'self_filter_ms'], ['perception', 'total_ms'],
+    ['map', 'map_ms'], ['footholds', 'footholds_ms'], ['planning', 'planning_ms']].filter(([, c]) => frames.has(c));
+  const n = frames.num('t').length;
+  const sums = [];
+  let acc = new Array(n).fill(0);
+  for (const [, c] of parts) {
+    const v = frames.num(c);
+    acc = acc.map((a, i) => a + (Number.isFinite(v[i]) ? v[i] : 0));
+    sums.push(acc);
+  }
+  // Drawn top band first, so each lower band's fill covers the one above it down to zero.
+  const series = parts.map(([label], i) => {
+    const colour = PALETTE[(i + 1) % PALETTE.length];
+    return { label: i === 0 ? label : `+ ${label}`, values: sums[i], colour, fill: colour + '66', width: 1 };
+  });
+  return linePlot(host, 'the whole cycle per frame, stacked by stage (ms)', frames.num('t'), series.reverse(), { yLabel: 'ms' });
 }
 
 /** The physical robot (physics.csv): the ZMP reference against the measured centre of pressure

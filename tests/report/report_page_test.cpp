@@ -137,13 +137,18 @@ TEST(ReportPage, ClimbReportInHeadlessChromium) {
   EXPECT_TRUE(hasKey(r, "physics.max_torque_ratio"));
   EXPECT_GE(r.value("physicsPlots", 0), 3);
   // The perception plot draws frames.csv: one series per stage column (*_ms), labelled by stage:
-  // perception's stages and total, and the map update.
+  // perception's stages and total, and the map update; then the whole cycle stacked by stage.
   ASSERT_TRUE(fs::exists(dir / "frames.csv"));
-  ASSERT_TRUE(r.contains("perception") && r["perception"].size() == 1) << r.dump();
+  ASSERT_TRUE(r.contains("perception") && r["perception"].size() == 2) << r.dump();
   const auto& perc = r["perception"][0];
   EXPECT_EQ(perc["series"].get<int>(), 8) << perc.dump();
   for (const char* stage : {"validity", "diffusion", "normals", "contours", "planes", "world", "total", "map"}) {
     EXPECT_NE(std::find(perc["legend"].begin(), perc["legend"].end(), stage), perc["legend"].end()) << stage << ": " << perc.dump();
+  }
+  const auto& cycle = r["perception"][1];
+  EXPECT_EQ(cycle["series"].get<int>(), 6) << cycle.dump();
+  for (const char* stage : {"estimation", "+ self-filter", "+ perception", "+ map", "+ footholds", "+ planning"}) {
+    EXPECT_NE(std::find(cycle["legend"].begin(), cycle["legend"].end(), stage), cycle["legend"].end()) << stage << ": " << cycle.dump();
   }
   ASSERT_TRUE(r.contains("canvas")) << r.dump();
   EXPECT_GT(r["canvas"]["w"].get<int>(), 300);

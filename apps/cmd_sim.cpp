@@ -13,6 +13,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "polygmap/core/humanoid_kinematics.hpp"
 #include "sim/closed_loop.hpp"
@@ -117,9 +118,12 @@ struct RecordOptions {
   std::string scenario;
   std::string out;
   std::vector<std::string> config_files;
-  double duration = 0.0;  ///< 0: the whole scripted walk
+  double duration = 0.0;  ///< 0: the whole scripted walk; at most kMaxRecordDuration
   bool force = false;
 };
+
+/// Longest recording, s of simulated time (30 Hz depth: 108 000 frames, about 60 GB of PNGs).
+constexpr double kMaxRecordDuration = 3600.0;
 
 /// Samples of a stream at `rate_hz` from t = 0, k-th at k / rate (exact, no accumulated error).
 struct Ticker {
@@ -134,7 +138,10 @@ int record(const RecordOptions& o) {
   const Config& cfg = setup.config;
   const sim::SimParams& sp = cfg.sim;
   const sim::ScriptedWalk walk(setup.scene.surfaces, setup.scene.route, startPose(setup.scenario), sp.walk, cfg.robot);
-  if (!(o.duration >= 0.0) || !std::isfinite(o.duration)) throw InputError("--duration: must be a finite number >= 0");
+  if (!(o.duration >= 0.0 && o.duration <= kMaxRecordDuration)) {
+    throw InputError("--duration: " + fmtNumber(o.duration) + " is not in [0, " + fmtNumber(kMaxRecordDuration) +
+                     "] s (0: the whole walk)");
+  }
   const double duration = o.duration > 0.0 ? o.duration : walk.duration();
 
   io::DatasetWriter::checkTarget(o.out, o.force);  // refuse a bad --out before the set-up
@@ -169,15 +176,16 @@ int record(const RecordOptions& o) {
 
   // The high-rate streams up to t_limit (each stream has its own file: order across them is free).
   Ticker imu_tick{sp.imu.rate_hz}, enc_tick{sp.encoders.rate_hz}, lio_tick{sp.lio.rate_hz};
+  // Each loop honours Ctrl-C: at high rates a long span is many samples.
   auto emitUpTo = [&](Timestamp t_limit) {
-    for (; imu_tick.t() <= t_limit; ++imu_tick.next) writer->addImu(imu.sample(walk.at(imu_tick.t())));
-    for (; enc_tick.t() <= t_limit; ++enc_tick.next) {
+    for (; imu_tick.t() <= t_limit && !signals.stopRequested(); ++imu_tick.next) writer->addImu(imu.sample(walk.at(imu_tick.t())));
+    for (; enc_tick.t() <= t_limit && !signals.stopRequested(); ++enc_tick.next) {
       const sim::RobotState s = walk.at(enc_tick.t());
       writer->addBasePose({s.t, s.T_world_base});
       writer->addJoints(encoders.sample(s));
       writer->addContacts(sim::contactSample(s));
     }
-    for (; lio_tick.t() <= t_limit; ++lio_tick.next) writer->addLio(lio.sample(walk.at(lio_tick.t())));
+    for (; lio_tick.t() <= t_limit && !signals.stopRequested(); ++lio_tick.next) writer->addLio(lio.sample(walk.at(lio_tick.t())));
   };
 
   Progress progress(n_frames);
@@ -200,7 +208,7 @@ int record(const RecordOptions& o) {
     writer->addCameraPose({t_frame, T_world_cam});
     progress.update(k + 1, t_frame, duration);
   }
-  if (!signals.stopRequested()) emitUpTo(duration + 1e-9);
+  emitUpTo(duration + 1e-9);
 
   if (signals.stopRequested()) {
     const std::string partial = writer->partialDir();
@@ -260,7 +268,7 @@ void addSimCommands(CLI::App& app) {
     cmd->add_option("--scenario", o->scenario, "scenario name (scenarios/<name>.yaml) or path to a .yaml")->required();
     cmd->add_option("--out", o->out, "dataset folder to create (written to <out>.partial, renamed when complete)")->required();
     cmd->add_option("--config", o->config_files, "YAML file(s) overriding config/default.yaml and the scenario, in order");
-    cmd->add_option("--duration", o->duration, "seconds of simulated time to record (default: the whole walk)");
+    cmd->add_option("--duration", o->duration, "seconds of simulated time to record, in [0, 3600] (default and 0: the whole walk)");
     cmd->add_flag("--force", o->force, "replace an existing dataset folder at --out");
     cmd->callback([o] {
       const int rc = record(*o);

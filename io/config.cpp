@@ -1,4 +1,5 @@
 #include "io/config.hpp"
+#include "io/input_file.hpp"
 
 #include <fstream>
 #include <sstream>
@@ -114,15 +115,7 @@ void applyConfigYaml(Config& cfg, const YAML::Node& root, const std::string& sou
 }
 
 void applyConfigFile(Config& cfg, const std::string& f) {
-  std::ifstream in(f);
-  if (!in) throw InputError(f + ": cannot open config file");
-  YAML::Node root;
-  try {
-    root = YAML::Load(in);
-  } catch (const YAML::Exception& e) {
-    throw InputError(f + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
-  }
-  applyConfigYaml(cfg, root, f);
+  applyConfigYaml(cfg, io::loadYamlFile(f, "config file"), f);
 }
 
 Config loadConfig(const std::vector<std::string>& files) {

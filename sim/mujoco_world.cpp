@@ -7,6 +7,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include "io/input_file.hpp"
 #include "polygmap/core/error.hpp"
 
 namespace polygmap::sim {
@@ -106,6 +107,7 @@ MujocoWorld MujocoWorld::fromXml(const std::string& xml) {
 }
 
 MujocoWorld MujocoWorld::fromFile(const std::string& path) {
+  io::requireRegularFile(path, "MJCF file");  // MuJoCo would block on a FIFO
   installMujocoHandlers();
   char err[1024] = "";
   mjModel* m = nullptr;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/input_file.hpp"
 #include "polygmap/core/error.hpp"
 
 namespace polygmap::sim {
@@ -137,14 +138,7 @@ std::vector<std::string> listScenarios(const std::string& dir) {
 Scenario loadScenario(const std::string& name_or_path, const std::string& scenario_dir) {
   if (name_or_path.empty()) throw InputError("scenario: empty name");
   const std::string file = resolve(name_or_path, scenario_dir);
-  std::ifstream in(file);
-  if (!in) throw InputError(file + ": cannot open scenario file");
-  YAML::Node root;
-  try {
-    root = YAML::Load(in);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
-  }
+  const YAML::Node root = io::loadYamlFile(file, "scenario file");
   Scenario sc;
   sc.path = file;
   sc.name = fs::path(file).stem().string();

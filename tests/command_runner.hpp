@@ -35,4 +35,13 @@ inline CommandResult runPolygmap(const std::string& args, const std::filesystem:
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out), slurp(err)};
 }
 
+/// As runPolygmap, killed after `seconds` (a hang is then exit code 124, not a stuck test).
+inline CommandResult runPolygmapFor(int seconds, const std::string& args, const std::filesystem::path& dir) {
+  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
+  const std::string cmd = "timeout -k 5 " + std::to_string(seconds) + " '" + POLYGMAP_BINARY + "' " + args + " > '" + out +
+                          "' 2> '" + err + "' < /dev/null";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out), slurp(err)};
+}
+
 }  // namespace polygmap::test_util

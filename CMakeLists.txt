@@ -66,7 +66,8 @@ endforeach()
 file(GLOB_RECURSE POLYGMAP_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(polygmap_io ${POLYGMAP_IO_SOURCES})
 target_include_directories(polygmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(polygmap_io PUBLIC polygmap_core polygmap::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
+find_package(PNG REQUIRED)  # depth PNGs are decoded with libpng directly (io/png16.hpp)
+target_link_libraries(polygmap_io PUBLIC polygmap_core polygmap_mapping PNG::PNG polygmap::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(polygmap_io PRIVATE POLYGMAP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # Simulator at the edge: MuJoCo scenes, depth camera, robot, sensor models.

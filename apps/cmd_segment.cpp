@@ -11,8 +11,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "io/dataset.hpp"
+#include "io/png16.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
 
@@ -126,18 +128,11 @@ cv::Mat overlay(const perception::PlaneExtractor& ex, const DepthImage& depth, c
 }
 
 DepthImage readDepthPng(const std::string& path, const io::DatasetCamera& cam) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw InputError(path + ": cannot read the image (not a PNG/decodable image?)");
-  if (raw.type() != CV_16UC1) {
-    throw InputError(path + ": depth must be a 16-bit single-channel PNG (got " + std::to_string(raw.elemSize1() * 8) +
-                     "-bit, " + std::to_string(raw.channels()) + " channel(s))");
-  }
-  if (raw.cols != cam.intrinsics.width || raw.rows != cam.intrinsics.height) {
-    throw InputError(path + ": image is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
-                     " but the camera is " + std::to_string(cam.intrinsics.width) + "x" + std::to_string(cam.intrinsics.height));
-  }
-  return DepthImage::fromRaw16(raw, 1.0 / cam.depth_scale);
+  // The header first (regular file, PNG, 16-bit, the camera's size): decoding a FIFO would
+  // block, and a PNG declaring a huge size would allocate it before failing.
+  const std::string why = io::checkPng(path, cam.intrinsics);
+  if (!why.empty()) throw InputError(path + ": " + why);
+  return DepthImage::fromRaw16(io::decodePng16(path, cam.intrinsics.width, cam.intrinsics.height), 1.0 / cam.depth_scale);
 }
 
 void segmentOne(const SegmentOptions& o) {
@@ -217,7 +212,7 @@ Accuracy evaluate(const std::vector<Surface>& surfaces, const std::vector<Polygo
 void segmentDataset(const SegmentOptions& o) {
   const Config cfg = o.config.load();
   const io::Dataset ds = io::readDataset(o.dataset);
-  if (ds.frames.empty()) throw InputError(o.dataset + ": no depth frames");
+  if (ds.frames.empty()) throw InputError(o.dataset + "/depth.txt: lists no depth frames (empty or only comments)");
   perception::PlaneExtractor ex(paramsFor(cfg, ds.camera), ds.camera.intrinsics);
   const bool have_gt = !ds.camera_groundtruth.empty();
   if (!have_gt) std::fprintf(stderr, "%s: no groundtruth.txt: level camera pose, no accuracy figures\n", o.dataset.c_str());
@@ -287,7 +282,7 @@ void addSegmentCommand(CLI::App& app) {
   cmd->add_option("--pose", o->pose, "camera optical frame pose in the world \"tx ty tz qx qy qz qw\" (default: level camera at the origin)");
   cmd->add_option("--out", o->out, "output folder: polygons.json and overlay.png (--dataset: segment.json)");
   auto* dataset = cmd->add_option("--dataset", o->dataset, "run every frame of a dataset folder");
-  cmd->add_option("--every", o->every, "--dataset: use every N-th frame")->check(CLI::PositiveNumber);
+  cmd->add_option("--every", o->every, "--dataset: use every N-th frame, in [1, 1000000]")->check(integerIn(1, 1000000));
   depth->excludes(dataset);
   cmd->callback([o] {
     if (!o->dataset.empty()) return segmentDataset(*o);

@@ -1,6 +1,8 @@
 // Dataset reader: TUM-RGB-D-style folders (see dataset.hpp for the layout).
 #include "io/dataset.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -16,6 +18,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "io/dataset_format.hpp"
+#include "io/input_file.hpp"
+#include "io/png16.hpp"
 #include "polygmap/core/error.hpp"
 
 namespace fs = std::filesystem;
@@ -34,8 +38,9 @@ struct TextLines {
 };
 
 std::optional<TextLines> readLines(const std::string& path) {
+  if (!optionalRegularFile(path, "dataset text file")) return std::nullopt;
   std::ifstream in(path);
-  if (!in) return std::nullopt;
+  if (!in) throw InputError(path + ": cannot open (permission denied?)");
   TextLines t{path, {}};
   std::string s;
   int n = 0;
@@ -87,9 +92,23 @@ double number(const std::string& tok, const std::string& file, int line, const s
   return v;
 }
 
+/// A number for a message: 6 significant digits.
+std::string shortNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+/// `v` when |v| <= limit, else an error naming the file, line and column.
+double within(double v, double limit, const std::string& file, int line, const std::string& column) {
+  if (!(std::abs(v) <= limit)) fail(file, line, column + ": " + shortNumber(v) + " is outside [-" + shortNumber(limit) + ", " + shortNumber(limit) + "]");
+  return v;
+}
+
 /// Checks a stream's timestamps strictly increase.
 void checkIncreasing(Timestamp t, Timestamp& last, const std::string& file, int line) {
   if (t < 0.0) fail(file, line, "negative timestamp " + std::to_string(t));
+  if (t > format::kMaxTimestamp) fail(file, line, "timestamp " + shortNumber(t) + " is beyond " + shortNumber(format::kMaxTimestamp) + " s");
   if (t <= last) {
     std::ostringstream m;
     m.precision(9);
@@ -104,6 +123,7 @@ Pose poseFrom(const std::vector<std::string>& tok, size_t first, const std::stri
               const std::array<const char*, 7>& names) {
   double v[7];
   for (int k = 0; k < 7; ++k) v[k] = number(tok[first + k], file, line, names[k]);
+  for (int k = 0; k < 3; ++k) within(v[k], format::kMaxCoordinate, file, line, names[k]);
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
   if (std::abs(q.norm() - 1.0) > format::kQuaternionNormTolerance) {
     fail(file, line, "quaternion norm " + std::to_string(q.norm()) + " is not 1");
@@ -193,8 +213,8 @@ std::vector<ImuSample> readImu(const std::string& path) {
     s.t = csv->num(row, line, c[0]);
     checkIncreasing(s.t, last, path, line);
     for (int k = 0; k < 3; ++k) {
-      s.accel[k] = csv->num(row, line, c[1 + k]);
-      s.gyro[k] = csv->num(row, line, c[4 + k]);
+      s.accel[k] = within(csv->num(row, line, c[1 + k]), format::kMaxAccel, path, line, csv->header[c[1 + k]]);
+      s.gyro[k] = within(csv->num(row, line, c[4 + k]), format::kMaxGyro, path, line, csv->header[c[4 + k]]);
     }
     if (with_q) {
       const Eigen::Quaterniond q(csv->num(row, line, cq[3]), csv->num(row, line, cq[0]), csv->num(row, line, cq[1]),
@@ -221,8 +241,9 @@ std::vector<JointSample> readJoints(const std::string& path) {
     s.t = csv->num(row, line, c[0]);
     checkIncreasing(s.t, last, path, line);
     for (int j = 0; j < kNumLegJoints; ++j) {
-      s.q[j] = csv->num(row, line, c[1 + j]);
-      s.dq[j] = csv->num(row, line, c[1 + kNumLegJoints + j]);
+      s.q[j] = within(csv->num(row, line, c[1 + j]), format::kMaxJointAngle, path, line, csv->header[c[1 + j]]);
+      s.dq[j] = within(csv->num(row, line, c[1 + kNumLegJoints + j]), format::kMaxJointRate, path, line,
+                       csv->header[c[1 + kNumLegJoints + j]]);
     }
     out.push_back(s);
   }
@@ -260,6 +281,7 @@ std::vector<LioSample> readLio(const std::string& path) {
     s.t = csv->num(row, line, c[0]);
     checkIncreasing(s.t, last, path, line);
     s.t_arrival = csv->num(row, line, c[1]);
+    if (s.t_arrival > format::kMaxTimestamp) fail(path, line, "t_arrival " + shortNumber(s.t_arrival) + " is beyond " + shortNumber(format::kMaxTimestamp) + " s");
     if (s.t_arrival < s.t) fail(path, line, "t_arrival is before t (a LIO pose cannot arrive before it is measured)");
     std::vector<std::string> tok;
     for (int k = 0; k < 7; ++k) tok.push_back(row[c[2 + k]]);
@@ -314,8 +336,12 @@ struct PngHeader {
 
 /// Reads the IHDR chunk; returns a reason when the file is missing or is not a PNG.
 std::string readPngHeader(const std::string& path, PngHeader& h) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return "no such file";
+  if (S_ISDIR(st.st_mode)) return "is a directory, not a PNG file";
+  if (!S_ISREG(st.st_mode)) return "is not a regular file (a FIFO, socket or device), not a PNG file";
   std::ifstream in(path, std::ios::binary);
-  if (!in) return "no such file";
+  if (!in) return "cannot open (permission denied?)";
   unsigned char b[26];
   in.read(reinterpret_cast<char*>(b), sizeof b);
   static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
@@ -331,7 +357,8 @@ std::string readPngHeader(const std::string& path, PngHeader& h) {
   return {};
 }
 
-/// Why a listed PNG cannot be a depth/label frame of this camera ("" when it can).
+}  // namespace
+
 std::string checkPng(const std::string& path, const CameraIntrinsics& K) {
   PngHeader h;
   std::string why = readPngHeader(path, h);
@@ -347,13 +374,14 @@ std::string checkPng(const std::string& path, const CameraIntrinsics& K) {
   return {};
 }
 
+namespace {
+
 // --- treads.json --------------------------------------------------------------------------------
 
 std::vector<Surface> readSurfaces(const std::string& path) {
   std::vector<Surface> out;
-  std::ifstream in(path);
-  if (!in) return out;
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!optionalRegularFile(path, "treads.json file")) return out;
+  const std::string text = readTextFile(path, "treads.json file");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -385,6 +413,7 @@ std::vector<Surface> readSurfaces(const std::string& path) {
     s.name = e["name"].get<std::string>();
     if (!e["height"].is_number()) bad(w + ".height", "expected a number");
     s.height = e["height"].get<double>();
+    if (!(std::abs(s.height) <= format::kMaxCoordinate)) bad(w + ".height", shortNumber(s.height) + " is outside [-1e4, 1e4] m");
     if (!e["material"].is_string() || !parseSurfaceMaterial(e["material"].get<std::string>(), s.material)) {
       bad(w + ".material", "expected one of matte, dark, glossy");
     }
@@ -394,6 +423,9 @@ std::vector<Surface> readSurfaces(const std::string& path) {
         bad(w + ".polygon", "each vertex must be [x, y, z] numbers");
       }
       s.polygon.vertices.emplace_back(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+      if (!(s.polygon.vertices.back().cwiseAbs().maxCoeff() <= format::kMaxCoordinate)) {
+        bad(w + ".polygon", "vertex coordinate outside [-1e4, 1e4] m");
+      }
     }
     auto& P = s.polygon;
     P.id = s.id;
@@ -436,14 +468,8 @@ std::string join(const std::string& dir, const std::string& file) { return (fs::
 }  // namespace
 
 DatasetCamera readCameraYaml(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open (a dataset needs camera.yaml)");
-  } catch (const YAML::Exception& e) {
-    fail(path, e.mark.line + 1, "invalid YAML (" + e.msg + ")");
-  }
+  if (!optionalRegularFile(path, "camera file")) throw InputError(path + ": cannot open (a dataset needs camera.yaml)");
+  const YAML::Node root = loadYamlFile(path, "camera file");
   if (!root.IsMap()) fail(path, 1, "expected a map of camera parameters");
   static const std::set<std::string> allowed{"width", "height", "fx", "fy", "cx", "cy", "depth_scale",
                                              "min_range", "max_range", "camera_in_base", "lidar_in_base"};
@@ -461,7 +487,9 @@ DatasetCamera readCameraYaml(const std::string& path) {
   DatasetCamera cam;
   auto integer = [&](const char* k) {
     const double v = yamlNumber(required(k), path, k);
-    if (v != std::floor(v) || v < 1 || v > 65535) fail(path, yamlLine(root[k]), std::string(k) + ": expected a positive integer");
+    if (v != std::floor(v) || v < format::kMinImageSide || v > 65535) {
+      fail(path, yamlLine(root[k]), std::string(k) + ": expected an integer in [" + std::to_string(format::kMinImageSide) + ", 65535] px");
+    }
     return static_cast<int>(v);
   };
   cam.intrinsics.width = integer("width");
@@ -470,14 +498,25 @@ DatasetCamera readCameraYaml(const std::string& path) {
   cam.intrinsics.fy = yamlNumber(required("fy"), path, "fy");
   cam.intrinsics.cx = yamlNumber(required("cx"), path, "cx");
   cam.intrinsics.cy = yamlNumber(required("cy"), path, "cy");
+  for (const char* k : {"fx", "fy"}) {
+    const double f = yamlNumber(root[k], path, k);
+    if (!(f >= format::kMinFocal && f <= format::kMaxFocal)) {
+      fail(path, yamlLine(root[k]), std::string(k) + ": " + shortNumber(f) + " is outside [" + shortNumber(format::kMinFocal) + ", " +
+                                        shortNumber(format::kMaxFocal) + "] px");
+    }
+  }
   const std::string why = cam.intrinsics.validate();
   if (!why.empty()) fail(path, 1, why);
   cam.depth_scale = yamlNumber(required("depth_scale"), path, "depth_scale");
-  if (cam.depth_scale <= 0) fail(path, yamlLine(root["depth_scale"]), "depth_scale: must be > 0 (raw units per metre: 1000 = mm, TUM: 5000)");
+  if (!(cam.depth_scale >= format::kMinDepthScale && cam.depth_scale <= format::kMaxDepthScale)) {
+    fail(path, yamlLine(root["depth_scale"]), "depth_scale: " + shortNumber(cam.depth_scale) +
+                                                  " is outside [1, 1e6] (raw units per metre: 1000 = mm, TUM: 5000)");
+  }
   if (root["min_range"]) cam.min_range = yamlNumber(root["min_range"], path, "min_range");
   if (root["max_range"]) cam.max_range = yamlNumber(root["max_range"], path, "max_range");
-  if (cam.min_range < 0 || cam.max_range < 0 || (cam.max_range > 0 && cam.min_range >= cam.max_range)) {
-    fail(path, 1, "min_range/max_range: need 0 <= min_range < max_range (0 = not given)");
+  if (cam.min_range < 0 || cam.max_range < 0 || cam.max_range > format::kMaxRange ||
+      (cam.max_range > 0 && cam.min_range >= cam.max_range)) {
+    fail(path, 1, "min_range/max_range: need 0 <= min_range < max_range <= 1000 m (0 = not given)");
   }
   if (root["camera_in_base"]) cam.T_base_camera = yamlPose(root["camera_in_base"], path, "camera_in_base");
   if (root["lidar_in_base"]) cam.T_base_lidar = yamlPose(root["lidar_in_base"], path, "lidar_in_base");
@@ -531,14 +570,10 @@ Dataset readDataset(const std::string& dir, const ReadOptions& options) {
 
 namespace {
 cv::Mat readPng16(const std::string& path, const CameraIntrinsics& K) {
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw InputError(path + ": cannot decode PNG");
-  if (raw.type() != CV_16UC1) throw InputError(path + ": expected a 16-bit single-channel PNG");
-  if (raw.cols != K.width || raw.rows != K.height) {
-    throw InputError(path + ": size " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
-                     " does not match camera.yaml " + std::to_string(K.width) + "x" + std::to_string(K.height));
-  }
-  return raw;
+  // The header first: a PNG declaring a huge size would make the decoder allocate it.
+  const std::string why = checkPng(path, K);
+  if (!why.empty()) throw InputError(path + ": " + why);
+  return decodePng16(path, K.width, K.height);
 }
 }  // namespace
 

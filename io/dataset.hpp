@@ -21,6 +21,9 @@
 /// Every file but `camera.yaml` and `depth.txt` is optional (a real recording may have only
 /// depth). CSV columns are found by their header names, so their order is free and extra columns
 /// are ignored. Malformed input throws `InputError("<file>:<line>: <what>")` (one line).
+/// Every value is range-checked as it is read (the limits are in dataset_format.hpp: timestamps,
+/// positions, IMU, joints, camera.yaml), and every file must be a regular file (a directory or a
+/// FIFO in its place is refused).
 ///
 /// Depth frames are read lazily: `readDataset` reads every text stream fully and checks each
 /// listed PNG's header (exists, 16-bit single channel, size = camera.yaml) without decoding it;
@@ -92,6 +95,12 @@ struct ReadOptions {
 
 /// Reads a dataset folder. Throws InputError("<file>:<line>: <what>") for malformed content.
 Dataset readDataset(const std::string& dir, const ReadOptions& options = {});
+
+/// Why the PNG at `path` cannot be a depth (or label) frame of camera `K`, from its header alone
+/// (no decoding, so a file declaring a huge size allocates nothing): "" when it can; else e.g.
+/// "no such file", "is a directory, not a PNG file", "not a PNG file", "8-bit RGB PNG, expected
+/// 16-bit single-channel", "size WxH does not match camera.yaml wxh".
+std::string checkPng(const std::string& path, const CameraIntrinsics& K);
 
 /// Reads `camera.yaml` alone (throws InputError naming the file, line and key).
 DatasetCamera readCameraYaml(const std::string& path);

@@ -47,6 +47,21 @@ inline const std::vector<std::string>& lioColumns() {
   return c;
 }
 
+/// Documented ranges of the values read (dataset.hpp): a value beyond them is refused as corrupt
+/// (with the file, line and column), so no absurd number flows into an estimate or a map.
+inline constexpr double kMaxTimestamp = 1e10;    ///< s (Unix time runs to 2286)
+inline constexpr double kMaxCoordinate = 1e4;    ///< m: |x|, |y|, |z| of any position
+inline constexpr double kMaxAccel = 1000.0;      ///< m/s^2, |a| per axis (~100 g)
+inline constexpr double kMaxGyro = 100.0;        ///< rad/s, per axis
+inline constexpr double kMaxJointAngle = 10.0;   ///< rad, |q|
+inline constexpr double kMaxJointRate = 1000.0;  ///< rad/s, |dq|
+inline constexpr double kMinFocal = 1.0;         ///< px
+inline constexpr double kMaxFocal = 1e5;         ///< px
+inline constexpr double kMinDepthScale = 1.0;    ///< raw units per metre (1: metres)
+inline constexpr double kMaxDepthScale = 1e6;    ///< raw units per metre (1e6: micrometres)
+inline constexpr double kMaxRange = 1000.0;      ///< m, camera.yaml min_range / max_range
+inline constexpr int kMinImageSide = 16;         ///< px, camera.yaml width / height
+
 /// Tolerance on a stored quaternion's norm (TUM files print 4 decimals).
 inline constexpr double kQuaternionNormTolerance = 1e-3;
 

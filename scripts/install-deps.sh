@@ -13,7 +13,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   # core: linear algebra, images, geometry
   libeigen3-dev
-  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libpng-dev
   libpolyclipping-dev
   # io and command line
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev

@@ -189,7 +189,7 @@ TEST(SegmentCommand, BadInputExitsTwoWithOneLineError) {
   // Unreadable: missing, and not an image.
   expectOneLineError(runCmd("segment --depth '" + (tmp / "missing.png") + "'" + cam, tmp), "no such file");
   std::ofstream(tmp / "junk.png") << "not a png";
-  expectOneLineError(runCmd("segment --depth '" + (tmp / "junk.png") + "'" + cam, tmp), "cannot read");
+  expectOneLineError(runCmd("segment --depth '" + (tmp / "junk.png") + "'" + cam, tmp), "not a PNG file");
   EXPECT_FALSE(fs::exists(tmp / "out/polygons.json"));
 }
 

@@ -1,12 +1,16 @@
 #include "io/plan_json.hpp"
 
+#include "io/input_file.hpp"
 #include "io/kuavo_targets.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <set>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/mapping/polygon_ops.hpp"
 
 namespace polygmap {
 
@@ -86,6 +90,9 @@ Eigen::Vector3d vec3(const json& v, const std::string& where) {
   return p;
 }
 
+/// Whether `v` is a valid polygon id (an integer in [0, 2^31 - 1]).
+bool validId(const json& v) { return v.is_number_integer() && v.get<long long>() >= 0 && v.get<long long>() <= 2147483647LL; }
+
 }  // namespace
 
 std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) {
@@ -93,7 +100,12 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
   if (!j.is_object() || !key) throw InputError(where + ": expected an object with a \"polygons\" (or \"surfaces\") list");
   const json& list = j[key];
   if (!list.is_array()) throw InputError(where + ": \"" + key + "\" must be a list");
+  if (list.size() > kMaxMapPolygons) {
+    throw InputError(where + ": " + std::to_string(list.size()) + " polygons, more than the " + std::to_string(kMaxMapPolygons) +
+                     " a map may hold");
+  }
   std::vector<Polygon3> out;
+  std::set<long long> ids;
   for (size_t i = 0; i < list.size(); ++i) {
     const json& e = list[i];
     const std::string w = where + ": " + key + "[" + std::to_string(i) + "]";
@@ -101,10 +113,19 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
     if (e.contains("confirmed") && e["confirmed"].is_boolean() && !e["confirmed"].get<bool>()) continue;  // tentative map polygon
     const json* verts = e.contains("vertices") ? &e["vertices"] : (e.contains("polygon") ? &e["polygon"] : nullptr);
     if (!verts || !verts->is_array()) throw InputError(w + ": missing \"vertices\" list");
+    if (verts->size() > kMaxPolygonVertices) {
+      throw InputError(w + ": " + std::to_string(verts->size()) + " vertices, more than " + std::to_string(kMaxPolygonVertices));
+    }
     Polygon3 p;
-    for (size_t k = 0; k < verts->size(); ++k) p.vertices.push_back(vec3((*verts)[k], w + ".vertices[" + std::to_string(k) + "]"));
+    for (size_t k = 0; k < verts->size(); ++k) {
+      const std::string wk = w + ".vertices[" + std::to_string(k) + "]";
+      p.vertices.push_back(vec3((*verts)[k], wk));
+      if (!(p.vertices.back().cwiseAbs().maxCoeff() <= kMaxMapCoordinate)) throw InputError(wk + ": coordinate outside [-1e4, 1e4] m");
+    }
     if (p.vertices.size() < 3) throw InputError(w + ": fewer than 3 vertices");
-    if (e.contains("id") && e["id"].is_number_integer()) p.id = e["id"].get<int>();
+    if (!e.contains("id") || !validId(e["id"])) throw InputError(w + ".id: expected a non-negative integer (unique in the map)");
+    if (!ids.insert(e["id"].get<long long>()).second) throw InputError(w + ".id: duplicate id " + e["id"].dump());
+    p.id = e["id"].get<int>();
     // Plane: given, or Newell's normal through the centroid.
     Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
     for (size_t k = 0; k < p.vertices.size(); ++k) {
@@ -117,9 +138,21 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
     if (e.contains("normal")) n = vec3(e["normal"], w + ".normal");
     if (!(n.norm() > 0)) throw InputError(w + ": degenerate polygon (zero area)");
     n.normalize();
-    if (n.z() < 0) n = -n;
+    const bool flipped = n.z() < 0;
+    if (flipped) n = -n;
     p.normal = n;
-    p.offset = e.contains("offset") && e["offset"].is_number() ? e["offset"].get<double>() : n.dot(c);
+    if (e.contains("offset") && !e["offset"].is_number()) throw InputError(w + ".offset: expected a number");
+    p.offset = e.contains("offset") ? (flipped ? -1.0 : 1.0) * e["offset"].get<double>() : n.dot(c);
+    double off_plane = 0.0;
+    for (const auto& v : p.vertices) off_plane = std::max(off_plane, std::abs(n.dot(v) - p.offset));
+    if (!(off_plane <= kMaxPlaneDistance)) {
+      char b[160];
+      std::snprintf(b, sizeof b, ": a vertex is %.3g m off the polygon's plane (at most %.3g m)", off_plane, kMaxPlaneDistance);
+      throw InputError(w + b);
+    }
+    const mapping::PolygonDefect defect = mapping::checkPolygon(p, M_PI / 2);
+    if (defect == mapping::PolygonDefect::SelfIntersecting) throw InputError(w + ": self-intersecting outline (seen from above)");
+    if (defect != mapping::PolygonDefect::None) throw InputError(w + ": " + mapping::toString(defect));
     p.area = std::abs(signedAreaXY(p.vertices)) / std::max(1e-9, std::abs(n.z()));
     if (signedAreaXY(p.vertices) < 0) std::reverse(p.vertices.begin(), p.vertices.end());
     out.push_back(std::move(p));
@@ -128,11 +161,10 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
 }
 
 std::vector<Polygon3> readPolygonsJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open map file");
+  const std::string text = io::readTextFile(path, "map file");
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(path + ": invalid JSON: " + std::string(e.what()));
   }

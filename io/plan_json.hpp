@@ -20,6 +20,11 @@
 /// "offset"}]} (normal/offset optional: fitted from the vertices; `polygmap map`'s map.json, whose
 /// polygons with "confirmed": false are skipped); treads.json's
 /// {"surfaces": [{"id", "polygon": [[x, y, z], ...]}]} is read as well.
+///
+/// Read polygon lists are validated: every polygon has a unique non-negative integer "id", 3 to
+/// kMaxPolygonVertices vertices within +-kMaxMapCoordinate m, all within kMaxPlaneDistance of its
+/// plane (given or fitted), and a simple (not self-intersecting) outline seen from above; a list
+/// has at most kMaxMapPolygons polygons. Anything else is InputError("<file>: polygons[i]...").
 
 #include <string>
 #include <vector>
@@ -30,6 +35,11 @@
 #include "polygmap/planning/footstep_planner.hpp"
 
 namespace polygmap {
+
+constexpr size_t kMaxMapPolygons = 2000;  ///< polygons in one map file (planning is about quadratic in them: ~10 s at this limit)
+constexpr size_t kMaxPolygonVertices = 10000;  ///< vertices of one polygon
+constexpr double kMaxMapCoordinate = 1e4;        ///< m, |x|, |y|, |z| of a vertex
+constexpr double kMaxPlaneDistance = 0.01;       ///< m, a vertex's distance to its polygon's plane
 
 nlohmann::json planToKuavoJson(const planning::Plan& plan, bool swing_waypoints = true);
 nlohmann::json planToStepListJson(const planning::Plan& plan);

@@ -31,6 +31,10 @@ SurfaceMaterial materialFromNames(const std::string& geom, const std::string& ma
 /// Half extent given to an infinite plane (size 0) and the thickness of a plane's box, m.
 constexpr double kInfinitePlaneHalf = 25.0;
 constexpr double kPlaneHalfThickness = 0.05;
+/// Most geoms an imported scene may have (computeSurfaces compares every box with every other).
+constexpr int kMaxSceneGeoms = 20000;
+/// Largest |coordinate| and half size of an imported box, m.
+constexpr double kMaxSceneExtent = 1e4;
 
 }  // namespace
 
@@ -42,6 +46,10 @@ Scene sceneFromMjcfFile(const std::string& path) {
   Scene scene;
   const size_t slash = path.find_last_of('/');
   scene.name = path.substr(slash == std::string::npos ? 0 : slash + 1);
+  if (m->ngeom > kMaxSceneGeoms) {
+    throw InputError(path + ": " + std::to_string(m->ngeom) + " geoms, more than the " + std::to_string(kMaxSceneGeoms) +
+                     " an imported scene may have");
+  }
   int next_id = 1;
   for (int g = 0; g < m->ngeom; ++g) {
     const int type = m->geom_type[g];
@@ -64,6 +72,12 @@ Scene sceneFromMjcfFile(const std::string& path) {
       // A plane is its local z = 0 face: a thin box below it with the same top face.
       b.half_size = Eigen::Vector3d(s[0] > 0 ? s[0] : kInfinitePlaneHalf, s[1] > 0 ? s[1] : kInfinitePlaneHalf, kPlaneHalfThickness);
       centre -= kPlaneHalfThickness * rot.col(2);
+    }
+    // A box MuJoCo accepted with a non-finite or absurd size or place is a broken scene, not a
+    // geom to drop silently (the climb would then run on a scene without it).
+    if (!b.half_size.allFinite() || !centre.allFinite() || !rot.allFinite() || b.half_size.maxCoeff() > kMaxSceneExtent ||
+        centre.cwiseAbs().maxCoeff() > kMaxSceneExtent) {
+      throw InputError(path + ": geom '" + b.name + "': non-finite or out-of-range size or position (at most 1e4 m)");
     }
     if (!(b.half_size.array() > 0).all()) continue;
     b.pose = Pose(rot, centre);

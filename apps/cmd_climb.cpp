@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "apps/report.hpp"
 #include "io/plan_json.hpp"
@@ -432,9 +433,10 @@ void addClimbCommands(CLI::App& app) {
     auto* o = new SuiteCmd();
     auto* cmd = app.add_subcommand("suite", "Randomised staircases in parallel: success rate, e_m percentiles, failures");
     cmd->add_option("--robot", o->robot, "physics (default) or kinematic, as climb --robot")->check(CLI::IsMember({"kinematic", "physics"}));
-    cmd->add_option("--n", o->n, "number of runs (default 200)");
-    cmd->add_option("--seed", o->seed, "suite seed (each case's seed derives from it)");
-    cmd->add_option("--jobs", o->jobs, "parallel runs (default: all cores)");
+    cmd->add_option("--n", o->n, "number of runs, in [1, 100000] (default 200)")->check(integerIn(1, 100000));
+    // Case i's seed is seed * 100003 + i: 20000 keeps it inside an int.
+    cmd->add_option("--seed", o->seed, "suite seed, in [0, 20000] (each case's seed derives from it)")->check(integerIn(0, 20000));
+    cmd->add_option("--jobs", o->jobs, "parallel runs, in [0, 256] (default and 0: all cores)")->check(integerIn(0, 256));
     cmd->add_option("--out", o->out, "folder for the cases (default: a temporary folder)");
     cmd->add_option("--config", o->config_files, "YAML file(s) passed to every run");
     cmd->add_flag("--report", o->report, "also write OUT/report.html (success rate, e_m percentiles, failures with seeds)");

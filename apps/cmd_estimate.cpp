@@ -7,10 +7,12 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "apps/commands.hpp"
 #include "io/dataset.hpp"
+#include "io/input_file.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/estimation/replay.hpp"
 #include "polygmap/estimation/urdf_leg_kinematics.hpp"
@@ -25,17 +27,13 @@ namespace {
 struct EstimateOptions {
   ConfigOptions config;
   std::string dataset;
-  std::string csv = "estimate_metrics.csv";
+  std::string csv;  ///< "" : the table is only printed
   std::string trajectory;
   bool gt_treads = false;
   bool print_urdf = false;
 };
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open URDF file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string readText(const std::string& path) { return io::readTextFile(path, "URDF file"); }
 
 std::shared_ptr<const estimation::LegKinematics> makeKinematics(const Config& cfg) {
   const auto& k = cfg.estimation.kinematics;
@@ -61,15 +59,20 @@ void run(const EstimateOptions& o) {
     return;
   }
   if (o.dataset.empty()) throw InputError("estimate: --dataset DIR is required");
+  const auto kinematics = makeKinematics(cfg);  // a bad URDF is refused before the dataset is read
+  io::refuseOutputOverInput("--csv", o.csv, {o.dataset});
+  io::refuseOutputOverInput("--trajectory", o.trajectory, {o.dataset});
+  if (!o.csv.empty() && !o.trajectory.empty()) io::refuseOutputOverInput("--csv", o.csv, {o.trajectory});
   const io::Dataset ds = io::readDataset(o.dataset);
   if (ds.imu.empty()) throw InputError(o.dataset + ": no IMU samples (imu.csv)");
   if (ds.joints.empty()) throw InputError(o.dataset + ": no joint samples (joints.csv)");
 
-  estimation::StateEstimator est(cfg.estimation, makeKinematics(cfg));
+  estimation::StateEstimator est(cfg.estimation, kinematics);
   if (ds.camera.T_base_lidar) est.setLidarInBase(*ds.camera.T_base_lidar);
   // Odometry starts where the ground truth starts (drift is measured from a common origin).
   if (!ds.base_groundtruth.empty()) est.setInitialPose(estimation::interpolatePose(ds.base_groundtruth, ds.imu.front().t));
-  if (o.gt_treads && !ds.surfaces.empty()) {
+  if (o.gt_treads && ds.surfaces.empty()) throw InputError("--gt-treads: " + o.dataset + " has no treads.json (or it lists no surface)");
+  if (o.gt_treads) {
     const std::vector<Surface> surfaces = ds.surfaces;
     est.setTreadHeightProvider([surfaces](const Eigen::Vector3d& c) -> std::optional<double> {
       std::optional<double> best;
@@ -129,8 +132,13 @@ void run(const EstimateOptions& o) {
                        {"odom_fused", &ev.fused, ev.output_rate_hz}};
   std::printf("%-11s %8s %9s %11s %12s %12s %10s %9s\n", "odometry", "samples", "rate_hz", "rmse_m", "jitter_2hz_m",
               "final_drift_m", "max_err_m", "max_dz_m");
-  std::ofstream csv(o.csv);
-  if (!csv) throw InputError(o.csv + ": cannot write");
+  for (const auto& r : rows) {
+    const double v[] = {r.rate, r.m->rmse, r.m->jitter, r.m->final_drift, r.m->max_error, r.m->max_z_error};
+    for (double x : v) {
+      if (!std::isfinite(x)) throw InputError(o.dataset + ": " + r.name + ": a non-finite metric (the recording's values overflow)");
+    }
+  }
+  std::ostringstream csv;
   csv << "odometry,samples,rate_hz,rmse_m,jitter_2hz_m,final_drift_m,max_error_m,max_z_error_m\n";
   for (const auto& r : rows) {
     std::printf("%-11s %8d %9.1f %11.5f %12.5f %12.5f %10.5f %9.5f\n", r.name, r.m->samples, r.rate, r.m->rmse, r.m->jitter,
@@ -140,6 +148,11 @@ void run(const EstimateOptions& o) {
                   r.m->final_drift, r.m->max_error, r.m->max_z_error);
     csv << line;
   }
+  if (o.csv.empty()) return;
+  std::ofstream f(o.csv);
+  if (!f) throw InputError(o.csv + ": cannot write");
+  f << csv.str();
+  if (!f.flush()) throw InputError(o.csv + ": write failed");
   std::printf("estimate: metrics written to %s\n", o.csv.c_str());
 }
 
@@ -150,7 +163,7 @@ void addEstimateCommand(CLI::App& app) {
   auto* o = new EstimateOptions();  // lives as long as the app (the process)
   o->config.addTo(*cmd);
   cmd->add_option("--dataset", o->dataset, "dataset folder (imu.csv, joints.csv, contacts.csv, lio.csv, base_groundtruth.txt)");
-  cmd->add_option("--csv", o->csv, "where the metrics table goes as CSV")->capture_default_str();
+  cmd->add_option("--csv", o->csv, "also write the metrics table as CSV to this file (default: only printed)");
   cmd->add_option("--trajectory", o->trajectory, "also write the three odometries and the ground truth per IMU sample, with the fused and true roll and pitch (CSV)");
   cmd->add_flag("--gt-treads", o->gt_treads, "use treads.json as the tread heights under the feet (stand-in for the polygon map)");
   cmd->add_flag("--print-urdf", o->print_urdf, "print the URDF of the configured humanoid (urdf/humanoid.urdf) and exit");

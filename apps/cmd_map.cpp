@@ -9,8 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "io/dataset.hpp"
+#include "io/input_file.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/core/humanoid_kinematics.hpp"
 #include "polygmap/estimation/leg_kinematics.hpp"
@@ -160,7 +162,9 @@ struct EdgeBias {
 
 int runMap(const MapOptions& o) {
   const Config cfg = o.config.load();
+  io::refuseOutputOverInput("--out", o.out, {o.dataset});
   const io::Dataset ds = io::readDataset(o.dataset);
+  if (ds.frames.empty()) throw InputError(o.dataset + "/depth.txt: lists no depth frames (empty or only comments)");
   if (o.poses != "groundtruth" && o.poses != "lio" && o.poses != "fused") {
     throw InputError("--poses " + o.poses + ": expected groundtruth, lio or fused");
   }
@@ -419,10 +423,12 @@ void addMapCommand(CLI::App& app) {
   cmd->add_option("--dataset", o->dataset, "dataset folder (TUM-style, see io/dataset.hpp)")->required();
   cmd->add_option("--out", o->out, "output folder for map.json and footholds.json")->required();
   cmd->add_option("--poses", o->poses, "camera poses: groundtruth | lio | fused (the state estimator over imu/joints/contacts/lio)");
-  cmd->add_option("--every", o->every, "use every n-th depth frame");
-  cmd->add_option("--foothold-every", o->foothold_every, "generate footholds every n-th used frame");
-  cmd->add_option("--inject-drift", o->drift, "add this height drift (m) to the poses from --drift-after on");
-  cmd->add_option("--drift-after", o->drift_after, "time (s) the injected drift starts");
+  cmd->add_option("--every", o->every, "use every n-th depth frame, in [1, 1000000]")->check(integerIn(1, 1000000));
+  cmd->add_option("--foothold-every", o->foothold_every, "generate footholds every n-th used frame, in [1, 1000000]")
+      ->check(integerIn(1, 1000000));
+  cmd->add_option("--inject-drift", o->drift, "add this height drift (m, in [-10, 10]) to the poses from --drift-after on")
+      ->check(finiteIn(-10.0, 10.0));
+  cmd->add_option("--drift-after", o->drift_after, "time (s, in [0, 1e10]) the injected drift starts")->check(finiteIn(0.0, 1e10));
   cmd->callback([o] {
     const int rc = runMap(*o);
     if (rc != 0) std::exit(rc);

@@ -5,7 +5,9 @@
 #include <sstream>
 #include <vector>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
+#include "io/input_file.hpp"
 #include "io/plan_json.hpp"
 #include "polygmap/core/error.hpp"
 #include "polygmap/planning/footstep_planner.hpp"
@@ -34,8 +36,14 @@ std::vector<double> parseNumbers(const std::string& text, size_t n, const char* 
   }
   std::string rest;
   if (in >> rest) throw InputError(std::string(name) + ": expected " + std::to_string(n) + " numbers \"" + form + "\", got '" + text + "'");
-  for (double x : v) {
-    if (!std::isfinite(x)) throw InputError(std::string(name) + ": non-finite value in '" + text + "'");
+  for (size_t i = 0; i < n; ++i) {
+    // Every 4th number is a yaw (rad), the others coordinates in the map (m).
+    const bool yaw = i % 4 == 3;
+    const double limit = yaw ? 4 * M_PI : kMaxMapCoordinate;
+    if (!(std::abs(v[i]) <= limit)) {
+      throw InputError(std::string(name) + ": " + fmtNumber(v[i]) + " in '" + text + "' is outside [-" + fmtNumber(limit) + ", " +
+                       fmtNumber(limit) + "]" + (yaw ? " rad" : " m"));
+    }
   }
   return v;
 }
@@ -84,6 +92,8 @@ void addPlanCommand(CLI::App& app) {
     Config cfg = o->config.load();
     if (!o->gait.empty()) cfg.planning.gait = o->gait;
     const planning::TorsoPose start = parseFrom(o->from);
+    io::refuseOutputOverInput("--out", o->out, {o->map});
+    for (const auto& c : o->config.files) io::refuseOutputOverInput("--out", o->out, {c});
     const std::vector<Polygon3> polygons = readPolygonsJson(o->map);
     std::optional<planning::StartFeet> feet;
     if (!o->feet.empty()) {

@@ -4,9 +4,11 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "apps/commands.hpp"
 #include "apps/report.hpp"
+#include "io/input_file.hpp"
 #include "polygmap/core/error.hpp"
 
 #ifndef POLYGMAP_REPORT_TEMPLATE
@@ -20,13 +22,7 @@ namespace {
 
 constexpr const char* kDataMarker = "__POLYGMAP_RUN_DATA__";
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string() + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string readText(const fs::path& p) { return io::readTextFile(p.string(), "run file"); }
 
 nlohmann::json readJson(const fs::path& p) {
   try {
@@ -55,10 +51,15 @@ nlohmann::json reportData(const std::string& run_dir) {
   const fs::path dir(run_dir);
   if (!fs::is_directory(dir)) throw InputError(run_dir + ": not a folder");
   nlohmann::json d;
-  d["source"] = fs::absolute(dir).lexically_normal().string();
+  d["source"] = run_dir;  // as given: the page names no path of the machine it was made on
   if (fs::is_regular_file(dir / "run.json")) {
     d["kind"] = "run";
     d["run"] = readJson(dir / "run.json");
+    // What the page reads of it: an object with the outcome and the metrics.
+    const std::string rj = (dir / "run.json").string();
+    if (!d["run"].is_object()) throw InputError(rj + ": expected an object (a `polygmap climb --out` run.json)");
+    if (!d["run"].contains("success") || !d["run"]["success"].is_boolean()) throw InputError(rj + ": success: expected true or false");
+    if (!d["run"].contains("metrics") || !d["run"]["metrics"].is_object()) throw InputError(rj + ": metrics: expected an object");
     nlohmann::json missing = nlohmann::json::array();
     nlohmann::json files = nlohmann::json::object();
     for (const char* f : {"steps.csv", "trajectories.csv", "frames.csv"}) {
@@ -77,6 +78,9 @@ nlohmann::json reportData(const std::string& run_dir) {
   } else if (fs::is_regular_file(dir / "suite.json")) {
     d["kind"] = "suite";
     d["suite"] = readJson(dir / "suite.json");
+    const std::string sj = (dir / "suite.json").string();
+    if (!d["suite"].is_object()) throw InputError(sj + ": expected an object (a `polygmap suite --out` suite.json)");
+    if (!d["suite"].contains("cases") || !d["suite"]["cases"].is_array()) throw InputError(sj + ": cases: expected a list");
   } else {
     throw InputError(run_dir + ": no run.json (a `polygmap climb --out` folder) or suite.json (a `polygmap suite --out` folder)");
   }
@@ -108,6 +112,12 @@ std::string writeReport(const std::string& run_dir, const std::string& out) {
   const nlohmann::json data = reportData(run_dir);
   const std::string html = renderReport(readText(reportTemplatePath()), data);
   const std::string path = out.empty() ? (fs::path(run_dir) / "report.html").string() : out;
+  std::vector<std::string> inputs;
+  for (const char* f : {"run.json", "suite.json", "steps.csv", "trajectories.csv", "frames.csv", "physics.csv", "map.json",
+                        "scene.json", "footholds.json"}) {
+    inputs.push_back((fs::path(run_dir) / f).string());
+  }
+  io::refuseOutputOverInput("--out", path, inputs);
   const std::string tmp = path + ".partial";
   {
     std::ofstream o(tmp, std::ios::binary);

@@ -99,6 +99,20 @@ TEST(EstimateCommand, TableAndCsvForASyntheticRecording) {
     EXPECT_GT(worst, 0.0);  // the estimate is not the truth copied
   }
 
+  // Without --csv the table is only printed: nothing is written, here or in the working folder.
+  const fs::path cwd_csv = fs::current_path() / "estimate_metrics.csv";
+  const bool had_cwd_csv = fs::exists(cwd_csv);
+  const Result plain = runCli("estimate --dataset '" + dir + "'", tmp);
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_NE(plain.out.find("odom_fused"), std::string::npos) << plain.out;
+  EXPECT_EQ(plain.out.find("written"), std::string::npos) << plain.out;
+  EXPECT_EQ(fs::exists(cwd_csv), had_cwd_csv);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "estimate_metrics.csv"));
+  // --gt-treads needs treads.json: this recording has none.
+  const Result treads = runCli("estimate --dataset '" + dir + "' --gt-treads", tmp);
+  EXPECT_EQ(treads.code, 2);
+  EXPECT_NE(treads.err.find("--gt-treads: " + dir + " has no treads.json"), std::string::npos) << treads.err;
+
   // Bad input: a missing folder exits 2 with one line.
   const Result bad = runCli("estimate --dataset '" + (tmp / "nope").string() + "'", tmp);
   EXPECT_EQ(bad.code, 2);

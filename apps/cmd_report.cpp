@@ -118,6 +118,7 @@ std::string writeReport(const std::string& run_dir, const std::string& out) {
     inputs.push_back((fs::path(run_dir) / f).string());
   }
   io::refuseOutputOverInput("--out", path, inputs);
+  if (fs::is_directory(path)) throw InputError(path + ": is a directory (--out names the page file, e.g. DIR/report.html)");
   const std::string tmp = path + ".partial";
   {
     std::ofstream o(tmp, std::ios::binary);
@@ -125,7 +126,13 @@ std::string writeReport(const std::string& run_dir, const std::string& out) {
     o << html;
     if (!o) throw InputError(path + ": write failed");
   }
-  fs::rename(tmp, path);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    fs::remove(tmp, ec);
+    throw InputError(path + ": cannot write (" + why + ")");
+  }
   return path;
 }
 

@@ -1,6 +1,8 @@
 // polygmap: perceptive stair climbing for humanoid robots — the command line.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <string>
 
 #include "apps/commands.hpp"
 #include "polygmap/core/error.hpp"
@@ -68,6 +70,14 @@ int main(int argc, char** argv) {
     return apps::kExitBadInput;
   } catch (const InputError& e) {
     std::fprintf(stderr, "polygmap: error: %s\n", e.what());
+    return apps::kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the system refuses (an --out that is a file, unwritable, too long): a bad path given,
+    // named first, with what was tried and why ("cannot create directories: Not a directory").
+    std::string what = e.what();
+    if (what.rfind("filesystem error: ", 0) == 0) what.erase(0, 18);
+    if (const auto b = what.find(" ["); b != std::string::npos) what.erase(b);
+    std::fprintf(stderr, "polygmap: error: %s: %s\n", e.path1().c_str(), what.c_str());
     return apps::kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polygmap: internal error: %s\n", e.what());

@@ -23,6 +23,15 @@ Config ConfigOptions::load() const {
   return loadConfig(all);
 }
 
+/// `s` with every control character (a newline or NUL echoed from a bad file) replaced by '?', so
+/// an error message is always one line.
+std::string oneLine(std::string s) {
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return s;
+}
+
 std::string scenarioDir() { return std::string(POLYGMAP_SOURCE_DIR) + "/scenarios"; }
 
 void addConfigCommand(CLI::App& app) {
@@ -69,7 +78,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "polygmap: error: %s\n", e.what());
     return apps::kExitBadInput;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "polygmap: error: %s\n", e.what());
+    std::fprintf(stderr, "polygmap: error: %s\n", apps::oneLine(e.what()).c_str());
     return apps::kExitBadInput;
   } catch (const std::filesystem::filesystem_error& e) {
     // A path the system refuses (an --out that is a file, unwritable, too long): a bad path given,
@@ -77,10 +86,10 @@ int main(int argc, char** argv) {
     std::string what = e.what();
     if (what.rfind("filesystem error: ", 0) == 0) what.erase(0, 18);
     if (const auto b = what.find(" ["); b != std::string::npos) what.erase(b);
-    std::fprintf(stderr, "polygmap: error: %s: %s\n", e.path1().c_str(), what.c_str());
+    std::fprintf(stderr, "polygmap: error: %s: %s\n", apps::oneLine(e.path1().string()).c_str(), apps::oneLine(what).c_str());
     return apps::kExitBadInput;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "polygmap: internal error: %s\n", e.what());
+    std::fprintf(stderr, "polygmap: internal error: %s\n", apps::oneLine(e.what()).c_str());
     return 1;
   }
   return 0;

@@ -103,14 +103,14 @@ class StrictYamlCheck : public YAML::EventHandler {
     if (stack_.empty() || !stack_.back().is_map) return;
     Level& l = stack_.back();
     if (l.expect_key && !scalar.empty() && !l.keys.insert(scalar).second) {
-      throw InputError(source_ + ":" + std::to_string(m.line + 1) + ": duplicate key '" + scalar + "'");
+      throw InputError(source_ + ": duplicate key '" + scalar + "' (line " + std::to_string(m.line + 1) + ")");
     }
     l.expect_key = !l.expect_key;
   }
   void open(const YAML::Mark& m, bool is_map) {
     if (static_cast<int>(stack_.size()) >= kMaxYamlDepth) {
-      throw InputError(source_ + ":" + std::to_string(m.line + 1) + ": nested deeper than " +
-                       std::to_string(kMaxYamlDepth) + " levels");
+      throw InputError(source_ + ": nested deeper than " + std::to_string(kMaxYamlDepth) + " levels (line " +
+                       std::to_string(m.line + 1) + ")");
     }
     stack_.push_back({is_map, true, {}});
   }
@@ -126,11 +126,12 @@ YAML::Node parseYaml(const std::string& text, const std::string& source) {
     std::istringstream in(text);
     YAML::Parser parser(in);
     StrictYamlCheck check(source);
-    while (parser.HandleNextDocument(check)) {
-    }
+    // The first document only, as YAML::Load reads: calling HandleNextDocument again after a stray
+    // token can return true without consuming anything (found by tests/io/fuzz).
+    parser.HandleNextDocument(check);
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML (" + e.msg + ")");
+    throw InputError(source + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
   }
 }
 

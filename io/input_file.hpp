@@ -34,8 +34,9 @@ std::string readTextFile(const std::string& path, const std::string& what);
 /// "..") or lies inside an input that is a folder.
 void refuseOutputOverInput(const std::string& flag, const std::string& output, const std::vector<std::string>& inputs);
 
-/// Parses one YAML document. Refuses, with InputError("<source>:<line>: <what>"), a key given
-/// twice in one map, nesting deeper than kMaxYamlDepth and malformed YAML ("invalid YAML (...)").
+/// Parses one YAML document. Refuses, with InputError("<source>: <what> (line N)") as the
+/// configuration's messages, a key given twice in one map, nesting deeper than kMaxYamlDepth and
+/// malformed YAML ("invalid YAML: ...").
 YAML::Node parseYaml(const std::string& text, const std::string& source);
 
 /// readTextFile + parseYaml.

@@ -173,15 +173,15 @@ std::vector<Case> cases() {
        {"imu.csv: is a directory"}, {}},
       // --- duplicate YAML keys, runaway nesting ---------------------------------------------------
       {"config_duplicate_key", [](const fs::path& d) { write(d / "c.yaml", "robot:\n  thigh: 0.3\n  thigh: 0.4\n"); },
-       "config --config '@/c.yaml'", 2, {"c.yaml:3: duplicate key 'thigh'"}, {}},
+       "config --config '@/c.yaml'", 2, {"c.yaml: duplicate key 'thigh' (line 3)"}, {}},
       {"camera_duplicate_key",
        [](const fs::path& d) { std::ofstream(d / "cam.yaml", std::ios::app) << "fx: 10\n"; },
        seg + "'@/depth.png'", 2, {"cam.yaml:", "duplicate key 'fx'"}, {"out/polygons.json"}},
       {"scenario_duplicate_key",
        [](const fs::path& d) { write(d / "s.yaml", "scene:\n  steps: 3\n  steps: 4\n"); }, "sim mjcf --scenario '@/s.yaml'", 2,
-       {"s.yaml:3: duplicate key 'steps'"}, {}},
+       {"s.yaml: duplicate key 'steps' (line 3)"}, {}},
       {"config_deep_nesting", [](const fs::path& d) { write(d / "c.yaml", std::string(3000, '[')); },
-       "config --config '@/c.yaml'", 2, {"c.yaml:1: nested deeper than"}, {}},
+       "config --config '@/c.yaml'", 2, {"c.yaml: nested deeper than 32 levels"}, {}},
       // --- numbers range-checked where they are read ----------------------------------------------
       {"map_every_zero", nullptr, "map --dataset '@/ds' --out '@/out' --every 0", 2, {"--every", "'0' is not an integer in [1, 1000000]"},
        {"out/map.json"}},

@@ -59,9 +59,9 @@ TEST(InputFile, RefusesWhatIsNotARegularFile) {
 }
 
 TEST(InputFile, YamlDuplicateKeysAreRefusedAtEveryLevel) {
-  EXPECT_EQ(errorOf([] { parseYaml("a: 1\nb: 2\na: 3\n", "f.yaml"); }), "f.yaml:3: duplicate key 'a'");
-  EXPECT_EQ(errorOf([] { parseYaml("s:\n  x: 1\n  x: 1\n", "f.yaml"); }), "f.yaml:3: duplicate key 'x'");
-  EXPECT_EQ(errorOf([] { parseYaml("s: {x: 1, y: [1, {z: 1, z: 2}]}\n", "f.yaml"); }), "f.yaml:1: duplicate key 'z'");
+  EXPECT_EQ(errorOf([] { parseYaml("a: 1\nb: 2\na: 3\n", "f.yaml"); }), "f.yaml: duplicate key 'a' (line 3)");
+  EXPECT_EQ(errorOf([] { parseYaml("s:\n  x: 1\n  x: 1\n", "f.yaml"); }), "f.yaml: duplicate key 'x' (line 3)");
+  EXPECT_EQ(errorOf([] { parseYaml("s: {x: 1, y: [1, {z: 1, z: 2}]}\n", "f.yaml"); }), "f.yaml: duplicate key 'z' (line 1)");
   // The same key in different maps, and values equal to a key, are fine.
   const YAML::Node n = parseYaml("a: {x: a}\nb: {x: b}\nc: [a, a]\n", "f.yaml");
   EXPECT_EQ(n["b"]["x"].as<std::string>(), "b");
@@ -73,13 +73,13 @@ TEST(InputFile, YamlNestingAndSyntaxErrorsAreOneLine) {
   std::string deep;
   for (int i = 0; i < 5000; ++i) deep += "[";
   const std::string e = errorOf([&] { parseYaml(deep, "deep.yaml"); });
-  EXPECT_EQ(e, "deep.yaml:1: nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+  EXPECT_EQ(e, "deep.yaml: nested deeper than " + std::to_string(kMaxYamlDepth) + " levels (line 1)");
   std::string ok;
   for (int i = 0; i < kMaxYamlDepth; ++i) ok += "[";
   for (int i = 0; i < kMaxYamlDepth; ++i) ok += "]";
   EXPECT_NO_THROW(parseYaml(ok, "ok.yaml"));
   const std::string s = errorOf([] { parseYaml("a: [1, 2\n", "bad.yaml"); });
-  EXPECT_EQ(s.rfind("bad.yaml:", 0), 0u) << s;
+  EXPECT_EQ(s.rfind("bad.yaml: ", 0), 0u) << s;
   EXPECT_NE(s.find("invalid YAML"), std::string::npos) << s;
   EXPECT_EQ(s.find('\n'), std::string::npos) << s;
 }
@@ -87,7 +87,7 @@ TEST(InputFile, YamlNestingAndSyntaxErrorsAreOneLine) {
 TEST(InputFile, LoadYamlFileNamesTheFile) {
   Tmp tmp;
   std::ofstream(tmp / "dup.yaml") << "width: 640\nwidth: 320\n";
-  EXPECT_EQ(errorOf([&] { loadYamlFile(tmp / "dup.yaml", "camera file"); }), (tmp / "dup.yaml") + ":2: duplicate key 'width'");
+  EXPECT_EQ(errorOf([&] { loadYamlFile(tmp / "dup.yaml", "camera file"); }), (tmp / "dup.yaml") + ": duplicate key 'width' (line 2)");
   fs::create_directories(tmp / "d.yaml");
   EXPECT_EQ(errorOf([&] { loadYamlFile(tmp / "d.yaml", "scenario file"); }), (tmp / "d.yaml") + ": is a directory, not a scenario file");
 }

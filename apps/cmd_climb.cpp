@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "apps/report.hpp"
 #include "io/atomic_file.hpp"

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "apps/report.hpp"
 #include "apps/suite.hpp"
@@ -189,9 +190,11 @@ void addSuiteCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("suite", "Randomised staircases in parallel: success rate, e_m percentiles, failures");
   auto* robot = cmd->add_option("--robot", o->params.robot, "physics (default) or kinematic, as climb --robot")
                     ->check(CLI::IsMember({"kinematic", "physics"}));
-  auto* n = cmd->add_option("--n", o->params.n, "number of runs (default 200)");
-  auto* seed = cmd->add_option("--seed", o->params.seed, "suite seed (each case's seed derives from it)");
-  auto* jobs = cmd->add_option("--jobs", o->jobs, "parallel runs (default: all cores)");
+  auto* n = cmd->add_option("--n", o->params.n, "number of runs, in [1, 100000] (default 200)")->check(integerIn(1, 100000));
+  // Case i's seed is seed * 100003 + i: 20000 keeps it inside an int.
+  auto* seed = cmd->add_option("--seed", o->params.seed, "suite seed, in [0, 20000] (each case's seed derives from it)")
+                   ->check(integerIn(0, 20000));
+  auto* jobs = cmd->add_option("--jobs", o->jobs, "parallel runs, in [0, 256] (default and 0: all cores)")->check(integerIn(0, 256));
   auto* out = cmd->add_option("--out", o->out, "folder for the cases (default: a temporary folder)");
   auto* config = cmd->add_option("--config", o->params.config_files, "YAML file(s) applied to every run");
   auto* report = cmd->add_flag("--report", o->report, "also write OUT/report.html (success rate, e_m percentiles, failures with seeds)");

@@ -1,6 +1,8 @@
 // polygmap: perceptive stair climbing for humanoid robots — the command line.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <string>
 
 #include "apps/commands.hpp"
 #include "polygmap/core/error.hpp"
@@ -19,6 +21,15 @@ Config ConfigOptions::load() const {
   std::vector<std::string> all{defaultConfigPath()};
   all.insert(all.end(), files.begin(), files.end());
   return loadConfig(all);
+}
+
+/// `s` with every control character (a newline or NUL echoed from a bad file) replaced by '?', so
+/// an error message is always one line.
+std::string oneLine(std::string s) {
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return s;
 }
 
 std::string scenarioDir() { return std::string(POLYGMAP_SOURCE_DIR) + "/scenarios"; }
@@ -71,10 +82,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "polygmap: error: %s\n", e.what());
     return apps::kExitBadInput;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "polygmap: error: %s\n", e.what());
+    std::fprintf(stderr, "polygmap: error: %s\n", apps::oneLine(e.what()).c_str());
+    return apps::kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the system refuses (an --out that is a file, unwritable, too long): a bad path given,
+    // named first, with what was tried and why ("cannot create directories: Not a directory").
+    std::string what = e.what();
+    if (what.rfind("filesystem error: ", 0) == 0) what.erase(0, 18);
+    if (const auto b = what.find(" ["); b != std::string::npos) what.erase(b);
+    std::fprintf(stderr, "polygmap: error: %s: %s\n", apps::oneLine(e.path1().string()).c_str(), apps::oneLine(what).c_str());
     return apps::kExitBadInput;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "polygmap: internal error: %s\n", e.what());
+    std::fprintf(stderr, "polygmap: internal error: %s\n", apps::oneLine(e.what()).c_str());
     return 1;
   }
   return 0;

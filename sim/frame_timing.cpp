@@ -1,7 +1,5 @@
 #include "sim/frame_timing.hpp"
 
-#include "io/atomic_file.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -62,3 +62,9 @@ if(POLYGMAP_FUZZ)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/perception/fuzz/run_fuzzer.sh ${CMAKE_BINARY_DIR}/fuzz ${POLYGMAP_FUZZ_SECONDS})
   set_tests_properties(perception_fuzz PROPERTIES LABELS "perception;fuzz" TIMEOUT 1800)
 endif()
+
+# The documentation's relative links: every link in README.md and docs/*.md names an existing
+# file (and heading); the self-test proves the check fails on broken links (tests/data/doc_links).
+add_test(NAME doc_links COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-doc-links.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME doc_links_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-doc-links.sh --self-test)
+set_tests_properties(doc_links doc_links_self_test PROPERTIES LABELS docs)

@@ -11,7 +11,7 @@
 // depth carries the sensor's axial noise (sigma = 1 mm + 1.2 mm/m^2 z^2, the view tells the map
 // so): BM_MapUpdateWithViewAndFloor votes with the default noise margins,
 // BM_MapUpdateWithViewAndFloorFixedMargins with mapping.vote.noise_sigmas 0 (the fixed 12 / 6 mm
-// margins before session 11), under which the far floor's consensus dithers.
+// margins alone), under which the far floor's consensus dithers.
 #include <cmath>
 #include <random>
 

@@ -85,8 +85,8 @@ TEST_F(MapCommand, WritesMapAndFootholdsAndEvaluates) {
   // Every chosen foothold p*: the foot rectangle lies entirely on the true tread, centred within
   // 5 mm. stairs_4's tread is 0.28 m and the foot 0.26 m: 1 cm per side if perfectly centred, so
   // ">= 1 cm to spare" leaves no play at all; what is tested is the achievable part, >= 5 mm.
-  // Measured on this recording: 7.4-9.8 mm (2.0-4.4 before the footholds and the voted outlines
-  // went between cell centres, session 18); on the whole 30 Hz walk min 8.7, median 9.2 mm.
+  // Measured on this recording: 7.4-9.8 mm (2.0-4.4 with the footholds and the voted outlines on
+  // the cells' edges instead of between cell centres); on the whole 30 Hz walk min 8.7, median 9.2 mm.
   const auto fh = nlohmann::json::parse(slurp(out + "/footholds.json"))["footholds"];
   int checked = 0;
   for (const auto& f : fh) {

@@ -270,8 +270,8 @@ TEST(StairsAccuracy, ADarkTreadReachesItsNose) {
 }
 
 // On a dark staircase the contour's sides are ragged (dropouts along the edge), and its polygon
-// side can lie at an angle to the tread's side: a run grown by one shift per edge left a corner
-// 2-4 cm inside the side (simulated dark_treads, session 15). The growth fits the run as a
+// side can lie at an angle to the tread's side: a run grown by one shift per edge leaves a corner
+// 2-4 cm inside the side (simulated dark_treads). The growth fits the run as a
 // straight line along the edge, so each corner moves by its own amount. Here (every surface
 // dark, harsher than the scenario) every tread vertex lies within 12 mm of its side (10.8 mm
 // measured; one shift per edge: 14.6 mm) and not beyond it by more than 5 mm.

@@ -156,7 +156,7 @@ TEST(RosIntegration, SimBridgeAndNodeMatchTheLibraryAtCameraRateAndTheBagReplays
   rostest::Child echo({"/usr/bin/rostopic", "echo", "-n", "1", "/humanoid_mpc_foot_pose_target_trajectories"}, dir + "/echo.log");
   // Every output of the node connected to this test before any frame flows: ROS drops what is
   // published to a subscriber whose connection is still being set up, and on a loaded machine
-  // that took long enough to lose the first 13 of 91 plan/path messages (CI, session 11).
+  // took long enough to lose the first 13 of 91 plan/path messages (seen in CI).
   for (auto end = Clock::now() + std::chrono::seconds(30); Clock::now() < end;) {
     if (std::all_of(subs.begin() + static_cast<long>(first_output), subs.end(),
                     [](const ros::Subscriber& sub) { return sub.getNumPublishers() > 0; })) {

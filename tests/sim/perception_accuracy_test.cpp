@@ -296,14 +296,14 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
 // scale 0.5, the default). Known gaps: the top tread cut by the image border (36% visible) is
 // missed on stairs_4 and dark_treads — it covers 3900 px of the image, below the extractor's
 // min_area (5000 px at 640x480, the reference's), so recall over the treads min_area admits is
-// met and asserted there. On stairs_10 the top tread (63% visible, 8900 px) is found since the
-// closing stopped erasing edges at the image border (it had joined the floor beside the flight
-// through that gap); that strip, 11 px tall at half resolution, came out a triangle under the 2%
-// Douglas-Peucker epsilon (about its height; Hausdorff 89.7 mm) until the simplification checked
-// the polygon's area against the contour's (17.0 mm now). On dark treads, whose dropouts the
-// fill replaces, the boundary was up to 3.3 cm (a ragged side's polygon edge at an angle to the
-// tread's side, one corner inside) until the edge growth fitted each edge's run as a line and
-// stepped over gaps of 8 dropouts (session 15): 14.7 mm, asserted.
+// met and asserted there. On stairs_10 the top tread (63% visible, 8900 px) is found: the closing
+// keeps the edges that reach the image border (erased there, the strip joins the floor beside the
+// flight through that gap). That strip, 11 px tall at half resolution, is a triangle under the
+// 2% Douglas-Peucker epsilon alone (about its height; Hausdorff 89.7 mm); the simplification's
+// check of the polygon's area against the contour's keeps its corners (17.0 mm). On dark treads,
+// whose dropouts the fill replaces, a ragged side's polygon edge lies at an angle to the tread's
+// side; the edge growth fits each edge's run as a line and steps over gaps of 8 dropouts (one
+// shift per edge: up to 3.3 cm, one corner inside): 14.7 mm, asserted.
 TEST(PerceptionSimAccuracy, Stairs4) { runScenario("stairs_4", {0.0, 0.4}, "recall"); }
 TEST(PerceptionSimAccuracy, Stairs10) { runScenario("stairs_10", {0.0, 0.4}, ""); }
 TEST(PerceptionSimAccuracy, Nosing) { runScenario("nosing", {0.0, 0.4}, ""); }

@@ -17,6 +17,7 @@ struct DepthImage {
   Timestamp stamp = 0.0;
   cv::Mat1f depth;  ///< metres; 0 or NaN = no data
 
+  /// Image size, px: width = columns (u), height = rows (v); empty() = no image.
   int width() const { return depth.cols; }
   int height() const { return depth.rows; }
   bool empty() const { return depth.empty(); }

@@ -11,6 +11,7 @@ namespace polygmap {
 /// Bad input or configuration: the message names what and where in one line.
 class InputError : public std::runtime_error {
  public:
+  /// `message`: the one-line reason, naming what is wrong and where.
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 

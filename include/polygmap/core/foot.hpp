@@ -13,7 +13,9 @@ namespace polygmap {
 /// Which foot. The integer values are the KUAVO controller's footIndex (0 = left, 1 = right).
 enum class Side : int { Left = 0, Right = 1 };
 
+/// "left" or "right".
 inline const char* toString(Side s) { return s == Side::Left ? "left" : "right"; }
+/// The other foot.
 inline Side other(Side s) { return s == Side::Left ? Side::Right : Side::Left; }
 
 /// The rectangular sole of the robot's foot, in the sole frame: origin on the sole under the
@@ -24,6 +26,7 @@ struct FootGeometry {
   double ankle_to_toe = 0.15;  ///< x of the toe edge from the point under the ankle, m
   double sole_height = 0.06;   ///< ankle joint height above the sole, m
 
+  /// Distance along x from the point under the ankle back to the heel edge, m.
   double ankleToHeel() const { return length - ankle_to_toe; }
   /// The 4 contact points (sole corners) in the sole frame, in `ContactPoint` order.
   std::array<Eigen::Vector3d, 4> corners() const {
@@ -38,6 +41,7 @@ struct FootGeometry {
 /// ordered toe-left, toe-right, heel-left, heel-right.
 enum class Corner : int { ToeLeft = 0, ToeRight = 1, HeelLeft = 2, HeelRight = 3 };
 constexpr int kNumContacts = 8;
+/// Index 0..7 of a contact point in the estimator's state and measurement.
 constexpr int contactIndex(Side s, Corner c) { return 4 * static_cast<int>(s) + static_cast<int>(c); }
 
 /// One planned or executed footstep: where the sole frame's origin lands, in the world frame.

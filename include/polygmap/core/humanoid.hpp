@@ -72,6 +72,10 @@ struct LegJointLimits {
   JointLimit forLeg(Side side, int i) const;
 };
 
+/// The humanoid (config section "robot"): the leg chain of the paper's robot (hip spacing,
+/// thigh, shank; base frame and joint layout as in the file comment), the foot, and what the
+/// self-filter, the URDF and the physics robot need (body envelope, upper body, link masses,
+/// joint limits). Lengths in m.
 struct HumanoidDimensions {
   double hip_spacing = 0.174;    ///< distance between the two hip joints, m (paper's robot)
   double hip_below_base = 0.08;  ///< hip joints below the base origin, m

@@ -49,8 +49,10 @@ struct LegFrames {
 /// Pure math on `HumanoidDimensions`; every result is in the base frame (base_link).
 class HumanoidKinematics {
  public:
+  /// The chain of `dims` (copied).
   explicit HumanoidKinematics(const HumanoidDimensions& dims = HumanoidDimensions()) : dims_(dims) {}
 
+  /// The dimensions the chain uses.
   const HumanoidDimensions& dimensions() const { return dims_; }
 
   /// ᴮT_sole: the sole frame of leg `side` in the base frame.

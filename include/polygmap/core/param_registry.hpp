@@ -16,10 +16,16 @@
 
 namespace polygmap {
 
+/// Every configuration parameter: its dotted key, type, allowed range, documentation (with its
+/// unit) and the Params field it sets. Stages register into it (`registerParams`); the YAML
+/// loader sets values through it and `polygmap config --defaults` writes config/default.yaml
+/// from it.
 class ParamRegistry {
  public:
+  /// A parameter's value type (Vector3: three doubles, e.g. a position in m).
   enum class Type { Double, Int, Bool, String, Vector3 };
 
+  /// One parameter.
   struct Entry {
     std::string key;
     Type type;
@@ -38,8 +44,13 @@ class ParamRegistry {
   /// Adds parameters under a dotted prefix.
   class Scope {
    public:
+    /// The keys of `r` under `prefix` (dotted; "" = the root).
     Scope(ParamRegistry& r, std::string prefix) : reg_(r), prefix_(std::move(prefix)) {}
+    /// The nested scope "<prefix>.<name>".
     Scope scope(const std::string& name) const { return Scope(reg_, join(name)); }
+    /// Registers "<prefix>.<name>" bound to the field `f` (which must outlive the registry), with
+    /// its inclusive range [min, max] (Vector3: per component) or its allowed strings (empty: any)
+    /// and a one-line doc ending in its unit. Throws std::logic_error for a key registered twice.
     void add(const std::string& name, double* f, double min, double max, std::string doc) const;
     void add(const std::string& name, int* f, int min, int max, std::string doc) const;
     void add(const std::string& name, bool* f, std::string doc) const;
@@ -54,9 +65,12 @@ class ParamRegistry {
     std::string prefix_;
   };
 
+  /// The root scope (keys without a prefix).
   Scope root() { return Scope(*this, ""); }
 
+  /// Every parameter, in registration order.
   const std::vector<Entry>& entries() const { return entries_; }
+  /// The parameter named `key`, or nullptr.
   const Entry* find(const std::string& key) const;
   /// True when `key` names a section (a prefix of registered keys).
   bool isSection(const std::string& key) const;

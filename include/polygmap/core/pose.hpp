@@ -28,18 +28,22 @@ struct Pose {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
   Pose() = default;
+  /// From a rotation (normalised) and a translation (m).
   Pose(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) : rotation(q.normalized()), translation(t) {}
   Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) : rotation(Eigen::Quaterniond(R).normalized()), translation(t) {}
 
+  /// The identity transform.
   static Pose identity() { return Pose(); }
   /// Rotation about world z by `yaw` (rad), then translation.
   static Pose fromXYZYaw(double x, double y, double z, double yaw);
   /// Intrinsic Z-Y-X (yaw, pitch, roll) Euler angles in radians.
   static Pose fromXYZRPY(double x, double y, double z, double roll, double pitch, double yaw);
 
+  /// The rotation as a matrix; the whole transform as an Eigen isometry.
   Eigen::Matrix3d R() const { return rotation.toRotationMatrix(); }
   Eigen::Isometry3d isometry() const;
 
+  /// T_a_b.inverse() = T_b_a; T_a_b * T_b_c = T_a_c; T_a_b * p_b = p_a (a point, m).
   Pose inverse() const;
   Pose operator*(const Pose& other) const;
   Eigen::Vector3d operator*(const Eigen::Vector3d& p) const { return rotation * p + translation; }

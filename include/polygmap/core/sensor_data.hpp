@@ -17,6 +17,7 @@ namespace polygmap {
 /// roll (x); all zero = leg straight down, sole level, toes along base x.
 constexpr int kJointsPerLeg = 6;
 constexpr int kNumLegJoints = 2 * kJointsPerLeg;
+/// The 12 leg joints' angles (rad) or rates (rad/s), in `kLegJointNames` order.
 using LegJointVector = Eigen::Matrix<double, kNumLegJoints, 1>;
 inline const char* const kLegJointNames[kNumLegJoints] = {
     "l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll",

@@ -12,6 +12,7 @@ namespace polygmap {
 /// glossy (specular: some dropouts).
 enum class SurfaceMaterial { Matte, Dark, Glossy };
 
+/// "matte", "dark" or "glossy".
 const char* toString(SurfaceMaterial m);
 /// Parses "matte" | "dark" | "glossy"; returns false for anything else.
 bool parseSurfaceMaterial(const std::string& s, SurfaceMaterial& out);

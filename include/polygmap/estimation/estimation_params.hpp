@@ -86,6 +86,7 @@ struct EstimationParams {
   double tread_height_gate = 0.04;
 };
 
+/// Binds the "estimation" section's keys (ranges and docs as in config/default.yaml) to `p`.
 inline void registerParams(const ParamRegistry::Scope& s, EstimationParams& p) {
   s.add("max_imu_gap", &p.max_imu_gap, 1e-4, 1.0, "IMU steps longer than this are integrated as this long, s");
   s.add("tread_height_gate", &p.tread_height_gate, 0.0, 1.0, "map tread heights farther than this from the touchdown height are ignored, m");

@@ -29,6 +29,10 @@ namespace polygmap::estimation {
 /// batch update K = P Hᵀ (H P Hᵀ + R)⁻¹ exactly and exploits H's ±1 sparsity (see the tests).
 class LegKalmanFilter {
  public:
+  /// Sizes and fixed-size types: the state x (base position and velocity, 8 contact positions;
+  /// world frame, m and m/s), its covariance, B (the input u is the base's world acceleration,
+  /// m/s^2), the measurement y and H, and per contact (contactIndex order) its stance flag (true =
+  /// loaded) and ground height (world z, m).
   static constexpr int kStates = 30;
   static constexpr int kMeasurements = 56;
   using StateVector = Eigen::Matrix<double, kStates, 1>;
@@ -39,6 +43,7 @@ class LegKalmanFilter {
   using Stance = std::array<bool, kNumContacts>;
   using Heights = std::array<double, kNumContacts>;
 
+  /// A filter with the noise model `params`; reset() sets its state.
   explicit LegKalmanFilter(const KalmanParams& params = {});
 
   /// Sets the state and the initial covariance (diagonal, from `initial_*_sigma`).
@@ -62,6 +67,8 @@ class LegKalmanFilter {
   StateMatrix Q(double dt, const Stance& stance) const;
   MeasurementVector Rdiag(const Stance& stance) const;
 
+  /// The state x and its covariance P; parts of x: ᵂp_base (m), ᵂv_base (m/s), contact i's
+  /// ᵂp_ci (m, i = contactIndex).
   const StateVector& state() const { return x_; }
   const StateMatrix& covariance() const { return P_; }
   Eigen::Vector3d basePosition() const { return x_.head<3>(); }

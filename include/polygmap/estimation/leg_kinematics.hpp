@@ -41,9 +41,12 @@ class LegKinematics {
 /// Jacobians). Corners are `FootGeometry::corners()` of the dimensions' foot.
 class AnalyticLegKinematics final : public LegKinematics {
  public:
+  /// The chain of `dims`.
   explicit AnalyticLegKinematics(const HumanoidDimensions& dims = HumanoidDimensions()) : fk_(dims) {}
+  /// See LegKinematics (positions from the closed-form FK, velocities from the contact Jacobians).
   void contacts(const LegJointVector& q, const LegJointVector& dq, ContactKinematics& out) const override;
   std::string name() const override { return "analytic"; }
+  /// The analytic chain it evaluates (base frame).
   const HumanoidKinematics& chain() const { return fk_; }
 
  private:

@@ -16,6 +16,7 @@ namespace polygmap::estimation {
 /// different IMU yaw reference or an external correction (LIO) carries over.
 class OrientationEstimator {
  public:
+  /// An estimator with the gains of `params`; the first update() initialises it.
   explicit OrientationEstimator(const OrientationParams& params = {});
 
   /// Forgets everything; the next sample initialises (from `initial` when given, else from the
@@ -31,10 +32,12 @@ class OrientationEstimator {
   /// Applies a world-frame correction: R ← ΔR R (e.g. from LIO fusion).
   void correct(const Eigen::Quaterniond& delta_world);
 
+  /// True once a sample has initialised it; the estimate ᵂR_base (world <- base).
   bool initialized() const { return initialized_; }
   const Eigen::Quaterniond& orientation() const { return q_; }
   /// The latest bias-corrected angular rate in the base frame, rad/s.
   const Eigen::Vector3d& angularVelocity() const { return omega_; }
+  /// The gyro bias estimate b̂, base frame, rad/s.
   const Eigen::Vector3d& gyroBias() const { return bias_; }
 
  private:

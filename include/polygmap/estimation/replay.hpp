@@ -33,6 +33,7 @@ struct OdometryEvaluation {
   OdometryMetrics base, lidar, fused;
   double output_rate_hz = 0.0, lidar_rate_hz = 0.0;
 };
+/// The evaluation above; `highpass_hz`: the jitter's high-pass cut-off, Hz.
 OdometryEvaluation evaluate(const std::vector<Odometry>& outputs, const std::vector<LioSample>& lio,
                             const Pose& T_base_lidar, const std::vector<StampedPose>& truth, double highpass_hz = 2.0);
 

@@ -43,6 +43,7 @@ struct EstimatorStats {
   long lio_too_old = 0;          ///< LIO samples older than the buffered filter history
   long lio_limited = 0;          ///< LIO corrections clipped to max_step / max_step_rotation
   long waiting = 0;              ///< IMU samples before the first joint sample (no output)
+  /// Samples refused as invalid or out of order.
   long rejected() const { return rejected_non_finite + rejected_backward; }
 };
 
@@ -64,6 +65,7 @@ struct EstimatorStats {
 /// Feed samples in arrival order; LIO samples whose time is ahead of the IMU wait in a queue.
 class StateEstimator {
  public:
+  /// An estimator over `kinematics` (shared, const). Throws InputError when it is null.
   StateEstimator(const EstimationParams& params, std::shared_ptr<const LegKinematics> kinematics);
 
   /// Sets ᵂT_base at the first IMU sample (call before feeding samples).
@@ -74,6 +76,8 @@ class StateEstimator {
   /// height farther than `tread_height_gate` from the touchdown height is ignored).
   void setTreadHeightProvider(TreadHeightProvider provider) { tread_height_ = std::move(provider); }
 
+  /// A joint or contact sample (the latest is used at the next IMU step). Returns false when
+  /// rejected (non-finite, or stamped before the previous one).
   bool addJoints(const JointSample& s);
   bool addContacts(const ContactSample& s);
   /// A LIO sample at its arrival. Returns false when rejected (invalid, backward).
@@ -81,9 +85,12 @@ class StateEstimator {
   /// One filter step; the odometry at s.t, or nullopt when rejected or not yet initialised.
   std::optional<Odometry> addImu(const ImuSample& s);
 
+  /// What was accepted and refused so far.
   const EstimatorStats& stats() const { return stats_; }
+  /// The fused channel's and the filter-only channel's Kalman filters (world frame).
   const LegKalmanFilter& fusedFilter() const { return fused_.kf; }
   const LegKalmanFilter& baseFilter() const { return base_.kf; }
+  /// ᴮT_lidar in use (the config's mount, or setLidarInBase).
   Pose lidarInBase() const { return T_base_lidar_; }
 
  private:

@@ -26,6 +26,7 @@ class UrdfLegKinematics final : public LegKinematics {
   UrdfLegKinematics(const UrdfLegKinematics&) = delete;
   UrdfLegKinematics& operator=(const UrdfLegKinematics&) = delete;
 
+  /// See LegKinematics: each contact frame's origin and velocity in `base_frame`, m and m/s.
   void contacts(const LegJointVector& q, const LegJointVector& dq, ContactKinematics& out) const override;
   std::string name() const override { return "urdf"; }
 

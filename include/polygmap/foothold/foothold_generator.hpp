@@ -71,7 +71,9 @@ struct FootholdResult {
   cv::Mat1b sole_layer;         ///< cells with |z - z_foot| <= Delta_foot
   cv::Mat1b sole_layer_eroded;  ///< ... eroded separately (where the stance foot can stay)
 
+  /// True when p* exists.
   bool found() const { return primary.has_value(); }
+  /// Centre of raster cell (row, col) in base_yaw (x forward, y left), m.
   Eigen::Vector2d cellCentre(int row, int col) const { return {(col - half) * g_res, (row - half) * g_res}; }
 };
 
@@ -79,6 +81,7 @@ struct FootholdResult {
 /// sole corner is at z_foot (world z).
 class FootholdGenerator {
  public:
+  /// Builds the erosion kernels for the sole rectangle `foot` and the margins of `params`.
   FootholdGenerator(const FootholdParams& params, const FootGeometry& foot);
 
   /// z_foot given directly (the minimum of the toe and heel heights, world z).

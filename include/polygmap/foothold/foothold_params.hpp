@@ -52,6 +52,7 @@ struct FootholdParams {
 };
 
 
+/// Binds the "foothold" section's keys (ranges and docs as in config/default.yaml) to `p`.
 inline void registerParams(const ParamRegistry::Scope& s, FootholdParams& p) {
   s.add("g_res", &p.g_res, 0.002, 0.1, "grid resolution g_res, m (paper: 0.01)");
   s.add("g_range", &p.g_range, 0.1, 5.0, "range filter |x|, |y| <= g_range in the base frame, m (paper: 0.8)");

@@ -72,6 +72,7 @@ struct XYOffsetEstimate {
   int rank = 0;
   int used = 0;  ///< constraints in the final solve
 };
+/// The solve above: constraints (c in m), min_information (in samples' worth), gate (m).
 XYOffsetEstimate solveXYOffset(const std::vector<EdgeConstraint>& constraints, double min_information, double gate);
 
 }  // namespace polygmap::mapping

@@ -135,6 +135,7 @@ struct MapParams {
 };
 
 
+/// Binds the "mapping" section's keys (ranges and docs as in config/default.yaml) to `p`.
 inline void registerParams(const ParamRegistry::Scope& s, MapParams& p) {
   s.add("merge_dis_thresh", &p.merge_dis_thresh, 0.001, 0.5,
         "largest mean height difference over the XY overlap to associate, m (> drift + noise, < half the lowest riser)");

@@ -32,6 +32,7 @@ namespace polygmap::mapping {
 struct VoteRaster {
   int x0 = 0, y0 = 0, width = 0, height = 0;
   std::vector<uint16_t> inside, seen;
+  /// True before the first vote (no cells).
   bool empty() const { return width <= 0 || height <= 0; }
 };
 
@@ -90,6 +91,7 @@ struct MapUpdateStats {
 /// create new polygons, then prune (unconfirmed timeout, see-through, far behind).
 class PolygonMap {
  public:
+  /// An empty map with `params`.
   explicit PolygonMap(const MapParams& params = {});
 
   /// Adds one frame. Throws InputError for a non-finite or backwards stamp.
@@ -97,6 +99,7 @@ class PolygonMap {
 
   /// The map's polygons (world frame) sorted by id; confirmed ones only unless `all`.
   std::vector<Polygon3> polygons(bool all = false) const;
+  /// Every map polygon, confirmed or not, by id (world frame), and how many there are.
   const std::map<int, MapPolygon>& entries() const { return polys_; }
   size_t size() const { return polys_.size(); }
   /// Map polygons whose bounding box meets the XY box (via the spatial index).
@@ -124,6 +127,7 @@ class PolygonMap {
 
   /// Totals since construction.
   const MapUpdateStats& totals() const { return totals_; }
+  /// The parameters; clear() forgets every polygon, both odometry offsets and the totals.
   const MapParams& params() const { return params_; }
   void clear();
 

@@ -25,6 +25,7 @@ Ring2 projectXY(const Polygon3& p);
 /// vertex or plane, zero area (collinear), self-intersecting outline, or a vertical/downward plane.
 /// `max_tilt_rad` is the largest accepted angle between the plane normal and +z.
 enum class PolygonDefect { None, TooFewVertices, NonFinite, Collinear, SelfIntersecting, TooSteep };
+/// The defect's name; the first defect of `p` (None when it is usable).
 const char* toString(PolygonDefect d);
 PolygonDefect checkPolygon(const Polygon3& p, double max_tilt_rad);
 
@@ -36,6 +37,7 @@ struct Overlap {
   double area = 0.0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
 };
+/// The overlap of two CCW rings (world XY): area in m^2, centroid in m.
 Overlap intersectXY(const Ring2& a, const Ring2& b);
 
 /// The union of rings as its outer boundary: the largest outer ring of the union (holes dropped,

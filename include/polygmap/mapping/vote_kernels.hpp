@@ -37,6 +37,7 @@ struct ViewCamera {
 /// `inside` + 1 when that vote is "inside". Keeps its scratch between rows (one per thread).
 class ViewRowVoter {
  public:
+  /// A voter reading `camera` (copied; its depth image must outlive the voter).
   explicit ViewRowVoter(const ViewCamera& camera) : c_(camera) {}
 
   /// Votes one row; returns the largest `seen` count among the cells that got a vote.

@@ -20,6 +20,7 @@
 
 namespace polygmap::perception {
 
+/// cv::Canny on reused buffers (the definition above); not thread-safe: one per thread.
 class CannyEdges {
  public:
   /// `src` CV_8UC3; `dst` is (re)allocated only when the size changes. Thresholds as cv::Canny

@@ -63,6 +63,7 @@ bool simplifyContour(const std::vector<cv::Point>& contour, double contour_area,
 /// its outer boundary), so painting them in this order labels each pixel with its innermost one.
 class ContourExtractor {
  public:
+  /// An extractor with `params` (kernel sizes and areas given at 640x480, scaled per image).
   explicit ContourExtractor(const ContourParams& params);
 
   /// Regions of `colour` (CV_8UC3, see NormalMap::toColour) with `normal_valid` (0/255).

@@ -47,6 +47,7 @@ class DropoutFiller {
   /// InputError). Returns the number of pixels filled; does nothing when disabled.
   int apply(cv::Mat1f& depth, cv::Mat1b& valid);
 
+  /// The parameters it was built with.
   const DropoutFillParams& params() const { return params_; }
 
   /// Above this fraction of candidate pixels (a dark surface) a pass takes every window's sums
@@ -107,6 +108,7 @@ class AnisotropicDiffusion {
   /// to 0 and never change. Sizes must match (else InputError).
   void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter);
 
+  /// The parameters it was built with.
   const DiffusionParams& params() const { return params_; }
 
  private:

@@ -54,8 +54,9 @@ struct PerceptionResult {
 };
 
 /// Runs the whole stage on frames of one camera. All buffers live in the extractor and are
-/// reused frame to frame (OpenCV's Canny, morphology and findContours still allocate their own
-/// scratch internally). Not thread-safe: one extractor per thread.
+/// reused frame to frame, so a warm frame allocates nothing (Canny, the morphology, contour
+/// tracing, Douglas-Peucker and the polygon fill are the project's own reproductions of the
+/// OpenCV calls, on those buffers). Not thread-safe: one extractor per thread.
 class PlaneExtractor {
  public:
   /// Throws InputError for invalid parameters or intrinsics.
@@ -72,6 +73,7 @@ class PlaneExtractor {
   /// (robust on a loaded machine; used by the benchmark). Process-wide setting.
   static void useThreadCpuClock(bool on);
 
+  /// The parameters and the input (full-resolution) intrinsics it was built with.
   const PerceptionParams& params() const { return params_; }
   const CameraIntrinsics& intrinsics() const { return K_; }
   /// Processing-scale intrinsics and integer downsampling factor (1 = full resolution).

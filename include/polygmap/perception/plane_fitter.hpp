@@ -35,6 +35,7 @@ struct PlaneFit {
 /// Deterministic for a given seed.
 class RansacPlaneFitter {
  public:
+  /// A fitter with `params`; fit() is deterministic for its seed.
   explicit RansacPlaneFitter(const RansacParams& params) : params_(params) {}
   /// Not safe to call concurrently on one fitter (it reuses a scratch buffer).
   PlaneFit fit(const std::vector<Eigen::Vector3f>& points, uint32_t seed) const;

@@ -10,12 +10,15 @@
 
 namespace polygmap::perception {
 
+/// A read-only view of contiguous cv::Point (pixel coordinates); see the file comment.
 class PointSpan {
  public:
+  /// Empty, over `size` points at `data`, or over a vector's points (which must outlive it).
   PointSpan() = default;
   PointSpan(const cv::Point* data, size_t size) : data_(data), size_(size) {}
   PointSpan(const std::vector<cv::Point>& v) : data_(v.data()), size_(v.size()) {}  // NOLINT: implicit, as std::span's
 
+  /// Access as std::span's.
   const cv::Point* data() const { return data_; }
   size_t size() const { return size_; }
   bool empty() const { return size_ == 0; }

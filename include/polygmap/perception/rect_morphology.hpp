@@ -19,8 +19,11 @@
 
 namespace polygmap::perception {
 
+/// Square-window morphology of 8-bit images (the definition above) in reused buffers; one per
+/// thread.
 class RectMorphology {
  public:
+  /// What lies outside the image (see the file comment).
   enum class Border { Ignore, Zero };
 
   /// Closing (dilate, then erode) of `src` by a k x k square, k odd >= 1, into `dst` (same size;

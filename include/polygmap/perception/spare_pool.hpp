@@ -11,6 +11,7 @@
 namespace polygmap::perception {
 
 template <class T>
+/// Spare elements of type T, with their buffers (see the file comment); one pool per vector.
 class SparePool {
  public:
   /// Appends a spare element (or a new one when none is left) to `v`; returns it. Its contents

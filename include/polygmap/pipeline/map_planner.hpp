@@ -22,6 +22,7 @@ namespace polygmap::pipeline {
 /// its smaller continuation turn.
 class MapPlanner {
  public:
+  /// With the footholds' and the planner's parameters and the robot's dimensions.
   MapPlanner(const foothold::FootholdParams& footholds, const planning::PlanningParams& planning, const HumanoidDimensions& robot);
 
   /// Foothold candidates on `polygons` for the base pose and the two sole poses (all in the

@@ -99,6 +99,8 @@ class Pipeline {
   /// Throws InputError for invalid parameters (perception intrinsics, ...).
   explicit Pipeline(const PipelineParams& params);
 
+  /// ᵂT_base at the start, before the first IMU sample (else the first LIO sample aligns the
+  /// world frame; see StateEstimator).
   void setInitialPose(const Pose& T_world_base);
 
   /// One IMU sample; returns the odometry it produced (and processes waiting frames).
@@ -117,6 +119,7 @@ class Pipeline {
   /// World sole poses from the latest fused base pose and joint sample (nullopt before both).
   std::optional<std::array<Pose, 2>> solePoses() const;
 
+  /// The map in its own frame (mapInOdometry() gives it in the current odometry frame).
   const mapping::PolygonMap& map() const { return map_; }
   /// The confirmed map polygons in the current odometry frame (the map's own, moved by
   /// PolygonMap::odometryXYOffset and odometryHeightOffset): what footholds(), plan() and the
@@ -141,6 +144,7 @@ class Pipeline {
   /// Time of the odometry the last plan started from.
   Timestamp planStamp() const { return plan_stamp_; }
 
+  /// Counters of the pipeline and of its estimator; what happened to the last processed frame.
   const PipelineStats& stats() const { return stats_; }
   const estimation::EstimatorStats& estimatorStats() const { return estimator_.stats(); }
   const FrameReport& lastFrame() const { return last_frame_; }

@@ -96,6 +96,7 @@ struct Plan {
   std::vector<TrajectorySample> trajectory;  ///< t_0 = 0, then t_i = i dt to the end
   double duration = 0.0;
   double dt = 0.01;
+  /// "ok", or "no plan: <reason>".
   std::string message() const { return ok ? "ok" : "no plan: " + reason; }
 };
 
@@ -111,6 +112,7 @@ struct StartFeet {
 /// The footstep planner. Stateless apart from its parameters.
 class FootstepPlanner {
  public:
+  /// A planner for `robot` (its foot, leg lengths and hip spacing) with `params`.
   FootstepPlanner(const PlanningParams& params, const HumanoidDimensions& robot);
 
   /// Plans from the torso pose `start` along `path` (torso poses after the start; empty: straight
@@ -126,6 +128,7 @@ class FootstepPlanner {
   /// Feet closer than this along the heading count as side by side (old first-leg rule), m.
   static constexpr double stagger_tolerance = 0.05;
 
+  /// The parameters it plans with.
   const PlanningParams& params() const { return params_; }
 
  private:

@@ -79,6 +79,7 @@ struct PlanningParams {
   double max_swing_speed = 3.0;   ///< peak horizontal swing-foot speed (bounds the lift delay), m/s
 };
 
+/// Binds the "planning" section's keys (ranges and docs as in config/default.yaml) to `p`.
 inline void registerParams(const ParamRegistry::Scope& s, PlanningParams& p) {
   s.add("gait", &p.gait, {"DS", "SS"}, "DS: double step (both feet on each tread, plan after a stable stance); SS: single step (alternate feet)");
   s.add("y_b", &p.y_b, 0.05, 0.3, "lateral foot offset y_b in b_f = [0, +-y_b, -z_t], m");

@@ -55,6 +55,8 @@ struct SwingProfile {
   double z_start = 0.0, z_land = 0.0, z_apex = 0.0;  ///< world z, m (z_apex >= both ends)
   double t_lift = 0.3, t_land = 0.3;                  ///< s
 
+  /// T = t_lift + t_land, s; the sole height z(t) (world z, m) and its rate (m/s) at t s after
+  /// lift-off (t clamped to [0, T] for z; the rate is 0 outside it).
   double duration() const { return t_lift + t_land; }
   double z(double t) const;
   double zdot(double t) const;

@@ -40,6 +40,7 @@ namespace polygmap::planning {
 /// The stair edges of a polygon map: each polygon's XY ring, height and boundary segments.
 class StairTerrain {
  public:
+  /// One walkable polygon of the map and its XY outline.
   struct Surface {
     int index = -1;  ///< into the polygons given
     int id = -1;     ///< Polygon3::id
@@ -50,6 +51,7 @@ class StairTerrain {
   /// Keeps valid, upward-facing polygons (the references must outlive the terrain).
   explicit StairTerrain(const std::vector<Polygon3>& polygons);
 
+  /// The polygons kept.
   const std::vector<Surface>& surfaces() const { return surfaces_; }
   /// Height of surface k's plane at (x, y).
   double height(int k, const Eigen::Vector2d& p) const;
@@ -102,7 +104,10 @@ double swingYaw(const SwingRequest& req, const SwingSolution& sol, double t);
 /// Finds the lowest swing profile whose swept foot box clears every stair edge by c.
 class SwingClearanceSolver {
  public:
+  /// A solver with `params` for the sole rectangle `foot`.
   SwingClearanceSolver(const ClearanceParams& params, const FootGeometry& foot) : params_(params), foot_(foot) {}
+  /// The lowest profile and lift delay whose swept foot box clears every edge of `terrain` by
+  /// the clearance (see the file comment); !ok with the reason when no apex within max_lift does.
   SwingSolution solve(const StairTerrain& terrain, const SwingRequest& req) const;
   /// The clearance of a given profile and delay (what solve reports), for checking.
   double clearanceOf(const StairTerrain& terrain, const SwingRequest& req, const SwingSolution& sol, int* nearest = nullptr) const;

@@ -71,3 +71,8 @@ if(POLYGMAP_BUILD_SIM)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/suite_on_slurm_test.sh $<TARGET_FILE:polygmap> ${PROJECT_SOURCE_DIR})
   set_tests_properties(suite_on_slurm PROPERTIES LABELS "slurm;apps" TIMEOUT 1200)
 endif()
+# The documentation's relative links: every link in README.md and docs/*.md names an existing
+# file (and heading); the self-test proves the check fails on broken links (tests/data/doc_links).
+add_test(NAME doc_links COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-doc-links.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME doc_links_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-doc-links.sh --self-test)
+set_tests_properties(doc_links doc_links_self_test PROPERTIES LABELS docs)

@@ -45,6 +45,7 @@ struct VoteRaster {
   /// sub-cell move: the next frame with the same border reuses it.
   std::vector<int> border;
   Ring2 grown;
+  /// True before the first vote (no cells).
   bool empty() const { return width <= 0 || height <= 0; }
 };
 
@@ -130,6 +131,7 @@ struct MapUpdateStats {
 /// create new polygons, then prune (unconfirmed timeout, see-through, far behind).
 class PolygonMap {
  public:
+  /// An empty map with `params`.
   explicit PolygonMap(const MapParams& params = {});
 
   /// Adds one frame. Throws InputError for a non-finite or backwards stamp.
@@ -137,6 +139,7 @@ class PolygonMap {
 
   /// The map's polygons (world frame) sorted by id; confirmed ones only unless `all`.
   std::vector<Polygon3> polygons(bool all = false) const;
+  /// Every map polygon, confirmed or not, by id (world frame), and how many there are.
   const std::map<int, MapPolygon>& entries() const { return polys_; }
   size_t size() const { return polys_.size(); }
   /// Map polygons whose bounding box meets the XY box (via the spatial index).
@@ -164,6 +167,7 @@ class PolygonMap {
 
   /// Totals since construction.
   const MapUpdateStats& totals() const { return totals_; }
+  /// The parameters; clear() forgets every polygon, both odometry offsets and the totals.
   const MapParams& params() const { return params_; }
   void clear();
 

@@ -28,6 +28,7 @@ Ring2 projectXY(const Polygon3& p);
 enum class PolygonDefect { None, TooFewVertices, NonFinite, Collinear, SelfIntersecting, TooSteep, TooSmall };
 /// The number of PolygonDefect values (None included).
 constexpr int kPolygonDefects = 7;
+/// The defect's name; the first defect of `p` (None when it is usable).
 const char* toString(PolygonDefect d);
 PolygonDefect checkPolygon(const Polygon3& p, double max_tilt_rad);
 
@@ -39,6 +40,7 @@ struct Overlap {
   double area = 0.0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
 };
+/// The overlap of two CCW rings (world XY): area in m^2, centroid in m.
 Overlap intersectXY(const Ring2& a, const Ring2& b);
 
 /// The union of rings as its outer boundary: the largest outer ring of the union (holes dropped,

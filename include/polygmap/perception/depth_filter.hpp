@@ -51,6 +51,7 @@ class DropoutFiller {
   /// InputError). Returns the number of pixels filled; does nothing when disabled.
   int apply(cv::Mat1f& depth, cv::Mat1b& valid);
 
+  /// The parameters it was built with.
   const DropoutFillParams& params() const { return params_; }
 
   /// Above this fraction of candidate pixels (a dark surface) a pass takes every window's sums
@@ -126,6 +127,7 @@ class AnisotropicDiffusion {
   /// exchanged for another of the same size.
   void apply(cv::Mat1f& depth, const cv::Mat1b& valid, int num_iter, WorkerPool& pool);
 
+  /// The parameters it was built with.
   const DiffusionParams& params() const { return params_; }
 
  private:

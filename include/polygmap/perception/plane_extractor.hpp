@@ -85,6 +85,7 @@ class PlaneExtractor {
   /// (robust on a loaded machine; used by the benchmark for one thread). Process-wide setting.
   static void useThreadCpuClock(bool on);
 
+  /// The parameters and the input (full-resolution) intrinsics it was built with.
   const PerceptionParams& params() const { return params_; }
   const CameraIntrinsics& intrinsics() const { return K_; }
   /// Threads that run a frame (PerceptionParams::threads, 0 resolved to the hardware's).

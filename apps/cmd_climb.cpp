@@ -128,6 +128,7 @@ void writeRunData(const std::string& dir, const sim::ClimbResult& r) {
     }
     tr << "," << (row.has_lidar ? 1 : 0) << "\n";
   }
+  writeFileAtomic(dir + "/trajectories.csv", tr.str());
   // Per processed depth frame: every stage's wall time in the cycle (sim/frame_timing.hpp).
   sim::writeFramesCsv(r.frame_records, dir + "/frames.csv");
   writePolygonsJson(r.final_map, dir + "/map.json");

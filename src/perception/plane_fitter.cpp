@@ -1,5 +1,6 @@
 #include "polygmap/perception/plane_fitter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -58,6 +59,13 @@ POLYGMAP_NOINLINE POLYGMAP_KERNEL_CLONES void inlierMoments(const float* __restr
   }
 }
 }  // namespace
+
+RansacPlaneFitter::RansacPlaneFitter(const RansacParams& params) : params_(params) {
+  const size_t n = 2 * static_cast<size_t>(std::clamp(params_.max_points, 16, 1 << 20));
+  const size_t m = 2 * static_cast<size_t>(std::clamp(params_.max_hypothesis_points, 16, 1 << 20)) + 1;
+  sx_.reserve(m), sy_.reserve(m), sz_.reserve(m);
+  ax_.reserve(n), ay_.reserve(n), az_.reserve(n);
+}
 
 PlaneFit RansacPlaneFitter::fit(const std::vector<Eigen::Vector3f>& pts, uint32_t seed) const {
   PlaneFit out;

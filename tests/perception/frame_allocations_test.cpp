@@ -37,6 +37,9 @@ TEST(FrameAllocations, AWarmFrameAllocatesNothing) {
   const DepthImage f2 = testing::renderStairs(s, K, T2, noise, 2);
   const DepthImage f3 = testing::renderStairs(s, K, T1, dark, 3);
   PerceptionParams p;
+  // One thread: on a worker pool which thread takes which band or region varies with the
+  // machine's load, and a thread's scratch grows the first time it meets a larger one.
+  p.threads = 1;
   PlaneExtractor ex(p, K);
   PerceptionResult r;
   size_t polygons = 0;

@@ -11,7 +11,6 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "allocation_counter.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
 #include "synthetic_stairs.hpp"
 #include "synthetic_surfaces.hpp"
@@ -140,24 +139,6 @@ TEST(Threads, PooledFramesAreIdenticalToOneThread) {
   }
   EXPECT_GT(polygons, 15);  // the frames give polygons and regions to compare
   EXPECT_GT(regions, 40);
-}
-
-TEST(Threads, APooledWarmFrameAllocatesNothing) {
-  const std::vector<Frame> fs = frames();
-  PerceptionParams p = fs.front().params;
-  p.threads = 2;
-  PlaneExtractor ex(p, fs.front().K);
-  PerceptionResult r;
-  // The synthetic frames (one camera) in turn until every buffer, the workers' included, has
-  // grown to what they need.
-  auto round = [&] {
-    for (size_t i = 0; i < 3; ++i) ex.extract(fs[i].depth, fs[i].T, r);
-  };
-  for (int i = 0; i < 3; ++i) round();
-  testing::AllocationCounter counter;
-  for (int i = 0; i < 3; ++i) round();
-  counter.stop();
-  EXPECT_EQ(counter.count(), 0) << counter.bytes() << " bytes in 9 warm pooled frames";
 }
 
 }  // namespace

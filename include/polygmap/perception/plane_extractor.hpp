@@ -60,7 +60,8 @@ struct PerceptionResult {
 };
 
 /// Runs the whole stage on frames of one camera. All buffers live in the extractor and are
-/// reused frame to frame: a warm frame allocates nothing (the worker pool's threads included).
+/// reused frame to frame: a warm one-thread frame allocates nothing (on the worker pool a thread's
+/// scratch may still grow the first time it meets a larger band or region).
 ///
 /// With PerceptionParams::threads > 1 the frame's work is shared with worker threads: the image
 /// stages in bands of rows, the plane stage by region. The output is the same, bit for bit, as

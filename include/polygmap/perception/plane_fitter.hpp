@@ -36,7 +36,9 @@ struct PlaneFit {
 class RansacPlaneFitter {
  public:
   /// A fitter with `params`; fit() is deterministic for its seed.
-  explicit RansacPlaneFitter(const RansacParams& params) : params_(params) {}
+  /// The buffers are sized up front for a region of 2 max_points points (a pooled frame gives
+  /// each thread whichever region comes next, so a warm thread may meet its largest one late).
+  explicit RansacPlaneFitter(const RansacParams& params);
   /// Not safe to call concurrently on one fitter (it reuses a scratch buffer).
   PlaneFit fit(const std::vector<Eigen::Vector3f>& points, uint32_t seed) const;
 

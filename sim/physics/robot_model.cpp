@@ -257,11 +257,8 @@ PhysicsRobot::PhysicsRobot(MujocoWorld& world, const HumanoidDimensions&) : worl
   for (int bb = base_body_ + 1; bb < m->nbody && m->body_rootid[bb] == base_body_; ++bb) last_body_ = bb;
 }
 
-void PhysicsRobot::setState(const Pose& T, const LegJointVector& q) {
-  if (!T.isFinite() || !q.allFinite()) throw InputError("physics robot: non-finite state");
-  mjModel* m = world_.model();
-  mjData* d = world_.data();
-  double* qp = d->qpos + base_qpos_;
+void PhysicsRobot::setPosition(const Pose& T, const LegJointVector& q) {
+  double* qp = world_.data()->qpos + base_qpos_;
   qp[0] = T.translation.x();
   qp[1] = T.translation.y();
   qp[2] = T.translation.z();
@@ -269,7 +266,14 @@ void PhysicsRobot::setState(const Pose& T, const LegJointVector& q) {
   qp[4] = T.rotation.x();
   qp[5] = T.rotation.y();
   qp[6] = T.rotation.z();
-  for (int i = 0; i < kNumLegJoints; ++i) d->qpos[qpos_[i]] = q[i];
+  for (int i = 0; i < kNumLegJoints; ++i) world_.data()->qpos[qpos_[i]] = q[i];
+}
+
+void PhysicsRobot::setState(const Pose& T, const LegJointVector& q) {
+  if (!T.isFinite() || !q.allFinite()) throw InputError("physics robot: non-finite state");
+  mjModel* m = world_.model();
+  mjData* d = world_.data();
+  setPosition(T, q);
   for (int i = 0; i < m->nv; ++i) d->qvel[i] = 0.0;
   mj_forward(m, d);
 }

@@ -78,6 +78,8 @@ class PhysicsRobot {
 
   /// Sets the base pose and the joint angles (velocities zero) and runs mj_forward.
   void setState(const Pose& T_world_base, const LegJointVector& q);
+  /// Writes the base pose and the joint angles into qpos only (no velocities, no mj_forward).
+  void setPosition(const Pose& T_world_base, const LegJointVector& q);
 
   Pose basePose() const;                      ///< ᵂT_base
   Eigen::Vector3d baseVelocity() const;       ///< base origin velocity, world, m/s

@@ -72,18 +72,7 @@ struct WalkingController::Model {
     qvel.resize(nv);
     for (auto& j : J) j.resize(6, nv);
   }
-  void setPosition(const Pose& T, const LegJointVector& q) {
-    mjData* d = world.data();
-    double* qp = d->qpos + robot.baseQposAdr();
-    qp[0] = T.translation.x();
-    qp[1] = T.translation.y();
-    qp[2] = T.translation.z();
-    qp[3] = T.rotation.w();
-    qp[4] = T.rotation.x();
-    qp[5] = T.rotation.y();
-    qp[6] = T.rotation.z();
-    for (int i = 0; i < kNumLegJoints; ++i) d->qpos[robot.jointQposAdr(i)] = q[i];
-  }
+  void setPosition(const Pose& T, const LegJointVector& q) { robot.setPosition(T, q); }
   /// CoM − pelvis origin (world axes) for a pose and posture.
   Eigen::Vector3d comOffset(const Pose& T, const LegJointVector& q) {
     setPosition(T, q);

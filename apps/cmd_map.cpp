@@ -11,6 +11,7 @@
 
 #include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
+#include "io/atomic_file.hpp"
 #include "io/dataset.hpp"
 #include "io/input_file.hpp"
 #include "polygmap/core/error.hpp"
@@ -168,6 +169,7 @@ int runMap(const MapOptions& o) {
   if (o.poses != "groundtruth" && o.poses != "lio" && o.poses != "fused") {
     throw InputError("--poses " + o.poses + ": expected groundtruth, lio or fused");
   }
+  prepareOutputFolder(o.out, {"map.json", "footholds.json"});  // refused before the run, not after it
   if (o.poses == "fused" && (ds.imu.empty() || ds.joints.empty() || !ds.camera.T_base_camera)) {
     throw InputError(o.dataset + ": --poses fused needs imu.csv, joints.csv and camera_in_base in camera.yaml");
   }
@@ -313,7 +315,6 @@ int runMap(const MapOptions& o) {
     fh.push_back(j);
   }
 
-  std::filesystem::create_directories(o.out);
   nlohmann::json mj;
   mj["dataset"] = o.dataset;
   mj["poses"] = o.poses;
@@ -426,8 +427,8 @@ int runMap(const MapOptions& o) {
     std::printf("  %s: %d checked on the true treads, %d with < 1 cm to spare, min margin %.1f mm\n", w ? "p**" : "p* ",
                 fh_checked[w], fh_unsafe[w], fh_checked[w] ? 1000 * fh_min_margin[w] : 0.0);
   }
-  std::ofstream(o.out + "/map.json") << mj.dump(1) << "\n";
-  std::ofstream(o.out + "/footholds.json") << nlohmann::json{{"footholds", fh}}.dump(1) << "\n";
+  writeFileAtomic(o.out + "/footholds.json", nlohmann::json{{"footholds", fh}}.dump(1) + "\n");
+  writeFileAtomic(o.out + "/map.json", mj.dump(1) + "\n");  // last: the map is there when everything is
   return 0;
 }
 

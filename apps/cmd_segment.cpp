@@ -14,6 +14,7 @@
 
 #include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
+#include "io/atomic_file.hpp"
 #include "io/dataset.hpp"
 #include "io/png16.hpp"
 #include "polygmap/core/error.hpp"
@@ -173,6 +174,7 @@ DepthImage readDepthPng(const std::string& path, const io::DatasetCamera& cam) {
 void segmentOne(const SegmentOptions& o) {
   if (o.camera.empty()) throw InputError("segment: --depth needs --camera camera.yaml");
   if (o.out.empty()) throw InputError("segment: --depth needs --out DIR");
+  prepareOutputFolder(o.out, {"polygons.json", "overlay.png"});
   const Config cfg = o.config.load();
   const io::DatasetCamera cam = io::readCameraYaml(o.camera);
   const DepthImage depth = readDepthPng(o.depth, cam);
@@ -180,8 +182,7 @@ void segmentOne(const SegmentOptions& o) {
   perception::PlaneExtractor ex(paramsFor(cfg, cam), cam.intrinsics);
   const perception::PerceptionResult r = ex.extract(depth, T);
   if (!r.reason.empty()) throw InputError(o.depth + ": " + r.reason);
-  std::filesystem::create_directories(o.out);
-  std::ofstream(o.out + "/polygons.json") << resultJson(r).dump(2) << "\n";
+  writeFileAtomic(o.out + "/polygons.json", resultJson(r).dump(2) + "\n");
   if (!cv::imwrite(o.out + "/overlay.png", overlay(ex, depth, r))) throw InputError(o.out + "/overlay.png: cannot write");
   std::printf("%zu polygons (%zu regions) in %.2f ms (%s ms) -> %s/polygons.json, overlay.png\n", r.polygons.size(),
               r.regions.size(), r.timings.total, timingsText(r.timings).c_str(), o.out.c_str());
@@ -245,6 +246,7 @@ Accuracy evaluate(const std::vector<Surface>& surfaces, const std::vector<Polygo
 }
 
 void segmentDataset(const SegmentOptions& o) {
+  if (!o.out.empty()) prepareOutputFolder(o.out, {"segment.json"});
   const Config cfg = o.config.load();
   const io::Dataset ds = io::readDataset(o.dataset);
   if (ds.frames.empty()) throw InputError(o.dataset + "/depth.txt: lists no depth frames (empty or only comments)");
@@ -327,9 +329,8 @@ void segmentDataset(const SegmentOptions& o) {
     std::printf("(recall and boundary Hausdorff need per-tread visibility: see tests/perception for those figures)\n");
   }
   if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    std::ofstream(o.out + "/segment.json")
-        << nlohmann::json{{"frames", frames},
+    writeFileAtomic(o.out + "/segment.json",
+        nlohmann::json{{"frames", frames},
                           {"median_ms", median(times)},
                           {"stage_median_ms", timingsJson(med)},
                           {"outlines",
@@ -338,8 +339,8 @@ void segmentDataset(const SegmentOptions& o) {
                             {"world", outlines.world},
                             {"world_crossing", outlines.world_crossing},
                             {"moves_undone", outlines.moves_undone}}}}
-               .dump(2)
-        << "\n";
+                           .dump(2) +
+                       "\n");
   }
 }
 

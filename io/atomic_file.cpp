@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 
 #include "polygmap/core/error.hpp"
 
@@ -42,6 +44,26 @@ void writeFileAtomic(const std::string& path, std::string_view content) {
   }
   if (::close(fd) != 0) fail("close");
   if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("rename");
+}
+
+void prepareOutputFolder(const std::string& dir, const std::vector<std::string>& files) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create the output folder (" + ec.message() + ")");
+  if (!fs::is_directory(dir, ec)) throw InputError(dir + ": is not a folder");
+  for (const std::string& name : files) {
+    const fs::path p = fs::path(dir) / name;
+    const fs::file_status st = fs::symlink_status(p, ec);
+    if (!fs::exists(st) || fs::is_regular_file(fs::status(p, ec))) continue;
+    throw InputError(p.string() + (fs::is_directory(p, ec) ? ": is a folder, not a file" : ": is not a regular file"));
+  }
+  // A read-only mount or a folder without write permission fails here, not after the work.
+  const std::string probe = (fs::path(dir) / (".write-probe." + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(dir + ": cannot write into the output folder (" + std::strerror(errno) + ")");
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 }  // namespace polygmap

@@ -3,6 +3,7 @@
 #include "../command_runner.hpp"
 
 #include <filesystem>
+#include <functional>
 
 #include "io/atomic_file.hpp"
 #include "polygmap/core/error.hpp"
@@ -55,6 +56,35 @@ TEST(AtomicFile, FailureNamesThePathAndLeavesTheOldFile) {
   EXPECT_THROW(polygmap::writeFileAtomic((d / "taken").string(), "x"), polygmap::InputError);
   EXPECT_TRUE(fs::is_directory(d / "taken"));
   EXPECT_EQ(filesIn(d), 1u);
+  fs::remove_all(d);
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const polygmap::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OutputFolder, CreatesTheFolderAndRefusesWhatCouldNotBeWrittenLater) {
+  const fs::path d = freshDir("prepare");
+  const std::string out = (d / "a" / "b").string();
+  polygmap::prepareOutputFolder(out, {"map.json", "footholds.json"});
+  EXPECT_TRUE(fs::is_directory(out));
+  EXPECT_EQ(filesIn(out), 0u);  // the write probe is removed
+  // An existing regular file is fine (it is replaced at the end); a folder in its place is not.
+  polygmap::writeFileAtomic(out + "/map.json", "{}");
+  EXPECT_EQ(errorOf([&] { polygmap::prepareOutputFolder(out, {"map.json"}); }), "");
+  fs::create_directories(out + "/footholds.json");
+  EXPECT_EQ(errorOf([&] { polygmap::prepareOutputFolder(out, {"map.json", "footholds.json"}); }),
+            out + "/footholds.json: is a folder, not a file");
+  // --out naming a file, or a folder under a file.
+  EXPECT_EQ(errorOf([&] { polygmap::prepareOutputFolder(out + "/map.json", {}); }).rfind(out + "/map.json: ", 0), 0u);
+  EXPECT_NE(errorOf([&] { polygmap::prepareOutputFolder(out + "/map.json/x", {}); }).find("cannot create the output folder"),
+            std::string::npos);
+  EXPECT_EQ(slurp(out + "/map.json"), "{}");  // nothing already written is lost
   fs::remove_all(d);
 }
 

@@ -697,10 +697,14 @@ physics:
     swing_kp: 900
     # swing leg joint rate gain, 1/s [0, 1000]
     swing_kd: 60
+    # a leg Jacobian is inverted with damping below this smallest singular value (0 = always exact) [0, 1]
+    leg_singular_threshold: 0.03
     # centre of pressure kept within this of the sole centre along the sole, m [0, 0.3]
     cop_half_length: 0.05
     # centre of pressure kept within this of the sole centre across the sole, m [0, 0.2]
     cop_half_width: 0.03
+    # a stance sole's yaw moment kept within friction x this x its normal force, m [0, 0.2]
+    yaw_moment_arm: 0.03
     # a stance foot's planned wrench pushes at least this hard, N [0, 500]
     min_foot_force: 10
     hip:

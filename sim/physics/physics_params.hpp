@@ -81,12 +81,23 @@ struct WalkingControllerParams {
   double attitude_kd = 20.0;        ///< ... its rate gain, 1/s
   double swing_kp = 900.0;          ///< swing leg joint PD on the desired joint acceleration, 1/s^2
   double swing_kd = 60.0;           ///< ... its rate gain, 1/s
+  /// A leg's Jacobian is inverted with damping once its smallest singular value falls below
+  /// this (a straight knee: the trailing leg at a long stride's lift-off reaches 0.003, and its
+  /// exact inverse asked every joint for its torque limit), the damping growing to this value
+  /// at the singularity (Nakamura's damped least squares). Above it the inverse is exact.
+  double leg_singular_threshold = 0.03;
   /// The contact wrenches' centre of pressure is kept within this half-length (along the sole)
   /// and half-width (across) of the sole's centre, m. Not the whole sole: a sole may overhang a
   /// nosing by 5.5 cm at the heel or 5 cm at the toe (planning.max_heel_overhang,
   /// max_toe_overhang), and the controller does not know which part rests on the tread.
   double cop_half_length = 0.05;
   double cop_half_width = 0.03;
+  /// A stance sole's yaw moment is kept within friction × this × its normal force: a sole's
+  /// torsional friction is that of its pressure patch (a uniformly pressed 26 × 9.6 cm sole
+  /// holds up to about 0.07 m × μ F_z, halved for a patch that is not uniform). Beyond it the
+  /// stance foot spins (0.17 rad at a swing's lift-off on the spiral); within it the base's yaw
+  /// acceleration gives way instead, m.
+  double yaw_moment_arm = 0.03;
   double min_foot_force = 10.0;     ///< a stance foot's wrench pushes at least this hard (else it carries nothing), N
   JointGroupParams hip{0.05, 0.5, 100.0, 4.0};
   JointGroupParams knee{0.05, 0.5, 100.0, 4.0};
@@ -163,8 +174,11 @@ inline void registerParams(const ParamRegistry::Scope& s, PhysicsParams& p) {
   w.add("attitude_kd", &k.attitude_kd, 0.0, 1e3, "torso angular rate gain, 1/s");
   w.add("swing_kp", &k.swing_kp, 0.0, 1e5, "swing leg joint PD (desired joint acceleration), 1/s^2");
   w.add("swing_kd", &k.swing_kd, 0.0, 1e3, "swing leg joint rate gain, 1/s");
+  w.add("leg_singular_threshold", &k.leg_singular_threshold, 0.0, 1.0,
+        "a leg Jacobian is inverted with damping below this smallest singular value (0 = always exact)");
   w.add("cop_half_length", &k.cop_half_length, 0.0, 0.3, "centre of pressure kept within this of the sole centre along the sole, m");
   w.add("cop_half_width", &k.cop_half_width, 0.0, 0.2, "centre of pressure kept within this of the sole centre across the sole, m");
+  w.add("yaw_moment_arm", &k.yaw_moment_arm, 0.0, 0.2, "a stance sole's yaw moment kept within friction x this x its normal force, m");
   w.add("min_foot_force", &k.min_foot_force, 0.0, 500.0, "a stance foot's planned wrench pushes at least this hard, N");
   registerParams(w.scope("hip"), k.hip, "hip joints");
   registerParams(w.scope("knee"), k.knee, "knee joints");

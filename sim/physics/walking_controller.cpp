@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <limits>
 #include <tuple>
 
 #include <Eigen/Dense>
@@ -13,6 +12,7 @@
 #include "polygmap/core/error.hpp"
 #include "polygmap/mapping/polygon_ops.hpp"
 #include "sim/mujoco_world.hpp"
+#include "sim/physics/damped_solve.hpp"
 #include "sim/physics/robot_model.hpp"
 
 namespace polygmap::sim {
@@ -51,7 +51,6 @@ Eigen::Vector2d closestInConvex(const mapping::Ring2& poly, const Eigen::Vector2
   }
   return best;
 }
-
 
 }  // namespace
 
@@ -492,8 +491,9 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
   for (int i = 0; i < 2; ++i) {
     Mat6 J_leg;
     for (int j = 0; j < 6; ++j) J_leg.col(j) = m.J[i].col(m.robot.jointDofAdr(6 * i + j));
+    const double sing = c.leg_singular_threshold;
     if (stance_[i]) {
-      const Mat6 Gi = -J_leg.partialPivLu().solve(Mat6(m.J[i].middleCols<6>(b0)));
+      const Mat6 Gi = -dampedSolve(J_leg, Mat6(m.J[i].middleCols<6>(b0)), sing);
       for (int j = 0; j < 6; ++j) G.row(m.robot.jointDofAdr(6 * i + j)) = Gi.row(j);
     } else {
       // The swing sole's task: the reference's acceleration plus PD on its pose, in the world
@@ -507,9 +507,8 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
                          c.swing_kd * (swing_v_ref_.head<3>() - v.head<3>());
       a_sole.tail<3>() = Eigen::Vector3d(0, 0, swing_a_ref_[3]) + c.swing_kp * e.angle() * e.axis() +
                          c.swing_kd * (Eigen::Vector3d(0, 0, swing_v_ref_[3]) - v.tail<3>());
-      const auto lu = J_leg.partialPivLu();
-      const Mat6 Gi = -lu.solve(Mat6(m.J[i].middleCols<6>(b0)));
-      const Vec6 gi = lu.solve(a_sole);
+      const Mat6 Gi = -dampedSolve(J_leg, Mat6(m.J[i].middleCols<6>(b0)), sing);
+      const Vec6 gi = dampedSolve(J_leg, a_sole, sing);
       for (int j = 0; j < 6; ++j) {
         G.row(m.robot.jointDofAdr(6 * i + j)) = Gi.row(j);
         g0[m.robot.jointDofAdr(6 * i + j)] = gi[j];
@@ -595,7 +594,9 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
   } else if (carries[0] || carries[1]) {
     solveSingle(carries[0] ? 0 : 1);
   }
-  // Feasibility: no pulling, each foot's centre of pressure within the CoP box about its sole centre.
+  // Feasibility: no pulling, each foot's centre of pressure within the CoP box about its sole
+  // centre, its tangential force within the friction cone and its yaw moment within the torsional
+  // friction.
   Eigen::Vector2d cop_sum = Eigen::Vector2d::Zero();
   double fz_sum = 0.0;
   for (int i = 0; i < 2; ++i) {
@@ -610,6 +611,8 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
     const double cy = std::clamp(Mo.x() / F.z(), -c.cop_half_width, c.cop_half_width);
     Mo.x() = cy * F.z();
     Mo.y() = -cx * F.z();
+    const double mz_max = p_.contact.friction * c.yaw_moment_arm * F.z();
+    Mo.z() = std::clamp(Mo.z(), -mz_max, mz_max);
     w[i] << R * F, R * Mo;
     cop_sum += F.z() * (anchor_[i] * Eigen::Vector3d(cx, cy, 0)).head<2>();
     fz_sum += F.z();

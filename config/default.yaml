@@ -699,6 +699,8 @@ physics:
     swing_kd: 60
     # a leg Jacobian is inverted with damping below this smallest singular value (0 = always exact) [0, 1]
     leg_singular_threshold: 0.03
+    # a stance sole's horizontal position and yaw held at its anchor (swing gains) true|false
+    stance_hold: true
     # centre of pressure kept within this of the sole centre along the sole, m [0, 0.3]
     cop_half_length: 0.05
     # centre of pressure kept within this of the sole centre across the sole, m [0, 0.2]

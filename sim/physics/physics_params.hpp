@@ -86,6 +86,9 @@ struct WalkingControllerParams {
   /// exact inverse asked every joint for its torque limit), the damping growing to this value
   /// at the singularity (Nakamura's damped least squares). Above it the inverse is exact.
   double leg_singular_threshold = 0.03;
+  /// A stance sole's horizontal position and yaw held at its anchor by the swing gains (a
+  /// landing foot that bounces off the tread does not drift with the body).
+  bool stance_hold = true;
   /// The contact wrenches' centre of pressure is kept within this half-length (along the sole)
   /// and half-width (across) of the sole's centre, m. Not the whole sole: a sole may overhang a
   /// nosing by 5.5 cm at the heel or 5 cm at the toe (planning.max_heel_overhang,
@@ -174,6 +177,7 @@ inline void registerParams(const ParamRegistry::Scope& s, PhysicsParams& p) {
   w.add("attitude_kd", &k.attitude_kd, 0.0, 1e3, "torso angular rate gain, 1/s");
   w.add("swing_kp", &k.swing_kp, 0.0, 1e5, "swing leg joint PD (desired joint acceleration), 1/s^2");
   w.add("swing_kd", &k.swing_kd, 0.0, 1e3, "swing leg joint rate gain, 1/s");
+  w.add("stance_hold", &k.stance_hold, "a stance sole's horizontal position and yaw held at its anchor (swing gains)");
   w.add("leg_singular_threshold", &k.leg_singular_threshold, 0.0, 1.0,
         "a leg Jacobian is inverted with damping below this smallest singular value (0 = always exact)");
   w.add("cop_half_length", &k.cop_half_length, 0.0, 0.3, "centre of pressure kept within this of the sole centre along the sole, m");

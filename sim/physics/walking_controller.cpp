@@ -495,6 +495,20 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
     if (stance_[i]) {
       const Mat6 Gi = -dampedSolve(J_leg, Mat6(m.J[i].middleCols<6>(b0)), sing);
       for (int j = 0; j < 6; ++j) G.row(m.robot.jointDofAdr(6 * i + j)) = Gi.row(j);
+      // A stance sole that its contact does not hold (a landing foot bouncing off the tread it
+      // hit, unloaded while the weight already shifts onto it) would drift with the body: PD
+      // on its horizontal position and yaw keeps it over its anchor, where the estimate and the
+      // next footstep take it to be. Held by its contact, the sole does not move and this asks
+      // for nothing but what the estimate's millimetres give.
+      if (c.stance_hold) {
+        const Pose X = T_base_ * kin_.soleInBase(static_cast<Side>(i), in.q.segment<6>(6 * i));
+        const Vec6 v = m.J[i] * m.qvel;
+        Vec6 a_hold = Vec6::Zero();
+        a_hold.head<2>() = c.swing_kp * (anchor_[i].translation - X.translation).head<2>() - c.swing_kd * v.head<2>();
+        a_hold[5] = c.swing_kp * wrapAngle(anchor_[i].yaw() - X.yaw()) - c.swing_kd * v[5];
+        const Vec6 gi = dampedSolve(J_leg, a_hold, sing);
+        for (int j = 0; j < 6; ++j) g0[m.robot.jointDofAdr(6 * i + j)] = gi[j];
+      }
     } else {
       // The swing sole's task: the reference's acceleration plus PD on its pose, in the world
       // (its measured pose from the estimated base and the leg's kinematics), then the leg's

@@ -24,12 +24,7 @@
 #include "../tests/perception/synthetic_stairs.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
 #if POLYGMAP_BENCH_SIM_FRAME
-#include "io/config.hpp"
-#include "sim/depth_noise.hpp"
-#include "sim/depth_renderer.hpp"
-#include "sim/mujoco_world.hpp"
-#include "sim/scenario.hpp"
-#include "sim/scene.hpp"
+#include "../tests/sim/scenario_camera.hpp"
 #endif
 
 using namespace polygmap;
@@ -125,38 +120,13 @@ struct SimWalk {
 const SimWalk& stairs10Walk() {
   static const SimWalk w = [] {
     using namespace polygmap::sim;
-    const Scenario scn = loadScenario("stairs_10", POLYGMAP_SOURCE_DIR "/scenarios");
-    Config cfg;
-    if (scn.config) applyConfigYaml(cfg, scn.config, scn.path);
-    const Scene scene = buildScene(scn);
+    test::ScenarioCamera cam("stairs_10");
     SimWalk out;
-    out.K = cfg.sim.camera.intrinsics;
-    out.params = cfg.perception;
-    MjcfOptions opt;
-    opt.offwidth = out.K.width;
-    opt.offheight = out.K.height;
-    MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene, opt));
-    DepthRenderer renderer;
-    renderer.setSurfaces(scene.surfaces);
-    DepthNoiseModel noise(cfg.sim.depth_noise, static_cast<std::uint64_t>(scn.seed));
-    const auto min_r = static_cast<float>(cfg.sim.camera.min_range), max_r = static_cast<float>(cfg.sim.camera.max_range);
-    std::vector<Eigen::Vector3d> stops{{scn.start_x, scn.start_y, 0.0}};
-    for (size_t i = 1; i < scene.route.size(); ++i) {  // route[0] is the floor the robot starts on
-      const Surface* s = scene.findSurface(scene.route[i]);
-      if (!s || s->polygon.vertices.empty()) continue;
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (const auto& v : s->polygon.vertices) c += v;
-      c /= static_cast<double>(s->polygon.vertices.size());
-      const Eigen::Vector3d& prev = stops.back();
-      stops.push_back({0.5 * (prev.x() + c.x()), 0.5 * (prev.y() + c.y()), std::min(prev.z(), s->height)});
-      stops.push_back({c.x(), c.y(), s->height});
-    }
-    cv::Mat1i labels;
-    for (const Eigen::Vector3d& b : stops) {
-      out.T.push_back(Pose::fromXYZYaw(b.x(), b.y(), b.z() + 0.78, scn.start_yaw) * cameraMountInBase(cfg.sim.camera));
-      out.depth.emplace_back();
-      renderer.render(world, out.T.back(), out.K, min_r, max_r, out.depth.back(), &labels);
-      noise.apply(out.depth.back(), labels, scene.surfaces, min_r, max_r);
+    out.K = cam.K;
+    out.params = cam.cfg.perception;
+    for (const Eigen::Vector3d& b : cam.routeStops()) {
+      out.T.push_back(cam.cameraAt(b));
+      out.depth.push_back(cam.frame(out.T.back()));
     }
     return out;
   }();

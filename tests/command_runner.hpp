@@ -4,12 +4,15 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace polygmap::test_util {
 
@@ -20,6 +23,23 @@ inline std::string slurp(const std::filesystem::path& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+
+/// A fresh scratch folder for one test, `<tmp>/polygmap_<prefix>_<pid>_<test name>`, removed with
+/// everything in it when the test ends; `tmp / "name"` is a path inside it.
+struct ScratchDir {
+  std::filesystem::path dir;
+  explicit ScratchDir(const std::string& prefix) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = std::filesystem::temp_directory_path() /
+          ("polygmap_" + prefix + "_" + std::to_string(::getpid()) + "_" + (info ? info->name() : "global"));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  ~ScratchDir() { std::filesystem::remove_all(dir); }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  std::string operator/(const std::string& s) const { return (dir / s).string(); }
+};
 
 /// What one command run gave: the exit code (128 + signal when killed), stdout and stderr.
 struct CommandResult {

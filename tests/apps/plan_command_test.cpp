@@ -20,24 +20,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Tmp {
-  fs::path dir;
-  Tmp() {
-    dir = fs::temp_directory_path() / ("polygmap_plancmd_" + std::to_string(::getpid()) + "_" +
-                                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Tmp() { fs::remove_all(dir); }
-  std::string operator/(const std::string& s) const { return (dir / s).string(); }
+struct Tmp : test_util::ScratchDir {
+  Tmp() : ScratchDir("plancmd") {}
 };
 
 using polygmap::test_util::slurp;
 
 using CmdResult = polygmap::test_util::CommandResult;
-CmdResult runCmd(const std::string& args, const Tmp& tmp) {
-  return polygmap::test_util::runPolygmap(args, tmp.dir);
-}
+CmdResult runCmd(const std::string& args, const Tmp& tmp) { return polygmap::test_util::runPolygmap(args, tmp.dir); }
 
 }  // namespace
 

@@ -99,9 +99,11 @@ struct NoiseModel {
   double dropout = 0.0;  ///< chance that a pixel returns 0
 };
 
-/// Ray casts the scene into a metric depth frame (depth along the optical axis).
-inline DepthImage renderStairs(const BoxStairs& s, const CameraIntrinsics& K, const Pose& T_world_cam,
-                               const NoiseModel& noise, unsigned seed, double max_range = 4.0) {
+/// Ray casts any scene with `double cast(origin, direction)` (the first hit's ray parameter, inf
+/// when none) into a metric depth frame (depth along the optical axis), with `noise`.
+template <typename Scene>
+inline DepthImage renderCast(const Scene& scene, const CameraIntrinsics& K, const Pose& T_world_cam, const NoiseModel& noise,
+                             unsigned seed, double max_range) {
   DepthImage img;
   img.depth.create(K.height, K.width);
   std::mt19937 rng(seed);
@@ -110,8 +112,7 @@ inline DepthImage renderStairs(const BoxStairs& s, const CameraIntrinsics& K, co
   const Eigen::Matrix3d R = T_world_cam.R();
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {
-      const Eigen::Vector3d rc = K.ray(u, v);  // z = 1: t is the depth
-      const double t = s.cast(T_world_cam.translation, R * rc);
+      const double t = scene.cast(T_world_cam.translation, R * K.ray(u, v));  // ray z = 1: t is the depth
       double z = std::isfinite(t) && t <= max_range ? t : 0.0;
       if (z > 0.0 && noise.enabled) {
         z += (noise.sigma_a + noise.sigma_b * z * z) * g(rng);
@@ -122,6 +123,12 @@ inline DepthImage renderStairs(const BoxStairs& s, const CameraIntrinsics& K, co
     }
   }
   return img;
+}
+
+/// Ray casts the stairs into a metric depth frame (depth along the optical axis).
+inline DepthImage renderStairs(const BoxStairs& s, const CameraIntrinsics& K, const Pose& T_world_cam,
+                               const NoiseModel& noise, unsigned seed, double max_range = 4.0) {
+  return renderCast(s, K, T_world_cam, noise, seed, max_range);
 }
 
 /// The camera of the benches' and kernel tests' standard frame: 1.2 m up, pitched 50 deg down.

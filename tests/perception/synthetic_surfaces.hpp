@@ -94,25 +94,7 @@ struct SlabScene {
 /// Ray casts the scene into a metric depth frame (depth along the optical axis), with noise.
 inline DepthImage renderSlabs(const SlabScene& scene, const CameraIntrinsics& K, const Pose& T_world_cam,
                               const NoiseModel& noise, unsigned seed, double max_range = 4.0) {
-  DepthImage img;
-  img.depth.create(K.height, K.width);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::uniform_real_distribution<double> uni(0.0, 1.0);
-  const Eigen::Matrix3d R = T_world_cam.R();
-  for (int v = 0; v < K.height; ++v) {
-    for (int u = 0; u < K.width; ++u) {
-      const double t = scene.cast(T_world_cam.translation, R * K.ray(u, v));  // ray z = 1: t is the depth
-      double z = std::isfinite(t) && t <= max_range ? t : 0.0;
-      if (z > 0.0 && noise.enabled) {
-        z += (noise.sigma_a + noise.sigma_b * z * z) * g(rng);
-        if (noise.quantization > 0) z = std::round(z / noise.quantization) * noise.quantization;
-        if (noise.dropout > 0 && uni(rng) < noise.dropout) z = 0.0;
-      }
-      img.depth(v, u) = static_cast<float>(z);
-    }
-  }
-  return img;
+  return renderCast(scene, K, T_world_cam, noise, seed, max_range);
 }
 
 /// Points of slab `s`'s top the camera sees, on a `step` m grid over its footprint (the ray to

@@ -18,17 +18,14 @@
 
 #include <gtest/gtest.h>
 
-#include "io/config.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
-#include "sim/depth_noise.hpp"
-#include "sim/depth_renderer.hpp"
-#include "sim/mujoco_world.hpp"
-#include "sim/scenario.hpp"
-#include "sim/scene.hpp"
+#include "scenario_camera.hpp"
 #include "sim/sim_params.hpp"
 
 namespace polygmap::sim {
 namespace {
+
+using test::ScenarioCamera;
 
 constexpr double kGrid = 0.005;
 
@@ -225,19 +222,12 @@ void scoreFrame(const Scene& scene, const Pose& T, const CameraIntrinsics& K, do
 }
 
 Score runScenario(const std::string& name, const std::vector<double>& aheads, const std::string& known_unmet = "") {
-  const Scenario scn = loadScenario(name, POLYGMAP_SOURCE_DIR "/scenarios");
-  Config cfg;
-  if (scn.config) applyConfigYaml(cfg, scn.config, scn.path);
+  ScenarioCamera cam(name);
+  const Scenario& scn = cam.scn;
+  const Scene& scene = cam.scene;
+  Config& cfg = cam.cfg;
   if (const char* e = std::getenv("POLYGMAP_SCALE")) cfg.perception.processing_scale = std::atof(e);
-  const Scene scene = buildScene(scn);
-  const CameraIntrinsics K = cfg.sim.camera.intrinsics;
-  MjcfOptions opt;
-  opt.offwidth = K.width;
-  opt.offheight = K.height;
-  MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene, opt));
-  DepthRenderer renderer;
-  renderer.setSurfaces(scene.surfaces);
-  DepthNoiseModel noise(cfg.sim.depth_noise, static_cast<std::uint64_t>(scn.seed));
+  const CameraIntrinsics K = cam.K;
   perception::PlaneExtractor ex(cfg.perception, K);
   const float min_r = static_cast<float>(cfg.sim.camera.min_range), max_r = static_cast<float>(cfg.sim.camera.max_range);
   Score sc;
@@ -246,10 +236,7 @@ Score runScenario(const std::string& name, const std::vector<double>& aheads, co
     const Pose T_world_base =
         Pose::fromXYZYaw(scn.start_x + ahead * std::cos(yaw), scn.start_y + ahead * std::sin(yaw), 0.78, yaw);
     const Pose T = T_world_base * cameraMountInBase(cfg.sim.camera);
-    DepthImage depth;
-    cv::Mat1i labels;
-    renderer.render(world, T, K, min_r, max_r, depth, &labels);
-    noise.apply(depth, labels, scene.surfaces, min_r, max_r);
+    const DepthImage depth = cam.frame(T);
     perception::PerceptionResult r;
     ex.extract(depth, T, r);
     EXPECT_TRUE(r.reason.empty()) << r.reason;

@@ -10,58 +10,27 @@
 
 #include <gtest/gtest.h>
 
-#include "io/config.hpp"
 #include "polygmap/core/simple_polygon.hpp"
 #include "polygmap/perception/plane_extractor.hpp"
-#include "sim/depth_noise.hpp"
-#include "sim/depth_renderer.hpp"
-#include "sim/mujoco_world.hpp"
-#include "sim/scenario.hpp"
-#include "sim/scene.hpp"
+#include "scenario_camera.hpp"
 
 namespace polygmap::sim {
 namespace {
+
+using test::ScenarioCamera;
 
 struct Count {
   int frames = 0, image = 0, image_crossing = 0, world = 0, world_crossing = 0, undone = 0;
 };
 
 Count checkScenario(const std::string& name) {
-  const Scenario scn = loadScenario(name, POLYGMAP_SOURCE_DIR "/scenarios");
-  Config cfg;
-  if (scn.config) applyConfigYaml(cfg, scn.config, scn.path);
-  const Scene scene = buildScene(scn);
-  const CameraIntrinsics K = cfg.sim.camera.intrinsics;
-  MjcfOptions opt;
-  opt.offwidth = K.width;
-  opt.offheight = K.height;
-  MujocoWorld world = MujocoWorld::fromXml(toMjcf(scene, opt));
-  DepthRenderer renderer;
-  renderer.setSurfaces(scene.surfaces);
-  DepthNoiseModel noise(cfg.sim.depth_noise, static_cast<std::uint64_t>(scn.seed));
-  perception::PlaneExtractor ex(cfg.perception, K);
-  const float min_r = static_cast<float>(cfg.sim.camera.min_range), max_r = static_cast<float>(cfg.sim.camera.max_range);
-  // The base over the start, then over each route surface's centroid and halfway between.
-  std::vector<Eigen::Vector3d> stops{{scn.start_x, scn.start_y, 0.0}};
-  for (size_t i = 1; i < scene.route.size(); ++i) {
-    const Surface* s = scene.findSurface(scene.route[i]);
-    if (!s || s->polygon.vertices.empty()) continue;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& v : s->polygon.vertices) c += v;
-    c /= static_cast<double>(s->polygon.vertices.size());
-    const Eigen::Vector3d& prev = stops.back();
-    stops.push_back({0.5 * (prev.x() + c.x()), 0.5 * (prev.y() + c.y()), std::min(prev.z(), s->height)});
-    stops.push_back({c.x(), c.y(), s->height});
-  }
+  ScenarioCamera cam(name);
+  perception::PlaneExtractor ex(cam.cfg.perception, cam.K);
   Count n;
   perception::PerceptionResult r;
-  for (const Eigen::Vector3d& b : stops) {
-    const Pose T = Pose::fromXYZYaw(b.x(), b.y(), b.z() + 0.78, scn.start_yaw) * cameraMountInBase(cfg.sim.camera);
-    DepthImage depth;
-    cv::Mat1i labels;
-    renderer.render(world, T, K, min_r, max_r, depth, &labels);
-    noise.apply(depth, labels, scene.surfaces, min_r, max_r);
-    ex.extract(depth, T, r);
+  for (const Eigen::Vector3d& b : cam.routeStops()) {
+    const Pose T = cam.cameraAt(b);
+    ex.extract(cam.frame(T), T, r);
     EXPECT_TRUE(r.reason.empty()) << name << ": " << r.reason;
     ++n.frames;
     for (const auto& reg : r.regions) {

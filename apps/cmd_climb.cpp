@@ -18,6 +18,7 @@
 #include "sim/closed_loop.hpp"
 #include "sim/frame_timing.hpp"
 #include "sim/scenario.hpp"
+#include "sim/trajectory_metrics.hpp"
 
 namespace fs = std::filesystem;
 
@@ -70,6 +71,15 @@ void writeRunJson(const std::string& dir, const sim::ClimbResult& r, const sim::
                   {"frame_records_missed", r.frame_records_missed},
                   {"edge_contact_steps", r.edge_contact_steps}};
   j["timing_ms"] = sim::frameTimingSummary(r.frame_records);  // per stage p50 / p90 / max
+  // The state estimator on the run's sensor streams against the true base (mm).
+  if (const auto m = sim::trajectoryMetrics(r.trajectory)) {
+    auto odo = [](const estimation::OdometryMetrics& e) {
+      return nlohmann::json{{"samples", e.samples},        {"rmse_mm", e.rmse * 1e3},
+                            {"jitter_2hz_mm", e.jitter * 1e3}, {"final_drift_mm", e.final_drift * 1e3},
+                            {"max_error_mm", e.max_error * 1e3}, {"max_z_error_mm", e.max_z_error * 1e3}};
+    };
+    j["estimation"] = {{"rate_hz", m->rate_hz}, {"odom_base", odo(m->base)}, {"odom_lidar", odo(m->lidar)}, {"odom_fused", odo(m->fused)}};
+  }
   if (r.robot == "physics") {
     const sim::PhysicsStats& p = r.physics;
     j["physics"] = {{"max_torque_ratio", p.max_torque_ratio},
@@ -200,6 +210,10 @@ int climb(const ClimbCmd& o) {
   }
   const sim::ClimbResult r = sim::runClimb(scene, Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw), cfg, opt);
   if (!o.quiet && tty) std::fprintf(stderr, "\n");
+  if (const auto m = sim::trajectoryMetrics(r.trajectory)) {
+    std::printf("odometry vs the true base (mm): fused RMSE %.1f jitter %.2f max |z| %.1f; legs RMSE %.1f; LIO RMSE %.1f\n",
+                m->fused.rmse * 1e3, m->fused.jitter * 1e3, m->fused.max_z_error * 1e3, m->base.rmse * 1e3, m->lidar.rmse * 1e3);
+  }
   std::printf("Table I  %-12s %-3s %-9s | T (s) %6.1f | steps %3d | perception FPS %5.1f | e_m (mm) %5.1f\n", sc.name.c_str(),
               gait.c_str(), o.robot.c_str(), r.sim_time, r.steps, r.perception_hz, r.e_m * 1e3);
   std::printf("%s: %s (simulated %.1f s in %.1f s wall, %.2fx real time; perception %.0f FPS wall)\n",

@@ -697,10 +697,10 @@ physics:
     swing_kp: 900
     # swing leg joint rate gain, 1/s [0, 1000]
     swing_kd: 60
-    # a leg Jacobian is inverted with damping below this smallest singular value (0 = always exact) [0, 1]
-    leg_singular_threshold: 0.03
     # a stance sole's horizontal position and yaw held at its anchor (swing gains) true|false
     stance_hold: true
+    # a leg Jacobian is inverted with damping below this smallest singular value (0 = always exact) [0, 1]
+    leg_singular_threshold: 0.03
     # centre of pressure kept within this of the sole centre along the sole, m [0, 0.3]
     cop_half_length: 0.05
     # centre of pressure kept within this of the sole centre across the sole, m [0, 0.2]

@@ -75,6 +75,16 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   EXPECT_EQ(j["metrics"]["refused_out_of_order"].get<long>(), 0);
   for (const char* f : {"/steps.csv", "/trajectories.csv", "/map.json"}) EXPECT_TRUE(std::filesystem::exists(dir + f)) << f;
   EXPECT_TRUE(j["config"].get<std::string>().find("loop.landing_sigma") != std::string::npos);
+  // The estimator on the run's streams: the fused odometry within a few centimetres of the true
+  // base over the whole climb, every trajectory row rated, the base height within 1 cm.
+  EXPECT_NE(out.find("odometry vs the true base"), std::string::npos) << out;
+  const auto& fused = j["estimation"]["odom_fused"];
+  EXPECT_NEAR(j["estimation"]["rate_hz"].get<double>(), 50.0, 1.0);
+  EXPECT_GT(fused["samples"].get<int>(), 500);
+  EXPECT_GT(fused["rmse_mm"].get<double>(), 0.0);
+  EXPECT_LT(fused["rmse_mm"].get<double>(), 30.0);
+  EXPECT_LT(fused["max_z_error_mm"].get<double>(), 10.0);
+  EXPECT_LE(fused["rmse_mm"].get<double>(), fused["max_error_mm"].get<double>());
 
   // frames.csv: one row per processed depth frame, in stamp order, with the stage times (ms) of
   // perception: non-negative, the stages summing to at most the frame's total.

@@ -23,9 +23,6 @@ Eigen::Vector2d planeSlope(const Eigen::Vector3d& n) { return Eigen::Vector2d(-n
 // Gain of a first-order low-pass with time constant tau over dt (tau <= 0: none, take the input).
 double lowPassGain(double dt, double tau) { return tau > 0.0 ? 1.0 - std::exp(-dt / tau) : 1.0; }
 
-bool boxesMeet(const Eigen::Vector2d& alo, const Eigen::Vector2d& ahi, const Eigen::Vector2d& blo, const Eigen::Vector2d& bhi) {
-  return alo.x() <= bhi.x() && blo.x() <= ahi.x() && alo.y() <= bhi.y() && blo.y() <= ahi.y();
-}
 }  // namespace
 
 struct PolygonMap::Pair {
@@ -35,13 +32,13 @@ struct PolygonMap::Pair {
   Eigen::Vector2d at = Eigen::Vector2d::Zero();  // the overlap's centroid (where dz is exact)
 };
 
-PolygonMap::PolygonMap(const MapParams& params) : params_(params) {
+PolygonMap::PolygonMap(const MapParams& params) : params_(params), index_(params.index_cell) {
   if (!(params_.index_cell > 0.0)) throw InputError("PolygonMap: mapping.index_cell must be > 0");
 }
 
 void PolygonMap::clear() {
   polys_.clear();
-  grid_.clear();
+  index_.clear();
   tentative_.clear();
   redirect_.clear();
   totals_ = {};
@@ -54,45 +51,13 @@ void PolygonMap::clear() {
   xy_stamp_ = -1.0;
 }
 
-void PolygonMap::indexInsert(MapPolygon& m) {
-  const double c = params_.index_cell;
-  m.cells = {static_cast<int>(std::floor(m.bb_min.x() / c)), static_cast<int>(std::floor(m.bb_min.y() / c)),
-             static_cast<int>(std::floor(m.bb_max.x() / c)), static_cast<int>(std::floor(m.bb_max.y() / c))};
-  for (int ix = m.cells[0]; ix <= m.cells[2]; ++ix) {
-    for (int iy = m.cells[1]; iy <= m.cells[3]; ++iy) grid_[cellKey(ix, iy)].push_back(m.id);
-  }
-}
+void PolygonMap::indexInsert(MapPolygon& m) { index_.insert(m.id, m.bb_min, m.bb_max); }
 
-void PolygonMap::indexErase(const MapPolygon& m) {
-  for (int ix = m.cells[0]; ix <= m.cells[2]; ++ix) {
-    for (int iy = m.cells[1]; iy <= m.cells[3]; ++iy) {
-      auto it = grid_.find(cellKey(ix, iy));
-      if (it == grid_.end()) continue;
-      auto& v = it->second;
-      v.erase(std::remove(v.begin(), v.end(), m.id), v.end());
-      if (v.empty()) grid_.erase(it);
-    }
-  }
-}
+void PolygonMap::indexErase(const MapPolygon& m) { index_.erase(m.id); }
 
 template <class F>
 void PolygonMap::forEachNear(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, F&& f) const {
-  const double c = params_.index_cell;
-  const int x0 = static_cast<int>(std::floor(lo.x() / c)), y0 = static_cast<int>(std::floor(lo.y() / c));
-  const int x1 = static_cast<int>(std::floor(hi.x() / c)), y1 = static_cast<int>(std::floor(hi.y() / c));
-  const uint64_t mark = ++query_mark_;
-  for (int ix = x0; ix <= x1; ++ix) {
-    for (int iy = y0; iy <= y1; ++iy) {
-      auto it = grid_.find(cellKey(ix, iy));
-      if (it == grid_.end()) continue;
-      for (int id : it->second) {
-        const MapPolygon& m = polys_.at(id);
-        if (m.mark == mark) continue;
-        m.mark = mark;
-        if (boxesMeet(lo, hi, m.bb_min, m.bb_max)) f(m);
-      }
-    }
-  }
+  index_.forEach(lo, hi, [&](int id) { f(polys_.at(id)); });
 }
 
 std::vector<const MapPolygon*> PolygonMap::query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const {

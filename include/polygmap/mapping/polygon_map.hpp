@@ -17,6 +17,7 @@
 #include "polygmap/core/param_registry.hpp"
 #include "polygmap/core/polygon.hpp"
 #include "polygmap/core/pose.hpp"
+#include "polygmap/mapping/box_grid.hpp"
 #include "polygmap/mapping/depth_view.hpp"
 #include "polygmap/mapping/edge_registration.hpp"
 #include "polygmap/mapping/map_params.hpp"
@@ -64,11 +65,9 @@ struct MapPolygon {
   bool confirmed = false;     ///< seen in >= confirm_observations frames
   VoteRaster votes;           ///< merge_shape "vote": the frames' votes (empty otherwise)
 
-  // Book-keeping (spatial index cells, frame it was last touched in, query mark).
+  // Book-keeping (XY bounding box, as in the spatial index; frame it was last touched in).
   Eigen::Vector2d bb_min = Eigen::Vector2d::Zero(), bb_max = Eigen::Vector2d::Zero();
-  std::array<int, 4> cells{0, 0, -1, -1};
   uint64_t last_frame = 0;
-  mutable uint64_t mark = 0;
 };
 
 /// One frame's input: the world polygons perception produced, plus optional context.
@@ -174,7 +173,6 @@ class PolygonMap {
  private:
   struct Obs;
   struct Pair;
-  static int64_t cellKey(int ix, int iy) { return (static_cast<int64_t>(ix) << 32) ^ static_cast<uint32_t>(iy); }
   void indexInsert(MapPolygon& m);
   void indexErase(const MapPolygon& m);
   template <class F> void forEachNear(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, F&& f) const;
@@ -194,13 +192,12 @@ class PolygonMap {
 
   MapParams params_;
   std::map<int, MapPolygon> polys_;
-  std::unordered_map<int64_t, std::vector<int>> grid_;
+  BoxGrid index_;  // the polygons' bounding boxes by id (cells of params_.index_cell)
   std::deque<std::pair<int, Timestamp>> tentative_;  // (id, first seen) in creation order
   std::unordered_map<int, int> redirect_;            // merged-away id -> surviving id (this frame)
   MapUpdateStats totals_;
   int next_id_ = 1;
   uint64_t frame_ = 0;
-  mutable uint64_t query_mark_ = 0;
   int sweep_cursor_ = 0;
   Timestamp last_stamp_ = -1.0;
   // The frame being added (for the votes' visibility test): its depth view (null without an image),

@@ -142,7 +142,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   // are given, else the map's under it).
   std::vector<Polygon3> tops;
   {
-    const StairTerrain t0(polygons);
+    const StairTerrain t0(polygons, P.index_cell);
     std::vector<StanceContact> contacts;
     for (int i = 0; i < 2; ++i) {
       const RotatingRectangle r = footprint(foot, start_pos[i].head<2>(), start_yaw[i]);
@@ -160,9 +160,10 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
     }
     VisibleTopsOptions vo;
     vo.step_tolerance = vo.contact_tolerance = P.level_tolerance;
+    vo.index_cell = P.index_cell;
     tops = visibleTops(polygons, contacts, vo);
   }
-  const StairTerrain terrain(tops);
+  const StairTerrain terrain(tops, P.index_cell);
   if (terrain.surfaces().empty()) return fail("no valid walkable polygon in the map");
 
   // Torso path.

@@ -8,7 +8,7 @@
 
 namespace polygmap::planning {
 
-StairTerrain::StairTerrain(const std::vector<Polygon3>& polygons) {
+StairTerrain::StairTerrain(const std::vector<Polygon3>& polygons, double min_cell) {
   for (size_t i = 0; i < polygons.size(); ++i) {
     const Polygon3& p = polygons[i];
     if (!p.validate().empty() || !(p.normal.z() > 0.1)) continue;
@@ -25,6 +25,14 @@ StairTerrain::StairTerrain(const std::vector<Polygon3>& polygons) {
     }
     surfaces_.push_back(std::move(s));
   }
+  double area = 0.0, perimeter = 0.0;
+  for (const Surface& s : surfaces_) {
+    const Eigen::Vector2d e = s.hi - s.lo;
+    area += e.x() * e.y();
+    perimeter += e.x() + e.y();
+  }
+  index_ = mapping::BoxGrid(mapping::BoxGrid::cellFor(min_cell, area, perimeter, surfaces_.size()));
+  for (size_t k = 0; k < surfaces_.size(); ++k) index_.insert(static_cast<int>(k), surfaces_[k].lo, surfaces_[k].hi);
 }
 
 double StairTerrain::height(int k, const Eigen::Vector2d& p) const { return surfaces_[k].polygon->heightAt(p.x(), p.y()); }
@@ -32,27 +40,24 @@ double StairTerrain::height(int k, const Eigen::Vector2d& p) const { return surf
 int StairTerrain::surfaceAt(const Eigen::Vector2d& p) const {
   int best = -1;
   double zb = -std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < surfaces_.size(); ++k) {
-    const auto& s = surfaces_[k];
-    if (p.x() < s.lo.x() || p.y() < s.lo.y() || p.x() > s.hi.x() || p.y() > s.hi.y()) continue;
-    if (!pointInPolygon(s.ring, p)) continue;
-    const double z = height(static_cast<int>(k), p);
-    if (z > zb) {
+  if (!p.allFinite()) return best;
+  // The cells visit the surfaces out of index order: of equally high ones the lowest index wins,
+  // as in a scan in index order.
+  index_.forEach(p, p, [&](int k) {
+    if (!pointInPolygon(surfaces_[k].ring, p)) return;
+    const double z = height(k, p);
+    if (z > zb || (z == zb && k < best)) {
       zb = z;
-      best = static_cast<int>(k);
+      best = k;
     }
-  }
+  });
   return best;
 }
 
 std::vector<int> StairTerrain::near(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double margin) const {
-  std::vector<int> out;
-  for (size_t k = 0; k < surfaces_.size(); ++k) {
-    const auto& s = surfaces_[k];
-    if (s.hi.x() < lo.x() - margin || s.hi.y() < lo.y() - margin || s.lo.x() > hi.x() + margin || s.lo.y() > hi.y() + margin) continue;
-    out.push_back(static_cast<int>(k));
-  }
-  return out;
+  const Eigen::Vector2d m = Eigen::Vector2d::Constant(margin);
+  if (!(lo.allFinite() && hi.allFinite() && std::isfinite(margin))) return {};
+  return index_.query(lo - m, hi + m);
 }
 
 Eigen::Vector3d swingPosition(const SwingRequest& req, const SwingSolution& sol, double t) {

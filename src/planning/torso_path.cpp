@@ -248,20 +248,22 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
     return std::vector<TorsoPose>{};
   };
   if (!start.position.allFinite() || !std::isfinite(start.yaw)) return none("start torso pose is not finite");
-  const StairTerrain terrain(polygons);
+  const StairTerrain terrain(polygons, P.index_cell);
   const auto& S = terrain.surfaces();
   int cur = terrain.surfaceAt(start.position.head<2>());
   if (cur < 0) {
     // The torso above the seam of two mapped treads (an SS stance, the feet a tread apart; the
     // outlines leave a few centimetres between them): the nearest surface within `adjacency`.
+    // (Farther boxes hold no outline within `adjacency`; the index lists the others in order.)
     double best = o.adjacency;
-    for (size_t k = 0; k < S.size(); ++k) {
+    const Eigen::Vector2d p0 = start.position.head<2>();
+    for (int k : terrain.near(p0, p0, o.adjacency + 1e-6)) {
       const auto& r = S[k].ring;
       for (size_t i = 0; i < r.size(); ++i) {
         const double d = pointSegment(start.position.head<2>(), r[i], r[(i + 1) % r.size()]);
         if (d < best) {
           best = d;
-          cur = static_cast<int>(k);
+          cur = k;
         }
       }
     }
@@ -286,7 +288,8 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   while (static_cast<int>(chain.size()) < o.max_surfaces) {
     int best = -1;
     double best_d = std::numeric_limits<double>::infinity();
-    for (size_t j = 0; j < S.size(); ++j) {
+    // Only surfaces whose box comes within `adjacency` of the current one's can be adjacent.
+    for (int j : terrain.near(S[cur].lo, S[cur].hi, o.adjacency + 1e-6)) {
       if (used[j]) continue;
       const double dz = std::abs(z[j] - z_cur);
       if (dz <= P.level_tolerance || dz > max_dz + 1e-9) continue;  // a step up or down only
@@ -294,7 +297,7 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
       const double d = v.norm();
       if (d < 1e-6 || std::acos(std::clamp(v.dot(h) / d, -1.0, 1.0)) > o.max_ahead_angle) continue;
       if (d >= best_d || ringDistance(S[cur].ring, S[j].ring) > o.adjacency) continue;
-      best = static_cast<int>(j);
+      best = j;
       best_d = d;
     }
     if (best < 0) break;
@@ -414,8 +417,10 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // grows with the radius, so the inner sole at the centroid can be shorter of tread than the
   // sole itself. The clearance is measured on the visible tops (what the planner places on).
   if (o.foot_clearance > 0.0 && o.max_offset > 0.0) {
-    const std::vector<Polygon3> tops = visibleTops(polygons);
-    const StairTerrain top_terrain(tops);
+    VisibleTopsOptions vo;
+    vo.index_cell = P.index_cell;
+    const std::vector<Polygon3> tops = visibleTops(polygons, {}, vo);
+    const StairTerrain top_terrain(tops, P.index_cell);
     std::vector<const std::vector<Eigen::Vector2d>*> ring(chain.size());
     for (size_t i = 0; i < chain.size(); ++i) {
       ring[i] = &S[chain[i]].ring;
@@ -466,8 +471,10 @@ std::vector<TorsoPose> stairTorsoPath(const std::vector<Polygon3>& polygons, con
   // Headings square to each tread (the pair side by side when each sole is centred on its run):
   // central differences are on a regular spiral's interior treads, not at its first and last.
   if (o.max_yaw_adjust > 0.0) {
-    const std::vector<Polygon3> tops = visibleTops(polygons);
-    const StairTerrain top_terrain(tops);
+    VisibleTopsOptions vo;
+    vo.index_cell = P.index_cell;
+    const std::vector<Polygon3> tops = visibleTops(polygons, {}, vo);
+    const StairTerrain top_terrain(tops, P.index_cell);
     for (size_t i = 0; i < chain.size(); ++i) {
       const std::vector<Eigen::Vector2d>* ring = &S[chain[i]].ring;
       const int kt = top_terrain.surfaceAt(pts[i + 1]);

@@ -3,7 +3,10 @@
 #include <polyclipping/clipper.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include "polygmap/mapping/box_grid.hpp"
 
 namespace polygmap::planning {
 
@@ -68,6 +71,30 @@ bool subtract(Polygon3& p, const ClipperLib::Paths& cut, std::vector<Polygon3>& 
   return true;
 }
 
+/// The XY bounding box of p's vertices.
+void boxOf(const Polygon3& p, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  lo = Eigen::Vector2d::Constant(1e300);
+  hi = Eigen::Vector2d::Constant(-1e300);
+  for (const auto& v : p.vertices) {
+    lo = lo.cwiseMin(v.head<2>());
+    hi = hi.cwiseMax(v.head<2>());
+  }
+}
+
+/// The lowest and highest height of p's plane over the box [lo, hi] (a plane's extremes over a
+/// box are at its corners).
+std::array<double, 2> heightRange(const Polygon3& p, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  std::array<double, 2> r{1e300, -1e300};
+  for (double x : {lo.x(), hi.x()}) {
+    for (double y : {lo.y(), hi.y()}) {
+      const double z = p.heightAt(x, y);
+      r[0] = std::min(r[0], z);
+      r[1] = std::max(r[1], z);
+    }
+  }
+  return r;
+}
+
 ClipperLib::Paths intersect(const ClipperLib::Path& a, const ClipperLib::Path& b) {
   ClipperLib::Clipper c;
   c.AddPath(a, ClipperLib::ptSubject, true);
@@ -95,10 +122,20 @@ std::vector<Polygon3> visibleTops(const std::vector<Polygon3>& polygons, const s
     std::vector<Eigen::Vector2d> ring;
     for (const auto& c : r.corners()) ring.push_back(c);
     const ClipperLib::Path fp = toPath(ring);
+    Eigen::Vector2d flo = ring.front(), fhi = ring.front();
+    for (const auto& c : ring) {
+      flo = flo.cwiseMin(c);
+      fhi = fhi.cwiseMax(c);
+    }
+    flo.array() -= 1e-4;  // Clipper's 10 um rounding
+    fhi.array() += 1e-4;
     for (auto* list : {&out, &extra}) {
       for (size_t i = 0; i < list->size(); ++i) {
         Polygon3& p = (*list)[i];
         if (p.vertices.empty()) continue;
+        Eigen::Vector2d lo, hi;
+        boxOf(p, lo, hi);
+        if (!mapping::boxesMeet(lo, hi, flo, fhi)) continue;  // no overlap with the footprint
         const ClipperLib::Paths ov = intersect(toPath(ringOf(p)), fp);
         if (ov.empty() || heightNear(p, ov) <= s.z + o.contact_tolerance) continue;
         std::vector<Polygon3> more;
@@ -113,19 +150,30 @@ std::vector<Polygon3> visibleTops(const std::vector<Polygon3>& polygons, const s
   // 2. Overlaps between surfaces a step apart: the higher one is the top (after 1, so the
   // surface a sole stands on keeps the sole's footprint). The higher outlines
   // are the originals (a chain of three overlapping treads cuts each lower one by its own upper).
+  // The candidates of each surface come from a spatial index of the boxes (mapping::BoxGrid), in
+  // index order, so the work grows with the overlapping surfaces, not with the map.
   const std::vector<Polygon3> orig = out;
   std::vector<ClipperLib::Path> paths;
-  std::vector<Eigen::Vector4d> box;  // x0, y0, x1, y1
-  for (const auto& p : orig) {
-    paths.push_back(toPath(ringOf(p)));
-    Eigen::Vector4d b(1e300, 1e300, -1e300, -1e300);
-    for (const auto& v : p.vertices) b = Eigen::Vector4d(std::min(b[0], v.x()), std::min(b[1], v.y()), std::max(b[2], v.x()), std::max(b[3], v.y()));
-    box.push_back(b);
+  std::vector<Eigen::Vector2d> lo(orig.size()), hi(orig.size());
+  double area = 0.0, extent = 0.0;
+  for (size_t i = 0; i < orig.size(); ++i) {
+    paths.push_back(toPath(ringOf(orig[i])));
+    boxOf(orig[i], lo[i], hi[i]);
+    area += (hi[i] - lo[i]).prod();
+    extent += (hi[i] - lo[i]).sum();
   }
+  mapping::BoxGrid index(mapping::BoxGrid::cellFor(o.index_cell, area, extent, orig.size()));
+  for (size_t i = 0; i < orig.size(); ++i) index.insert(static_cast<int>(i), lo[i], hi[i]);
+  const Eigen::Vector2d pad = Eigen::Vector2d::Constant(1e-4);  // Clipper's 10 um rounding
   for (size_t i = 0; i < out.size(); ++i) {
     ClipperLib::Paths cut;
-    for (size_t j = 0; j < orig.size(); ++j) {
-      if (j == i || box[j][0] > box[i][2] || box[j][2] < box[i][0] || box[j][1] > box[i][3] || box[j][3] < box[i][1]) continue;
+    for (int j : index.query(lo[i], hi[i])) {
+      if (j == static_cast<int>(i)) continue;
+      // Over the boxes' overlap (where any overlap of the outlines lies) j's plane rises at most
+      // this far above i's: within step_tolerance, j cuts nothing whatever the overlap is.
+      const Eigen::Vector2d a = lo[i].cwiseMax(lo[j]) - pad, b = hi[i].cwiseMin(hi[j]) + pad;
+      const double up = heightRange(orig[j], a, b)[1], down = heightRange(orig[i], a, b)[0];
+      if (up - down < o.step_tolerance - 1e-9 * (1.0 + std::abs(up) + std::abs(down))) continue;
       const ClipperLib::Paths ov = intersect(paths[i], paths[j]);
       if (ov.empty()) continue;
       if (heightNear(orig[j], ov) - heightNear(orig[i], ov) > o.step_tolerance) cut.push_back(paths[j]);

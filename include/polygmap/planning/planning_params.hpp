@@ -82,6 +82,11 @@ struct PlanningParams {
   double min_lift = 0.02;         ///< swing apex at least this above the higher end, m
   double max_lift = 0.30;         ///< ... at most this (else no plan), m
   double max_swing_speed = 3.0;   ///< peak horizontal swing-foot speed (bounds the lift delay), m/s
+  /// Cell of the spatial index the planner looks surfaces up in (StairTerrain, visibleTops), m:
+  /// the smallest it uses. Not a configuration key: the plan does not depend on it, and a cell
+  /// larger than the map makes every query a scan of all surfaces, the reference the index is
+  /// tested against (tests/planning/terrain_index_test.cpp).
+  double index_cell = 0.5;
 };
 
 /// Binds the "planning" section's keys (ranges and docs as in config/default.yaml) to `p`.

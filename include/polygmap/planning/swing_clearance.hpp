@@ -33,11 +33,15 @@
 
 #include "polygmap/core/foot.hpp"
 #include "polygmap/core/polygon.hpp"
+#include "polygmap/mapping/box_grid.hpp"
 #include "polygmap/planning/swing.hpp"
 
 namespace polygmap::planning {
 
-/// The stair edges of a polygon map: each polygon's XY ring, height and boundary segments.
+/// The stair edges of a polygon map: each polygon's XY ring, height and boundary segments, and
+/// their bounding boxes in a spatial index (mapping::BoxGrid), so that a query's work grows with
+/// the surfaces near it rather than with the map. The answers are those of a scan over every
+/// surface in index order (tests/planning/terrain_index_test.cpp).
 class StairTerrain {
  public:
   /// One walkable polygon of the map and its XY outline.
@@ -48,20 +52,25 @@ class StairTerrain {
     const Polygon3* polygon = nullptr;
     Eigen::Vector2d lo, hi;  ///< XY bounding box
   };
-  /// Keeps valid, upward-facing polygons (the references must outlive the terrain).
-  explicit StairTerrain(const std::vector<Polygon3>& polygons);
+  /// Keeps valid, upward-facing polygons (the references must outlive the terrain), indexed in
+  /// cells of at least `min_cell` m (PlanningParams::index_cell).
+  explicit StairTerrain(const std::vector<Polygon3>& polygons, double min_cell = 0.5);
 
   /// The polygons kept.
   const std::vector<Surface>& surfaces() const { return surfaces_; }
   /// Height of surface k's plane at (x, y).
   double height(int k, const Eigen::Vector2d& p) const;
-  /// Index of the highest surface containing p, or -1.
+  /// Index of the highest surface containing p (of equally high ones the first), or -1.
   int surfaceAt(const Eigen::Vector2d& p) const;
-  /// Indices of surfaces whose bounding box meets [lo, hi] inflated by `margin`.
+  /// Indices of surfaces whose bounding box meets [lo, hi] inflated by `margin`, ascending.
   std::vector<int> near(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double margin) const;
+  /// The index's cell size, m: min_cell, or larger where the surfaces' boxes would fill too
+  /// many cells (mapping::BoxGrid::cellFor: a hostile map's kilometre-long slivers).
+  double indexCell() const { return index_.cell(); }
 
  private:
   std::vector<Surface> surfaces_;
+  mapping::BoxGrid index_;
 };
 
 /// Parameters of the clearance search.

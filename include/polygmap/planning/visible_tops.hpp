@@ -35,6 +35,9 @@ struct VisibleTopsOptions {
   double contact_tolerance = 0.02;
   double contact_margin = 0.003;     ///< the footprint removed is inflated by this, m
   double min_area = 1e-3;            ///< pieces smaller than this are dropped, m^2
+  /// The smallest cell of the spatial index overlapping surfaces are found with (the result
+  /// does not depend on it; PlanningParams::index_cell), m.
+  double index_cell = 0.5;
 };
 
 /// The polygons with overlaps and contact conflicts resolved (see the file comment).

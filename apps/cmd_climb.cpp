@@ -38,12 +38,14 @@ struct ClimbCmd {
 };
 
 /// run.json: the run's result (what `polygmap suite --collect` reads) and its settings.
-void writeRunJson(const std::string& dir, const sim::ClimbResult& r, const sim::Scenario& sc, const Config& cfg,
-                  const std::string& gait) {
+void writeRunJson(const std::string& dir, const sim::ClimbResult& r, const sim::Scenario& sc, const std::string& scenario_arg,
+                  const Config& cfg, const std::string& gait) {
   nlohmann::json j;
   j["polygmap_version"] = polygmapVersion();
   j["scenario"] = sc.name;
-  j["scenario_path"] = sc.path;
+  // As given: a path stays as written (relative stays relative); a name is the tree's
+  // scenarios/<name>.yaml, not where the tree is on this machine.
+  j["scenario_path"] = scenario_arg == sc.path ? sc.path : "scenarios/" + sc.name + ".yaml";
   j["gait"] = gait;
   j["robot"] = r.robot;
   j["map_from_truth"] = r.map_from_truth;
@@ -225,7 +227,7 @@ int climb(const ClimbCmd& o) {
     // For the run report (apps/report.hpp): the true scene and the eroded foothold regions.
     writeSceneJson(o.out, scene, cfg);
     writeFootholdsJson(o.out, r, cfg);
-    writeRunJson(o.out, r, sc, cfg, gait);  // last: the result is there when everything is
+    writeRunJson(o.out, r, sc, o.scenario, cfg, gait);  // last: the result is there when everything is
     if (report) std::printf("report: %s\n", writeReport(o.out).c_str());
   }
   return r.success ? 0 : 1;

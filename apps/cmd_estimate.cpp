@@ -39,8 +39,14 @@ std::shared_ptr<const estimation::LegKinematics> makeKinematics(const Config& cf
   const auto& k = cfg.estimation.kinematics;
   if (k.source == "analytic") return std::make_shared<estimation::AnalyticLegKinematics>(cfg.robot);
   const std::string path = !k.urdf.empty() && k.urdf[0] == '/' ? k.urdf : std::string(POLYGMAP_SOURCE_DIR) + "/" + k.urdf;
-  return std::make_shared<estimation::UrdfLegKinematics>(readText(path), k.base_frame, estimation::splitNames(k.contact_frames),
-                                                         estimation::splitNames(k.joint_names));
+  try {
+    return std::make_shared<estimation::UrdfLegKinematics>(readText(path), k.base_frame, estimation::splitNames(k.contact_frames),
+                                                           estimation::splitNames(k.joint_names));
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.rfind(path, 0) == 0) throw;  // names the file already
+    throw InputError(path + ": " + what);
+  }
 }
 
 bool insideXY(const std::vector<Eigen::Vector3d>& poly, const Eigen::Vector3d& p) {

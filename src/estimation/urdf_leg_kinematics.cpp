@@ -1,5 +1,7 @@
 #include "polygmap/estimation/urdf_leg_kinematics.hpp"
 
+#include <console_bridge/console.h>
+
 #include <algorithm>
 #include <array>
 #include <iomanip>
@@ -99,8 +101,15 @@ UrdfLegKinematics::UrdfLegKinematics(const std::string& xml, const std::string& 
   if (joint_names.size() != static_cast<size_t>(kNumLegJoints)) {
     throw InputError("URDF kinematics: expected 12 joint names, got " + std::to_string(joint_names.size()));
   }
-  impl_->model = urdf::parseURDF(xml);
-  if (!impl_->model) throw InputError("URDF kinematics: the URDF does not parse");
+  {
+    // urdfdom reports what it could not parse on stderr, over several lines, before returning
+    // null: quiet while parsing, the one-line error below says it.
+    const console_bridge::LogLevel level = console_bridge::getLogLevel();
+    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+    impl_->model = urdf::parseURDF(xml);
+    console_bridge::setLogLevel(level);
+  }
+  if (!impl_->model) throw InputError("not a URDF robot description (no <robot> element that parses)");
   impl_->base = base_frame;
   impl_->joints = joint_names;
   if (!impl_->model->getLink(base_frame)) throw InputError("URDF: no base link named '" + base_frame + "'");

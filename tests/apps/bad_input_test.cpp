@@ -163,6 +163,12 @@ std::vector<Case> cases() {
          write(d / "k.yaml", "estimation:\n  kinematics:\n    source: urdf\n    urdf: " + (d / "robot.urdf").string() + "\n");
        },
        "estimate --dataset '@/ds' --config '@/k.yaml'", 2, {"robot.urdf: is a directory, not a URDF file"}, {}},
+      {"urdf_not_urdf",
+       [](const fs::path& d) {
+         write(d / "robot.urdf", "<html><body>not a robot</body></html>\n");
+         write(d / "k.yaml", "estimation:\n  kinematics:\n    source: urdf\n    urdf: " + (d / "robot.urdf").string() + "\n");
+       },
+       "estimate --dataset '@/ds' --config '@/k.yaml'", 2, {"robot.urdf: not a URDF robot description"}, {}},
       {"dataset_treads_dir",
        [](const fs::path& d) {
          fs::remove(d / "ds/treads.json");

@@ -75,6 +75,7 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   EXPECT_EQ(j["metrics"]["refused_out_of_order"].get<long>(), 0);
   for (const char* f : {"/steps.csv", "/trajectories.csv", "/map.json"}) EXPECT_TRUE(std::filesystem::exists(dir + f)) << f;
   EXPECT_TRUE(j["config"].get<std::string>().find("loop.landing_sigma") != std::string::npos);
+  EXPECT_EQ(j["scenario_path"], "scenarios/stairs_4.yaml");  // a name: the tree's file, no machine path
 
   // frames.csv: one row per processed depth frame, in stamp order, with the stage times (ms) of
   // perception: non-negative, the stages summing to at most the frame's total.
@@ -228,6 +229,7 @@ TEST(ClimbCommand, NoPlanMeansStandingAndReplanningThenASafeStopWithTheReason) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_FALSE(j["success"].get<bool>());
   EXPECT_TRUE(j["safe_stop"].get<bool>());
+  EXPECT_EQ(j["scenario_path"], yaml);  // a path: as given
   EXPECT_NE(j["reason"].get<std::string>().find("step too high"), std::string::npos) << j["reason"];
   const int steps = j["metrics"]["steps"].get<int>(), plans = j["metrics"]["plans"].get<int>();
   EXPECT_EQ(steps % 2, 0);

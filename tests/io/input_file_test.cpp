@@ -93,4 +93,17 @@ TEST(InputFile, LoadYamlFileNamesTheFile) {
 }
 
 }  // namespace
+
+TEST(InputFile, YamlMessagesAreOneLineWhateverBytesTheFileHolds) {
+  // A NUL (found by tests/io/fuzz: yaml-cpp reported the newline after it as an "unknown escape
+  // character", quoting the newline into the message) is named with its line.
+  EXPECT_EQ(errorOf([] { parseYaml(std::string("scene:\n  steps: 4\0\n  rise: 0.13\n", 32), "s.yaml"); }),
+            "s.yaml: a NUL byte (line 2): not a YAML text file");
+  // A control character yaml-cpp quotes is written as \xNN.
+  const std::string e = errorOf([] { parseYaml("a: \"x\\\x01y\"\n", "f.yaml"); });
+  EXPECT_EQ(e.find('\x01'), std::string::npos) << e;
+  EXPECT_NE(e.find("f.yaml: invalid YAML: "), std::string::npos) << e;
+  EXPECT_NE(e.find("\\x01"), std::string::npos) << e;
+}
+
 }  // namespace polygmap::io

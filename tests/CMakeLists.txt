@@ -55,12 +55,20 @@ endforeach()
 # The perception libFuzzer target (clang, ASan + UBSan), run briefly as a test: it compiles the
 # perception and core sources once more with clang (about a minute of one core, plus the run);
 # skipped (passes) where clang++ is absent. Off: -DPOLYGMAP_FUZZ=OFF.
-option(POLYGMAP_FUZZ "Add a ctest entry that builds and runs the perception fuzzer for POLYGMAP_FUZZ_SECONDS (needs clang++)" ON)
-set(POLYGMAP_FUZZ_SECONDS 20 CACHE STRING "Run time of the perception fuzzer test, s")
+option(POLYGMAP_FUZZ "Add ctest entries that build and run the perception and input fuzzers for POLYGMAP_FUZZ_SECONDS (need clang++)" ON)
+set(POLYGMAP_FUZZ_SECONDS 20 CACHE STRING "Run time of each fuzzer test, s")
 if(POLYGMAP_FUZZ)
   add_test(NAME perception_fuzz
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/perception/fuzz/run_fuzzer.sh ${CMAKE_BINARY_DIR}/fuzz ${POLYGMAP_FUZZ_SECONDS})
   set_tests_properties(perception_fuzz PROPERTIES LABELS "perception;fuzz" TIMEOUT 1800)
+  # The input readers' fuzzer (tests/io/fuzz: YAML, camera.yaml, dataset files, map JSON, scenario
+  # and MJCF scene, run folder JSON): its objects go through ccache, the seeds include a short
+  # recording made with the built program (it reads MJCF through MuJoCo, so it needs the simulator).
+  if(POLYGMAP_BUILD_SIM)
+    add_test(NAME input_fuzz
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz/run_fuzzer.sh ${CMAKE_BINARY_DIR}/input_fuzz ${POLYGMAP_FUZZ_SECONDS} $<TARGET_FILE:polygmap>)
+    set_tests_properties(input_fuzz PROPERTIES LABELS "io;fuzz" TIMEOUT 1800)
+  endif()
 endif()
 
 # The suite as a Slurm array job on a real single-node cluster started on this machine (munge,

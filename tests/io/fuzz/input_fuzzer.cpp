@@ -61,7 +61,9 @@ void runFolder(const fs::path& dir, int file, const std::string& text) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 2) return 0;
-  const int target = data[0] % 6, file = data[1] % 8;
+  // POLYGMAP_FUZZ_TARGET=k fuzzes reader k alone (a longer run of one of them).
+  static const int only = std::getenv("POLYGMAP_FUZZ_TARGET") ? std::atoi(std::getenv("POLYGMAP_FUZZ_TARGET")) % 6 : -1;
+  const int target = only >= 0 ? only : data[0] % 6, file = data[1] % 8;
   const std::string text(reinterpret_cast<const char*>(data + 2), size - 2);
   try {
     switch (target) {

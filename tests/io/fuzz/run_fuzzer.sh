@@ -6,6 +6,8 @@
 # configuration and scenario YAML files, small files of each dataset format, a map, an MJCF scene
 # and a run folder's files; with POLYGMAP (the built program) also the files of a real recording
 # (`sim record`, 0.3 s of stairs_4), its `map` output and the scenario's MJCF (`sim mjcf`).
+# POLYGMAP_FUZZ_TARGET=k (0 YAML, 1 camera.yaml, 2 dataset file, 3 map, 4 scenario / MJCF, 5 run
+# folder) fuzzes one reader alone.
 set -eu
 SRC=$(cd "$(dirname "$0")/../../.." && pwd)
 OUT=${1:-/tmp/polygmap-input-fuzz}
@@ -17,7 +19,9 @@ if ! command -v "$CXX" >/dev/null 2>&1; then
   exit 0
 fi
 mkdir -p "$OUT/corpus" "$OUT/obj"
-# One object per source, through ccache when there is one (the CI reruns hit its cache), then the link.
+# One object per source, through ccache when there is one (the CI reruns hit its cache; from one
+# working directory, which -g puts in the objects and ccache in its key), then the link.
+cd "$OUT"
 CC_WRAP=$(command -v ccache || true)
 FLAGS="-std=c++20 -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
 OBJS=""

@@ -55,6 +55,7 @@ static void BM_PlanLargeMap(benchmark::State& state) {
 }
 BENCHMARK(BM_PlanLargeMap)
     ->ArgsProduct({{250, 1000, 2000}, {0, 1}})
+    ->Args({10000, 0})  // the map reader's kMaxMapPolygons, spread
     ->ArgNames({"polygons", "stacked"})
     ->Unit(benchmark::kMillisecond);
 

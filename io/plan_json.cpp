@@ -11,6 +11,7 @@
 #include <set>
 
 #include "polygmap/core/error.hpp"
+#include "polygmap/mapping/box_grid.hpp"
 #include "polygmap/mapping/polygon_ops.hpp"
 
 namespace polygmap {
@@ -96,6 +97,37 @@ bool validId(const json& v) { return v.is_number_integer() && v.get<long long>()
 
 }  // namespace
 
+namespace {
+
+// At most kMaxStackedPolygons polygons over one place (see kMaxStackedPolygons): boxes over at
+// most kStackBigCells cells are counted per cell, larger ones (a floor under everything) over
+// every place, so the count costs at most kStackBigCells cells per polygon.
+void checkStacking(const std::vector<Polygon3>& polygons, const std::string& where, const char* key) {
+  mapping::BoxGrid grid(kStackCell);
+  size_t big = 0;
+  for (size_t i = 0; i < polygons.size(); ++i) {
+    Eigen::Vector2d lo = polygons[i].vertices.front().head<2>(), hi = lo;
+    for (const auto& v : polygons[i].vertices) {
+      lo = lo.cwiseMin(v.head<2>());
+      hi = hi.cwiseMax(v.head<2>());
+    }
+    if (grid.cellsOf(lo, hi) > kStackBigCells) {
+      ++big;
+    } else {
+      grid.insert(static_cast<int>(i), lo, hi);
+    }
+  }
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();
+  const size_t n = grid.maxPerCell(&at) + big;
+  if (n <= kMaxStackedPolygons) return;
+  char b[200];
+  std::snprintf(b, sizeof b, ": %zu %s over one place (bounding boxes sharing the %.1f m cell at x %.1f, y %.1f), more than the %zu a map may stack",
+                n, key, kStackCell, at.x(), at.y(), kMaxStackedPolygons);
+  throw InputError(where + b);
+}
+
+}  // namespace
+
 std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) {
   const char* key = j.contains("polygons") ? "polygons" : (j.contains("surfaces") ? "surfaces" : nullptr);
   if (!j.is_object() || !key) throw InputError(where + ": expected an object with a \"polygons\" (or \"surfaces\") list");
@@ -158,6 +190,7 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
     if (signedAreaXY(p.vertices) < 0) std::reverse(p.vertices.begin(), p.vertices.end());
     out.push_back(std::move(p));
   }
+  checkStacking(out, where, key);
   return out;
 }
 

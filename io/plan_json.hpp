@@ -24,7 +24,9 @@
 /// Read polygon lists are validated: every polygon has a unique non-negative integer "id", 3 to
 /// kMaxPolygonVertices vertices within +-kMaxMapCoordinate m, all within kMaxPlaneDistance of its
 /// plane (given or fitted), and a simple (not self-intersecting) outline seen from above; a list
-/// has at most kMaxMapPolygons polygons. Anything else is InputError("<file>: polygons[i]...").
+/// has at most kMaxMapPolygons polygons, of which at most kMaxStackedPolygons lie over one place
+/// (their XY bounding boxes share a kStackCell square cell). Anything else is
+/// InputError("<file>: polygons[i]...").
 
 #include <string>
 #include <vector>
@@ -36,7 +38,18 @@
 
 namespace polygmap {
 
-constexpr size_t kMaxMapPolygons = 2000;  ///< polygons in one map file (planning is about quadratic in them: ~10 s at this limit)
+/// Polygons in one map file. Planning looks polygons up in a spatial index, so its work grows
+/// with the polygons near each query, but its visible-tops step intersects every pair of
+/// overlapping polygons: polygons stacked over one place cost about the square of their depth,
+/// bounded by kMaxStackedPolygons. At this limit `polygmap plan` took 0.45 s on a map spread over
+/// its area and 5.7 s on 25 spirals of 396 wedges each stacked 124 deep (one loaded core).
+constexpr size_t kMaxMapPolygons = 10000;
+/// Polygons over one place at most: whose XY bounding boxes share one kStackCell cell (a box
+/// larger than kStackBigCells cells counts as over every place). A spiral of 100 wedges (six
+/// turns) puts 32 over its busiest cell; one of 2000 wedges 626 (30 s of planning alone).
+constexpr size_t kMaxStackedPolygons = 128;
+constexpr double kStackCell = 0.5;       ///< m, the cell of kMaxStackedPolygons
+constexpr double kStackBigCells = 1024;  ///< a box over more cells than this counts everywhere
 constexpr size_t kMaxPolygonVertices = 10000;  ///< vertices of one polygon
 constexpr double kMaxMapCoordinate = 1e4;        ///< m, |x|, |y|, |z| of a vertex
 constexpr double kMaxPlaneDistance = 0.01;       ///< m, a vertex's distance to its polygon's plane

@@ -29,9 +29,14 @@ void BoxGrid::erase(int k) {
   boxes_.erase(found);
 }
 
-size_t BoxGrid::maxPerCell() const {
+size_t BoxGrid::maxPerCell(Eigen::Vector2d* where) const {
   size_t n = 0;
-  for (const auto& [k, v] : cells_) n = std::max(n, v.size());
+  for (const auto& [k, v] : cells_) {
+    if (v.size() <= n) continue;
+    n = v.size();
+    // key(): the x index in the high 32 bits, the y index's bits in the low ones.
+    if (where) *where = cell_ * Eigen::Vector2d(static_cast<double>(k >> 32), static_cast<double>(static_cast<int32_t>(k & 0xffffffff)));
+  }
   return n;
 }
 

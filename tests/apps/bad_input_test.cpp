@@ -234,10 +234,24 @@ std::vector<Case> cases() {
       {"map_too_many_polygons",
        [](const fs::path& d) {
          std::string list;
-         for (int i = 0; i < 2001; ++i) list += (i ? "," : "") + std::string(R"({"id": )") + std::to_string(i) + R"(, "vertices": [[0,0,0],[1,0,0],[1,1,0]]})";
+         for (int i = 0; i < 10001; ++i) {
+           const std::string x = std::to_string(i % 100), y = std::to_string(i / 100);  // spread: only the count is wrong
+           list += (i ? "," : "") + std::string(R"({"id": )") + std::to_string(i) + R"(, "vertices": [[)" + x + "," + y + ",0],[" + x +
+                   ".5," + y + ",0],[" + x + ".5," + y + ".5,0]]}";
+         }
          mapFile(d / "m.json", list);
        },
-       plan + "--map '@/m.json'", 2, {"m.json: 2001 polygons, more than the 2000"}, {"plan.json"}},
+       plan + "--map '@/m.json'", 2, {"m.json: 10001 polygons, more than the 10000"}, {"plan.json"}},
+      {"map_too_many_stacked",
+       [](const fs::path& d) {
+         std::string list;  // 129 triangles over the same place, 0.1 m apart in height
+         for (int i = 0; i < 129; ++i) {
+           const std::string z = std::to_string(0.1 * i);
+           list += (i ? "," : "") + std::string(R"({"id": )") + std::to_string(i) + R"(, "vertices": [[0,0,)" + z + "],[1,0," + z + "],[1,1," + z + "]]}";
+         }
+         mapFile(d / "m.json", list);
+       },
+       plan + "--map '@/m.json'", 2, {"m.json: 129 polygons over one place", "more than the 128 a map may stack"}, {"plan.json"}},
       {"plan_from_z_huge", nullptr, "plan --map '@/map.json' --from '0 0 1e6 0' --out '@/plan.json'", 2, {"--from", "1e+06"}, {"plan.json"}},
       {"plan_feet_nan", nullptr, "plan --map '@/map.json' --from '0 0 0.9 0' --feet '0 0.1 0 0 0 -0.1 nan 0' --out '@/plan.json'", 2,
        {"--feet"}, {"plan.json"}},

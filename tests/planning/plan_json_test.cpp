@@ -108,3 +108,34 @@ TEST(PlanJson, PolygonListsRoundTripAndBadInput) {
   EXPECT_THROW(polygonsFromJson(nlohmann::json::parse(R"({"polygons": [{"vertices": [[0,0,"a"],[1,0,0],[1,1,0]]}]})"), "m"), InputError);
   EXPECT_THROW(readPolygonsJson("/nonexistent/map.json"), InputError);
 }
+
+TEST(PlanJson, AtMostKMaxStackedPolygonsOverOnePlace) {
+  // `stack` triangles over the same 0.4 m place, `floors` 30 m squares under all of them (boxes
+  // over more than kStackBigCells cells, counted over every place) and 200 triangles spread 2 m
+  // apart (one per place, never the busiest).
+  auto map = [](int stack, int floors) {
+    nlohmann::json list = nlohmann::json::array();
+    int id = 0;
+    for (int i = 0; i < stack; ++i) {
+      const double z = 0.1 * (i + 1);
+      list.push_back({{"id", id++}, {"vertices", {{0.05, 0.05, z}, {0.45, 0.05, z}, {0.45, 0.45, z}}}});
+    }
+    for (int i = 0; i < floors; ++i) list.push_back({{"id", id++}, {"vertices", {{-15, -15, -i}, {15, -15, -i}, {15, 15, -i}, {-15, 15, -i}}}});
+    for (int i = 0; i < 200; ++i) {
+      const double x = 2.0 * (i % 20) - 20.0, y = 2.0 * (i / 20) + 3.0;
+      list.push_back({{"id", id++}, {"vertices", {{x, y, 0.0}, {x + 0.4, y, 0.0}, {x + 0.4, y + 0.4, 0.0}}}});
+    }
+    return nlohmann::json{{"polygons", list}};
+  };
+  EXPECT_EQ(polygonsFromJson(map(static_cast<int>(kMaxStackedPolygons), 0), "m.json").size(), kMaxStackedPolygons + 200);
+  EXPECT_EQ(polygonsFromJson(map(static_cast<int>(kMaxStackedPolygons) - 2, 2), "m.json").size(), kMaxStackedPolygons + 200);
+  for (const auto& [stack, floors] : {std::pair{static_cast<int>(kMaxStackedPolygons) + 1, 0}, std::pair{static_cast<int>(kMaxStackedPolygons) - 1, 2}}) {
+    try {
+      polygonsFromJson(map(stack, floors), "m.json");
+      ADD_FAILURE() << stack << " + " << floors << " over one place accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), "m.json: 129 polygons over one place (bounding boxes sharing the 0.5 m cell at x 0.0, y 0.0), more "
+                                       "than the 128 a map may stack");
+    }
+  }
+}

@@ -51,8 +51,14 @@ class BoxGrid {
   size_t size() const { return boxes_.size(); }
   /// The cell size, m.
   double cell() const { return cell_; }
-  /// The most boxes listed in one cell (the index's worst case per query cell).
-  size_t maxPerCell() const;
+  /// The most boxes listed in one cell (the index's worst case per query cell); `where`, when
+  /// given, is set to that cell's low corner (unchanged when the index is empty).
+  size_t maxPerCell(Eigen::Vector2d* where = nullptr) const;
+  /// Cells box [lo, hi] would be listed in (0 for a non-finite box).
+  double cellsOf(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const {
+    if (!(lo.allFinite() && hi.allFinite())) return 0.0;
+    return (index(hi.x()) - static_cast<double>(index(lo.x())) + 1.0) * (index(hi.y()) - static_cast<double>(index(lo.y())) + 1.0);
+  }
 
   /// Calls f(key) once for every box meeting [lo, hi] (closed): cell by cell, x outer and y
   /// inner from the low corner, and within a cell in the order the boxes were inserted.

@@ -1,8 +1,6 @@
 // Input files: regular-file checks, whole-file reads and strict YAML parsing (input_file.hpp).
 #include "io/input_file.hpp"
 
-#include <cstdio>
-
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -122,23 +120,6 @@ class StrictYamlCheck : public YAML::EventHandler {
   std::vector<Level> stack_;
 };
 
-// yaml-cpp's message with each control character it quotes from the file (a NUL, a newline
-// after a stray byte) written as \xNN, so that the message stays one line and says what it saw.
-std::string printable(const std::string& msg) {
-  std::string out;
-  for (const char c : msg) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u >= 0x20 && u != 0x7f) {
-      out += c;
-      continue;
-    }
-    char buf[8];
-    std::snprintf(buf, sizeof buf, "\\x%02x", u);
-    out += buf;
-  }
-  return out;
-}
-
 }  // namespace
 
 YAML::Node parseYaml(const std::string& text, const std::string& source) {
@@ -157,7 +138,7 @@ YAML::Node parseYaml(const std::string& text, const std::string& source) {
     parser.HandleNextDocument(check);
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(source + ": invalid YAML: " + printable(e.msg) + " (line " + std::to_string(e.mark.line + 1) + ")");
+    throw InputError(source + ": invalid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
   }
 }
 

@@ -188,6 +188,8 @@ std::vector<Case> cases() {
        {"s.yaml: duplicate key 'steps' (line 3)"}, {}},
       {"scenario_nul_byte", [](const fs::path& d) { write(d / "s.yaml", std::string("scene:\n  steps: 4\0\n  rise: 0.13\n", 32)); },
        "sim mjcf --scenario '@/s.yaml'", 2, {"s.yaml: a NUL byte (line 2): not a YAML text file"}, {}},
+      {"scenario_key_with_newline", [](const fs::path& d) { write(d / "s.yaml", "scene:\n  steps: 3\n\"na\\nme\": x\n"); },
+       "sim mjcf --scenario '@/s.yaml'", 2, {"s.yaml: na\\x0ame: unknown key"}, {}},
       {"config_deep_nesting", [](const fs::path& d) { write(d / "c.yaml", std::string(3000, '[')); },
        "config --config '@/c.yaml'", 2, {"c.yaml: nested deeper than 32 levels"}, {}},
       // --- numbers range-checked where they are read ----------------------------------------------

@@ -99,6 +99,9 @@ TEST(InputFile, YamlMessagesAreOneLineWhateverBytesTheFileHolds) {
   // character", quoting the newline into the message) is named with its line.
   EXPECT_EQ(errorOf([] { parseYaml(std::string("scene:\n  steps: 4\0\n  rise: 0.13\n", 32), "s.yaml"); }),
             "s.yaml: a NUL byte (line 2): not a YAML text file");
+  // Every InputError: a control character it quotes (a key with a newline, found by the fuzzer
+  // in a scenario's "unknown key") is written as \xNN.
+  EXPECT_EQ(std::string(InputError("s.yaml: na\nme: unknown key\t\x7f").what()), "s.yaml: na\\x0ame: unknown key\\x09\\x7f");
   // A control character yaml-cpp quotes is written as \xNN.
   const std::string e = errorOf([] { parseYaml("a: \"x\\\x01y\"\n", "f.yaml"); });
   EXPECT_EQ(e.find('\x01'), std::string::npos) << e;

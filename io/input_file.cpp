@@ -3,6 +3,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -122,6 +123,12 @@ class StrictYamlCheck : public YAML::EventHandler {
 }  // namespace
 
 YAML::Node parseYaml(const std::string& text, const std::string& source) {
+  // yaml-cpp reads a NUL as the end of a token and reports what follows it as an "unknown escape
+  // character": a NUL is no part of a YAML text, so say that.
+  if (const size_t nul = text.find('\0'); nul != std::string::npos) {
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n');
+    throw InputError(source + ": a NUL byte (line " + std::to_string(line) + "): not a YAML text file");
+  }
   try {
     std::istringstream in(text);
     YAML::Parser parser(in);

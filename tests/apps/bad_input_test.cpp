@@ -163,6 +163,12 @@ std::vector<Case> cases() {
          write(d / "k.yaml", "estimation:\n  kinematics:\n    source: urdf\n    urdf: " + (d / "robot.urdf").string() + "\n");
        },
        "estimate --dataset '@/ds' --config '@/k.yaml'", 2, {"robot.urdf: is a directory, not a URDF file"}, {}},
+      {"urdf_not_urdf",
+       [](const fs::path& d) {
+         write(d / "robot.urdf", "<html><body>not a robot</body></html>\n");
+         write(d / "k.yaml", "estimation:\n  kinematics:\n    source: urdf\n    urdf: " + (d / "robot.urdf").string() + "\n");
+       },
+       "estimate --dataset '@/ds' --config '@/k.yaml'", 2, {"robot.urdf: not a URDF robot description"}, {}},
       {"dataset_treads_dir",
        [](const fs::path& d) {
          fs::remove(d / "ds/treads.json");
@@ -180,6 +186,10 @@ std::vector<Case> cases() {
       {"scenario_duplicate_key",
        [](const fs::path& d) { write(d / "s.yaml", "scene:\n  steps: 3\n  steps: 4\n"); }, "sim mjcf --scenario '@/s.yaml'", 2,
        {"s.yaml: duplicate key 'steps' (line 3)"}, {}},
+      {"scenario_nul_byte", [](const fs::path& d) { write(d / "s.yaml", std::string("scene:\n  steps: 4\0\n  rise: 0.13\n", 32)); },
+       "sim mjcf --scenario '@/s.yaml'", 2, {"s.yaml: a NUL byte (line 2): not a YAML text file"}, {}},
+      {"scenario_key_with_newline", [](const fs::path& d) { write(d / "s.yaml", "scene:\n  steps: 3\n\"na\\nme\": x\n"); },
+       "sim mjcf --scenario '@/s.yaml'", 2, {"s.yaml: na\\x0ame: unknown key"}, {}},
       {"config_deep_nesting", [](const fs::path& d) { write(d / "c.yaml", std::string(3000, '[')); },
        "config --config '@/c.yaml'", 2, {"c.yaml: nested deeper than 32 levels"}, {}},
       // --- numbers range-checked where they are read ----------------------------------------------
@@ -226,10 +236,24 @@ std::vector<Case> cases() {
       {"map_too_many_polygons",
        [](const fs::path& d) {
          std::string list;
-         for (int i = 0; i < 2001; ++i) list += (i ? "," : "") + std::string(R"({"id": )") + std::to_string(i) + R"(, "vertices": [[0,0,0],[1,0,0],[1,1,0]]})";
+         for (int i = 0; i < 10001; ++i) {
+           const std::string x = std::to_string(i % 100), y = std::to_string(i / 100);  // spread: only the count is wrong
+           list += (i ? "," : "") + std::string(R"({"id": )") + std::to_string(i) + R"(, "vertices": [[)" + x + "," + y + ",0],[" + x +
+                   ".5," + y + ",0],[" + x + ".5," + y + ".5,0]]}";
+         }
          mapFile(d / "m.json", list);
        },
-       plan + "--map '@/m.json'", 2, {"m.json: 2001 polygons, more than the 2000"}, {"plan.json"}},
+       plan + "--map '@/m.json'", 2, {"m.json: 10001 polygons, more than the 10000"}, {"plan.json"}},
+      {"map_too_many_stacked",
+       [](const fs::path& d) {
+         std::string list;  // 129 triangles over the same place, 0.1 m apart in height
+         for (int i = 0; i < 129; ++i) {
+           const std::string z = std::to_string(0.1 * i);
+           list += (i ? "," : "") + std::string(R"({"id": )") + std::to_string(i) + R"(, "vertices": [[0,0,)" + z + "],[1,0," + z + "],[1,1," + z + "]]}";
+         }
+         mapFile(d / "m.json", list);
+       },
+       plan + "--map '@/m.json'", 2, {"m.json: 129 polygons over one place", "more than the 128 a map may stack"}, {"plan.json"}},
       {"plan_from_z_huge", nullptr, "plan --map '@/map.json' --from '0 0 1e6 0' --out '@/plan.json'", 2, {"--from", "1e+06"}, {"plan.json"}},
       {"plan_feet_nan", nullptr, "plan --map '@/map.json' --from '0 0 0.9 0' --feet '0 0.1 0 0 0 -0.1 nan 0' --out '@/plan.json'", 2,
        {"--feet"}, {"plan.json"}},

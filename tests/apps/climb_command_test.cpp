@@ -85,6 +85,7 @@ TEST(ClimbCommand, Stairs4DoubleStepEndToEnd) {
   EXPECT_LT(fused["rmse_mm"].get<double>(), 30.0);
   EXPECT_LT(fused["max_z_error_mm"].get<double>(), 10.0);
   EXPECT_LE(fused["rmse_mm"].get<double>(), fused["max_error_mm"].get<double>());
+  EXPECT_EQ(j["scenario_path"], "scenarios/stairs_4.yaml");  // a name: the tree's file, no machine path
 
   // frames.csv: one row per processed depth frame, in stamp order, with the stage times (ms) of
   // perception: non-negative, the stages summing to at most the frame's total.
@@ -238,6 +239,7 @@ TEST(ClimbCommand, NoPlanMeansStandingAndReplanningThenASafeStopWithTheReason) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_FALSE(j["success"].get<bool>());
   EXPECT_TRUE(j["safe_stop"].get<bool>());
+  EXPECT_EQ(j["scenario_path"], yaml);  // a path: as given
   EXPECT_NE(j["reason"].get<std::string>().find("step too high"), std::string::npos) << j["reason"];
   const int steps = j["metrics"]["steps"].get<int>(), plans = j["metrics"]["plans"].get<int>();
   EXPECT_EQ(steps % 2, 0);

@@ -391,6 +391,10 @@ std::vector<Surface> readSurfaces(const std::string& path) {
     std::string what = e.what();
     const auto p = what.find("parse error");
     fail(path, line, "invalid JSON (" + (p == std::string::npos ? what : what.substr(p)) + ")");
+  } catch (const nlohmann::json::exception& e) {  // a number beyond a double's range (out_of_range 406)
+    const std::string what = e.what();
+    const auto p = what.find("] ");
+    throw InputError(path + ": invalid JSON (" + (p == std::string::npos ? what : what.substr(p + 2)).substr(0, 120) + ")");
   }
   // JSON values have no line numbers once parsed: errors name the element's path instead.
   auto bad = [&](const std::string& where, const std::string& what) { throw InputError(path + ": " + where + ": " + what); };

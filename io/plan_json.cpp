@@ -199,8 +199,8 @@ std::vector<Polygon3> readPolygonsJson(const std::string& path) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": invalid JSON: " + std::string(e.what()));
+  } catch (const json::exception& e) {  // parse_error, and out_of_range 406: a number beyond a double's range
+    throw InputError(path + ": invalid JSON: " + std::string(e.what()).substr(0, 200));
   }
   return polygonsFromJson(j, path);
 }

@@ -169,6 +169,12 @@ std::vector<Case> cases() {
          write(d / "k.yaml", "estimation:\n  kinematics:\n    source: urdf\n    urdf: " + (d / "robot.urdf").string() + "\n");
        },
        "estimate --dataset '@/ds' --config '@/k.yaml'", 2, {"robot.urdf: not a URDF robot description"}, {}},
+      // A number beyond a double's range is a JSON error of its own class (nlohmann's out_of_range,
+      // not parse_error; found by the input fuzzer).
+      {"dataset_treads_number_overflow", [](const fs::path& d) { write(d / "ds/treads.json", "{\"surfaces\": [1E5634628]}"); },
+       "segment --dataset '@/ds'", 2, {"treads.json: invalid JSON", "number overflow"}, {}},
+      {"map_number_overflow", [](const fs::path& d) { mapFile(d / "m.json", "{\"id\": 1e99999}"); },
+       plan + "--map '@/m.json'", 2, {"m.json: invalid JSON", "number overflow"}, {"plan.json"}},
       {"dataset_treads_dir",
        [](const fs::path& d) {
          fs::remove(d / "ds/treads.json");

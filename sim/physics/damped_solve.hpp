@@ -11,15 +11,35 @@ namespace polygmap::sim {
 /// σ_min² (Nakamura & Hanafusa 1986, with the damping scheduled on σ_min): the motion along the
 /// singular direction (a straight knee's leg axis) is given up smoothly instead of being asked
 /// for with unbounded joint accelerations.
+class DampedLegInverse {
+ public:
+  DampedLegInverse(const Eigen::Matrix<double, 6, 6>& J, double threshold)
+      : svd_(J, Eigen::ComputeFullU | Eigen::ComputeFullV), exact_(svd_.singularValues()[5] >= threshold) {
+    if (exact_) {
+      lu_.compute(J);
+    } else {
+      const Eigen::Matrix<double, 6, 1>& s = svd_.singularValues();
+      gain_ = s.array() / (s.array().square() + (threshold * threshold - s[5] * s[5]));
+    }
+  }
+  /// J⁻¹ B (damped as above); one decomposition of J serves every right-hand side.
+  template <typename Rhs>
+  Rhs solve(const Rhs& B) const {
+    if (exact_) return lu_.solve(B);
+    return svd_.matrixV() * gain_.asDiagonal() * svd_.matrixU().transpose() * B;
+  }
+
+ private:
+  Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd_;
+  bool exact_;
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu_;
+  Eigen::Matrix<double, 6, 1> gain_ = Eigen::Matrix<double, 6, 1>::Zero();
+};
+
+/// DampedLegInverse(J, threshold).solve(B), for a single right-hand side.
 template <typename Rhs>
 Rhs dampedSolve(const Eigen::Matrix<double, 6, 6>& J, const Rhs& B, double threshold) {
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Matrix<double, 6, 1>& s = svd.singularValues();
-  const double smin = s[5];
-  if (smin >= threshold) return J.partialPivLu().solve(B);
-  const double l2 = threshold * threshold - smin * smin;
-  const Eigen::Matrix<double, 6, 1> gain = s.array() / (s.array().square() + l2);
-  return svd.matrixV() * gain.asDiagonal() * svd.matrixU().transpose() * B;
+  return DampedLegInverse(J, threshold).solve(B);
 }
 
 }  // namespace polygmap::sim

@@ -491,9 +491,9 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
   for (int i = 0; i < 2; ++i) {
     Mat6 J_leg;
     for (int j = 0; j < 6; ++j) J_leg.col(j) = m.J[i].col(m.robot.jointDofAdr(6 * i + j));
-    const double sing = c.leg_singular_threshold;
+    const DampedLegInverse inv(J_leg, c.leg_singular_threshold);  // one decomposition per leg and tick
     if (stance_[i]) {
-      const Mat6 Gi = -dampedSolve(J_leg, Mat6(m.J[i].middleCols<6>(b0)), sing);
+      const Mat6 Gi = -inv.solve(Mat6(m.J[i].middleCols<6>(b0)));
       for (int j = 0; j < 6; ++j) G.row(m.robot.jointDofAdr(6 * i + j)) = Gi.row(j);
       // A stance sole that its contact does not hold (a landing foot bouncing off the tread it
       // hit, unloaded while the weight already shifts onto it) would drift with the body: PD
@@ -506,7 +506,7 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
         Vec6 a_hold = Vec6::Zero();
         a_hold.head<2>() = c.swing_kp * (anchor_[i].translation - X.translation).head<2>() - c.swing_kd * v.head<2>();
         a_hold[5] = c.swing_kp * wrapAngle(anchor_[i].yaw() - X.yaw()) - c.swing_kd * v[5];
-        const Vec6 gi = dampedSolve(J_leg, a_hold, sing);
+        const Vec6 gi = inv.solve(a_hold);
         for (int j = 0; j < 6; ++j) g0[m.robot.jointDofAdr(6 * i + j)] = gi[j];
       }
     } else {
@@ -521,8 +521,8 @@ LegJointVector WalkingController::torques(const ControllerSensors& in) {
                          c.swing_kd * (swing_v_ref_.head<3>() - v.head<3>());
       a_sole.tail<3>() = Eigen::Vector3d(0, 0, swing_a_ref_[3]) + c.swing_kp * e.angle() * e.axis() +
                          c.swing_kd * (Eigen::Vector3d(0, 0, swing_v_ref_[3]) - v.tail<3>());
-      const Mat6 Gi = -dampedSolve(J_leg, Mat6(m.J[i].middleCols<6>(b0)), sing);
-      const Vec6 gi = dampedSolve(J_leg, a_sole, sing);
+      const Mat6 Gi = -inv.solve(Mat6(m.J[i].middleCols<6>(b0)));
+      const Vec6 gi = inv.solve(a_sole);
       for (int j = 0; j < 6; ++j) {
         G.row(m.robot.jointDofAdr(6 * i + j)) = Gi.row(j);
         g0[m.robot.jointDofAdr(6 * i + j)] = gi[j];

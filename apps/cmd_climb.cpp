@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ struct ClimbCmd {
 
 /// run.json: the run's result (what `polygmap suite --collect` reads) and its settings.
 void writeRunJson(const std::string& dir, const sim::ClimbResult& r, const sim::Scenario& sc, const std::string& scenario_arg,
-                  const Config& cfg, const std::string& gait) {
+                  const Config& cfg, const std::string& gait,
+                  const std::optional<sim::TrajectoryMetrics>& odometry) {
   nlohmann::json j;
   j["polygmap_version"] = polygmapVersion();
   j["scenario"] = sc.name;
@@ -74,7 +76,7 @@ void writeRunJson(const std::string& dir, const sim::ClimbResult& r, const sim::
                   {"edge_contact_steps", r.edge_contact_steps}};
   j["timing_ms"] = sim::frameTimingSummary(r.frame_records);  // per stage p50 / p90 / max
   // The state estimator on the run's sensor streams against the true base (mm).
-  if (const auto m = sim::trajectoryMetrics(r.trajectory)) {
+  if (const auto& m = odometry) {
     auto odo = [](const estimation::OdometryMetrics& e) {
       return nlohmann::json{{"samples", e.samples},        {"rmse_mm", e.rmse * 1e3},
                             {"jitter_2hz_mm", e.jitter * 1e3}, {"final_drift_mm", e.final_drift * 1e3},
@@ -212,7 +214,8 @@ int climb(const ClimbCmd& o) {
   }
   const sim::ClimbResult r = sim::runClimb(scene, Pose::fromXYZYaw(sc.start_x, sc.start_y, 0.0, sc.start_yaw), cfg, opt);
   if (!o.quiet && tty) std::fprintf(stderr, "\n");
-  if (const auto m = sim::trajectoryMetrics(r.trajectory)) {
+  const std::optional<sim::TrajectoryMetrics> odometry = sim::trajectoryMetrics(r.trajectory);
+  if (const auto& m = odometry) {
     std::printf("odometry vs the true base (mm): fused RMSE %.1f jitter %.2f max |z| %.1f; legs RMSE %.1f; LIO RMSE %.1f\n",
                 m->fused.rmse * 1e3, m->fused.jitter * 1e3, m->fused.max_z_error * 1e3, m->base.rmse * 1e3, m->lidar.rmse * 1e3);
   }
@@ -227,7 +230,7 @@ int climb(const ClimbCmd& o) {
     // For the run report (apps/report.hpp): the true scene and the eroded foothold regions.
     writeSceneJson(o.out, scene, cfg);
     writeFootholdsJson(o.out, r, cfg);
-    writeRunJson(o.out, r, sc, o.scenario, cfg, gait);  // last: the result is there when everything is
+    writeRunJson(o.out, r, sc, o.scenario, cfg, gait, odometry);  // last: the result is there when everything is
     if (report) std::printf("report: %s\n", writeReport(o.out).c_str());
   }
   return r.success ? 0 : 1;

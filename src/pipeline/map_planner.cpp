@@ -40,13 +40,15 @@ planning::Plan MapPlanner::plan(std::vector<Polygon3> polygons, const std::vecto
   // truncated SS plan the feet are staggered (one a tread ahead).
   std::optional<planning::StartFeet> feet;
   if (soles) feet = planning::StartFeet{(*soles)[0].translation, (*soles)[1].translation, (*soles)[0].yaw(), (*soles)[1].yaw()};
+  // The turning stair's path starts where the planner's centre line does: between the soles.
+  const planning::TorsoPose path_start = feet ? planning::centredBetweenFeet(start, *feet) : start;
   // A turning staircase (spiral): the torso path follows the map's treads; straight stairs keep
   // the planner's straight path (stairTorsoPath returns none). Once a plan has followed the turn,
   // the next ones keep following it down to min_turn_continued.
   planning::StairPathOptions so;
   so.foot = robot_.foot;
   if (stairs_turn_) so.min_turn = so.min_turn_continued;
-  const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, start, pp, so);
+  const std::vector<planning::TorsoPose> path = planning::stairTorsoPath(polygons, path_start, pp, so);
   stairs_turn_ = !path.empty();
   planning::Plan plan = planner.plan(polygons, start, path, max_steps, f.found() ? &f : nullptr, feet ? &*feet : nullptr);
   if (timings) *timings = {footholds_ms, stageClockMs() - t0 - footholds_ms};

@@ -98,6 +98,14 @@ double meanYaw(double a, double b) { return std::atan2(std::sin(a) + std::sin(b)
 
 FootstepPlanner::FootstepPlanner(const PlanningParams& params, const HumanoidDimensions& robot) : params_(params), robot_(robot) {}
 
+TorsoPose centredBetweenFeet(const TorsoPose& torso, const StartFeet& feet) {
+  const Eigen::Vector2d n(-std::sin(torso.yaw), std::cos(torso.yaw));  // the torso's left
+  const Eigen::Vector2d mid = 0.5 * (feet.left + feet.right).head<2>();
+  TorsoPose out = torso;
+  out.position.head<2>() += n.dot(mid - torso.position.head<2>()) * n;
+  return out;
+}
+
 Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPose& start, const std::vector<TorsoPose>& path_in,
                            int max_steps, const foothold::FootholdResult* footholds, const StartFeet* start_feet) const {
   const PlanningParams& P = params_;
@@ -166,11 +174,12 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
   const StairTerrain terrain(tops, P.index_cell);
   if (terrain.surfaces().empty()) return fail("no valid walkable polygon in the map");
 
-  // Torso path.
+  // Torso path: from the torso, sideways onto the start soles' midpoint when they are given.
+  const TorsoPose origin = start_feet ? centredBetweenFeet(start, *start_feet) : start;
   Path path;
-  path.pts.push_back(start);
+  path.pts.push_back(origin);
   if (path_in.empty()) {
-    TorsoPose end = start;
+    TorsoPose end = origin;
     end.position += P.path_length * Eigen::Vector3d(std::cos(start.yaw), std::sin(start.yaw), 0.0);
     path.pts.push_back(end);
   } else {
@@ -756,7 +765,7 @@ Plan FootstepPlanner::plan(const std::vector<Polygon3>& polygons, const TorsoPos
            std::abs(wrapAngle(tgt.yaw - now.yaw)) <= 2.0 * M_PI / 180.0;
   };
   auto alreadyThere = [&](const Station& st) { return soleThere(st, Side::Left) && soleThere(st, Side::Right); };
-  TorsoPose station_prev = start;
+  TorsoPose station_prev = origin;
   Side last_side = Side::Left;
   bool first = true;
   for (size_t j = 0; j < stations.size() && static_cast<int>(plan.steps.size()) < max_steps; ++j) {

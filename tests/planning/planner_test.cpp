@@ -729,6 +729,60 @@ TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {
   }
 }
 
+TEST(Planner, TheTorsoPathRunsBetweenTheFeet) {
+  // centredBetweenFeet: the torso moved along its left normal onto the soles' midpoint; its
+  // position along the heading, height and yaw kept.
+  const double yaw = 0.5;
+  TorsoPose t = startAt(1.0, 0.2, yaw);
+  StartFeet feet;
+  feet.left = {1.3, 0.6, 0.1};
+  feet.right = {1.5, 0.1, 0.1};
+  const TorsoPose c = centredBetweenFeet(t, feet);
+  const Eigen::Vector2d h(std::cos(yaw), std::sin(yaw)), n(-std::sin(yaw), std::cos(yaw));
+  const Eigen::Vector2d mid(1.4, 0.35);
+  EXPECT_NEAR(n.dot(c.position.head<2>() - mid), 0.0, 1e-12);
+  EXPECT_NEAR(h.dot(c.position.head<2>() - t.position.head<2>()), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(c.position.z(), t.position.z());
+  EXPECT_DOUBLE_EQ(c.yaw, yaw);
+}
+
+TEST(Planner, ATorsoBesideItsFeetAtTheLandingsLastStationStillStepsDown) {
+  // Suite seed 1 cases 99 (SS) and 171 (DS), physics: at the landing's last station the
+  // estimated torso stood 2-3 cm to one side of the soles' midpoint. Stations placed off the
+  // torso put each sole more than 1.5 cm beside where it stood, so every replan re-stepped the
+  // landing's last station, sideways, for 80 steps. The path runs between the feet: the first
+  // step goes down.
+  using test::rect;
+  const std::vector<Polygon3> polys = {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6),
+                                       rect(2.43, 2.73, -0.75, 0.75, 0.491, 9), rect(2.79, 3.08, -0.75, 0.75, 0.369, 10),
+                                       rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+  for (const char* gait : {"DS", "SS"}) {
+    for (const double dy : {-0.03, 0.03}) {
+      PlanningParams pp;
+      pp.gait = gait;
+      const FootGeometry foot;
+      const double x = 2.38 - pp.approach_margin - foot.ankle_to_toe;  // the landing's last station
+      TorsoPose start = startAt(x, dy);
+      start.position.z() = 0.612 + pp.torso_height;
+      StartFeet feet;
+      feet.left = {x, pp.y_b, 0.612};
+      feet.right = {x, -pp.y_b, 0.612};
+      const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, gait[0] == 'D' ? 2 : 8, nullptr, &feet);
+      ASSERT_TRUE(p.ok) << gait << " dy " << dy << ": " << p.message();
+      ASSERT_FALSE(p.steps.empty());
+      EXPECT_EQ(p.steps.front().footstep.tread_id, 9) << gait << " dy " << dy;
+      EXPECT_TRUE(p.steps.front().descending) << gait << " dy " << dy;
+      // The soles keep their spacing about the feet's centre line, not the torso's.
+      for (const auto& st : p.steps) {
+        const double y_nominal = st.footstep.side == Side::Left ? pp.y_b : -pp.y_b;
+        EXPECT_NEAR(st.footstep.position.y(), y_nominal, 0.011) << gait << " dy " << dy << " step " << st.index;
+      }
+      // The plan's trajectory still starts from the torso where it is.
+      EXPECT_NEAR(p.trajectory.front().torso.position.y(), dy, 1e-12) << gait;
+    }
+  }
+}
+
 TEST(Planner, TheFirstStepSwingsTheSoleThatIsNotAtItsStation) {
   // Suite seed 2 case 31 (SS): at the landing's last station one sole stood on its station, the
   // other 1.5-3.6 cm beside its own. The plan's first step swung the one already there, in place;
@@ -746,8 +800,10 @@ TEST(Planner, TheFirstStepSwingsTheSoleThatIsNotAtItsStation) {
     TorsoPose start = startAt(x);
     start.position.z() = 0.612 + pp.torso_height;
     StartFeet feet;
-    feet.left = {x, pp.y_b + (off == Side::Left ? 0.025 : 0.0), 0.612};
-    feet.right = {x, -pp.y_b - (off == Side::Right ? 0.025 : 0.0), 0.612};
+    // The sole 2.5 cm behind its station (along the heading: a sideways offset of one sole
+    // moves the path's centre line, which runs between the soles, by half of it).
+    feet.left = {x - (off == Side::Left ? 0.025 : 0.0), pp.y_b, 0.612};
+    feet.right = {x - (off == Side::Right ? 0.025 : 0.0), -pp.y_b, 0.612};
     const Plan p = FootstepPlanner(pp, HumanoidDimensions()).plan(polys, start, {}, 8, nullptr, &feet);
     ASSERT_TRUE(p.ok) << toString(off) << " off: " << p.message();
     ASSERT_FALSE(p.steps.empty());

@@ -109,6 +109,13 @@ struct StartFeet {
   double left_yaw = 0.0, right_yaw = 0.0;
 };
 
+/// `torso` moved sideways (perpendicular to its heading, in the world's horizontal plane) onto
+/// the midpoint of the soles `feet`; its position along the heading, height and yaw unchanged.
+/// The torso path's centre line starts there: a physical robot's estimated torso stands a few
+/// cm to one side of its feet in double support, and stations placed off that offset never
+/// match the feet already on them (the robot re-steps the same station, chasing its own sway).
+TorsoPose centredBetweenFeet(const TorsoPose& torso, const StartFeet& feet);
+
 /// The footstep planner. Stateless apart from its parameters.
 class FootstepPlanner {
  public:
@@ -120,7 +127,8 @@ class FootstepPlanner {
   /// (optional): the foothold generator's result at the start; must have found p*. `start_feet`
   /// (optional): the current soles; when they are staggered along the heading (more than
   /// stagger_tolerance apart) the trailing foot swings first and the stations up to the
-  /// leading foot are skipped, so the plan continues a truncated SS plan.
+  /// leading foot are skipped, so the plan continues a truncated SS plan; the torso path then
+  /// runs between them (centredBetweenFeet), while the plan's trajectory starts from `start`.
   Plan plan(const std::vector<Polygon3>& polygons, const TorsoPose& start, const std::vector<TorsoPose>& path = {},
             int max_steps = -1, const foothold::FootholdResult* footholds = nullptr,
             const StartFeet* start_feet = nullptr) const;

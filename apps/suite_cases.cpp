@@ -28,6 +28,8 @@ std::string failureClass(const nlohmann::json& j) {
   if (has("of the sole on surface") || has("no support under") || has("did not complete") || has("no ground under")) {
     return "missed or short step";
   }
+  // Safe all along but never there: the step or time budget ran out (stepping in place).
+  if (why.rfind("no progress", 0) == 0 || why.rfind("time limit", 0) == 0) return "no progress";
   return "other";
 }
 

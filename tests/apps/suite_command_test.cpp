@@ -147,6 +147,18 @@ TEST_F(SuiteCommand, CollectNamesMissingAndBrokenCasesAndNeverCountsThemAsSucces
   for (int i = 1; i < 5; ++i) EXPECT_NE(r.out.find("MISSING case " + std::to_string(i) + " seed"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("MISSING case 0 "), std::string::npos) << r.out;  // finished
   EXPECT_NE(r.out.find("unfinished: 4 of 5 cases have no result: 1,2,3,4\n"), std::string::npos) << r.out;
+
+  // A climb that ran out of steps or time is classed "no progress".
+  for (const char* why : {"no progress: 80 steps without reaching the goal", "time limit reached"}) {
+    auto failed = j0;
+    failed["success"] = false;
+    failed["reason"] = why;
+    write(suite_ + "/cases/0000/run/run.json", failed.dump());
+    run("suite --collect '" + suite_ + "'");
+    const auto sj = nlohmann::json::parse(slurp(suite_ + "/suite.json"));
+    EXPECT_EQ(sj["cases"][0]["failure_class"], "no progress") << why;
+  }
+  write(suite_ + "/cases/0000/run/run.json", good);
   EXPECT_NE(r.out.find("suite: " + std::string(ok0 ? "1" : "0") + "/5 succeeded"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cases/0001/run/run.json: no result (not run: no log.txt)"), std::string::npos) << r.out;
   EXPECT_EQ(run("suite --collect '" + suite_ + "' --unfinished").out, "1,2,3,4\n");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/estimation/lio_fusion.hpp"
@@ -171,11 +172,19 @@ void StateEstimator::stepChannel(Channel& c, const ImuSample& s, double dt, cons
   }
   const Eigen::Vector3d a_world = R * s.accel - Eigen::Vector3d(0, 0, params_.orientation.gravity);
   c.kf.predict(a_world, dt, stance);
+  // A sole's lowest corner at its touchdown: the one that touched. The tread is level, so the
+  // sole's other corners come down to that height as it settles flat (heel strike: the toe
+  // corners are still a few mm up; their height at that instant, held through the stance,
+  // lifted the physical robot's leg odometry: about half of its height drift per step).
+  std::array<double, 2> sole_min{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  for (int i = 0; i < kNumContacts; ++i) {
+    if (stance[i] && !c.stance[i]) sole_min[i / 4] = std::min(sole_min[i / 4], (c.kf.basePosition() + R * kin.position[i]).z());
+  }
   for (int i = 0; i < kNumContacts; ++i) {
     if (stance[i] && !c.stance[i]) {
-      // Touchdown: the tread's height when the map knows it, else the contact's height now.
+      // Touchdown: the tread's height when the map knows it, else the sole's lowest corner's now.
       const Eigen::Vector3d p = c.kf.basePosition() + R * kin.position[i];
-      c.heights[i] = p.z();
+      c.heights[i] = sole_min[i / 4];
       c.height_from_map[i] = false;
       if (use_map && tread_height_) {
         if (const auto h = tread_height_(p); h && std::isfinite(*h) && std::abs(*h - p.z()) <= params_.tread_height_gate) {
@@ -229,6 +238,7 @@ void StateEstimator::processLio(const LioSample& s) {
     T_fused = T_lio;
     aligned_ = true;
     lio_averaged_ = 1;
+    lio_z_averaged_ = 1;
     const Pose C = T_fused * T_kf.inverse();
     applyCorrection(base_, C.R(), C.translation);
   } else {
@@ -262,6 +272,21 @@ void StateEstimator::processLio(const LioSample& s) {
       lio_averaged_ = 0;  // handed over to the complementary weight for good
     }
     T_fused = complementaryBlend(T_kf, T_lio, alpha);
+    {
+      // The height with its own weight (tau_z): the legs measure it from the contact heights,
+      // to a mm per tread where the map gives them, while the LIO's vertical drift is a random
+      // walk. After an alignment on LIO the samples' running mean sets the world frame's height
+      // until that weight takes over, as for the rest of the pose.
+      double az = complementaryAlpha(params_.fusion.tau_z, dt);
+      const double averaging_z = lio_z_averaged_ / (lio_z_averaged_ + 1.0);
+      if (lio_z_averaged_ > 0 && averaging_z < az) {
+        az = averaging_z;
+        ++lio_z_averaged_;
+      } else {
+        lio_z_averaged_ = 0;
+      }
+      T_fused.translation.z() = az * T_kf.translation.z() + (1.0 - az) * T_lio.translation.z();
+    }
     // Clip the correction step (a glitch that passes the gate never moves the output far).
     Eigen::Vector3d cp = T_fused.translation - T_kf.translation;
     Eigen::Vector3d cr = so3Log(T_kf.R().transpose() * T_fused.R());

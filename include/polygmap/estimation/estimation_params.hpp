@@ -47,7 +47,11 @@ struct OrientationParams {
 /// LIO complementary fusion on SE(3): alpha = tau / (tau + dt) (paper's equations).
 struct FusionParams {
   bool enabled = true;            ///< false: odom_fused = odom_base (LIO ignored)
-  double tau = 0.5;               ///< complementary time constant tau, s
+  double tau = 0.5;               ///< complementary time constant tau (position x, y and attitude), s
+  /// The height's own time constant, s: the fused height follows the legs' contact heights (the
+  /// map's tread heights at touchdown) and only slowly the LIO's, whose vertical random walk
+  /// would otherwise pass straight into it.
+  double tau_z = 30.0;
   double max_dt = 0.1;            ///< dt used in alpha is clamped to this (after LIO silence), s
   double gate_position = 0.15;    ///< innovation |p_L - p_kf| above this is gated out, m
   double gate_rotation_deg = 10.0;///< innovation angle above this is gated out, deg
@@ -115,7 +119,8 @@ inline void registerParams(const ParamRegistry::Scope& s, EstimationParams& p) {
   {
     const auto f = s.scope("fusion");
     f.add("enabled", &p.fusion.enabled, "fuse LIO (false: odom_fused = odom_base)");
-    f.add("tau", &p.fusion.tau, 1e-3, 100.0, "complementary time constant tau (alpha = tau / (tau + dt)), s");
+    f.add("tau", &p.fusion.tau, 1e-3, 100.0, "complementary time constant tau of x, y and attitude (alpha = tau / (tau + dt)), s");
+    f.add("tau_z", &p.fusion.tau_z, 1e-3, 1000.0, "complementary time constant of the height: legs and map heights, slowly corrected by LIO, s");
     f.add("max_dt", &p.fusion.max_dt, 1e-3, 10.0, "dt in alpha clamped to this after LIO silence, s");
     f.add("gate_position", &p.fusion.gate_position, 1e-3, 100.0, "LIO innovation above this is gated out, m");
     f.add("gate_rotation_deg", &p.fusion.gate_rotation_deg, 0.01, 180.0, "LIO attitude innovation gate, deg");

@@ -138,6 +138,7 @@ class StateEstimator {
   /// LIO samples averaged into the fused pose since a LIO sample aligned it (0: aligned by an
   /// initial pose, or not yet): see processLio.
   int lio_averaged_ = 0;
+  int lio_z_averaged_ = 0;  ///< the same for the height, whose weight (tau_z) takes over later
   bool has_lidar_ = false;
   Timestamp t_lidar_ = 0.0;
   Pose odom_lidar_;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "polygmap/core/error.hpp"
 #include "polygmap/estimation/lio_fusion.hpp"
@@ -172,19 +171,11 @@ void StateEstimator::stepChannel(Channel& c, const ImuSample& s, double dt, cons
   }
   const Eigen::Vector3d a_world = R * s.accel - Eigen::Vector3d(0, 0, params_.orientation.gravity);
   c.kf.predict(a_world, dt, stance);
-  // A sole's lowest corner at its touchdown: the one that touched. The tread is level, so the
-  // sole's other corners come down to that height as it settles flat (heel strike: the toe
-  // corners are still a few mm up; their height at that instant, held through the stance,
-  // lifted the physical robot's leg odometry: about half of its height drift per step).
-  std::array<double, 2> sole_min{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  for (int i = 0; i < kNumContacts; ++i) {
-    if (stance[i] && !c.stance[i]) sole_min[i / 4] = std::min(sole_min[i / 4], (c.kf.basePosition() + R * kin.position[i]).z());
-  }
   for (int i = 0; i < kNumContacts; ++i) {
     if (stance[i] && !c.stance[i]) {
-      // Touchdown: the tread's height when the map knows it, else the sole's lowest corner's now.
+      // Touchdown: the tread's height when the map knows it, else the contact's height now.
       const Eigen::Vector3d p = c.kf.basePosition() + R * kin.position[i];
-      c.heights[i] = sole_min[i / 4];
+      c.heights[i] = p.z();
       c.height_from_map[i] = false;
       if (use_map && tread_height_) {
         if (const auto h = tread_height_(p); h && std::isfinite(*h) && std::abs(*h - p.z()) <= params_.tread_height_gate) {

@@ -296,58 +296,6 @@ TEST(StateEstimator, TheFusedHeightFollowsLioOnlyWithTauZ) {
   EXPECT_EQ(res.stats.lio_gated, 0);
 }
 
-// A sole that touches down heel first, toe 2 deg up, then settles flat: its four contacts take
-// the touching (lowest) corner's height, so the leg odometry's height stays exact; the toe
-// corners' heights at the touchdown instant would hold them 9 mm too high through the stance.
-TEST(StateEstimator, ASoleTouchingDownHeelFirstTakesItsLowestCornersHeight) {
-  SyntheticRobot r;
-  r.slip = 0.0;
-  r.sway = 0.0;
-  EstimationParams p;
-  p.fusion.enabled = false;
-  const FootGeometry foot;
-  const double heel = foot.ankleToHeel(), t_down = 1.0, t_flat = 1.1, pitch0 = 2.0 * M_PI / 180.0;
-  // The right sole: lifted 2 cm until t_down, then on its heel edge, rotating flat by t_flat.
-  auto rightSole = [&](double t) {
-    const Pose flat = r.sole(Side::Right, t);
-    if (t < t_down) return Pose(flat.rotation, flat.translation + Eigen::Vector3d(0, 0, 0.02));
-    const double a = t >= t_flat ? 0.0 : pitch0 * (t_flat - t) / (t_flat - t_down);
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitY()));  // toe up
-    const Eigen::Vector3d heel_edge = flat.translation - Eigen::Vector3d(heel, 0, 0);
-    return Pose(q, Eigen::Vector3d(heel_edge + q * Eigen::Vector3d(heel, 0, 0)));
-  };
-  auto joints = [&](double t) {
-    LegJointVector q;
-    LegAngles ql = LegAngles::Zero(), qr = LegAngles::Zero();
-    r.fk.inverse(Side::Left, r.base(t).inverse() * r.sole(Side::Left, t), ql);
-    r.fk.inverse(Side::Right, r.base(t).inverse() * rightSole(t), qr);
-    q << ql, qr;
-    return q;
-  };
-  StateEstimator est(p, std::make_shared<AnalyticLegKinematics>());
-  est.setInitialPose(r.base(0));
-  std::optional<Odometry> last;
-  const double dt = 0.002, h = 1e-5;
-  for (int k = 0; k * dt <= 2.0 + 1e-9; ++k) {
-    const double t = k * dt;
-    JointSample j;
-    j.t = t;
-    j.q = joints(t);
-    j.dq = (joints(t + h) - joints(t - h)) / (2 * h);
-    est.addJoints(j);
-    ContactSample c;
-    c.t = t;
-    c.in_contact = {true, t >= t_down};
-    est.addContacts(c);
-    ImuSample imu;
-    imu.t = t;
-    imu.accel = r.baseAcc(t) + Eigen::Vector3d(0, 0, 9.81);
-    if (auto o = est.addImu(imu)) last = o;
-  }
-  ASSERT_TRUE(last);
-  EXPECT_NEAR(last->odom_base.translation.z(), r.basePos(last->t).z(), 0.0005);
-}
-
 // Without an initial pose the first LIO sample fixes the world frame of both odometries.
 TEST(StateEstimator, FirstLioAlignsWithoutInitialPose) {
   SyntheticRobot r;

@@ -202,6 +202,25 @@ void StateEstimator::applyCorrection(Channel& c, const Eigen::Matrix3d& R, const
   c.orientation.correct(Eigen::Quaterniond(R));
 }
 
+namespace {
+
+// The complementary weight alpha, or, while the samples after an alignment on LIO are averaged
+// (k > 0: the k-th since), the running mean's k / (k + 1) as long as that is smaller; k drops to
+// 0 for good once alpha takes over.
+double averagingWeight(double alpha, int& k) {
+  if (k > 0) {
+    const double mean = k / (k + 1.0);
+    if (mean < alpha) {
+      ++k;
+      return mean;
+    }
+  }
+  k = 0;
+  return alpha;
+}
+
+}  // namespace
+
 void StateEstimator::processLio(const LioSample& s) {
   if (!params_.fusion.enabled || history_.empty()) return;
   if (s.t < history_.front().t) {
@@ -248,36 +267,19 @@ void StateEstimator::processLio(const LioSample& s) {
       gate_since_ = -1.0;
     }
     const double dt = t_lio_used_ < 0 ? params_.fusion.max_dt : std::clamp(s.t - t_lio_used_, 1e-6, params_.fusion.max_dt);
-    double alpha = complementaryAlpha(params_.fusion.tau, dt);
     // Aligned on one LIO sample, the fused pose carries that sample's error (the LIO's own noise,
     // mm); the filter then forgets it with time constant tau. Until the complementary weight
     // takes over, the k-th sample after the alignment gets weight 1/(k+1) instead: the fused pose
     // follows the running mean of the samples (the exponential filter started as an average),
     // so the world frame is their average, not the first one's error. Not after an initial pose,
     // which is taken as exact.
-    const double averaging = lio_averaged_ / (lio_averaged_ + 1.0);
-    if (lio_averaged_ > 0 && averaging < alpha) {
-      alpha = averaging;
-      ++lio_averaged_;
-    } else {
-      lio_averaged_ = 0;  // handed over to the complementary weight for good
-    }
+    const double alpha = averagingWeight(complementaryAlpha(params_.fusion.tau, dt), lio_averaged_);
     T_fused = complementaryBlend(T_kf, T_lio, alpha);
-    {
-      // The height with its own weight (tau_z): the legs measure it from the contact heights,
-      // to a mm per tread where the map gives them, while the LIO's vertical drift is a random
-      // walk. After an alignment on LIO the samples' running mean sets the world frame's height
-      // until that weight takes over, as for the rest of the pose.
-      double az = complementaryAlpha(params_.fusion.tau_z, dt);
-      const double averaging_z = lio_z_averaged_ / (lio_z_averaged_ + 1.0);
-      if (lio_z_averaged_ > 0 && averaging_z < az) {
-        az = averaging_z;
-        ++lio_z_averaged_;
-      } else {
-        lio_z_averaged_ = 0;
-      }
-      T_fused.translation.z() = az * T_kf.translation.z() + (1.0 - az) * T_lio.translation.z();
-    }
+    // The height with its own weight (tau_z): the legs measure it from the contact heights, to a
+    // mm per tread where the map gives them, while the LIO's vertical drift is a random walk.
+    // After an alignment on LIO its running mean sets the world frame's height the same way.
+    const double alpha_z = averagingWeight(complementaryAlpha(params_.fusion.tau_z, dt), lio_z_averaged_);
+    T_fused.translation.z() = alpha_z * T_kf.translation.z() + (1.0 - alpha_z) * T_lio.translation.z();
     // Clip the correction step (a glitch that passes the gate never moves the output far).
     Eigen::Vector3d cp = T_fused.translation - T_kf.translation;
     Eigen::Vector3d cr = so3Log(T_kf.R().transpose() * T_fused.R());

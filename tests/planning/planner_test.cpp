@@ -20,6 +20,14 @@ TorsoPose startAt(double x, double y = 0.0, double yaw = 0.0) {
   return t;
 }
 
+/// The floor, a 1 m landing at 0.612 m (x 1.38-2.38, surface 6) and three descending treads
+/// (9, 10, 11) with the cracks between them a camera leaves.
+std::vector<Polygon3> landingAndDescent() {
+  using test::rect;
+  return {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6), rect(2.43, 2.73, -0.75, 0.75, 0.491, 9),
+          rect(2.79, 3.08, -0.75, 0.75, 0.369, 10), rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+}
+
 }  // namespace
 
 
@@ -704,10 +712,7 @@ TEST(Planner, ReplanningFromTheLandingsLastStationStepsOnNotInPlace) {
   // approach_margin short of its far edge, x 2.38) and every replan began with a station where
   // the soles already were, so it stepped in place for 80 steps. From there the first step now
   // goes down, and no step lands where its foot already stands.
-  using test::rect;
-  const std::vector<Polygon3> polys = {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6),
-                                       rect(2.43, 2.73, -0.75, 0.75, 0.491, 9), rect(2.79, 3.08, -0.75, 0.75, 0.369, 10),
-                                       rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+  const std::vector<Polygon3> polys = landingAndDescent();
   for (const char* gait : {"DS", "SS"}) {
     PlanningParams pp;
     pp.gait = gait;
@@ -752,10 +757,7 @@ TEST(Planner, ATorsoBesideItsFeetAtTheLandingsLastStationStillStepsDown) {
   // torso put each sole more than 1.5 cm beside where it stood, so every replan re-stepped the
   // landing's last station, sideways, for 80 steps. The path runs between the feet: the first
   // step goes down.
-  using test::rect;
-  const std::vector<Polygon3> polys = {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6),
-                                       rect(2.43, 2.73, -0.75, 0.75, 0.491, 9), rect(2.79, 3.08, -0.75, 0.75, 0.369, 10),
-                                       rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+  const std::vector<Polygon3> polys = landingAndDescent();
   for (const char* gait : {"DS", "SS"}) {
     for (const double dy : {-0.03, 0.03}) {
       PlanningParams pp;
@@ -788,10 +790,7 @@ TEST(Planner, TheFirstStepSwingsTheSoleThatIsNotAtItsStation) {
   // other 1.5-3.6 cm beside its own. The plan's first step swung the one already there, in place;
   // SS executes only the first step before replanning, so the robot stepped in place 66 times.
   // Now the first step is the other sole's, whichever side is off.
-  using test::rect;
-  const std::vector<Polygon3> polys = {rect(-0.44, 6.0, -2.6, 2.6, 0.0, 1), rect(1.38, 2.38, -0.75, 0.75, 0.612, 6),
-                                       rect(2.43, 2.73, -0.75, 0.75, 0.491, 9), rect(2.79, 3.08, -0.75, 0.75, 0.369, 10),
-                                       rect(3.16, 3.42, -0.75, 0.75, 0.246, 11)};
+  const std::vector<Polygon3> polys = landingAndDescent();
   for (const Side off : {Side::Left, Side::Right}) {
     PlanningParams pp;
     pp.gait = "SS";

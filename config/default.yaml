@@ -372,7 +372,7 @@ estimation:
     # complementary time constant tau of x, y and attitude (alpha = tau / (tau + dt)), s [0.001, 100]
     tau: 0.5
     # complementary time constant of the height: legs and map heights, slowly corrected by LIO, s [0.001, 1000]
-    tau_z: 10
+    tau_z: 3
     # dt in alpha clamped to this after LIO silence, s [0.001, 10]
     max_dt: 0.1
     # LIO innovation above this is gated out, m [0.001, 100]

@@ -292,7 +292,7 @@ TEST(StateEstimator, TheFusedHeightFollowsLioOnlyWithTauZ) {
   const Eigen::Vector3d e = last.odom_fused.translation - r.basePos(last.t);
   EXPECT_NEAR(e.x(), 0.02, 0.001);
   EXPECT_NEAR(e.z(), 0.02 * (1.0 - std::pow(alpha_z, n)), 0.0005);
-  EXPECT_LT(e.z(), 0.5 * e.x());  // 8 mm after 5 s with the default tau_z = 10 s
+  EXPECT_LT(e.z(), 0.9 * e.x());  // 16 mm after 5 s with the default tau_z = 3 s
   EXPECT_EQ(res.stats.lio_gated, 0);
 }
 

@@ -51,7 +51,7 @@ struct FusionParams {
   /// The height's own time constant, s: the fused height follows the legs' contact heights (the
   /// map's tread heights at touchdown) and only slowly the LIO's, whose vertical random walk
   /// would otherwise pass straight into it.
-  double tau_z = 10.0;
+  double tau_z = 3.0;
   double max_dt = 0.1;            ///< dt used in alpha is clamped to this (after LIO silence), s
   double gate_position = 0.15;    ///< innovation |p_L - p_kf| above this is gated out, m
   double gate_rotation_deg = 10.0;///< innovation angle above this is gated out, deg

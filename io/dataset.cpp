@@ -382,20 +382,7 @@ std::vector<Surface> readSurfaces(const std::string& path) {
   std::vector<Surface> out;
   if (!optionalRegularFile(path, "treads.json file")) return out;
   const std::string text = readTextFile(path, "treads.json file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    const size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
-    std::string what = e.what();
-    const auto p = what.find("parse error");
-    fail(path, line, "invalid JSON (" + (p == std::string::npos ? what : what.substr(p)) + ")");
-  } catch (const nlohmann::json::exception& e) {  // a number beyond a double's range (out_of_range 406)
-    const std::string what = e.what();
-    const auto p = what.find("] ");
-    throw InputError(path + ": invalid JSON (" + (p == std::string::npos ? what : what.substr(p + 2)).substr(0, 120) + ")");
-  }
+  const nlohmann::json j = parseJson(text, path);
   // JSON values have no line numbers once parsed: errors name the element's path instead.
   auto bad = [&](const std::string& where, const std::string& what) { throw InputError(path + ": " + where + ": " + what); };
   if (!j.is_object() || !j.contains("surfaces") || !j["surfaces"].is_array()) bad("top level", "expected {\"surfaces\": [...]}");

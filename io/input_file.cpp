@@ -1,4 +1,4 @@
-// Input files: regular-file checks, whole-file reads and strict YAML parsing (input_file.hpp).
+// Input files: regular-file checks, whole-file reads, strict YAML and JSON parsing (input_file.hpp).
 #include "io/input_file.hpp"
 
 #include <sys/stat.h>
@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
@@ -144,6 +145,22 @@ YAML::Node parseYaml(const std::string& text, const std::string& source) {
 
 YAML::Node loadYamlFile(const std::string& path, const std::string& what) {
   return parseYaml(readTextFile(path, what), path);
+}
+
+nlohmann::json parseJson(const std::string& text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    const size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+    const std::string what = e.what();
+    const auto p = what.find("parse error");
+    throw InputError(source + ":" + std::to_string(line) + ": invalid JSON (" + (p == std::string::npos ? what : what.substr(p)) + ")");
+  } catch (const nlohmann::json::exception& e) {  // a number beyond a double's range (out_of_range 406)
+    const std::string what = e.what();
+    const auto p = what.find("] ");
+    throw InputError(source + ": invalid JSON (" + (p == std::string::npos ? what : what.substr(p + 2)).substr(0, 120) + ")");
+  }
 }
 
 }  // namespace polygmap::io

@@ -1,13 +1,14 @@
 #pragma once
 /// @file Reading input files safely: every file a command reads goes through these helpers, so a
 /// directory, a FIFO (which would block a reader forever), a device or a missing file is refused
-/// with one line naming it, and every YAML file follows the same rules (no duplicate keys, a
-/// bounded nesting depth) before its content is interpreted.
+/// with one line naming it, every YAML file follows the same rules (no duplicate keys, a bounded
+/// nesting depth) before its content is interpreted, and every JSON file fails the same way.
 
 #include <cstddef>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
 #include <yaml-cpp/yaml.h>
 
 namespace polygmap::io {
@@ -41,5 +42,11 @@ YAML::Node parseYaml(const std::string& text, const std::string& source);
 
 /// readTextFile + parseYaml.
 YAML::Node loadYamlFile(const std::string& path, const std::string& what);
+
+/// Parses one JSON document. Malformed JSON is InputError("<source>:<line>: invalid JSON (parse
+/// error ...)"); a value the parser cannot hold (a number beyond a double's range) is
+/// InputError("<source>: invalid JSON (number overflow ...)"). One line each, never an uncaught
+/// nlohmann exception.
+nlohmann::json parseJson(const std::string& text, const std::string& source);
 
 }  // namespace polygmap::io

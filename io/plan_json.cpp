@@ -196,13 +196,7 @@ std::vector<Polygon3> polygonsFromJson(const json& j, const std::string& where) 
 
 std::vector<Polygon3> readPolygonsJson(const std::string& path) {
   const std::string text = io::readTextFile(path, "map file");
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range 406: a number beyond a double's range
-    throw InputError(path + ": invalid JSON: " + std::string(e.what()).substr(0, 200));
-  }
-  return polygonsFromJson(j, path);
+  return polygonsFromJson(io::parseJson(text, path), path);
 }
 
 json polygonsToJson(const std::vector<Polygon3>& polygons) {
